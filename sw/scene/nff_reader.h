@@ -1,5 +1,5 @@
 #pragma once
-// NFF reader: the whole SPD grammar, read as a token stream (see docs/user-guide.md).
+// NFF reader: the whole SPD grammar, read as a token stream (see docs/nff.md).
 #include <stdexcept>
 #include <string>
 

@@ -65,6 +65,9 @@ struct Scene {
   std::vector<Sphere> spheres;
   std::vector<Cone> cones;
   std::vector<Polygon> polygons;
+  // Polygons kept in `polygons` whose area is zero (to rounding): legal NFF (the SPD
+  // teapot has them at its poles), the renderer drops them; counted so tools report it.
+  std::size_t degenerate_polygons = 0;
 
   std::size_t primitive_count() const {
     return spheres.size() + cones.size() + polygons.size();
