@@ -39,7 +39,8 @@ struct OpCounts {
     for (auto& v : a.n) v *= k;
     return a;
   }
-  friend constexpr bool operator==(const OpCounts& a, const OpCounts& b) { return a.n == b.n; }
+  // Not constexpr: std::array::operator== is constexpr only from C++20.
+  friend bool operator==(const OpCounts& a, const OpCounts& b) { return a.n == b.n; }
 };
 
 constexpr const char* op_name(Op op) {
