@@ -1,0 +1,173 @@
+#pragma once
+// 3-D DDA over the grid's cells (Amanatides & Woo 1987), written so that a ray can be
+// stopped at any cell, its DdaState copied into a message, and resumed on another
+// processor with bit-identical results (docs/accel.md).
+//
+// Traversal loop (renderer and firmware):
+//
+//   DdaSetup<R> s; DdaState<R> st; R t_enter;
+//   if (dda_begin(grid, ray, t_max, s, st, t_enter)) {
+//     mailbox.next();                                   // new ray
+//     for (;;) {
+//       const R t_exit = dda_exit(st);                  // exit t of the current cell
+//       for (p in cell st.linear) if (mailbox.first_visit(p)) test p, keep the nearest hit
+//       if (best_t <= t_exit) break;                    // hit inside this cell: done
+//       const DdaStep k = dda_step(grid, s, st);
+//       if (k == DdaStep::end) break;                   // left the grid or passed t_max
+//       if (k == DdaStep::new_subregion) mailbox.next();// per sub-region mailbox reset
+//     }
+//   }
+//
+// With a mailbox the nearest hit must be kept across cells even when it lies beyond the
+// current cell's exit (pbrt's GridAccel), because the primitive is not re-tested in the
+// next cell of the same sub-region.
+//
+// Tie rule: the axis stepped is the one with the smallest t_next; equal t_next go to the
+// lowest axis (x before y before z).  A point exactly on a cell face belongs to the cell
+// the ray moves into along that axis (the upper cell when the direction component is 0).
+// Both rules depend only on the ray and the canonical face table, never on the processor.
+#include <cstdint>
+#include <limits>
+
+#include "accel/grid.h"
+#include "rt/ray.h"
+
+namespace transray::accel {
+
+// Per-ray invariants, recomputed from the ray by dda_setup (identically everywhere).
+template <class R>
+struct DdaSetup {
+  R origin[3];
+  R inv_dir[3];       // 1/d, 0 where d == 0 (that axis never steps)
+  int32_t step[3];    // +1, -1, or 0
+  int32_t face[3];    // 1 if step > 0 else 0: face index of the next crossing = cell + face
+  int32_t stop[3];    // cell coordinate that means "left the grid": res or -1 (unused if step 0)
+  int32_t dlinear[3]; // step * stride
+  R t_max;
+};
+
+// The whole mutable state of a ray's walk: POD, copy it into a ray message.
+template <class R>
+struct DdaState {
+  int32_t cell[3];
+  int32_t linear;     // grid.cells.linear(cell)
+  R t_next[3];        // t of the next face crossing per axis; +inf where the axis never steps
+};
+
+enum class DdaStep : int32_t { end = 0, same_subregion = 1, new_subregion = 2 };
+
+namespace detail {
+template <class R>
+inline R plane_t(R plane, R origin, R inv_dir) { return (plane - origin) * inv_dir; }
+// Lowest axis wins ties.
+template <class R>
+inline int argmin3(const R t[3]) {
+  return (t[0] <= t[1]) ? ((t[0] <= t[2]) ? 0 : 2) : ((t[1] <= t[2]) ? 1 : 2);
+}
+}  // namespace detail
+
+template <class R>
+inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
+  for (int a = 0; a < 3; ++a) {
+    const R d = ray.direction[a];
+    s.origin[a] = ray.origin[a];
+    if (d > R(0)) {
+      s.step[a] = 1; s.face[a] = 1; s.stop[a] = g.cells.res[a];
+      s.inv_dir[a] = R(1) / d;
+    } else if (d < R(0)) {
+      s.step[a] = -1; s.face[a] = 0; s.stop[a] = -1;
+      s.inv_dir[a] = R(1) / d;
+    } else {  // zero or NaN: never steps, never multiplies inf by 0
+      s.step[a] = 0; s.face[a] = 0; s.stop[a] = -1;
+      s.inv_dir[a] = R(0);
+    }
+    s.dlinear[a] = s.step[a] * g.cells.stride[a];
+  }
+  s.t_max = t_max;
+}
+
+// Enters the grid.  Returns false if the ray misses the (padded) box within [0, t_max],
+// has a zero or non-finite direction, or a non-finite origin.  On success st is the first
+// cell and t_enter the parameter where the ray enters it (0 if the origin is inside).
+// The box test is conservative: t_far is enlarged by pbrt's 1 + 2*gamma(3).
+template <class R>
+inline bool dda_begin(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s,
+                      DdaState<R>& st, R& t_enter) {
+  dda_setup(g, ray, t_max, s);
+  const R inf = std::numeric_limits<R>::infinity();
+  if (s.step[0] == 0 && s.step[1] == 0 && s.step[2] == 0) return false;
+  if (!(t_max >= R(0))) return false;
+  constexpr R u = std::numeric_limits<R>::epsilon() / 2;
+  constexpr R grow = R(1) + R(2) * (R(3) * u / (R(1) - R(3) * u));
+  R t0 = R(0), t1 = t_max;
+  R tn[3];
+  for (int a = 0; a < 3; ++a) {
+    const R o = s.origin[a];
+    if (!(o == o) || o == inf || o == -inf) return false;
+    const int32_t n = g.cells.res[a];
+    const R lo = g.planes[a][0], hi = g.planes[a][n];
+    if (s.step[a] == 0) {
+      if (ray.direction[a] != ray.direction[a]) return false;  // NaN direction
+      if (o < lo || o > hi) return false;
+      tn[a] = -inf;
+      continue;
+    }
+    R a_near = detail::plane_t(lo, o, s.inv_dir[a]);
+    R a_far = detail::plane_t(hi, o, s.inv_dir[a]);
+    if (s.step[a] < 0) { const R tmp = a_near; a_near = a_far; a_far = tmp; }
+    a_far *= grow;
+    tn[a] = a_near;
+    if (a_near > t0) t0 = a_near;
+    if (a_far < t1) t1 = a_far;
+    if (!(t0 <= t1)) return false;
+  }
+  t_enter = t0;
+  for (int a = 0; a < 3; ++a) {
+    const int32_t n = g.cells.res[a];
+    int32_t c;
+    if (t0 > R(0) && tn[a] == t0) {
+      c = s.step[a] > 0 ? 0 : n - 1;  // entered through this axis's face (exact, incl. edges/corners)
+    } else {
+      const R x = (t0 > R(0) && s.step[a] != 0) ? s.origin[a] + t0 * ray.direction[a] : s.origin[a];
+      c = g.locate(a, x, s.step[a] < 0);
+    }
+    st.cell[a] = c;
+    st.t_next[a] = s.step[a] == 0 ? inf
+                                  : detail::plane_t(g.planes[a][c + s.face[a]], s.origin[a], s.inv_dir[a]);
+  }
+  st.linear = g.cells.linear(st.cell);
+  return true;
+}
+
+// Exit parameter of the current cell (the renderer accepts a hit in this cell only if
+// t <= this).  May exceed t_max.
+template <class R>
+inline R dda_exit(const DdaState<R>& st) {
+  return st.t_next[detail::argmin3(st.t_next)];
+}
+
+// Advances one cell.  end: the ray leaves the grid, or its t_max lies inside the current
+// cell (the state is then unchanged).  Otherwise tells whether the new cell is in another
+// sub-region than the old one (reset the mailbox; on the machine, maybe hand the ray on).
+template <class R>
+inline DdaStep dda_step(const Grid<R>& g, const DdaSetup<R>& s, DdaState<R>& st) {
+  const int a = detail::argmin3(st.t_next);
+  if (st.t_next[a] > s.t_max) return DdaStep::end;
+  const int32_t old = st.cell[a];
+  const int32_t c = old + s.step[a];
+  if (c == s.stop[a]) return DdaStep::end;
+  st.cell[a] = c;
+  st.linear += s.dlinear[a];
+  st.t_next[a] = detail::plane_t(g.planes[a][c + s.face[a]], s.origin[a], s.inv_dir[a]);
+  const std::vector<int32_t>& sc = g.cells.sub_coord[a];
+  return sc[c] != sc[old] ? DdaStep::new_subregion : DdaStep::same_subregion;
+}
+
+// Resumes a copied state on another processor: recompute the setup from the ray message
+// (same ray, same t_max) and continue with dda_step; nothing else is needed.
+template <class R>
+inline void dda_resume(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
+  dda_setup(g, ray, t_max, s);
+}
+
+}  // namespace transray::accel
