@@ -1,3 +1,4 @@
-# The T800 programming model (runtime.h, no SystemC) and its native implementation.
-add_library(transray_runtime INTERFACE)
-target_include_directories(transray_runtime INTERFACE ${PROJECT_SOURCE_DIR}/sw)
+# The T800 programming model (runtime.h, no SystemC) and its native implementation
+# (a cooperative scheduler on the host: one coroutine per process).
+add_library(transray_runtime STATIC native_coroutine.cpp native_machine.cpp)
+target_include_directories(transray_runtime PUBLIC ${PROJECT_SOURCE_DIR}/sw)

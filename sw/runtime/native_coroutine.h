@@ -1,0 +1,44 @@
+#pragma once
+// A stackful coroutine on ucontext, for the native runtime's cooperative scheduler:
+// each firmware process gets its own stack and runs until it blocks.  The stack is an
+// anonymous mapping with a guard page, so an overflow faults instead of corrupting.
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <utility>
+#include <ucontext.h>
+
+namespace transray::runtime {
+
+class NativeCoroutine {
+ public:
+  NativeCoroutine(std::size_t stack_bytes, std::function<void()> body);
+  ~NativeCoroutine();
+  NativeCoroutine(const NativeCoroutine&) = delete;
+  NativeCoroutine& operator=(const NativeCoroutine&) = delete;
+
+  // From the scheduler: run the coroutine until it suspends or finishes.
+  void resume();
+  // From inside the coroutine: back to whoever resumed it.
+  void suspend();
+
+  bool finished() const { return finished_; }
+  bool started() const { return started_; }
+  // The exception that ended the body, if any (taken: returns it once).
+  std::exception_ptr take_error() { return std::exchange(error_, nullptr); }
+
+ private:
+  static void trampoline(unsigned lo, unsigned hi);
+  void run_body();
+
+  ucontext_t self_{};
+  ucontext_t caller_{};
+  void* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+  std::function<void()> body_;
+  bool finished_ = false;
+  bool started_ = false;
+  std::exception_ptr error_;
+};
+
+}  // namespace transray::runtime

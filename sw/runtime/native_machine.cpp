@@ -1,0 +1,446 @@
+#include "runtime/native_machine.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <map>
+#include <queue>
+#include <utility>
+
+#include "runtime/native_coroutine.h"
+
+namespace transray::runtime {
+
+namespace {
+
+constexpr std::uint64_t us_per_low_tick = 64;
+
+struct NProc;
+struct NProcessor;
+struct NChannel;
+
+// Rendezvous state of one channel (shared by both ends of a hard channel).
+struct Core {
+  NProc* waiter = nullptr;  // the process that arrived first
+  bool waiter_out = false;
+  const void* out_data = nullptr;
+  void* in_data = nullptr;
+  std::size_t n = 0;
+  NProc* alter = nullptr;   // a process ALTing with this channel enabled
+  NChannel* out_end = nullptr;
+  NChannel* in_end = nullptr;
+};
+
+struct NChannel final : Channel {
+  NChannel(std::string n, ChannelKind k, NProcessor* o, int l) : name_(std::move(n)), kind_(k), owner(o), link(l) {}
+  const std::string& name() const override { return name_; }
+  ChannelKind kind() const override { return kind_; }
+  std::string name_;
+  ChannelKind kind_;
+  NProcessor* owner;
+  int link;             // -1 for soft channels
+  Core* core = nullptr;  // soft: own core; hard: set by connect()
+  Core own;
+};
+
+// Thrown into a blocked process when the machine is destroyed, to unwind its stack.
+struct Killed {};
+
+enum class Wait : std::uint8_t { none, in, out, alt, timer };
+
+}  // namespace
+
+class NativeMachine::Impl {
+ public:
+  explicit Impl(NativeOptions o) : options(o) {}
+  NProc* spawn(NProcessor* on, Priority p, std::string name, ProcessBody body);
+  void make_ready(NProc* p);
+  void block(NProc* p, Wait w, const NChannel* ch);
+  void add_timer(NProc* p, std::uint64_t deadline_us);
+  NativeRunResult run();
+  std::string describe(const NProc* p) const;
+
+  struct TimerEntry {
+    std::uint64_t deadline_us, seq;
+    NProc* proc;
+    std::uint64_t gen;
+    bool operator>(const TimerEntry& o) const {
+      return deadline_us != o.deadline_us ? deadline_us > o.deadline_us : seq > o.seq;
+    }
+  };
+
+  NativeOptions options;
+  std::vector<std::unique_ptr<NProcessor>> processors;
+  std::vector<std::unique_ptr<Core>> link_cores;
+  std::vector<std::unique_ptr<NProc>> procs;
+  std::deque<NProc*> ready[2];
+  std::priority_queue<TimerEntry, std::vector<TimerEntry>, std::greater<TimerEntry>> timers;
+  std::uint64_t timer_seq = 0;
+  std::uint64_t clock_us = 0;
+  bool destroying = false;
+};
+
+namespace {
+
+struct NProcessor final : Processor {
+  NProcessor(NativeMachine::Impl* m, std::string n, NativeProcessorConfig c) : machine(m), name_(std::move(n)), config(c) {
+    for (int i = 0; i < link_count; ++i) {
+      outs[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".out", ChannelKind::link_out, this, i);
+      ins[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".in", ChannelKind::link_in, this, i);
+    }
+    usage[0].capacity = config.on_chip_bytes;
+    usage[1].capacity = config.external_bytes;
+  }
+  ~NProcessor() override {
+    for (auto& a : allocations) std::free(a.first);
+  }
+  const std::string& name() const override { return name_; }
+  void spawn(Priority p, std::string name, ProcessBody body) override { machine->spawn(this, p, std::move(name), std::move(body)); }
+  Channel& make_channel(std::string name) override {
+    channels.push_back(std::make_unique<NChannel>(name_ + "." + name, ChannelKind::soft, this, -1));
+    channels.back()->core = &channels.back()->own;
+    return *channels.back();
+  }
+  NChannel& link(int l, bool out) {
+    if (l < 0 || l >= link_count)
+      throw RuntimeError(name_ + ": link " + std::to_string(l) + " does not exist (a transputer has links 0..3)");
+    return out ? *outs[l] : *ins[l];
+  }
+  Channel& link_out(int l) override { return link(l, true); }
+  Channel& link_in(int l) override { return link(l, false); }
+  MemoryUsage memory(Memory where) const override { return usage[static_cast<int>(where)]; }
+  ProcessorStats stats() const override { return st; }
+
+  void* allocate(std::size_t bytes, Memory where) {
+    MemoryUsage& u = usage[static_cast<int>(where)];
+    if (bytes > u.capacity - u.used)
+      throw OutOfMemory(name_ + ": " + (where == Memory::on_chip ? "on-chip" : "external") +
+                        " memory exhausted: asked for " + std::to_string(bytes) + " bytes with " +
+                        std::to_string(u.used) + " of " + std::to_string(u.capacity) + " in use");
+    void* p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw OutOfMemory(name_ + ": host out of memory");
+    u.used += bytes;
+    if (u.used > u.peak) u.peak = u.used;
+    allocations[p] = {bytes, where};
+    return p;
+  }
+  void deallocate(void* p) {
+    if (!p) return;
+    auto it = allocations.find(p);
+    if (it == allocations.end()) throw RuntimeError(name_ + ": deallocate of a pointer this processor did not allocate");
+    usage[static_cast<int>(it->second.second)].used -= it->second.first;
+    std::free(p);
+    allocations.erase(it);
+  }
+
+  NativeMachine::Impl* machine;
+  std::string name_;
+  NativeProcessorConfig config;
+  std::unique_ptr<NChannel> outs[link_count], ins[link_count];
+  std::vector<std::unique_ptr<NChannel>> channels;
+  MemoryUsage usage[2];
+  std::map<void*, std::pair<std::size_t, Memory>> allocations;
+  ProcessorStats st;
+};
+
+struct NProc final : Context {
+  NProc(NativeMachine::Impl* m, NProcessor* on, Priority p, std::string n, ProcessBody b)
+      : machine(m), proc(on), prio(p), name_(on->name() + "." + n),
+        co(m->options.stack_bytes, [this, body = std::move(b)] { body(*this); }) {}
+
+  const std::string& name() const override { return name_; }
+  Priority priority() const override { return prio; }
+  Processor& processor() override { return *proc; }
+
+  Core& core_of(Channel& ch, bool out) {
+    auto& c = static_cast<NChannel&>(ch);
+    if (c.owner != proc)
+      throw RuntimeError(name_ + ": channel '" + c.name() + "' belongs to another processor");
+    if (c.kind() == ChannelKind::link_out && !out)
+      throw RuntimeError(name_ + ": input from '" + c.name() + "', an output link channel");
+    if (c.kind() == ChannelKind::link_in && out)
+      throw RuntimeError(name_ + ": output to '" + c.name() + "', an input link channel");
+    if (!c.core) throw RuntimeError(name_ + ": '" + c.name() + "' is not connected to another processor");
+    return *c.core;
+  }
+  void count(Core& c, std::size_t n) {
+    if (c.out_end) {  // hard: both processors see the message
+      ProcessorStats& so = c.out_end->owner->st;
+      ProcessorStats& si = c.in_end->owner->st;
+      ++so.link_messages_out[c.out_end->link];
+      so.link_bytes_out[c.out_end->link] += n;
+      ++si.link_messages_in[c.in_end->link];
+      si.link_bytes_in[c.in_end->link] += n;
+    } else {
+      ++proc->st.soft_messages;
+      proc->st.soft_bytes += n;
+    }
+  }
+  void mismatch(Channel& ch, std::size_t out_n, std::size_t in_n) {
+    throw RuntimeError(name_ + ": channel '" + ch.name() + "' size mismatch: out " + std::to_string(out_n) +
+                       " bytes, in " + std::to_string(in_n) + " bytes");
+  }
+
+  void out(Channel& ch, const void* data, std::size_t n) override {
+    Core& c = core_of(ch, true);
+    if (c.waiter) {
+      if (c.waiter_out) throw RuntimeError(name_ + ": second outputter on channel '" + ch.name() + "'");
+      if (c.n != n) mismatch(ch, n, c.n);
+      if (n) std::memcpy(c.in_data, data, n);
+      NProc* w = std::exchange(c.waiter, nullptr);
+      count(c, n);
+      machine->make_ready(w);
+      return;
+    }
+    c.waiter = this;
+    c.waiter_out = true;
+    c.out_data = data;
+    c.n = n;
+    if (c.alter && c.alter->wait == Wait::alt) machine->make_ready(c.alter);
+    machine->block(this, Wait::out, &static_cast<NChannel&>(ch));
+  }
+
+  void in(Channel& ch, void* data, std::size_t n) override {
+    Core& c = core_of(ch, false);
+    if (c.waiter) {
+      if (!c.waiter_out) throw RuntimeError(name_ + ": second inputter on channel '" + ch.name() + "'");
+      if (c.n != n) mismatch(ch, c.n, n);
+      if (n) std::memcpy(data, c.out_data, n);
+      NProc* w = std::exchange(c.waiter, nullptr);
+      count(c, n);
+      machine->make_ready(w);
+      return;
+    }
+    if (c.alter && c.alter != this)
+      throw RuntimeError(name_ + ": input on channel '" + ch.name() + "' while another process ALTs on it");
+    c.waiter = this;
+    c.waiter_out = false;
+    c.in_data = data;
+    c.n = n;
+    machine->block(this, Wait::in, &static_cast<NChannel&>(ch));
+  }
+
+  std::uint64_t deadline_us(Ticks t) const { return prio == Priority::high ? t : t * us_per_low_tick; }
+
+  std::size_t alt(const Guard* g, std::size_t n) override {
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) any |= g[i].enabled;
+    if (!any) throw RuntimeError(name_ + ": ALT with no enabled guard (would be STOP)");
+    for (;;) {
+      bool have_timeout = false;
+      std::uint64_t earliest = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!g[i].enabled) continue;
+        switch (g[i].kind) {
+          case Guard::Kind::skip: return i;
+          case Guard::Kind::timeout: {
+            const std::uint64_t d = deadline_us(g[i].after);
+            if (machine->clock_us >= d) return i;
+            if (!have_timeout || d < earliest) earliest = d;
+            have_timeout = true;
+            break;
+          }
+          case Guard::Kind::input: {
+            Core& c = core_of(*g[i].channel, false);
+            if (c.waiter && c.waiter_out) return i;
+            if (c.waiter) throw RuntimeError(name_ + ": ALT on channel '" + g[i].channel->name() + "' while another process inputs from it");
+            if (c.alter && c.alter != this) throw RuntimeError(name_ + ": two processes ALT on channel '" + g[i].channel->name() + "'");
+            break;
+          }
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i)
+        if (g[i].enabled && g[i].kind == Guard::Kind::input) core_of(*g[i].channel, false).alter = this;
+      if (have_timeout) machine->add_timer(this, earliest);
+      try {
+        machine->block(this, Wait::alt, nullptr);
+      } catch (...) {
+        for (std::size_t i = 0; i < n; ++i)
+          if (g[i].enabled && g[i].kind == Guard::Kind::input) static_cast<NChannel*>(g[i].channel)->core->alter = nullptr;
+        throw;
+      }
+      for (std::size_t i = 0; i < n; ++i)
+        if (g[i].enabled && g[i].kind == Guard::Kind::input) core_of(*g[i].channel, false).alter = nullptr;
+    }
+  }
+
+  Ticks timer() override { return prio == Priority::high ? machine->clock_us : machine->clock_us / us_per_low_tick; }
+  void wait_until(Ticks t) override {
+    const std::uint64_t d = deadline_us(t);
+    if (machine->clock_us >= d) return;
+    machine->add_timer(this, d);
+    machine->block(this, Wait::timer, nullptr);
+  }
+  std::uint64_t now_ps() override { return machine->clock_us * 1'000'000; }
+
+  void charge(const rt::OpCounts& ops) override { proc->st.ops += ops; }
+  void charge_cycles(std::uint64_t cycles) override { proc->st.raw_cycles += cycles; }
+  void set_precision(Precision p) override { precision_ = p; }
+  Precision precision() const override { return precision_; }
+
+  void* allocate(std::size_t bytes, Memory where) override { return proc->allocate(bytes, where); }
+  void deallocate(void* p) override { proc->deallocate(p); }
+
+  void spawn(Priority p, std::string name, ProcessBody body) override { machine->spawn(proc, p, std::move(name), std::move(body)); }
+  Channel& make_channel(std::string name) override { return proc->make_channel(std::move(name)); }
+  Channel& link_out(int l) override { return proc->link_out(l); }
+  Channel& link_in(int l) override { return proc->link_in(l); }
+
+  NativeMachine::Impl* machine;
+  NProcessor* proc;
+  Priority prio;
+  std::string name_;
+  NativeCoroutine co;
+  Precision precision_ = Precision::single_length;
+  Wait wait = Wait::none;
+  bool queued = false;
+  const NChannel* wait_ch = nullptr;
+  std::uint64_t wait_gen = 0;
+  bool killed = false;
+};
+
+}  // namespace
+
+NProc* NativeMachine::Impl::spawn(NProcessor* on, Priority p, std::string name, ProcessBody body) {
+  procs.push_back(std::make_unique<NProc>(this, on, p, std::move(name), std::move(body)));
+  ++on->st.processes_spawned;
+  NProc* np = procs.back().get();
+  make_ready(np);
+  return np;
+}
+
+void NativeMachine::Impl::make_ready(NProc* p) {
+  p->wait = Wait::none;
+  p->wait_ch = nullptr;
+  ++p->wait_gen;  // any timer entry of the old wait is stale now
+  if (p->queued) return;
+  p->queued = true;
+  ready[static_cast<int>(p->prio)].push_back(p);
+}
+
+void NativeMachine::Impl::block(NProc* p, Wait w, const NChannel* ch) {
+  if (p->killed) throw Killed{};
+  p->wait = w;
+  p->wait_ch = ch;
+  p->co.suspend();
+  if (p->killed) throw Killed{};
+}
+
+void NativeMachine::Impl::add_timer(NProc* p, std::uint64_t deadline_us) {
+  timers.push({deadline_us, timer_seq++, p, p->wait_gen});
+}
+
+std::string NativeMachine::Impl::describe(const NProc* p) const {
+  switch (p->wait) {
+    case Wait::in: return p->name() + ": in on '" + p->wait_ch->name() + "'";
+    case Wait::out: return p->name() + ": out on '" + p->wait_ch->name() + "'";
+    case Wait::alt: return p->name() + ": ALT";
+    case Wait::timer: return p->name() + ": timer";
+    case Wait::none: break;
+  }
+  return p->name() + ": ready";
+}
+
+NativeRunResult NativeMachine::Impl::run() {
+  for (;;) {
+    NProc* p = nullptr;
+    for (auto& q : ready) {
+      if (!q.empty()) {
+        p = q.front();
+        q.pop_front();
+        break;
+      }
+    }
+    if (!p) {
+      // Nothing ready: move the clock to the earliest live timer deadline.
+      bool woke = false;
+      while (!timers.empty()) {
+        TimerEntry e = timers.top();
+        if (e.gen != e.proc->wait_gen || (e.proc->wait != Wait::timer && e.proc->wait != Wait::alt)) {
+          timers.pop();
+          continue;
+        }
+        if (woke && e.deadline_us > clock_us) break;
+        timers.pop();
+        if (e.deadline_us > clock_us) clock_us = e.deadline_us;
+        make_ready(e.proc);
+        woke = true;
+      }
+      if (!woke) break;
+      continue;
+    }
+    p->queued = false;
+    p->co.resume();
+    if (p->co.finished()) {
+      ++p->proc->st.processes_finished;
+      if (auto e = p->co.take_error()) {
+        try {
+          std::rethrow_exception(e);
+        } catch (const Killed&) {
+        }
+      }
+    }
+  }
+  NativeRunResult r;
+  r.high_ticks = clock_us;
+  r.finished = true;
+  for (auto& p : procs) {
+    if (!p->co.finished()) {
+      r.finished = false;
+      r.blocked.push_back(describe(p.get()));
+    }
+  }
+  return r;
+}
+
+NativeMachine::NativeMachine(NativeOptions options) : impl_(std::make_unique<Impl>(options)) {}
+
+NativeMachine::~NativeMachine() {
+  // Unwind every blocked process so the objects on its stack are destroyed.
+  impl_->destroying = true;
+  for (auto& p : impl_->procs) {
+    for (int tries = 0; tries < 16 && p->co.started() && !p->co.finished(); ++tries) {
+      p->killed = true;
+      p->co.resume();
+      p->co.take_error();
+    }
+  }
+  impl_->procs.clear();
+}
+
+Processor& NativeMachine::add_processor(std::string name, NativeProcessorConfig config) {
+  for (auto& p : impl_->processors)
+    if (p->name() == name) throw RuntimeError("native machine: processor '" + name + "' added twice");
+  impl_->processors.push_back(std::make_unique<NProcessor>(impl_.get(), std::move(name), config));
+  return *impl_->processors.back();
+}
+
+void NativeMachine::connect(Processor& a, int link_a, Processor& b, int link_b) {
+  auto* pa = dynamic_cast<NProcessor*>(&a);
+  auto* pb = dynamic_cast<NProcessor*>(&b);
+  if (!pa || !pb || pa->machine != impl_.get() || pb->machine != impl_.get())
+    throw RuntimeError("native machine: connect() of a processor from another machine");
+  NChannel& ao = pa->link(link_a, true);
+  NChannel& ai = pa->link(link_a, false);
+  NChannel& bo = pb->link(link_b, true);
+  NChannel& bi = pb->link(link_b, false);
+  if (&ao == &bo) throw RuntimeError("native machine: link " + std::to_string(link_a) + " of " + a.name() + " connected to itself");
+  if (ao.core || bo.core)
+    throw RuntimeError("native machine: link " + std::to_string(ao.core ? link_a : link_b) + " of " +
+                       (ao.core ? a.name() : b.name()) + " is already connected");
+  auto mk = [&](NChannel& o, NChannel& i) {
+    impl_->link_cores.push_back(std::make_unique<Core>());
+    Core* c = impl_->link_cores.back().get();
+    c->out_end = &o;
+    c->in_end = &i;
+    o.core = i.core = c;
+  };
+  mk(ao, bi);
+  mk(bo, ai);
+}
+
+NativeRunResult NativeMachine::run() { return impl_->run(); }
+
+Ticks NativeMachine::high_ticks() const { return impl_->clock_us; }
+
+}  // namespace transray::runtime

@@ -1,0 +1,1 @@
+transray_unit_test(NAME runtime_native_test SOURCES native_runtime_test.cpp LIBS transray_runtime)
