@@ -1,0 +1,620 @@
+#include "platform/config.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace transray::hw::platform {
+
+using nlohmann::json;
+
+const char* to_string(Topology) { return "torus"; }
+const char* to_string(Strategy s) { return s == Strategy::farm ? "farm" : "distributed"; }
+const char* to_string(Subdivision s) { return s == Subdivision::adaptive ? "adaptive" : "uniform"; }
+const char* to_string(LinkProtocol p) { return p == LinkProtocol::ds ? "ds" : "os"; }
+const char* to_string(Fidelity f) {
+  return f == Fidelity::bit ? "bit" : f == Fidelity::character ? "character" : "message";
+}
+const char* to_string(LinkUse u) {
+  switch (u) {
+    case LinkUse::router_x: return "row router";
+    case LinkUse::router_y: return "column router";
+    case LinkUse::worker: return "worker";
+    case LinkUse::east: return "east";
+    case LinkUse::west: return "west";
+    case LinkUse::north: return "north";
+    case LinkUse::south: return "south";
+    case LinkUse::cross: return "other router";
+    case LinkUse::lbu_switch: return "LBU crossbar";
+    case LinkUse::display_switch: return "display switch";
+  }
+  return "?";
+}
+
+namespace {
+
+// A value that does not fit its field: the reason, without the key (the caller adds it).
+struct BadValue {
+  std::string why;
+};
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+std::string trim(std::string s) {
+  auto sp = [](unsigned char c) { return std::isspace(c) != 0; };
+  while (!s.empty() && sp(s.back())) s.pop_back();
+  std::size_t i = 0;
+  while (i < s.size() && sp(s[i])) ++i;
+  return s.substr(i);
+}
+
+// Parses a whole string as a finite double ("20e6"); the unit suffix, if any, goes to `rest`.
+bool parse_real_prefix(const std::string& text, double& v, std::string& rest) {
+  const char* b = text.c_str();
+  char* e = nullptr;
+  errno = 0;
+  v = std::strtod(b, &e);
+  if (e == b || errno == ERANGE || !std::isfinite(v)) return false;
+  rest = trim(std::string(e));
+  return true;
+}
+
+long long parse_integer_text(const std::string& text) {
+  const std::string t = trim(text);
+  const char* b = t.c_str();
+  char* e = nullptr;
+  errno = 0;
+  long long v = std::strtoll(b, &e, 10);
+  if (t.empty() || *e != '\0' || errno == ERANGE) throw BadValue{"expected an integer, got " + q(text)};
+  return v;
+}
+
+int to_int(long long v) {
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw BadValue{"integer " + std::to_string(v) + " is out of range"};
+  return static_cast<int>(v);
+}
+
+// Sizes: "8388608", "8e6", "512KiB", "8MiB", "4 KB".
+std::uint64_t parse_bytes_text(const std::string& text) {
+  double v;
+  std::string unit;
+  if (!parse_real_prefix(trim(text), v, unit))
+    throw BadValue{"expected a byte count (e.g. 8388608, 512KiB, 8MiB), got " + q(text)};
+  double scale = 1;
+  if (unit.empty() || unit == "B") scale = 1;
+  else if (unit == "KiB") scale = 1024.0;
+  else if (unit == "MiB") scale = 1024.0 * 1024;
+  else if (unit == "GiB") scale = 1024.0 * 1024 * 1024;
+  else if (unit == "KB" || unit == "kB") scale = 1e3;
+  else if (unit == "MB") scale = 1e6;
+  else if (unit == "GB") scale = 1e9;
+  else throw BadValue{"unknown size unit " + q(unit) + " (B, KiB, MiB, GiB, KB, MB, GB)"};
+  double b = v * scale;
+  if (b < 0) throw BadValue{"a byte count cannot be negative, got " + q(text)};
+  if (b != std::floor(b) || b > 1.8e19) throw BadValue{"expected a whole byte count, got " + q(text)};
+  return static_cast<std::uint64_t>(b);
+}
+
+// Durations: seconds as a number, or a number with a unit ("10us", "2 ms", "1e-5s").
+double parse_duration_text(const std::string& text) {
+  double v;
+  std::string unit;
+  if (!parse_real_prefix(trim(text), v, unit))
+    throw BadValue{"expected a duration (seconds, or with a unit: 10us, 2ms), got " + q(text)};
+  // Divide by the exact power of ten so "10us" is the same double as 10e-6.
+  double per_second;
+  if (unit.empty() || unit == "s") per_second = 1;
+  else if (unit == "ms") per_second = 1e3;
+  else if (unit == "us") per_second = 1e6;
+  else if (unit == "ns") per_second = 1e9;
+  else if (unit == "ps") per_second = 1e12;
+  else throw BadValue{"unknown time unit " + q(unit) + " (s, ms, us, ns, ps)"};
+  return v / per_second;
+}
+
+double parse_real_text(const std::string& text) {
+  double v;
+  std::string rest;
+  if (!parse_real_prefix(trim(text), v, rest) || !rest.empty())
+    throw BadValue{"expected a number, got " + q(text)};
+  return v;
+}
+
+bool parse_bool_text(const std::string& text) {
+  std::string t = trim(text);
+  if (t == "true" || t == "1" || t == "yes" || t == "on") return true;
+  if (t == "false" || t == "0" || t == "no" || t == "off") return false;
+  throw BadValue{"expected true or false, got " + q(text)};
+}
+
+std::string json_text(const json& j) { return j.dump(); }
+
+// One configurable field: how to set it from JSON and from text, and read it back.
+struct Field {
+  std::string key;
+  std::function<void(Config&, const json&)> set_json;
+  std::function<void(Config&, const std::string&)> set_text;
+  std::function<json(const Config&)> get;
+};
+
+template <class Acc>
+Field int_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (j.is_number_integer()) { acc(c) = to_int(j.get<long long>()); return; }
+            if (j.is_number_float()) {
+              double d = j.get<double>();
+              if (d == std::floor(d) && std::fabs(d) < 2e9) { acc(c) = static_cast<int>(d); return; }
+            }
+            throw BadValue{"expected an integer, got " + json_text(j)};
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = to_int(parse_integer_text(t)); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class Acc>
+Field bytes_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (j.is_number_unsigned()) { acc(c) = j.get<std::uint64_t>(); return; }
+            if (j.is_number_integer()) throw BadValue{"a byte count cannot be negative, got " + json_text(j)};
+            if (j.is_number_float() || j.is_string()) {
+              acc(c) = parse_bytes_text(j.is_string() ? j.get<std::string>() : json_text(j));
+              return;
+            }
+            throw BadValue{"expected a byte count, got " + json_text(j)};
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = parse_bytes_text(t); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class Acc>
+Field real_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (!j.is_number()) throw BadValue{"expected a number, got " + json_text(j)};
+            acc(c) = j.get<double>();
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = parse_real_text(t); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class Acc>
+Field duration_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (j.is_number()) { acc(c) = j.get<double>(); return; }
+            if (j.is_string()) { acc(c) = parse_duration_text(j.get<std::string>()); return; }
+            throw BadValue{"expected a duration (seconds, or a string such as \"10us\"), got " + json_text(j)};
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = parse_duration_text(t); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class Acc>
+Field bool_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (!j.is_boolean()) throw BadValue{"expected true or false, got " + json_text(j)};
+            acc(c) = j.get<bool>();
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = parse_bool_text(t); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class Acc>
+Field string_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (!j.is_string()) throw BadValue{"expected a string, got " + json_text(j)};
+            acc(c) = j.get<std::string>();
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = t; },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
+template <class E, class Acc>
+Field enum_field(std::string key, Acc acc, std::vector<E> values) {
+  auto from = [values](const std::string& t) {
+    std::string names;
+    for (E v : values) {
+      if (t == to_string(v)) return v;
+      names += (names.empty() ? "" : ", ") + std::string(to_string(v));
+    }
+    throw BadValue{"expected one of " + names + ", got " + q(t)};
+  };
+  return {key,
+          [acc, from](Config& c, const json& j) {
+            if (!j.is_string()) throw BadValue{"expected a string, got " + json_text(j)};
+            acc(c) = from(j.get<std::string>());
+          },
+          [acc, from](Config& c, const std::string& t) { acc(c) = from(trim(t)); },
+          [acc](const Config& c) { return json(to_string(acc(const_cast<Config&>(c)))); }};
+}
+
+#define TR_ACC(path) [](Config& c) -> auto& { return c.path; }
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> f = {
+      string_field("name", TR_ACC(name)),
+      string_field("description", TR_ACC(description)),
+      int_field("grid.rows", TR_ACC(grid.rows)),
+      int_field("grid.cols", TR_ACC(grid.cols)),
+      enum_field<Topology>("topology", TR_ACC(topology), {Topology::torus}),
+      int_field("routers_per_worker", TR_ACC(routers_per_worker)),
+      enum_field<Strategy>("strategy", TR_ACC(strategy), {Strategy::distributed, Strategy::farm}),
+      enum_field<Subdivision>("subdivision", TR_ACC(subdivision),
+                              {Subdivision::uniform, Subdivision::adaptive}),
+      duration_field("quantum", TR_ACC(quantum)),
+      enum_field<LinkProtocol>("link.protocol", TR_ACC(link.protocol), {LinkProtocol::os, LinkProtocol::ds}),
+      real_field("link.rate", TR_ACC(link.rate)),
+      enum_field<Fidelity>("link.fidelity", TR_ACC(link.fidelity),
+                           {Fidelity::message, Fidelity::character, Fidelity::bit}),
+      real_field("link.os_ack_delay_bits", TR_ACC(link.os_ack_delay_bits)),
+      real_field("link.os_gap_bits", TR_ACC(link.os_gap_bits)),
+      real_field("t800.clock_hz", TR_ACC(t800.clock_hz)),
+      bytes_field("t800.onchip_bytes", TR_ACC(t800.onchip_bytes)),
+      bytes_field("t800.external_memory_bytes", TR_ACC(t800.external_memory_bytes)),
+      int_field("t800.wait_states", TR_ACC(t800.wait_states)),
+      int_field("crossbar.ports", TR_ACC(crossbar.ports)),
+      real_field("crossbar.hop_delay_bits", TR_ACC(crossbar.hop_delay_bits)),
+      duration_field("crossbar.config_seconds", TR_ACC(crossbar.config_seconds)),
+      duration_field("ctrlbus.word_seconds", TR_ACC(ctrlbus.word_seconds)),
+      duration_field("ctrlbus.arbitration_seconds", TR_ACC(ctrlbus.arbitration_seconds)),
+      bool_field("lbu.enabled", TR_ACC(lbu.enabled)),
+      duration_field("lbu.poll_seconds", TR_ACC(lbu.poll_seconds)),
+      real_field("lbu.disparity", TR_ACC(lbu.disparity)),
+      int_field("lbu.min_load", TR_ACC(lbu.min_load)),
+      int_field("lbu.max_transfer_rays", TR_ACC(lbu.max_transfer_rays)),
+      int_field("display.switch_ports", TR_ACC(display.switch_ports)),
+      int_field("display.links", TR_ACC(display.links)),
+      duration_field("display.poll_seconds", TR_ACC(display.poll_seconds)),
+      int_field("farm.chunk_pixels", TR_ACC(farm.chunk_pixels)),
+      int_field("router.buffers_per_class", TR_ACC(router.buffers_per_class)),
+      int_field("regions.subregions_per_worker", TR_ACC(regions.subregions_per_worker)),
+  };
+  return f;
+}
+#undef TR_ACC
+
+const Field* find_field(const std::string& key) {
+  for (auto& f : fields())
+    if (f.key == key) return &f;
+  return nullptr;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string unknown_key_message(const std::string& key) {
+  std::string msg = "unknown key " + q(key);
+  // A group name given a scalar ("grid": 8) or a near miss ("grid.row").
+  std::vector<std::string> under;
+  for (auto& f : fields())
+    if (f.key.rfind(key + ".", 0) == 0) under.push_back(f.key);
+  if (!under.empty()) {
+    msg += " (a group: its fields are";
+    for (auto& u : under) msg += " " + u;
+    return msg + ")";
+  }
+  std::string best;
+  std::size_t bd = 4;
+  for (auto& f : fields()) {
+    std::size_t d = edit_distance(key, f.key);
+    if (d < bd) bd = d, best = f.key;
+  }
+  if (!best.empty()) msg += " (did you mean " + best + "?)";
+  return msg;
+}
+
+void load_object(Config& c, const json& obj, const std::string& prefix, const std::string& origin) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    const Field* f = find_field(key);
+    if (!f) {
+      if (it->is_object()) {
+        load_object(c, *it, key, origin);
+        continue;
+      }
+      throw ConfigError(origin + ": " + unknown_key_message(key));
+    }
+    try {
+      f->set_json(c, *it);
+    } catch (const BadValue& e) {
+      throw ConfigError(origin + ": field " + key + ": " + e.why);
+    }
+    c.set_by[key] = origin;
+  }
+}
+
+// 1-based line and column of a byte offset, for JSON syntax errors.
+std::pair<int, int> line_column(const std::string& text, std::size_t byte) {
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') ++line, col = 1;
+    else ++col;
+  }
+  return {line, col};
+}
+
+
+void push_ring(std::vector<LinkUse>& v, int k, LinkUse a, LinkUse b) {
+  if (k >= 2) v.push_back(a);
+  if (k >= 3) v.push_back(b);
+}
+
+std::string field_origin(const Config& c, const std::string& key) {
+  auto it = c.set_by.find(key);
+  return it == c.set_by.end() ? "default" : it->second;
+}
+
+[[noreturn]] void refuse(const Config& c, const std::string& key, const std::string& why) {
+  throw ConfigError(key + " (from " + field_origin(c, key) + "): " + why);
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<std::string> field_keys() {
+  std::vector<std::string> k;
+  for (auto& f : fields()) k.push_back(f.key);
+  return k;
+}
+
+void set_field(Config& config, const std::string& key, const std::string& value,
+               const std::string& origin) {
+  const Field* f = find_field(key);
+  if (!f) throw ConfigError(origin + " " + key + "=" + value + ": " + unknown_key_message(key));
+  try {
+    f->set_text(config, value);
+  } catch (const BadValue& e) {
+    throw ConfigError(origin + " " + key + "=" + value + ": " + e.why);
+  }
+  config.set_by[key] = origin;
+}
+
+Config load_config_string(const std::string& text, const std::string& origin) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    auto [line, col] = line_column(text, e.byte > 0 ? e.byte - 1 : 0);
+    std::string what = e.what();
+    // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 5: ..."
+    auto p = what.find(": ");
+    if (p != std::string::npos && what.find("parse error") < p) what = what.substr(p + 2);
+    throw ConfigError(origin + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                      ": malformed JSON: " + what);
+  }
+  if (!j.is_object()) throw ConfigError(origin + ": expected a JSON object of configuration fields");
+  Config c;
+  load_object(c, j, "", origin);
+  return c;
+}
+
+Config load_config_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open architecture file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return load_config_string(ss.str(), path);
+}
+
+json to_json(const Config& config) {
+  json out = json::object();
+  for (auto& f : fields()) {
+    json* node = &out;
+    std::string key = f.key;
+    std::size_t p;
+    while ((p = key.find('.')) != std::string::npos) {
+      node = &(*node)[key.substr(0, p)];
+      key = key.substr(p + 1);
+    }
+    (*node)[key] = f.get(config);
+  }
+  return out;
+}
+
+const std::vector<std::string>& override_options() {
+  static const std::vector<std::string> o = {"--set",  "--grid",      "--strategy", "--routers",
+                                             "--link", "--link-rate", "--fidelity"};
+  return o;
+}
+
+std::optional<std::pair<int, int>> parse_grid(const std::string& text) {
+  auto x = text.find_first_of("xX");
+  if (x == std::string::npos || x == 0 || x + 1 >= text.size()) return std::nullopt;
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 6 &&
+           std::all_of(s.begin(), s.end(), [](unsigned char ch) { return std::isdigit(ch) != 0; });
+  };
+  std::string r = text.substr(0, x), c = text.substr(x + 1);
+  if (!digits(r) || !digits(c)) return std::nullopt;
+  return std::make_pair(std::stoi(r), std::stoi(c));
+}
+
+void apply_overrides(Config& config, const std::vector<Override>& overrides) {
+  for (auto& o : overrides) {
+    if (o.option == "--set") {
+      auto eq = o.value.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw ConfigError("--set " + q(o.value) + ": expected KEY=VALUE (e.g. --set grid.rows=4)");
+      set_field(config, trim(o.value.substr(0, eq)), o.value.substr(eq + 1), "--set");
+    } else if (o.option == "--grid") {
+      auto g = parse_grid(o.value);
+      if (!g) throw ConfigError("--grid " + q(o.value) + ": expected ROWSxCOLS (e.g. 8x8)");
+      set_field(config, "grid.rows", std::to_string(g->first), "--grid");
+      set_field(config, "grid.cols", std::to_string(g->second), "--grid");
+    } else if (o.option == "--strategy") {
+      set_field(config, "strategy", o.value, "--strategy");
+    } else if (o.option == "--routers") {
+      set_field(config, "routers_per_worker", o.value, "--routers");
+    } else if (o.option == "--link") {
+      set_field(config, "link.protocol", o.value, "--link");
+    } else if (o.option == "--link-rate") {
+      set_field(config, "link.rate", o.value, "--link-rate");
+    } else if (o.option == "--fidelity") {
+      set_field(config, "link.fidelity", o.value, "--fidelity");
+    } else {
+      throw ConfigError("unknown machine option " + q(o.option));
+    }
+  }
+}
+
+Config load_machine(const std::string& arch_path, const std::vector<Override>& overrides) {
+  Config c = load_config_file(arch_path);
+  apply_overrides(c, overrides);
+  validate(c);
+  return c;
+}
+
+std::vector<TransputerLinks> node_wiring(const Config& c) {
+  const int kx = c.grid.cols, ky = c.grid.rows;
+  std::vector<TransputerLinks> nodes;
+  TransputerLinks worker{"worker", {}};
+  if (c.routers_per_worker == 0) {
+    push_ring(worker.links, kx, LinkUse::east, LinkUse::west);
+    push_ring(worker.links, ky, LinkUse::north, LinkUse::south);
+  } else if (c.routers_per_worker == 1) {
+    worker.links.push_back(LinkUse::router_x);
+  } else {
+    for (int r = 0; r < c.routers_per_worker; ++r)
+      worker.links.push_back(r % 2 == 0 ? LinkUse::router_x : LinkUse::router_y);
+  }
+  worker.links.push_back(LinkUse::lbu_switch);
+  worker.links.push_back(LinkUse::display_switch);
+  nodes.push_back(worker);
+  if (c.routers_per_worker == 1) {
+    TransputerLinks r{"router", {LinkUse::worker}};
+    push_ring(r.links, kx, LinkUse::east, LinkUse::west);
+    push_ring(r.links, ky, LinkUse::north, LinkUse::south);
+    nodes.push_back(r);
+  } else if (c.routers_per_worker >= 2) {
+    TransputerLinks rx{"row router", {LinkUse::worker}};
+    push_ring(rx.links, kx, LinkUse::east, LinkUse::west);
+    rx.links.push_back(LinkUse::cross);
+    TransputerLinks ry{"column router", {LinkUse::worker}};
+    push_ring(ry.links, ky, LinkUse::north, LinkUse::south);
+    ry.links.push_back(LinkUse::cross);
+    nodes.push_back(rx);
+    nodes.push_back(ry);
+  }
+  return nodes;
+}
+
+void validate(const Config& c) {
+  constexpr int links_per_t800 = 4;
+  if (c.grid.rows < 1) refuse(c, "grid.rows", "the grid needs at least one row, got " + std::to_string(c.grid.rows));
+  if (c.grid.cols < 1) refuse(c, "grid.cols", "the grid needs at least one column, got " + std::to_string(c.grid.cols));
+  if (static_cast<long long>(c.grid.rows) * c.grid.cols > 65536)
+    refuse(c, "grid.rows", "at most 65536 workers, got " + std::to_string(c.grid.rows) + "x" +
+                               std::to_string(c.grid.cols));
+  if (c.routers_per_worker < 0)
+    refuse(c, "routers_per_worker", "cannot be negative, got " + std::to_string(c.routers_per_worker));
+  if (c.routers_per_worker > 2) {
+    refuse(c, "routers_per_worker",
+           std::to_string(c.routers_per_worker) + " routers: the worker would need " +
+               std::to_string(c.routers_per_worker + 2) + " links (" +
+               std::to_string(c.routers_per_worker) +
+               " to its routers, 1 to the LBU crossbar, 1 to the display switch) but a T800 has 4");
+  }
+  const std::string grid = std::to_string(c.grid.rows) + "x" + std::to_string(c.grid.cols) + " torus";
+  for (auto& t : node_wiring(c)) {
+    if (static_cast<int>(t.links.size()) <= links_per_t800) continue;
+    std::string uses;
+    for (auto u : t.links) uses += (uses.empty() ? "" : ", ") + std::string(to_string(u));
+    std::string hint = c.routers_per_worker < 2
+                           ? "; use routers_per_worker = 2 (one router per ring dimension)"
+                           : "";
+    refuse(c, "routers_per_worker",
+           std::to_string(c.routers_per_worker) + " router(s) per worker on a " + grid + ": each " +
+               t.role + " needs " + std::to_string(t.links.size()) + " links (" + uses +
+               ") but a T800 has 4" + hint);
+  }
+  if (!(c.quantum > 0) || !std::isfinite(c.quantum))
+    refuse(c, "quantum", "must be a positive duration, got " + num(c.quantum));
+  if (!(c.link.rate > 0) || !std::isfinite(c.link.rate))
+    refuse(c, "link.rate", "must be a positive bit rate (bits per second), got " + num(c.link.rate));
+  if (!(c.link.os_ack_delay_bits >= 0) || !std::isfinite(c.link.os_ack_delay_bits))
+    refuse(c, "link.os_ack_delay_bits", "must be zero or more bit times, got " + num(c.link.os_ack_delay_bits));
+  if (!(c.link.os_gap_bits >= 0) || !std::isfinite(c.link.os_gap_bits))
+    refuse(c, "link.os_gap_bits", "must be zero or more bit times, got " + num(c.link.os_gap_bits));
+  if (!(c.t800.clock_hz > 0) || !std::isfinite(c.t800.clock_hz))
+    refuse(c, "t800.clock_hz", "must be a positive frequency, got " + num(c.t800.clock_hz));
+  if (c.t800.onchip_bytes == 0) refuse(c, "t800.onchip_bytes", "must be positive");
+  if (c.t800.external_memory_bytes == 0) refuse(c, "t800.external_memory_bytes", "must be positive");
+  if (c.t800.wait_states < 0)
+    refuse(c, "t800.wait_states", "cannot be negative, got " + std::to_string(c.t800.wait_states));
+  if (c.crossbar.ports < c.workers())
+    refuse(c, "crossbar.ports",
+           std::to_string(c.crossbar.ports) + " ports cannot connect " + std::to_string(c.workers()) +
+               " workers (one LBU link each)");
+  if (!(c.crossbar.hop_delay_bits >= 0) || !std::isfinite(c.crossbar.hop_delay_bits))
+    refuse(c, "crossbar.hop_delay_bits", "must be zero or more bit times, got " + num(c.crossbar.hop_delay_bits));
+  if (!(c.crossbar.config_seconds >= 0) || !std::isfinite(c.crossbar.config_seconds))
+    refuse(c, "crossbar.config_seconds", "must be zero or more, got " + num(c.crossbar.config_seconds));
+  if (!(c.ctrlbus.word_seconds > 0) || !std::isfinite(c.ctrlbus.word_seconds))
+    refuse(c, "ctrlbus.word_seconds", "must be positive, got " + num(c.ctrlbus.word_seconds));
+  if (!(c.ctrlbus.arbitration_seconds >= 0) || !std::isfinite(c.ctrlbus.arbitration_seconds))
+    refuse(c, "ctrlbus.arbitration_seconds", "must be zero or more, got " + num(c.ctrlbus.arbitration_seconds));
+  if (!(c.lbu.poll_seconds > 0) || !std::isfinite(c.lbu.poll_seconds))
+    refuse(c, "lbu.poll_seconds", "must be positive, got " + num(c.lbu.poll_seconds));
+  if (!(c.lbu.disparity >= 1) || !std::isfinite(c.lbu.disparity))
+    refuse(c, "lbu.disparity", "must be at least 1 (a ratio of loads), got " + num(c.lbu.disparity));
+  if (c.lbu.min_load < 0) refuse(c, "lbu.min_load", "cannot be negative, got " + std::to_string(c.lbu.min_load));
+  if (c.lbu.max_transfer_rays < 1)
+    refuse(c, "lbu.max_transfer_rays", "must be at least 1, got " + std::to_string(c.lbu.max_transfer_rays));
+  if (c.display.links < 1 || c.display.links > 2)
+    refuse(c, "display.links",
+           "the display transputer has 4 links: 1 to the frame buffer, 1 to program the display switch, "
+           "so 1 or 2 on the switch; got " + std::to_string(c.display.links));
+  if (c.display.switch_ports < c.workers() + c.display.links)
+    refuse(c, "display.switch_ports",
+           std::to_string(c.display.switch_ports) + " ports cannot connect " + std::to_string(c.workers()) +
+               " workers and " + std::to_string(c.display.links) + " display links");
+  if (!(c.display.poll_seconds > 0) || !std::isfinite(c.display.poll_seconds))
+    refuse(c, "display.poll_seconds", "must be positive, got " + num(c.display.poll_seconds));
+  if (c.farm.chunk_pixels < 1)
+    refuse(c, "farm.chunk_pixels", "must be at least 1, got " + std::to_string(c.farm.chunk_pixels));
+  if (c.router.buffers_per_class < 1)
+    refuse(c, "router.buffers_per_class", "must be at least 1, got " + std::to_string(c.router.buffers_per_class));
+  if (c.regions.subregions_per_worker < 1)
+    refuse(c, "regions.subregions_per_worker",
+           "must be at least 1, got " + std::to_string(c.regions.subregions_per_worker));
+}
+
+void check_databases_fit(const Config& c, const std::vector<std::uint64_t>& db_bytes) {
+  for (std::size_t w = 0; w < db_bytes.size(); ++w) {
+    if (db_bytes[w] <= c.t800.external_memory_bytes) continue;
+    const int cols = std::max(1, c.grid.cols);
+    refuse(c, "t800.external_memory_bytes",
+           "worker " + std::to_string(w) + " (row " + std::to_string(w / cols) + ", column " +
+               std::to_string(w % cols) + ") needs " + std::to_string(db_bytes[w]) +
+               " bytes for its region database but has " + std::to_string(c.t800.external_memory_bytes));
+  }
+}
+
+}  // namespace transray::hw::platform

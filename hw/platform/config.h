@@ -1,0 +1,200 @@
+#pragma once
+// The machine configuration: one parameter tree for the whole platform, read from a JSON
+// architecture file (hw/configs/*.json) with hierarchical keys ("grid.rows", "link.rate")
+// and overridden from the command line (--set key=value and the shorthands).  Nothing
+// here includes SystemC: the builder (hw/platform/builder.h) turns a validated Config
+// into modules, and the firmware reads the parts it needs.
+//
+// Every refusal is a ConfigError whose message names the file or field and why; the
+// command line turns it into exit status 2 before anything is written.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace transray::hw::platform {
+
+enum class Topology { torus };
+enum class Strategy { distributed, farm };
+enum class Subdivision { uniform, adaptive };
+enum class LinkProtocol { os, ds };
+enum class Fidelity { message, character, bit };
+
+const char* to_string(Topology);
+const char* to_string(Strategy);
+const char* to_string(Subdivision);
+const char* to_string(LinkProtocol);
+const char* to_string(Fidelity);
+
+struct GridConfig {
+  int rows = 8;
+  int cols = 8;
+};
+
+// One kind of link everywhere (worker-router, router-router, switch ports); the link
+// models take these to pick protocol, rate and fidelity.
+struct LinkConfig {
+  LinkProtocol protocol = LinkProtocol::os;
+  double rate = 20e6;               // bits per second on the wire
+  Fidelity fidelity = Fidelity::message;
+  double os_ack_delay_bits = 5.5;   // OS: ack leaves this long after the start bit
+  double os_gap_bits = 5.5;         // OS: next byte this long after the ack arrives
+};
+
+struct T800Config {
+  double clock_hz = 20e6;                          // T800-20
+  std::uint64_t onchip_bytes = 4096;               // fast on-chip RAM (workspace)
+  std::uint64_t external_memory_bytes = 8u << 20;  // per transputer (Supernode: 8 MB DRAM)
+  int wait_states = 1;                             // external memory: 3 + wait cycles a word
+};
+
+// The LBU switch (C004-like crossbar): one port per worker plus the master's.
+struct CrossbarConfig {
+  int ports = 72;
+  double hop_delay_bits = 1.75;    // C004: 1.6-2 bit times a hop
+  double config_seconds = 2e-6;    // settle time after a connect/disconnect command
+};
+
+struct CtrlbusConfig {
+  double word_seconds = 1e-6;          // one register read or write on the bus
+  double arbitration_seconds = 0.5e-6; // bus grant before a transfer
+};
+
+// Load-balancing unit (the master): polls worker loads over the control bus and, on a
+// disparity, connects two workers through the crossbar to move database and rays.
+struct LbuConfig {
+  bool enabled = true;
+  double poll_seconds = 2e-3;   // between two load sweeps
+  double disparity = 4.0;       // act when heaviest > disparity x lightest + min_load
+  int min_load = 8;             // queued rays below which a worker is never a donor
+  int max_transfer_rays = 64;   // rays moved in one balancing transfer
+};
+
+struct DisplayConfig {
+  int switch_ports = 72;        // display switch: one free link of every worker + display's
+  int links = 2;                // display transputer links on the display switch
+  double poll_seconds = 5e-3;   // between two sweeps over the workers
+};
+
+struct FarmConfig {
+  int chunk_pixels = 16;        // pixels handed out per work request
+};
+
+struct RouterConfig {
+  int buffers_per_class = 4;    // ray-message buffers per input link and dateline class
+};
+
+struct RegionsConfig {
+  int subregions_per_worker = 1;  // sub-regions = this x workers (a multiple, per the paper)
+};
+
+struct Config {
+  std::string name = "machine";
+  std::string description;
+  GridConfig grid;
+  Topology topology = Topology::torus;
+  int routers_per_worker = 2;
+  Strategy strategy = Strategy::distributed;
+  Subdivision subdivision = Subdivision::uniform;
+  double quantum = 10e-6;       // TLM global quantum, seconds
+  LinkConfig link;
+  T800Config t800;
+  CrossbarConfig crossbar;
+  CtrlbusConfig ctrlbus;
+  LbuConfig lbu;
+  DisplayConfig display;
+  FarmConfig farm;
+  RouterConfig router;
+  RegionsConfig regions;
+
+  int workers() const { return grid.rows * grid.cols; }
+
+  // Where each field was last set ("hw/configs/x.json", "--set", "--grid"); fields at
+  // their defaults are absent.  Only for messages.
+  std::map<std::string, std::string> set_by;
+};
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// ---- reading -------------------------------------------------------------------------
+
+// Parses a JSON architecture file; every key must name a field (unknown keys, wrong types
+// and malformed JSON are refused with the file name, and line/column for JSON syntax).
+// Keys may be nested objects or dotted ("grid.rows": 8); fields not given keep defaults.
+Config load_config_file(const std::string& path);
+Config load_config_string(const std::string& json_text, const std::string& origin);
+
+// Sets one field from text (typed by the field: "8", "20e6", "10us", "true", "os").
+// `origin` names where the setting came from ("--set", "--grid") for messages.
+void set_field(Config& config, const std::string& key, const std::string& value,
+               const std::string& origin = "--set");
+
+// Every field's key, in declaration order (docs, --help, tests).
+std::vector<std::string> field_keys();
+
+// The effective configuration as a nested JSON object (stats output, logs).
+nlohmann::json to_json(const Config& config);
+
+// ---- command-line overrides ----------------------------------------------------------
+
+// The machine options of `transray render`, in command-line order: each is a --set or a
+// shorthand (--grid RxC, --strategy, --routers N, --link os|ds, --link-rate, --fidelity).
+struct Override {
+  std::string option;  // "--set", "--grid", ...
+  std::string value;   // as typed
+};
+
+// Applies overrides in order (later ones win); shorthands expand to their fields.
+void apply_overrides(Config& config, const std::vector<Override>& overrides);
+
+// Loads `arch_path`, applies the overrides, validates: the one call the CLI makes.
+Config load_machine(const std::string& arch_path, const std::vector<Override>& overrides);
+
+// The option names apply_overrides understands, each taking one value.
+const std::vector<std::string>& override_options();
+
+// ---- validation ----------------------------------------------------------------------
+
+// What is wired to each link of one node's transputers (docs/machine.md "Node wiring").
+enum class LinkUse {
+  router_x,      // worker <-> its row router
+  router_y,      // worker <-> its column router
+  worker,        // router -> its worker
+  east, west,    // row ring neighbours (torus)
+  north, south,  // column ring neighbours (torus)
+  cross,         // row router <-> column router of the same node (dimension turn)
+  lbu_switch,    // worker -> the LBU crossbar
+  display_switch // worker -> the display switch
+};
+const char* to_string(LinkUse);
+
+struct TransputerLinks {
+  std::string role;               // "worker", "row router", "column router", "router"
+  std::vector<LinkUse> links;     // link 0, 1, ... in order
+};
+
+// Link allocation of one grid node (all nodes are alike on a torus).  Ring directions
+// collapse on short rings: a ring of 1 needs no link, a ring of 2 one link (both
+// neighbours are the same transputer), a ring of 3 or more two links.
+std::vector<TransputerLinks> node_wiring(const Config& config);
+
+// Refuses what cannot be built: zero grid, a transputer needing more than four links,
+// non-positive rates and clocks, too few switch ports, bad quantum, ...
+void validate(const Config& config);
+
+// Refuses a machine whose workers cannot hold their databases: `db_bytes[w]` is worker
+// w's restricted database (plus whatever the firmware keeps beside it).
+void check_databases_fit(const Config& config, const std::vector<std::uint64_t>& db_bytes);
+
+// Parses "RxC" (e.g. "8x8"); nullopt when malformed.
+std::optional<std::pair<int, int>> parse_grid(const std::string& text);
+
+}  // namespace transray::hw::platform

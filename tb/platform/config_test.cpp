@@ -1,0 +1,233 @@
+#define BOOST_TEST_MODULE platform_config
+#include <boost/test/unit_test.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "common/source_dir.h"
+#include "platform/config.h"
+
+using namespace transray::hw::platform;
+
+namespace transray::hw::platform {
+// Boost.Test prints values of failed checks.
+template <class E, class = decltype(to_string(E{}))>
+std::ostream& operator<<(std::ostream& os, E e) { return os << to_string(e); }
+}  // namespace transray::hw::platform
+
+namespace {
+std::string configs() { return transray::tb::source_dir() + "/hw/configs/"; }
+
+// The refusal's message, or "" if it was accepted.
+template <class F>
+std::string refusal(F f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+Config from(const std::string& json) {
+  Config c = load_config_string(json, "test.json");
+  return c;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(shipped_configs_load_and_validate) {
+  Config s = load_machine(configs() + "supernode64.json", {});
+  BOOST_TEST(s.name == "supernode64");
+  BOOST_TEST(s.grid.rows == 8);
+  BOOST_TEST(s.grid.cols == 8);
+  BOOST_TEST(s.workers() == 64);
+  BOOST_TEST(s.routers_per_worker == 2);
+  BOOST_TEST(s.link.protocol == LinkProtocol::os);
+  BOOST_TEST(s.link.rate == 20e6);
+  BOOST_TEST(s.link.fidelity == Fidelity::message);
+  BOOST_TEST(s.t800.clock_hz == 20e6);
+  BOOST_TEST(s.t800.external_memory_bytes == 8u * 1024 * 1024);
+  BOOST_TEST(s.crossbar.ports == 72);
+  BOOST_TEST(s.quantum == 10e-6);
+  BOOST_TEST(s.set_by.at("grid.rows") == configs() + "supernode64.json");
+  Config g2 = load_machine(configs() + "grid2x2.json", {});
+  BOOST_TEST(g2.workers() == 4);
+  Config g4 = load_machine(configs() + "grid4x4.json", {});
+  BOOST_TEST(g4.workers() == 16);
+}
+
+BOOST_AUTO_TEST_CASE(overrides_in_order_and_typed) {
+  Config c = load_machine(configs() + "supernode64.json",
+                          {{"--grid", "4x2"},
+                           {"--strategy", "farm"},
+                           {"--routers", "1"},
+                           {"--link", "ds"},
+                           {"--link-rate", "100e6"},
+                           {"--fidelity", "bit"},
+                           {"--set", "t800.external_memory_bytes=512KiB"},
+                           {"--set", "quantum=250ns"},
+                           {"--set", "lbu.enabled=false"},
+                           {"--set", "grid.cols=1"}});  // later wins over --grid
+  BOOST_TEST(c.grid.rows == 4);
+  BOOST_TEST(c.grid.cols == 1);
+  BOOST_TEST(c.strategy == Strategy::farm);
+  BOOST_TEST(c.routers_per_worker == 1);
+  BOOST_TEST(c.link.protocol == LinkProtocol::ds);
+  BOOST_TEST(c.link.rate == 100e6);
+  BOOST_TEST(c.link.fidelity == Fidelity::bit);
+  BOOST_TEST(c.t800.external_memory_bytes == 512u * 1024);
+  BOOST_TEST(c.quantum == 250e-9, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(!c.lbu.enabled);
+  BOOST_TEST(c.set_by.at("grid.cols") == "--set");
+  BOOST_TEST(c.set_by.at("grid.rows") == "--grid");
+}
+
+BOOST_AUTO_TEST_CASE(every_field_can_be_set_and_round_trips_through_json) {
+  Config c;
+  auto j = to_json(c);
+  // Every key is present in the JSON and reloading it gives the same JSON.
+  for (auto& k : field_keys()) {
+    nlohmann::json::json_pointer p("/" + [&] {
+      std::string s = k;
+      for (auto& ch : s) if (ch == '.') ch = '/';
+      return s;
+    }());
+    BOOST_TEST_CONTEXT(k) { BOOST_TEST(j.contains(p)); }
+  }
+  Config back = load_config_string(j.dump(), "round-trip");
+  BOOST_TEST(to_json(back) == j);
+}
+
+BOOST_AUTO_TEST_CASE(dotted_keys_are_accepted) {
+  Config c = from(R"({"grid.rows": 3, "grid": {"cols": 5}, "link.fidelity": "character"})");
+  BOOST_TEST(c.grid.rows == 3);
+  BOOST_TEST(c.grid.cols == 5);
+  BOOST_TEST(c.link.fidelity == Fidelity::character);
+}
+
+BOOST_AUTO_TEST_CASE(refuses_malformed_json_with_line_and_column) {
+  std::string m = refusal([] { from("{\n  \"grid\": {\"rows\": 8,,\n}"); });
+  BOOST_TEST(contains(m, "test.json:2:"), m);
+  BOOST_TEST(contains(m, "malformed JSON"), m);
+  BOOST_TEST(contains(refusal([] { from("[1, 2]"); }), "expected a JSON object"));
+  BOOST_TEST(contains(refusal([] { load_config_file("/nonexistent/x.json"); }), "/nonexistent/x.json: cannot open"));
+}
+
+BOOST_AUTO_TEST_CASE(refuses_unknown_keys) {
+  std::string m = refusal([] { from(R"({"grid": {"row": 8}})"); });
+  BOOST_TEST(contains(m, "test.json: unknown key 'grid.row'"), m);
+  BOOST_TEST(contains(m, "did you mean grid.rows"), m);
+  m = refusal([] { from(R"({"grid": 8})"); });
+  BOOST_TEST(contains(m, "unknown key 'grid'"), m);
+  BOOST_TEST(contains(m, "grid.rows"), m);
+  Config c;
+  m = refusal([&] { set_field(c, "link.speed", "20e6"); });
+  BOOST_TEST(contains(m, "unknown key 'link.speed'"), m);
+}
+
+BOOST_AUTO_TEST_CASE(refuses_wrong_types) {
+  BOOST_TEST(contains(refusal([] { from(R"({"grid": {"rows": "eight"}})"); }), "field grid.rows: expected an integer"));
+  BOOST_TEST(contains(refusal([] { from(R"({"grid": {"rows": 2.5}})"); }), "field grid.rows"));
+  BOOST_TEST(contains(refusal([] { from(R"({"strategy": "pipeline"})"); }), "expected one of distributed, farm"));
+  BOOST_TEST(contains(refusal([] { from(R"({"link": {"rate": "fast"}})"); }), "field link.rate: expected a number"));
+  BOOST_TEST(contains(refusal([] { from(R"({"quantum": "10 parsecs"})"); }), "unknown time unit"));
+  BOOST_TEST(contains(refusal([] { from(R"({"t800": {"external_memory_bytes": -1}})"); }), "cannot be negative"));
+  Config c;
+  BOOST_TEST(contains(refusal([&] { set_field(c, "lbu.enabled", "maybe"); }), "expected true or false"));
+  BOOST_TEST(contains(refusal([&] { set_field(c, "grid.rows", "8x"); }), "--set grid.rows=8x: expected an integer"));
+}
+
+BOOST_AUTO_TEST_CASE(refuses_zero_or_malformed_grid) {
+  auto grid = [](const std::string& g) {
+    return refusal([&] { load_machine(configs() + "grid2x2.json", {{"--grid", g}}); });
+  };
+  BOOST_TEST(contains(grid("0x4"), "grid.rows (from --grid): the grid needs at least one row"), grid("0x4"));
+  BOOST_TEST(contains(grid("4x0"), "grid.cols"));
+  BOOST_TEST(contains(grid("8"), "--grid '8': expected ROWSxCOLS"));
+  BOOST_TEST(contains(grid("x8"), "expected ROWSxCOLS"));
+  BOOST_TEST(contains(grid("4x-2"), "expected ROWSxCOLS"));
+  BOOST_TEST(contains(grid("4x4x4"), "expected ROWSxCOLS"));
+  BOOST_TEST(grid("3x5") == "");
+  BOOST_TEST(contains(refusal([] { validate(from(R"({"grid": {"rows": -2}})")); }),
+                      "grid.rows (from test.json)"));
+}
+
+BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
+  auto set = [](const std::string& kv) {
+    return refusal([&] { load_machine(configs() + "grid2x2.json", {{"--set", kv}}); });
+  };
+  BOOST_TEST(contains(set("link.rate=-20e6"), "link.rate (from --set): must be a positive bit rate"));
+  BOOST_TEST(contains(refusal([] { load_machine(configs() + "grid2x2.json", {{"--link-rate", "-5"}}); }),
+                      "link.rate (from --link-rate)"));
+  BOOST_TEST(contains(set("link.rate=0"), "link.rate"));
+  BOOST_TEST(contains(set("t800.clock_hz=0"), "t800.clock_hz"));
+  BOOST_TEST(contains(set("quantum=0"), "quantum"));
+  BOOST_TEST(contains(set("quantum=-1us"), "quantum"));
+  BOOST_TEST(contains(set("t800.wait_states=-1"), "t800.wait_states"));
+  BOOST_TEST(contains(set("lbu.disparity=0.5"), "lbu.disparity"));
+  BOOST_TEST(contains(set("farm.chunk_pixels=0"), "farm.chunk_pixels"));
+  BOOST_TEST(contains(set("router.buffers_per_class=0"), "router.buffers_per_class"));
+  BOOST_TEST(contains(set("display.links=3"), "display.links"));
+  BOOST_TEST(contains(set("rows=3"), "unknown key 'rows'"));
+  BOOST_TEST(contains(set("grid.rows"), "expected KEY=VALUE"));
+}
+
+BOOST_AUTO_TEST_CASE(link_budget_two_routers_fit_any_torus) {
+  for (auto g : {"1x1", "1x2", "2x2", "3x3", "8x8", "16x16"}) {
+    BOOST_TEST_CONTEXT(g) {
+      Config c = load_machine(configs() + "supernode64.json",
+                              {{"--grid", g}, {"--set", "crossbar.ports=256"}, {"--set", "display.switch_ports=258"}});
+      for (auto& t : node_wiring(c)) BOOST_TEST(t.links.size() <= 4u);
+    }
+  }
+  // 8x8 with two routers: worker, row router and column router use exactly 4 links each.
+  Config c = load_machine(configs() + "supernode64.json", {});
+  auto w = node_wiring(c);
+  BOOST_REQUIRE(w.size() == 3u);
+  BOOST_TEST(w[0].role == "worker");
+  BOOST_TEST(w[0].links.size() == 4u);
+  BOOST_TEST(w[1].links.size() == 4u);
+  BOOST_TEST(w[2].links.size() == 4u);
+}
+
+BOOST_AUTO_TEST_CASE(refuses_more_than_four_links) {
+  auto m = refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "1"}}); });
+  BOOST_TEST(contains(m, "routers_per_worker (from --routers)"), m);
+  BOOST_TEST(contains(m, "each router needs 5 links"), m);
+  BOOST_TEST(contains(m, "but a T800 has 4"), m);
+  m = refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "0"}}); });
+  BOOST_TEST(contains(m, "each worker needs 6 links"), m);
+  m = refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "3"}}); });
+  BOOST_TEST(contains(m, "would need 5 links"), m);
+  BOOST_TEST(contains(refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "-1"}}); }),
+                      "cannot be negative"));
+  // Short rings need fewer links: a 2x2 torus fits one router, or none.
+  BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "1"}}); }) == "");
+  BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "0"}}); }) == "");
+  BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "0"}, {"--grid", "2x3"}}); }) != "");
+  BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "1"}, {"--grid", "2x8"}}); }) == "");
+  BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "1"}, {"--grid", "3x3"}}); }) != "");
+}
+
+BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {
+  auto m = refusal([] { load_machine(configs() + "supernode64.json", {{"--grid", "9x9"}}); });
+  BOOST_TEST(contains(m, "crossbar.ports"), m);
+  m = refusal([] {
+    load_machine(configs() + "supernode64.json", {{"--grid", "9x9"}, {"--set", "crossbar.ports=81"}});
+  });
+  BOOST_TEST(contains(m, "display.switch_ports"), m);
+}
+
+BOOST_AUTO_TEST_CASE(refuses_database_larger_than_memory) {
+  Config c = load_machine(configs() + "grid2x2.json", {{"--set", "t800.external_memory_bytes=1000"}});
+  BOOST_TEST(refusal([&] { check_databases_fit(c, {10, 1000, 0, 999}); }) == "");
+  auto m = refusal([&] { check_databases_fit(c, {10, 1000, 1001, 999}); });
+  BOOST_TEST(contains(m, "t800.external_memory_bytes (from --set)"), m);
+  BOOST_TEST(contains(m, "worker 2 (row 1, column 0) needs 1001 bytes"), m);
+}
+
+BOOST_AUTO_TEST_CASE(unknown_override_option) {
+  Config c;
+  BOOST_TEST(contains(refusal([&] { apply_overrides(c, {{"--grd", "2x2"}}); }), "unknown machine option"));
+}
