@@ -33,6 +33,7 @@ std::string format_error(const std::string& file, int line, int column, const st
 NffError::NffError(std::string file, int line, int column, const std::string& message)
     : std::runtime_error(format_error(file, line, column, message)),
       file_(std::move(file)),
+      message_(message),
       line_(line),
       column_(column) {}
 
@@ -324,11 +325,17 @@ class Parser {
                               ", got " + shown(lex_.peek()));
     const dvec3 dir = cam.at - cam.from;
     if (dir == dvec3(0)) fail(seen[1], "camera 'at' equals 'from': no view direction");
-    const double ul = glm::length(cam.up), dl = glm::length(dir);
-    if (!(ul > 0)) fail(seen[2], "camera 'up' is the zero vector");
-    if (!std::isfinite(ul) || !std::isfinite(dl))
-      fail(seen[2], "camera vectors too large to normalise");
-    if (glm::length(glm::cross(cam.up / ul, dir / dl)) < kParallelSine)
+    if (cam.up == dvec3(0)) fail(seen[2], "camera 'up' is the zero vector");
+    // Scaled by the largest component first, so 1e300 or 1e-300 coordinates do not
+    // overflow or underflow the lengths.
+    auto unit = [](const dvec3& v) {
+      const dvec3 s = v / std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)});
+      return s / glm::length(s);
+    };
+    const dvec3 d = dir / std::max({std::fabs(dir.x), std::fabs(dir.y), std::fabs(dir.z)});
+    if (!std::isfinite(d.x + d.y + d.z))  // at - from overflowed
+      fail(seen[1], "camera 'at' - 'from' overflows: coordinates too large");
+    if (glm::length(glm::cross(unit(cam.up), unit(d))) < kParallelSine)
       fail(seen[2], "camera 'up' is parallel to the view direction (at - from)");
     if (!(cam.angle_deg > 0 && cam.angle_deg < 180))
       fail(angle_value, "camera angle must be > 0 and < 180 degrees, got " + shown(angle_value));
@@ -416,23 +423,29 @@ class Parser {
     if (n < 3)
       fail(ct, std::string(what) + " needs at least 3 vertices, got " + shown(ct));
     const long long per = with_normals ? 6 : 3;
-    // Checked before allocating: a corrupt count must not reserve a billion vertices.
-    if (n > static_cast<long long>(lex_.max_tokens_left() / per))
-      fail(ct, std::string(what) + " vertex count " + shown(ct) +
-                   " is more than the rest of the file can hold (" + std::to_string(per) +
-                   " numbers per vertex)");
-    poly.vertices.reserve(static_cast<std::size_t>(n));
-    if (with_normals) poly.normals.reserve(static_cast<std::size_t>(n));
+    // A corrupt count must not reserve a billion vertices: reserve no more than the rest
+    // of the file can hold, and read on; the stream then runs out (or meets a keyword)
+    // where the file really ends, and the message says the count was impossible.
+    const long long room = static_cast<long long>(lex_.max_tokens_left() / per);
+    poly.vertices.reserve(static_cast<std::size_t>(std::min(n, room)));
+    if (with_normals) poly.normals.reserve(static_cast<std::size_t>(std::min(n, room)));
     const char* vname = with_normals ? "patch vertex" : "polygon vertex";
     const char* nname = "patch normal";
-    for (long long i = 0; i < n; ++i) {
-      poly.vertices.push_back(vec3(vname, static_cast<long>(i + 1)));
-      if (with_normals) {
-        const Token nt = lex_.peek();
-        const dvec3 nv = vec3(nname, static_cast<long>(i + 1), kNxyz);
-        if (nv == dvec3(0)) fail(nt, "patch normal " + std::to_string(i + 1) + " is the zero vector");
-        poly.normals.push_back(nv);
+    try {
+      for (long long i = 0; i < n; ++i) {
+        poly.vertices.push_back(vec3(vname, static_cast<long>(i + 1)));
+        if (with_normals) {
+          const Token nt = lex_.peek();
+          const dvec3 nv = vec3(nname, static_cast<long>(i + 1), kNxyz);
+          if (nv == dvec3(0)) fail(nt, "patch normal " + std::to_string(i + 1) + " is the zero vector");
+          poly.normals.push_back(nv);
+        }
       }
+    } catch (const NffError& e) {
+      if (n <= room) throw;
+      throw NffError(e.file(), e.line(), e.column(),
+                     e.message() + " (the " + what + " vertex count " + shown(ct) + " at " + at(ct) +
+                         " is more than the rest of the file can hold)");
     }
     if (polygon_is_degenerate(poly.vertices)) ++scene_.degenerate_polygons;
     scene_.polygons.push_back(std::move(poly));

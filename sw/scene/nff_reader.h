@@ -15,9 +15,10 @@ class NffError : public std::runtime_error {
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   int column() const { return column_; }
+  const std::string& message() const { return message_; }  // without the location
 
  private:
-  std::string file_;
+  std::string file_, message_;
   int line_, column_;
 };
 
