@@ -28,6 +28,9 @@ function(transray_sc_bench)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} tb_sc_main)
+  # libsystemc.so calls sc_main, which lives in the static tb_sc_main: pull it in even
+  # though the linker meets the archive before the shared library that needs it.
+  target_link_options(${T_NAME} PRIVATE -Wl,--undefined=sc_main)
   foreach(c ${T_CASES})
     add_test(NAME ${T_NAME}.${c} COMMAND ${T_NAME} --run_test=${c})
     set_tests_properties(${T_NAME}.${c} PROPERTIES TIMEOUT ${T_TIMEOUT}

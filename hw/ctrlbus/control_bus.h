@@ -1,0 +1,67 @@
+#pragma once
+// The control bus joining the master controller(s) to every worker's target (the seed:
+// "each working transputer is connected through a special control bus to a master
+// controller").  A shared bus: one transaction at a time, granted by an arbiter (FIFO or
+// fixed priority by master number), each transaction paying
+//   overhead_cycles * cycle            address / turnaround phase, then the target is accessed,
+//   ceil(8 * bytes / width_bits) * cycle   data phase,
+// plus the target's own annotated access time.  Worker w answers at w * window.
+// The bus consumes the initiator's annotated delay before arbitrating (arbitration needs
+// real simulated time), so b_transport must be called from an SC_THREAD and returns with
+// delay zero.  An address beyond every worker gets TLM_ADDRESS_ERROR_RESPONSE, after
+// the address phase.
+#include <cstdint>
+#include <memory>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/multi_passthrough_initiator_socket.h>
+#include <tlm_utils/multi_passthrough_target_socket.h>
+
+#include "ctrlbus/registers.h"
+#include "switch/arbiter.h"
+
+namespace transray::hw::ctrlbus {
+
+struct bus_params {
+  // No source gives the Supernode control bus timing (hardware-facts section 5: "a global
+  // bus gives control and communications", figures U).  Defaults: a byte-wide bus clocked
+  // at the transputers' 5 MHz ClockIn, two cycles of address/turnaround.
+  sc_core::sc_time cycle = sc_core::sc_time(200, sc_core::SC_NS);
+  unsigned width_bits = 8;
+  unsigned overhead_cycles = 2;
+  std::uint64_t window = 0x100;  // bytes of address space per worker
+  int masters = 1;               // initiators that may bind to `in`
+  xbar::arbitration policy = xbar::arbitration::fifo;
+};
+
+struct bus_stats {
+  std::uint64_t transactions = 0;
+  std::uint64_t address_errors = 0;
+};
+
+class control_bus : public sc_core::sc_module {
+ public:
+  tlm_utils::multi_passthrough_target_socket<control_bus> in;    // masters, requester = bind order
+  tlm_utils::multi_passthrough_initiator_socket<control_bus> out;  // worker w = bind order
+
+  control_bus(sc_core::sc_module_name name, bus_params params = {});
+
+  // Time one transaction of `bytes` data bytes holds the bus (target time excluded).
+  sc_core::sc_time transfer_time(unsigned bytes) const;
+  const bus_params& params() const { return params_; }
+  const bus_stats& stats() const { return stats_; }
+  const xbar::arbiter_stats& arbitration_stats() const { return arbiter_.stats(); }
+  int workers() { return static_cast<int>(out.size()); }
+
+ private:
+  void b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_time& delay);
+  unsigned transport_dbg(int id, tlm::tlm_generic_payload& gp);
+  void before_end_of_elaboration() override;
+
+  bus_params params_;
+  xbar::arbiter arbiter_;
+  bus_stats stats_;
+};
+
+}  // namespace transray::hw::ctrlbus

@@ -1,0 +1,285 @@
+// sc_spawn (the per-port relay methods) needs the dynamic-process API.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
+#include "switch/fabric.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <tuple>
+
+namespace transray::hw::xbar {
+
+static const char* const msg_type = "transray/switch/fabric";
+
+// What a device holds: forwards to the pool link of its current path.
+struct fabric::port_end : link::link_end_if {
+  fabric* f = nullptr;
+  int index = -1;
+  int sw = -1, port = -1;
+  std::string device;
+  int link = -1;          // pool link index, -1 while no path
+  unsigned end_no = 0;
+  int peer = -1;
+  unsigned hops = 0;
+  sc_core::sc_event remapped;
+  sc_core::sc_event arrived;
+
+  link::link_end_if* mapped() const { return link < 0 ? nullptr : &f->links_[link].l->end(end_no); }
+
+  // Waits for a path, then runs `op` on that path's link end.
+  template <class Op>
+  void on_path(Op op) {
+    if (link < 0) {
+      ++f->stats_.waits_for_path;
+      while (link < 0) sc_core::wait(remapped);
+    }
+    const int l = link;
+    link::link_end_if& e = f->links_[l].l->end(end_no);
+    ++f->links_[l].users;
+    op(e);
+    --f->links_[l].users;
+  }
+  void send(const std::uint8_t* data, std::size_t n) override {
+    on_path([&](link::link_end_if& e) { e.send(data, n); });
+  }
+  void receive(std::uint8_t* data, std::size_t n) override {
+    on_path([&](link::link_end_if& e) { e.receive(data, n); });
+  }
+  std::size_t available() const override {
+    const link::link_end_if* e = mapped();
+    return e ? e->available() : 0;
+  }
+  const sc_core::sc_event& data_arrived_event() const override { return arrived; }
+};
+
+fabric::fabric(sc_core::sc_module_name name, std::vector<crossbar*> switches,
+               fabric_params params)
+    : sc_core::sc_module(name), switches_(std::move(switches)), params_(std::move(params)) {
+  const std::string me = this->name();
+  if (switches_.empty()) throw std::invalid_argument(me + ": no crossbars");
+  for (crossbar* x : switches_) {
+    if (!x) throw std::invalid_argument(me + ": null crossbar");
+    if (x->params().hop_delay_bits != switches_[0]->params().hop_delay_bits)
+      throw std::invalid_argument(me + ": crossbars " + switches_[0]->name() + " and " +
+                                  x->name() + " differ in hop_delay_bits; a routed link has "
+                                  "one hop delay");
+    nodes_.emplace_back(x->ports());
+    x->on_change([this] { reroute(); });
+  }
+  if (params_.pool.empty()) {
+    unsigned n = 0;
+    for (crossbar* x : switches_) n += static_cast<unsigned>(x->ports()) / 2;
+    params_.pool = {n};
+  }
+  for (std::size_t h = 0; h < params_.pool.size(); ++h) {
+    link::link_params lp = params_.link;
+    lp.hops = static_cast<unsigned>(h + 1);
+    lp.hop_delay_bits = switches_[0]->params().hop_delay_bits;
+    for (unsigned i = 0; i < params_.pool[h]; ++i) {
+      pool_link pl;
+      pl.hops = lp.hops;
+      pl.l = link::make_link("hop" + std::to_string(h + 1) + "_link" + std::to_string(i), lp);
+      links_.push_back(std::move(pl));
+    }
+  }
+  stats_.pool_in_use_max.assign(params_.pool.size(), 0);
+}
+
+fabric::~fabric() = default;
+
+int fabric::switch_index(const crossbar& x) const {
+  for (std::size_t i = 0; i < switches_.size(); ++i)
+    if (switches_[i] == &x) return static_cast<int>(i);
+  throw std::invalid_argument(std::string(name()) + ": crossbar " + x.name() +
+                              " is not part of this fabric");
+}
+
+link::link_end_if& fabric::attach(crossbar& x, int port, const std::string& device) {
+  if (sc_core::sc_is_running())
+    throw std::logic_error(std::string(name()) + ": attach() after elaboration");
+  const int s = switch_index(x);
+  if (port < 0 || port >= x.ports())
+    throw std::invalid_argument(std::string(name()) + ": attach " + device + " to " + x.name() +
+                                " port " + std::to_string(port) + ": out of range 0.." +
+                                std::to_string(x.ports() - 1));
+  node& n = nodes_[s][port];
+  if (n.attach >= 0 || n.trunk_switch >= 0)
+    throw std::invalid_argument(std::string(name()) + ": " + x.name() + " port " +
+                                std::to_string(port) + " is already in use");
+  auto e = std::make_unique<port_end>();
+  e->f = this;
+  e->index = static_cast<int>(ends_.size());
+  e->sw = s;
+  e->port = port;
+  e->device = device.empty() ? std::string(x.name()) + ".port" + std::to_string(port) : device;
+  n.attach = e->index;
+  ends_.push_back(std::move(e));
+  const int a = ends_.back()->index;
+  sc_core::sc_spawn_options o;
+  o.spawn_method();
+  sc_core::sc_spawn([this, a] { relay(a); },
+                    sc_core::sc_gen_unique_name(("relay" + std::to_string(a)).c_str()), &o);
+  reroute();  // a preset may already join it to a peer
+  return *ends_.back();
+}
+
+void fabric::trunk(crossbar& x, int px, crossbar& y, int py) {
+  if (sc_core::sc_is_running())
+    throw std::logic_error(std::string(name()) + ": trunk() after elaboration");
+  const int sx = switch_index(x), sy = switch_index(y);
+  for (auto [s, p, c] : {std::tuple{sx, px, &x}, std::tuple{sy, py, &y}}) {
+    if (p < 0 || p >= c->ports())
+      throw std::invalid_argument(std::string(name()) + ": trunk " + c->name() + " port " +
+                                  std::to_string(p) + ": out of range 0.." +
+                                  std::to_string(c->ports() - 1));
+    const node& n = nodes_[s][p];
+    if (n.attach >= 0 || n.trunk_switch >= 0)
+      throw std::invalid_argument(std::string(name()) + ": trunk " + c->name() + " port " +
+                                  std::to_string(p) + " is already in use");
+  }
+  if (sx == sy && px == py)
+    throw std::invalid_argument(std::string(name()) + ": trunk from a port to itself");
+  nodes_[sx][px].trunk_switch = sy;
+  nodes_[sx][px].trunk_port = py;
+  nodes_[sy][py].trunk_switch = sx;
+  nodes_[sy][py].trunk_port = px;
+  reroute();
+}
+
+int fabric::attachment(const crossbar& x, int port) const {
+  const int s = switch_index(x);
+  if (port < 0 || port >= x.ports()) return -1;
+  return nodes_[s][port].attach;
+}
+
+int fabric::peer(int a, unsigned* hops) const {
+  const port_end& e = *ends_.at(a);
+  if (hops) *hops = e.link >= 0 ? e.hops : 0;
+  return e.link >= 0 ? e.peer : -1;
+}
+
+const link::link_if* fabric::path_link(int a) const {
+  const port_end& e = *ends_.at(a);
+  return e.link >= 0 ? links_[e.link].l.get() : nullptr;
+}
+
+const std::string& fabric::device(int a) const { return ends_.at(a)->device; }
+
+// Output driven by input `in` of switch s: the unique one, else -1 (none, or a fan-out,
+// which is not a point-to-point path).
+int fabric::walk(int a, unsigned& hops) const {
+  int s = ends_[a]->sw, in = ends_[a]->port;
+  hops = 0;
+  std::size_t limit = 0;
+  for (const auto& v : nodes_) limit += v.size();
+  while (hops <= limit) {
+    const crossbar& x = *switches_[s];
+    int out = -1;
+    for (int o = 0; o < x.ports(); ++o) {
+      if (x.driver_of(o) != in) continue;
+      if (out >= 0) return -1;  // fan-out
+      out = o;
+    }
+    if (out < 0) return -1;
+    ++hops;
+    const node& n = nodes_[s][out];
+    if (n.attach >= 0) return n.attach;
+    if (n.trunk_switch < 0) return -1;  // output leads nowhere
+    s = n.trunk_switch;
+    in = n.trunk_port;
+  }
+  return -1;  // a loop
+}
+
+void fabric::unmap(int a) {
+  port_end& e = *ends_[a];
+  if (e.link < 0) return;
+  links_[e.link].assigned = false;
+  e.link = -1;
+  e.peer = -1;
+  if (sc_core::sc_is_running()) e.remapped.notify(sc_core::SC_ZERO_TIME);
+}
+
+void fabric::map_pair(int a, int b, unsigned hops) {
+  int pick = -1;
+  unsigned pooled = 0, in_use = 0;
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    const pool_link& p = links_[i];
+    if (p.hops != hops) continue;
+    ++pooled;
+    if (p.assigned || p.users > 0) {
+      ++in_use;
+      continue;
+    }
+    if (pick < 0) pick = static_cast<int>(i);
+  }
+  if (pick < 0) {
+    SC_REPORT_ERROR(msg_type, (std::string(name()) + ": no free " + std::to_string(hops) +
+                               "-hop link for the path " + ends_[a]->device + " <-> " +
+                               ends_[b]->device + " (" + std::to_string(pooled) +
+                               " pooled, all in use; raise fabric_params.pool[" +
+                               std::to_string(hops - 1) + "])")
+                                  .c_str());
+    return;
+  }
+  pool_link& p = links_[pick];
+  if (p.l->end(0).available() + p.l->end(1).available() > 0) ++stats_.stale_reuse;
+  p.assigned = true;
+  stats_.pool_in_use_max[hops - 1] = std::max(stats_.pool_in_use_max[hops - 1], in_use + 1);
+  port_end& ea = *ends_[a];
+  port_end& eb = *ends_[b];
+  ea.link = eb.link = pick;
+  ea.end_no = 0;
+  eb.end_no = 1;
+  ea.peer = b;
+  eb.peer = a;
+  ea.hops = eb.hops = hops;
+  ++stats_.paths_established;
+  if (sc_core::sc_is_running()) {
+    ea.remapped.notify(sc_core::SC_ZERO_TIME);
+    eb.remapped.notify(sc_core::SC_ZERO_TIME);
+  }
+}
+
+void fabric::reroute() {
+  const int n = static_cast<int>(ends_.size());
+  std::vector<int> to(n, -1);
+  std::vector<unsigned> hops(n, 0);
+  for (int a = 0; a < n; ++a) to[a] = walk(a, hops[a]);
+  const auto joined = [&](int a, int b) {
+    return b >= 0 && b != a && to[b] == a && hops[a] == hops[b];
+  };
+  for (int a = 0; a < n; ++a) {
+    port_end& e = *ends_[a];
+    if (e.link < 0) continue;
+    if (to[a] == e.peer && joined(a, e.peer) && hops[a] == e.hops) continue;
+    const int b = e.peer;
+    unmap(a);
+    unmap(b);
+    ++stats_.paths_removed;
+  }
+  for (int a = 0; a < n; ++a) {
+    const int b = to[a];
+    if (ends_[a]->link >= 0 || b < a) continue;  // each pair once, from its lower end
+    if (b >= 0 && b != a && to[b] == a && hops[a] != hops[b]) {
+      ++stats_.asymmetric_paths;
+      SC_REPORT_WARNING(msg_type, (std::string(name()) + ": " + ends_[a]->device + " <-> " +
+                                   ends_[b]->device + " routed through unequal hop counts; "
+                                   "not joined").c_str());
+      continue;
+    }
+    if (joined(a, b) && ends_[b]->link < 0) map_pair(a, b, hops[a]);
+  }
+}
+
+// A device waiting in an ALT sees data that arrives on whichever link its path uses.
+void fabric::relay(int a) {
+  port_end& e = *ends_[a];
+  link::link_end_if* m = e.mapped();
+  if (m && m->available() > 0) e.arrived.notify(sc_core::SC_ZERO_TIME);
+  if (m)
+    sc_core::next_trigger(m->data_arrived_event() | e.remapped);
+  else
+    sc_core::next_trigger(e.remapped);
+}
+
+}  // namespace transray::hw::xbar

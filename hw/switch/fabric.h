@@ -1,0 +1,104 @@
+#pragma once
+// The data path through one or more crossbars.  Devices attach link ends to crossbar
+// ports; crossbars may be cascaded by trunks.  Whenever a switch setting changes, the
+// fabric walks every attached port's path (its input -> the one output it drives ->
+// the device or trunk there -> ...) and, where two devices reach each other both ways
+// through h switches, joins them with a real hw/link link built with hops = h and the
+// crossbars' hop_delay_bits.  The link then carries the transfer with its own exact
+// arithmetic (message), characters (character) or wires (bit): the switch adds its
+// per-hop delay to every packet, ack and FCT, and nothing is store-and-forwarded, so all
+// three fidelities stay exact through switches.
+//
+// Links cannot be created once simulation has started, so the fabric builds a pool of
+// links per hop count during elaboration (fabric_params::pool) and hands one out per
+// established path; a torn-down path returns its link once no transfer is using it.
+//
+// What a device sees (attach() returns a link_end_if):
+//  * send/receive on a port with no established path wait until one exists (a real link
+//    would lose the byte and hang waiting for its ack; the model waits, and counts it);
+//  * a transfer that has started finishes on the link it started on, even if the path is
+//    switched away meanwhile (the switch is not modelled cutting a packet in half);
+//  * bytes left unread on a path when it is torn down stay in that pool link and are
+//    seen by the next pair that gets it (counted in stats().stale_reuse).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "link/link_if.h"
+#include "switch/crossbar.h"
+
+namespace transray::hw::xbar {
+
+struct fabric_params {
+  // Protocol, rate, fidelity and protocol timing of the routed links; `hops` and
+  // `hop_delay_bits` are overwritten per pool from the path length and the crossbars.
+  link::link_params link;
+  // pool[h-1] = links built for paths through h switches.  Empty: ports/2 one-hop links
+  // per crossbar (every port paired at once), nothing for longer paths.
+  std::vector<unsigned> pool;
+};
+
+struct fabric_stats {
+  std::uint64_t paths_established = 0;
+  std::uint64_t paths_removed = 0;
+  std::uint64_t waits_for_path = 0;   // send/receive calls that found no path and waited
+  std::uint64_t asymmetric_paths = 0; // a<->b reachable both ways but via unequal hop counts
+  std::uint64_t stale_reuse = 0;      // pool link reassigned with unread bytes in it
+  std::vector<unsigned> pool_in_use_max;  // per hop count
+};
+
+class fabric : public sc_core::sc_module {
+ public:
+  // All crossbars of the fabric; they must share hop_delay_bits.
+  fabric(sc_core::sc_module_name name, std::vector<crossbar*> switches, fabric_params params = {});
+  ~fabric() override;
+
+  // Elaboration only.  The device's link end at port `port` of `x`.  Throws
+  // std::invalid_argument if the port is out of range or already used.
+  link::link_end_if& attach(crossbar& x, int port, const std::string& device = "");
+  // Elaboration only.  A cable between port px of x and port py of y (both directions).
+  void trunk(crossbar& x, int px, crossbar& y, int py);
+
+  // The attachment index of (x, port), -1 if none.
+  int attachment(const crossbar& x, int port) const;
+  // Peer attachment reached by an established path, -1 if none; hops via `hops`.
+  int peer(int attachment, unsigned* hops = nullptr) const;
+  // The link carrying attachment's current path (nullptr if none), e.g. for its stats.
+  const link::link_if* path_link(int attachment) const;
+  const std::string& device(int attachment) const;
+  const fabric_stats& stats() const { return stats_; }
+
+ private:
+  struct port_end;
+  struct pool_link {
+    std::unique_ptr<link::link_if> l;
+    unsigned hops = 0;
+    bool assigned = false;
+    int users = 0;  // transfers in progress through it
+  };
+  struct node {
+    int attach = -1;                   // attachment index at this (switch, port)
+    int trunk_switch = -1, trunk_port = -1;
+  };
+
+  int switch_index(const crossbar& x) const;
+  void reroute();
+  // Follow the path leaving attachment a; returns the attachment reached (-1) and hops.
+  int walk(int a, unsigned& hops) const;
+  void unmap(int a);
+  void map_pair(int a, int b, unsigned hops);
+  void release_if_idle(int link_index);
+  void relay(int a);  // spawned method: forwards the mapped end's data_arrived_event
+
+  std::vector<crossbar*> switches_;
+  fabric_params params_;
+  std::vector<std::vector<node>> nodes_;  // [switch][port]
+  std::vector<std::unique_ptr<port_end>> ends_;
+  std::vector<pool_link> links_;
+  fabric_stats stats_;
+};
+
+}  // namespace transray::hw::xbar

@@ -1,0 +1,206 @@
+// Control bus: register access and its timing, arbitration order and queueing delay,
+// TLM error responses.  Each case is its own process (see cmake/transray_test.cmake).
+#include <boost/test/unit_test.hpp>
+
+#include <memory>
+#include <vector>
+
+#include <systemc>
+
+#include "ctrlbus/bus_master.h"
+#include "ctrlbus/control_bus.h"
+#include "ctrlbus/worker_target.h"
+
+using namespace transray::hw::ctrlbus;
+using sc_core::sc_time;
+using sc_core::SC_NS;
+
+namespace {
+
+// A bus with `masters` initiators and `workers` targets, default timing unless given.
+struct bench {
+  control_bus bus;
+  std::vector<std::unique_ptr<bus_master>> masters;
+  std::vector<std::unique_ptr<worker_target>> workers;
+
+  bench(int n_masters, int n_workers, bus_params p = {}) : bus("bus", with_masters(p, n_masters)) {
+    for (int m = 0; m < n_masters; ++m) {
+      masters.push_back(std::make_unique<bus_master>(("master" + std::to_string(m)).c_str(), p.window));
+      masters.back()->out.bind(bus.in);
+    }
+    for (int w = 0; w < n_workers; ++w) {
+      workers.push_back(std::make_unique<worker_target>(("worker" + std::to_string(w)).c_str(), w));
+      bus.out.bind(workers.back()->in);
+    }
+  }
+  static bus_params with_masters(bus_params p, int m) {
+    p.masters = m;
+    return p;
+  }
+};
+
+template <class F>
+void spawn(F f) {
+  sc_core::sc_spawn(f);
+}
+
+sc_time us(double v) { return sc_time(v, sc_core::SC_US); }
+
+}  // namespace
+
+// Default timing: (2 overhead + 4 data) cycles of 200 ns = 1.2 us a 32-bit access; the
+// target is accessed after the 0.4 us address phase.
+BOOST_AUTO_TEST_CASE(read_write_timing) {
+  bench b(1, 3);
+  BOOST_CHECK(b.bus.transfer_time(4) == us(1.2));
+  bool done = false;
+  spawn([&] { b.workers[1]->publish_load(17); });
+  spawn([&] {
+    bus_master& m = *b.masters[0];
+    BOOST_CHECK_EQUAL(m.read_load(1), 17u);
+    BOOST_CHECK(sc_core::sc_time_stamp() == us(1.2));
+    BOOST_CHECK_EQUAL(m.read_id(2), 2u);
+    BOOST_CHECK(sc_core::sc_time_stamp() == us(2.4));
+    m.send_command(2, {opcode::send_database, 3, 0});
+    BOOST_CHECK(sc_core::sc_time_stamp() == us(3.6));
+    BOOST_CHECK_EQUAL(m.read_status(2), 1u);  // queued, firmware not yet ready
+    m.send_command(2, {opcode::send_work, 3, 250});
+    done = true;
+  });
+  spawn([&] {
+    sc_core::wait(us(5));
+    worker_target& w = *b.workers[2];
+    const command c1 = w.take_command();
+    BOOST_CHECK(c1 == (command{opcode::send_database, 3, 0}));
+    const command c2 = w.take_command();  // written at 4.8 + the 0.4 us address phase
+    BOOST_CHECK(sc_core::sc_time_stamp() == us(5.2));
+    BOOST_CHECK(c2 == (command{opcode::send_work, 3, 250}));
+    command none;
+    BOOST_CHECK(!w.try_take_command(none));
+  });
+  sc_core::sc_start();
+  BOOST_CHECK(done);
+  BOOST_CHECK_EQUAL(b.bus.stats().transactions, 5u);
+  BOOST_CHECK_EQUAL(b.workers[2]->stats().commands, 2u);
+}
+
+// A wider, faster bus: 32 bits at 10 MHz, 1 overhead cycle: (1 + 1) * 100 ns.
+BOOST_AUTO_TEST_CASE(timing_parameters) {
+  bus_params p;
+  p.cycle = sc_time(100, SC_NS);
+  p.width_bits = 32;
+  p.overhead_cycles = 1;
+  bench b(1, 1, p);
+  BOOST_CHECK(b.bus.transfer_time(4) == sc_time(200, SC_NS));
+  spawn([&] {
+    b.masters[0]->read_load(0);
+    BOOST_CHECK(sc_core::sc_time_stamp() == sc_time(200, SC_NS));
+  });
+  sc_core::sc_start();
+}
+
+// Three masters at once, FIFO: simultaneous requests by master number, later arrivals in
+// arrival order.  Master 2 first (t=0), then master 1 (0.5 us) and master 0 (0.6 us).
+static void arbitration_case(transray::hw::xbar::arbitration policy,
+                             const std::vector<int>& expected_order) {
+  bus_params p;
+  p.policy = policy;
+  bench b(3, 1, p);
+  std::vector<int> order;
+  const double start[3] = {0.6, 0.5, 0.0};
+  for (int m = 0; m < 3; ++m)
+    spawn([&, m] {
+      sc_core::wait(us(start[m]));
+      b.masters[m]->read_load(0);
+      order.push_back(m);
+    });
+  sc_core::sc_start();
+  BOOST_CHECK(order == expected_order);
+  const auto& s = b.bus.arbitration_stats();
+  BOOST_CHECK_EQUAL(s.requests, 3u);
+  BOOST_CHECK_EQUAL(s.queued, 2u);
+  BOOST_CHECK(sc_core::sc_time_stamp() == us(3.6));
+  // First in line waits 1.2 - its arrival, the second 2.4 - its arrival.
+  const double first = expected_order[1] == 1 ? 0.5 : 0.6;
+  const double second = expected_order[2] == 1 ? 0.5 : 0.6;
+  BOOST_CHECK(s.total_wait == us(1.2 - first) + us(2.4 - second));
+  BOOST_CHECK(s.max_wait == us(2.4 - second));
+}
+
+BOOST_AUTO_TEST_CASE(arbitration_fifo) {
+  arbitration_case(transray::hw::xbar::arbitration::fifo, {2, 1, 0});
+}
+
+BOOST_AUTO_TEST_CASE(arbitration_fixed_priority) {
+  arbitration_case(transray::hw::xbar::arbitration::fixed_priority, {2, 0, 1});
+}
+
+// All three at t = 0: both policies serve 0, 1, 2, each 1.2 us apart.
+BOOST_AUTO_TEST_CASE(arbitration_simultaneous) {
+  bench b(3, 1);
+  std::vector<sc_time> done(3);
+  for (int m = 0; m < 3; ++m)
+    spawn([&, m] {
+      b.masters[m]->read_load(0);
+      done[m] = sc_core::sc_time_stamp();
+    });
+  sc_core::sc_start();
+  BOOST_CHECK(done[0] == us(1.2));
+  BOOST_CHECK(done[1] == us(2.4));
+  BOOST_CHECK(done[2] == us(3.6));
+  BOOST_CHECK_EQUAL(b.bus.arbitration_stats().max_pending, 3u);
+}
+
+BOOST_AUTO_TEST_CASE(bad_addresses) {
+  bench b(1, 2);
+  spawn([&] {
+    bus_master& m = *b.masters[0];
+    std::uint32_t v = 0;
+    // Beyond the last worker: refused by the bus after the address phase.
+    BOOST_CHECK_EQUAL(m.read(2 * 0x100, v), tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    BOOST_CHECK(sc_core::sc_time_stamp() == us(0.4));
+    // A hole in a worker's window, a misaligned register.
+    BOOST_CHECK_EQUAL(m.read(0x100 + 0x10, v), tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    BOOST_CHECK_EQUAL(m.read(0x100 + 0x2, v), tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    // Read-only LOAD written, write-only COMMAND read.
+    BOOST_CHECK_EQUAL(m.write(m.address_of(1, reg_load), 5), tlm::TLM_COMMAND_ERROR_RESPONSE);
+    BOOST_CHECK_EQUAL(m.read(m.address_of(1, reg_command), v), tlm::TLM_COMMAND_ERROR_RESPONSE);
+    // Unknown opcode.
+    BOOST_CHECK_EQUAL(m.write(m.address_of(1, reg_command), 0x99), tlm::TLM_GENERIC_ERROR_RESPONSE);
+    // FIFO overflow: depth 4, the fifth is refused.
+    for (int i = 0; i < 4; ++i)
+      BOOST_CHECK_EQUAL(m.write(m.address_of(0, reg_command), 0), tlm::TLM_OK_RESPONSE);
+    BOOST_CHECK_EQUAL(m.write(m.address_of(0, reg_command), 0), tlm::TLM_GENERIC_ERROR_RESPONSE);
+    BOOST_CHECK_EQUAL(b.workers[0]->queued_commands(), 4u);
+    // The convenience calls report through SC_REPORT_ERROR (an exception by default).
+    bool reported = false;
+    try {
+      m.read_load(7);
+    } catch (const sc_core::sc_report& r) {
+      reported = std::string(r.get_msg()).find("worker 7") != std::string::npos;
+    }
+    BOOST_CHECK(reported);
+  });
+  sc_core::sc_start();
+  BOOST_CHECK_EQUAL(b.bus.stats().address_errors, 2u);
+  BOOST_CHECK_EQUAL(b.workers[1]->stats().errors, 5u);
+  BOOST_CHECK_EQUAL(b.workers[0]->stats().errors, 1u);
+}
+
+// A 2-byte access is a burst error (registers are whole 32-bit words).
+BOOST_AUTO_TEST_CASE(bad_length) {
+  bench b(1, 1);
+  spawn([&] {
+    std::uint16_t v = 0;
+    tlm::tlm_generic_payload gp;
+    gp.set_command(tlm::TLM_READ_COMMAND);
+    gp.set_address(reg_load);
+    gp.set_data_ptr(reinterpret_cast<unsigned char*>(&v));
+    gp.set_data_length(2);
+    gp.set_streaming_width(2);
+    sc_time d = sc_core::SC_ZERO_TIME;
+    b.masters[0]->out->b_transport(gp, d);
+    BOOST_CHECK_EQUAL(gp.get_response_status(), tlm::TLM_BURST_ERROR_RESPONSE);
+  });
+  sc_core::sc_start();
+}
