@@ -29,7 +29,8 @@ template <class R>
 struct PreparedRay {
   Vec3<R> origin;
   Vec3<R> direction;
-  R inv_dd;       // 1 / dot(d, d)
+  R dd;           // dot(d, d)
+  R inv_dd;       // 1 / dd
   int kx, ky, kz; // kz: axis of largest |d|; kx, ky the others, swapped if d[kz] < 0
   R sx, sy, sz;   // shear d[kx]/d[kz], d[ky]/d[kz], and scale 1/d[kz]
 };
@@ -42,7 +43,8 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
   p.origin = ray.origin;
   p.direction = ray.direction;
   const Vec3<R>& d = ray.direction;
-  p.inv_dd = R(1) / dot3(d, d);
+  p.dd = dot3(d, d);
+  p.inv_dd = R(1) / p.dd;
   const R ax = abs_r(d.x), ay = abs_r(d.y), az = abs_r(d.z);
   // Largest |d| component; ties go to the lower axis so the choice is deterministic.
   int kz = 0;
@@ -74,8 +76,8 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
 //   not the difference of two nearly equal numbers.
 namespace detail {
 template <class R>
-inline bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, R inv_dd,
-                        R t_max, R& t) {
+inline bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, R a,
+                        R inv_dd, R t_max, R& t) {
   using std::sqrt;
   const Vec3<R> L = s.centre - o;
   const R B = dot3(L, d);
@@ -83,7 +85,6 @@ inline bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, 
   const R r2 = s.radius * s.radius;
   const R disc = r2 - dot3(l, l);  // r^2 - (distance from centre to the ray line)^2
   if (disc < R(0)) return false;
-  const R a = dot3(d, d);
   const R root = sqrt(a * disc);
   const R q = B >= R(0) ? B + root : B - root;
   if (q == R(0)) return false;  // tangent exactly at the origin: t = 0 only
@@ -110,14 +111,15 @@ inline bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, 
 
 template <class R>
 inline bool intersect(const Sphere<R>& s, const Ray<R>& ray, R t_max, R& t) {
-  const R inv_dd = R(1) / dot3(ray.direction, ray.direction);
-  return detail::sphere_core(s, ray.origin, ray.direction, inv_dd, t_max, t);
+  const R dd = dot3(ray.direction, ray.direction);
+  const R inv_dd = R(1) / dd;
+  return detail::sphere_core(s, ray.origin, ray.direction, dd, inv_dd, t_max, t);
 }
 
 // Bit-identical to the Ray overload.
 template <class R>
 inline bool intersect(const Sphere<R>& s, const PreparedRay<R>& ray, R t_max, R& t) {
-  return detail::sphere_core(s, ray.origin, ray.direction, ray.inv_dd, t_max, t);
+  return detail::sphere_core(s, ray.origin, ray.direction, ray.dd, ray.inv_dd, t_max, t);
 }
 
 // ---------------------------------------------------------------------------------
@@ -132,7 +134,9 @@ inline bool intersect(const Sphere<R>& s, const PreparedRay<R>& ray, R t_max, R&
 // ray exactly through a shared edge or vertex hits every triangle that touches it (at
 // least one, never zero); the nearest-hit search then keeps one of them.
 namespace detail {
-// Exact sign-correct recomputation of a*b - c*d when the rounded value was 0.
+// Sign-exact recomputation of a*b - c*d, called only when the rounded value was 0.
+// A nonzero rounded value never has the wrong sign: rounding is monotonic, so
+// fl(a*b) > fl(c*d) implies a*b >= c*d; only a spurious 0 needs refining.
 inline float exact_edge(float a, float b, float c, float d) {
   // float products are exact in double; one rounding of the difference keeps the sign.
   return static_cast<float>(static_cast<double>(a) * b - static_cast<double>(c) * d);
@@ -164,10 +168,10 @@ inline bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r, R t_m
   R U = cx * by - cy * bx;  // edge p1-p2: weight of p0
   R V = ax * cy - ay * cx;  // edge p2-p0: weight of p1
   R W = bx * ay - by * ax;  // edge p0-p1: weight of p2
-  if ((U == R(0)) | (V == R(0)) | (W == R(0))) {
-    U = exact_edge(cx, by, cy, bx);
-    V = exact_edge(ax, cy, ay, cx);
-    W = exact_edge(bx, ay, by, ax);
+  if ((U == R(0)) | (V == R(0)) | (W == R(0))) {  // rare: refine only the zeros
+    if (U == R(0)) U = exact_edge(cx, by, cy, bx);
+    if (V == R(0)) V = exact_edge(ax, cy, ay, cx);
+    if (W == R(0)) W = exact_edge(bx, ay, by, ax);
   }
   const bool neg = (U < R(0)) | (V < R(0)) | (W < R(0));
   const bool pos = (U > R(0)) | (V > R(0)) | (W > R(0));
@@ -203,7 +207,7 @@ inline bool intersect(const Triangle<R>& tri, const Ray<R>& ray, R t_max, Triang
 // w(t) = fp + t dp (fp, dp the parts of f, d perpendicular to a) and the radius
 // rho(t) = rf + t rd (rf = r0 + k f.a, rd = k d.a, k = (r1 - r0)/length), the surface
 // is |w|^2 = rho^2:  A t^2 + 2 B t + C = 0 with A = dp.dp - rd^2, B = fp.dp - rf rd,
-// C = fp.fp - rf^2.  The discriminant B^2 - AC is evaluated as
+// C = fp.fp - rf^2 (the code uses G = -B).  The discriminant B^2 - AC is evaluated as
 // |rf dp - rd fp|^2 - |fp x dp|^2 (an identity), which, like the sphere's reformulation,
 // avoids the catastrophic b^2 - ac cancellation for a thin cone far away (for a
 // cylinder it is |dp|^2 (r^2 - dist^2)).  Stable quadratic as for the sphere; A may be 0
@@ -236,12 +240,12 @@ inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
   const R disc = dot3(m, m) - dot3(x, x);
   if (disc < R(0)) return false;
   const R A = dot3(dp, dp) - rd * rd;
-  const R B = dot3(fp, dp) - rf * rd;
+  const R G = rf * rd - dot3(fp, dp);  // G = -B
   const R C = dot3(fp, fp) - rf * rf;
   const R root = sqrt(disc);
-  // Roots of A t^2 + 2Bt + C: q = -(B + sign(B) root), t = C/q and t = q/A.
-  const R q = B >= R(0) ? -(B + root) : root - B;
-  if (q == R(0)) return false;  // B = 0 and disc = 0: double root at t = 0 (or none)
+  // Roots of A t^2 - 2G t + C: q = G + sign(G) root, t = C/q and t = q/A.
+  const R q = G >= R(0) ? G + root : G - root;
+  if (q == R(0)) return false;  // G = 0 and disc = 0: double root at t = 0 (or none)
   R t0 = C / q;
   bool ok0 = detail::cone_root_ok(c, hf, hd, t0, t_max);
   if (A != R(0)) {
