@@ -162,13 +162,13 @@ Scene glass(const GenOptions& o) {
   return b.take();
 }
 
-// One 200x200 diffuse square under one low light, seen at grazing angles towards the
-// horizon: nothing occludes the floor, so any dark floor pixel is self-intersection acne.
+// One 200x200 diffuse square under one light (about 35 degrees up), seen at grazing
+// angles towards the horizon: nothing occludes the floor, so any dark floor pixel is self-intersection acne.
 Scene floor_scene(const GenOptions& o) {
   Builder b(res(o, 256));
   b.camera({0, -10, 1.5}, {0, 10, 0}, {0, 0, 1}, 60, 0.01);
   b.background({0.3, 0.5, 0.8});
-  b.light({30, 20, 5});
+  b.light({20, 30, 25});
   b.rect(2, 0, -100, 100, -100, 100, +1, b.material({0.9, 0.9, 0.9}, 1, 0, 0, 0, 1));
   return b.take();
 }
@@ -241,7 +241,7 @@ const Kind kKinds[] = {
     {"flake", "sphereflake (8 cube-corner children, ratio 0.4) on a floor, 3 lights, reflective", &flake},
     {"handedness", "orientation markers: red right, green top, small blue bottom-left", &handedness},
     {"glass", "glass ball (T 0.9, ior 1.5) over a checkerboard, 1 light: refraction and TIR", &glass},
-    {"floor", "one large diffuse square under a low light, grazing view: shadow acne", &floor_scene},
+    {"floor", "one large diffuse square under one light, grazing view: shadow acne", &floor_scene},
     {"tess-sphere", "closed sphere of 2208 triangles sharing edges exactly: leak tests", &tess_sphere},
     {"boundary", "faces, spheres and a cylinder on typical region / cell boundary planes", &boundary},
 };
