@@ -53,6 +53,44 @@ std::array<int32_t, 3> woo_resolution(const std::array<double, 3>& extent, std::
 }
 
 template <class R>
+Grid<R> make_grid(const rt::Bounds3<R>& box, const std::array<int32_t, 3>& res,
+                  const std::array<int32_t, 3>& sub) {
+  Grid<R> g;
+  g.box = box;
+  CellTable& t = g.cells;
+  for (int a = 0; a < 3; ++a) {
+    if (res[a] < 1 || sub[a] < 1 || res[a] % sub[a] != 0)
+      throw std::invalid_argument("make_grid: axis " + std::to_string(a) + ": resolution " +
+                                  std::to_string(res[a]) + " is not a positive multiple of " +
+                                  std::to_string(sub[a]) + " sub-regions");
+    if (!(box.lo[a] <= box.hi[a]) || !std::isfinite(box.lo[a]) || !std::isfinite(box.hi[a]))
+      throw std::invalid_argument("make_grid: box is empty or not finite on axis " + std::to_string(a));
+    t.res[a] = res[a];
+    t.sub[a] = sub[a];
+    t.block[a] = res[a] / sub[a];
+  }
+  if (int64_t{res[0]} * res[1] * res[2] > (int64_t{1} << 30))
+    throw std::invalid_argument("make_grid: too many cells");
+  t.stride = {1, t.res[0], t.res[0] * t.res[1]};
+  for (int a = 0; a < 3; ++a) {
+    const int32_t r = t.res[a];
+    t.sub_coord[a].resize(r);
+    for (int32_t c = 0; c < r; ++c) t.sub_coord[a][c] = c / t.block[a];
+    // Canonical faces, computed once in double and rounded: monotone, ends exact.
+    std::vector<R>& p = g.planes[a];
+    p.resize(r + 1);
+    const double l = g.box.lo[a], h = g.box.hi[a];
+    for (int32_t j = 0; j <= r; ++j) p[j] = static_cast<R>(l + (h - l) * j / r);
+    p[0] = g.box.lo[a];
+    p[r] = g.box.hi[a];
+    const R e = g.box.hi[a] - g.box.lo[a];
+    g.inv_cell[a] = e > R(0) ? static_cast<R>(r) / e : R(0);
+  }
+  t.offsets.assign(static_cast<std::size_t>(t.cell_count()) + 1, 0u);
+  return g;
+}
+
+template <class R>
 Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions& options,
                    const CellFilter<R>& filter) {
   Grid<R> g;
@@ -89,29 +127,17 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
 
   std::array<double, 3> extent;
   for (int a = 0; a < 3; ++a) extent[a] = static_cast<double>(g.box.hi[a]) - static_cast<double>(g.box.lo[a]);
+  std::array<int32_t, 3> res = woo_resolution(extent, n, options), sub;
+  for (int a = 0; a < 3; ++a) {
+    sub[a] = std::min(std::max<int32_t>(1, options.subregions[a]), res[a]);
+    res[a] = (res[a] + sub[a] - 1) / sub[a] * sub[a];
+  }
+  {
+    const R keep_pad = g.pad;
+    g = make_grid(g.box, res, sub);
+    g.pad = keep_pad;
+  }
   CellTable& t = g.cells;
-  t.res = woo_resolution(extent, n, options);
-  for (int a = 0; a < 3; ++a) {
-    const int32_t want = std::max<int32_t>(1, options.subregions[a]);
-    t.sub[a] = std::min(want, t.res[a]);
-    t.res[a] = (t.res[a] + t.sub[a] - 1) / t.sub[a] * t.sub[a];
-    t.block[a] = t.res[a] / t.sub[a];
-  }
-  t.stride = {1, t.res[0], t.res[0] * t.res[1]};
-  for (int a = 0; a < 3; ++a) {
-    const int32_t r = t.res[a];
-    t.sub_coord[a].resize(r);
-    for (int32_t c = 0; c < r; ++c) t.sub_coord[a][c] = c / t.block[a];
-    // Canonical faces, computed once in double and rounded: monotone, ends exact.
-    std::vector<R>& p = g.planes[a];
-    p.resize(r + 1);
-    const double l = g.box.lo[a], h = g.box.hi[a];
-    for (int32_t j = 0; j <= r; ++j) p[j] = static_cast<R>(l + (h - l) * j / r);
-    p[0] = g.box.lo[a];
-    p[r] = g.box.hi[a];
-    const R e = g.box.hi[a] - g.box.lo[a];
-    g.inv_cell[a] = e > R(0) ? static_cast<R>(r) / e : R(0);
-  }
 
   // Insertion: (cell, prim) pairs in primitive order, then a stable counting sort by cell,
   // so each cell's list is ascending.
@@ -144,6 +170,10 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
 
 template struct Grid<float>;
 template struct Grid<double>;
+template Grid<float> make_grid(const rt::Bounds3<float>&, const std::array<int32_t, 3>&,
+                               const std::array<int32_t, 3>&);
+template Grid<double> make_grid(const rt::Bounds3<double>&, const std::array<int32_t, 3>&,
+                                const std::array<int32_t, 3>&);
 template Grid<float> build_grid(const std::vector<rt::Bounds3<float>>&, const GridOptions&,
                                 const CellFilter<float>&);
 template Grid<double> build_grid(const std::vector<rt::Bounds3<double>>&, const GridOptions&,

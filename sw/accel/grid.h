@@ -102,12 +102,23 @@ template <class R>
 Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions& options = {},
                    const CellFilter<R>& filter = {});
 
+// An empty grid with exactly this box, resolution and sub-region division (res % sub
+// must be 0): faces, tables and an empty cell index.  build_grid starts from this; the
+// firmware can use it for a coarse DDA over regions.
+template <class R>
+Grid<R> make_grid(const rt::Bounds3<R>& box, const std::array<int32_t, 3>& res,
+                  const std::array<int32_t, 3>& sub);
+
 // Woo resolution before rounding to the sub-region division (exposed for tests and docs).
 std::array<int32_t, 3> woo_resolution(const std::array<double, 3>& extent, std::size_t n,
                                       const GridOptions& options);
 
 extern template struct Grid<float>;
 extern template struct Grid<double>;
+extern template Grid<float> make_grid(const rt::Bounds3<float>&, const std::array<int32_t, 3>&,
+                                      const std::array<int32_t, 3>&);
+extern template Grid<double> make_grid(const rt::Bounds3<double>&, const std::array<int32_t, 3>&,
+                                       const std::array<int32_t, 3>&);
 extern template Grid<float> build_grid(const std::vector<rt::Bounds3<float>>&, const GridOptions&,
                                        const CellFilter<float>&);
 extern template Grid<double> build_grid(const std::vector<rt::Bounds3<double>>&, const GridOptions&,

@@ -1,0 +1,252 @@
+#define BOOST_TEST_MODULE accel_region
+#include <boost/test/unit_test.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <numeric>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+#include "accel/grid.h"
+#include "accel/region_map.h"
+
+using namespace transray;
+using accel::CellTable;
+using accel::RegionMap;
+using accel::RegionMode;
+using accel::RegionOptions;
+using accel::Torus;
+
+namespace {
+
+accel::Grid<double> scene(int n, std::array<int32_t, 3> sub, double cluster, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<rt::Bounds3<double>> b;
+  // A few big objects spanning the box plus n small ones; `cluster` < 1 packs the small
+  // ones into a corner (a scene with load disparities).
+  for (int i = 0; i < n; ++i) {
+    const double r = 0.05 + 0.2 * u(rng);
+    rt::Bounds3<double> x;
+    for (int a = 0; a < 3; ++a) {
+      const double c = u(rng) * 10 * cluster;
+      x.lo[a] = c - r;
+      x.hi[a] = c + r;
+    }
+    b.push_back(x);
+  }
+  b.push_back({rt::Vec3<double>(0, 0, 0), rt::Vec3<double>(10, 10, 0.01)});  // floor
+  accel::GridOptions o;
+  o.subregions = sub;
+  return accel::build_grid(b, o);
+}
+
+std::vector<uint32_t> cell_prims_of_subregion(const CellTable& t, int32_t s) { return t.primitives_of_subregion(s); }
+
+void check_common(const CellTable& t, const RegionMap& m) {
+  const int32_t S = t.subregion_count(), P = m.torus().size();
+  BOOST_REQUIRE_EQUAL(m.subregion_count(), S);
+  // Regions partition the sub-regions; the boxes agree with region_of.
+  std::vector<int> covered(S, 0);
+  for (int32_t r = 0; r < m.region_count(); ++r) {
+    const accel::Region& reg = m.region(r);
+    BOOST_REQUIRE(!reg.owners.empty());
+    BOOST_REQUIRE(std::is_sorted(reg.owners.begin(), reg.owners.end()));
+    for (int32_t z = reg.lo[2]; z < reg.hi[2]; ++z)
+      for (int32_t y = reg.lo[1]; y < reg.hi[1]; ++y)
+        for (int32_t x = reg.lo[0]; x < reg.hi[0]; ++x) {
+          const int32_t s = t.subregion_id(x, y, z);
+          ++covered[s];
+          BOOST_REQUIRE_EQUAL(m.region_of(s), r);
+        }
+  }
+  for (int c : covered) BOOST_REQUIRE_EQUAL(c, 1);
+  // Every sub-region owned; home among the owners; owns() agrees with owners().
+  for (int32_t s = 0; s < S; ++s) {
+    const auto& o = m.owners(s);
+    BOOST_REQUIRE(std::binary_search(o.begin(), o.end(), m.home(s)));
+    for (int32_t p = 0; p < P; ++p) BOOST_REQUIRE_EQUAL(m.owns(p, s), std::binary_search(o.begin(), o.end(), p));
+    for (int32_t from = 0; from < P; ++from) {
+      const int32_t n = m.nearest_owner(s, from);
+      BOOST_REQUIRE(m.owns(n, s));
+      for (int32_t q : o) BOOST_REQUIRE(m.torus().distance(from, n) <= m.torus().distance(from, q));
+    }
+  }
+  // Restricted databases: every owner of a sub-region holds every primitive of its
+  // cells, and nothing outside its regions.
+  for (int32_t p = 0; p < P; ++p) {
+    const auto& db = m.primitives_of(p);
+    BOOST_REQUIRE(std::is_sorted(db.begin(), db.end()));
+    std::set<uint32_t> need;
+    for (int32_t s : m.subregions_of(p)) {
+      BOOST_REQUIRE(m.owns(p, s));
+      for (uint32_t q : cell_prims_of_subregion(t, s)) need.insert(q);
+    }
+    BOOST_REQUIRE(std::vector<uint32_t>(need.begin(), need.end()) == db);
+    int32_t nsubs = 0;
+    for (int32_t r : m.regions_of(p)) {
+      const accel::Region& reg = m.region(r);
+      BOOST_REQUIRE(std::binary_search(reg.owners.begin(), reg.owners.end(), p));
+      nsubs += (reg.hi[0] - reg.lo[0]) * (reg.hi[1] - reg.lo[1]) * (reg.hi[2] - reg.lo[2]);
+    }
+    BOOST_REQUIRE_EQUAL(nsubs, static_cast<int32_t>(m.subregions_of(p).size()));
+    // db_bytes = per-primitive bytes + cell index (offset word + item words per cell).
+    uint64_t index = 0;
+    for (int32_t s : m.subregions_of(p)) {
+      const auto sc = t.subregion_coords(s);
+      for (int32_t z = sc[2] * t.block[2]; z < (sc[2] + 1) * t.block[2]; ++z)
+        for (int32_t y = sc[1] * t.block[1]; y < (sc[1] + 1) * t.block[1]; ++y)
+          for (int32_t x = sc[0] * t.block[0]; x < (sc[0] + 1) * t.block[0]; ++x) {
+            const int32_t c = t.linear(x, y, z);
+            index += 4 * (1 + t.offsets[c + 1] - t.offsets[c]);
+          }
+    }
+    BOOST_REQUIRE_EQUAL(m.index_bytes(p), index);
+    BOOST_REQUIRE_EQUAL(m.db_bytes(p, [](uint32_t q) { return 40 + q % 3; }),
+                        index + std::accumulate(db.begin(), db.end(), uint64_t{0},
+                                                [](uint64_t a, uint32_t q) { return a + 40 + q % 3; }));
+  }
+}
+
+// Face-adjacent sub-regions have homes at torus distance <= 1.
+void check_neighbours(const CellTable& t, const RegionMap& m) {
+  for (int32_t z = 0; z < t.sub[2]; ++z)
+    for (int32_t y = 0; y < t.sub[1]; ++y)
+      for (int32_t x = 0; x < t.sub[0]; ++x) {
+        const int32_t s = t.subregion_id(x, y, z);
+        const int32_t c[3] = {x, y, z};
+        for (int a = 0; a < 3; ++a) {
+          if (c[a] + 1 >= t.sub[a]) continue;
+          int32_t n[3] = {x, y, z};
+          ++n[a];
+          const int32_t s2 = t.subregion_id(n[0], n[1], n[2]);
+          BOOST_REQUIRE_MESSAGE(m.torus().distance(m.home(s), m.home(s2)) <= 1,
+                                "sub-regions " << s << " and " << s2 << " are neighbours, homes "
+                                               << m.home(s) << " and " << m.home(s2) << " are not");
+        }
+      }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(torus_distance_wraps) {
+  const Torus t{4, 8};
+  BOOST_CHECK_EQUAL(t.distance(t.id(0, 0), t.id(0, 7)), 1);
+  BOOST_CHECK_EQUAL(t.distance(t.id(0, 0), t.id(3, 0)), 1);
+  BOOST_CHECK_EQUAL(t.distance(t.id(1, 1), t.id(3, 5)), 6);
+  BOOST_CHECK_EQUAL(t.distance(5, 5), 0);
+}
+
+BOOST_AUTO_TEST_CASE(uniform_allocation_on_many_tori) {
+  const auto g = scene(3000, {8, 8, 8}, 1.0);
+  const CellTable& t = g.cells;
+  for (const Torus tor : {Torus{1, 1}, Torus{2, 2}, Torus{4, 4}, Torus{8, 8}, Torus{2, 8}, Torus{3, 5}, Torus{16, 16}}) {
+    BOOST_TEST_CONTEXT("torus " << tor.rows << "x" << tor.cols) {
+      const RegionMap m(t, tor);
+      check_common(t, m);
+      check_neighbours(t, m);
+      BOOST_CHECK_EQUAL(m.region_count(), t.subregion_count());
+      // Sub-region count a multiple of the processor count: perfectly balanced homes,
+      // and no replication.
+      if (8 % tor.rows == 0 && 8 % tor.cols == 0) {
+        std::vector<int> homes(tor.size(), 0);
+        for (int32_t s = 0; s < t.subregion_count(); ++s) {
+          ++homes[m.home(s)];
+          BOOST_CHECK_EQUAL(m.owners(s).size(), 1u);
+        }
+        for (int h : homes) BOOST_CHECK_EQUAL(h, t.subregion_count() / tor.size());
+      }
+      // More processors than sub-regions along an axis: replicated, every processor used.
+      for (int32_t p = 0; p < tor.size(); ++p) BOOST_CHECK(!m.subregions_of(p).empty());
+    }
+  }
+}
+
+// Figure 3: consecutive regions along a row of the scene go to consecutive processors of a
+// torus row, wrapping, so regions sub-region 7 and 8 of a 16-wide scene sit on the first
+// and last processors (opposite edges, joined by the torus).
+BOOST_AUTO_TEST_CASE(wrapped_mapping_like_figure_3) {
+  const auto g = scene(4000, {16, 8, 1}, 1.0);
+  const CellTable& t = g.cells;
+  BOOST_REQUIRE(t.sub == (std::array<int32_t, 3>{16, 8, 1}));
+  const Torus tor{4, 8};
+  const RegionMap m(t, tor);
+  check_common(t, m);
+  check_neighbours(t, m);
+  BOOST_CHECK(m.axes()[0] == 0 && m.axes()[1] == 1);
+  for (int32_t y = 0; y < 8; ++y)
+    for (int32_t x = 0; x < 16; ++x) {
+      const int32_t p = m.home(t.subregion_id(x, y, 0));
+      BOOST_CHECK_EQUAL(tor.col(p), x % 8);
+      BOOST_CHECK_EQUAL(tor.row(p), y % 4);
+    }
+  // Load spreading: any 8x4 window of sub-regions covers all 32 processors.
+  for (int32_t y0 = 0; y0 + 4 <= 8; ++y0)
+    for (int32_t x0 = 0; x0 + 8 <= 16; ++x0) {
+      std::set<int32_t> procs;
+      for (int32_t y = y0; y < y0 + 4; ++y)
+        for (int32_t x = x0; x < x0 + 8; ++x) procs.insert(m.home(t.subregion_id(x, y, 0)));
+      BOOST_CHECK_EQUAL(procs.size(), 32u);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(uniform_fixed_blocks) {
+  const auto g = scene(3000, {8, 8, 8}, 1.0);
+  const CellTable& t = g.cells;
+  RegionOptions o;
+  o.block = {2, 2, 2};
+  const RegionMap m(t, Torus{4, 4}, o);
+  check_common(t, m);
+  BOOST_CHECK_EQUAL(m.region_count(), 64);
+  for (int32_t r = 0; r < m.region_count(); ++r) {
+    const auto& reg = m.region(r);
+    for (int a = 0; a < 3; ++a) BOOST_CHECK_EQUAL(reg.hi[a] - reg.lo[a], 2);
+    BOOST_CHECK_EQUAL(reg.owners.size(), 1u);
+  }
+  for (int32_t p = 0; p < 16; ++p) BOOST_CHECK_EQUAL(m.regions_of(p).size(), 4u);
+  BOOST_CHECK_THROW(RegionMap(t, Torus{0, 4}), std::invalid_argument);
+  o.block = {0, 1, 1};
+  BOOST_CHECK_THROW(RegionMap(t, Torus{2, 2}, o), std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(adaptive_merges_sparse_space_and_replicates) {
+  const auto g = scene(2000, {8, 8, 8}, 0.3);  // objects packed into one corner
+  const CellTable& t = g.cells;
+  RegionOptions o;
+  o.mode = RegionMode::adaptive;
+  o.adaptive_max_primitives = 8;
+  for (const Torus tor : {Torus{2, 2}, Torus{4, 4}, Torus{8, 8}}) {
+    const RegionMap m(t, tor, o);
+    check_common(t, m);
+    check_neighbours(t, m);
+    BOOST_CHECK(m.region_count() < t.subregion_count());
+    int merged = 0;
+    for (int32_t r = 0; r < m.region_count(); ++r) {
+      const auto& reg = m.region(r);
+      const int n = (reg.hi[0] - reg.lo[0]) * (reg.hi[1] - reg.lo[1]) * (reg.hi[2] - reg.lo[2]);
+      if (n > 1) {
+        ++merged;
+        BOOST_CHECK(reg.primitives <= o.adaptive_max_primitives);
+      }
+      // A region is held by the home of each of its sub-regions.
+      for (int32_t z = reg.lo[2]; z < reg.hi[2]; ++z)
+        for (int32_t y = reg.lo[1]; y < reg.hi[1]; ++y)
+          for (int32_t x = reg.lo[0]; x < reg.hi[0]; ++x)
+            BOOST_CHECK(std::binary_search(reg.owners.begin(), reg.owners.end(), m.home(t.subregion_id(x, y, z))));
+    }
+    BOOST_CHECK(merged > 0);
+    // The dense corner keeps single sub-regions.
+    BOOST_CHECK_EQUAL(m.owners(t.subregion_id(0, 0, 0)).size(), 1u);
+    std::size_t max_db = 0, max_uni = 0;
+    const RegionMap uni(t, tor);
+    for (int32_t p = 0; p < tor.size(); ++p) {
+      max_db = std::max(max_db, m.primitives_of(p).size());
+      max_uni = std::max(max_uni, uni.primitives_of(p).size());
+    }
+    std::cout << "adaptive " << tor.rows << "x" << tor.cols << ": " << m.region_count() << " regions for "
+              << t.subregion_count() << " sub-regions; largest restricted database " << max_db
+              << " primitives (uniform " << max_uni << ")\n";
+  }
+}
