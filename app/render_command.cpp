@@ -1,0 +1,72 @@
+// `transray render SCENE ...`: the native reference renderer (and, once the platform
+// exists, the simulated machine behind --arch).  Exit 0 on success, 2 for a bad scene or
+// command line (message on stderr, nothing written), 1 when an output cannot be written.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "render/native_renderer.h"
+#include "render/output.h"
+#include "render/settings.h"
+#include "scene/nff_reader.h"
+
+namespace {
+
+int run_render(int argc, char** argv) {
+  using namespace transray;
+  CLI::App app{"Render an NFF scene (native reference renderer)", argv[0]};
+  render::RenderSettings settings;
+  render::add_render_options(app, settings);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  scene::Scene sc;
+  try {
+    sc = scene::read_nff_file(settings.scene_path);
+    render::resolve(settings, sc);
+  } catch (const scene::NffError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "transray render: " << settings.scene_path << ": " << e.what() << "\n";
+    return 2;
+  }
+  render::RenderResult result{render::Film(render::FilmLayout{}), {}};
+  try {
+    result = render::render_native(sc, settings);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "transray render: " << settings.scene_path << ": " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    const auto& l = result.film.layout();
+    render::write_png(settings.out_path, l.width, l.height, result.film.resolve_rgb8());
+    if (!settings.stats_path.empty())
+      render::write_json(settings.stats_path, render::stats_json(settings, result.report));
+  } catch (const std::exception& e) {
+    std::cerr << "transray render: " << e.what() << "\n";
+    return 1;
+  }
+  const auto& r = result.report;
+  std::printf("%s: %dx%d %s, %llu rays (%llu eye, %llu shadow, %llu reflected, %llu refracted), "
+              "preprocess %.3f s, trace %.3f s -> %s%s%s\n",
+              settings.scene_path.c_str(), r.layout.width, r.layout.height,
+              render::precision_name(settings.precision),
+              static_cast<unsigned long long>(r.stats.total_rays()),
+              static_cast<unsigned long long>(r.stats.eye), static_cast<unsigned long long>(r.stats.shadow),
+              static_cast<unsigned long long>(r.stats.reflected),
+              static_cast<unsigned long long>(r.stats.refracted), r.preprocess_seconds, r.trace_seconds,
+              settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
+              settings.stats_path.c_str());
+  return 0;
+}
+
+const transray::app::RegisterCommand reg{"render", "render an NFF scene to PNG + JSON statistics",
+                                         &run_render};
+}  // namespace

@@ -1,0 +1,81 @@
+#pragma once
+// The renderer's scene database in RENDERING SPACE: the world translated (in double) by
+// -camera.from, then rounded to the real type R.  One flat primitive index space, ordered
+// by kind so the kind of primitive p is two comparisons away:
+//   [0, sphere_end)            spheres
+//   [sphere_end, flat_end)     triangles of "p" polygons
+//   [flat_end, triangle_end)   triangles of "pp" patches (vertex normals in patch_normals)
+//   [triangle_end, prim_count) cones
+// The grid's cells hold these indices; the distributed machine's restricted databases
+// are subsets of the same arrays (same indices), so every worker intersects exactly the
+// same numbers as the native renderer.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "accel/grid.h"
+#include "render/camera.h"
+#include "rt/shapes.h"
+#include "rt/spawn.h"
+#include "rt/vec.h"
+#include "scene/scene.h"
+
+namespace transray::render {
+
+template <class R>
+struct ShadeMaterial {
+  rt::Vec3<R> diffuse;  // Kd * colour
+  R ks, shine, t, ior;
+};
+
+template <class R>
+struct ShadeLight {
+  rt::Vec3<R> position;   // rendering space
+  rt::Vec3<R> intensity;  // colour * light_intensity(L)
+};
+
+template <class R>
+struct PatchNormals {
+  rt::Vec3<R> n0, n1, n2;  // unit, as given in the file (outward by the file's convention)
+};
+
+template <class R>
+struct Database {
+  std::vector<rt::Sphere<R>> spheres;
+  std::vector<rt::Triangle<R>> triangles;        // flat ones first, then patch triangles
+  std::vector<PatchNormals<R>> patch_normals;   // index p - flat_end
+  std::vector<rt::Cone<R>> cones;
+  std::vector<std::uint32_t> material;          // per primitive
+  std::vector<ShadeMaterial<R>> materials;
+  std::vector<ShadeLight<R>> lights;
+  rt::Vec3<R> background{0, 0, 0};
+  std::uint32_t sphere_end = 0, flat_end = 0, triangle_end = 0, prim_count = 0;
+  // Per primitive: the scene primitive it came from (sphere i, polygon i, cone i in
+  // scene order, as one index: spheres, then polygons, then cones).
+  std::vector<std::uint32_t> source;
+  accel::Grid<R> grid;
+  rt::dvec3 world_origin{0, 0, 0};  // camera.from: rendering space = world - world_origin
+  // Secondary-ray origin offset constants scaled to the rendering space's extent
+  // (largest |coordinate| of the grid box, the lights and the eye), so a scene scaled by
+  // 1e-3 or 1e4 spawns its rays alike.
+  rt::SpawnScale<R> spawn = rt::default_spawn_scale<R>();
+
+  const rt::Triangle<R>& triangle(std::uint32_t p) const { return triangles[p - sphere_end]; }
+  const rt::Cone<R>& cone(std::uint32_t p) const { return cones[p - triangle_end]; }
+};
+
+struct PreprocessOptions {
+  accel::GridOptions grid;
+  double light_intensity = -1;  // < 0: light_intensity(L) (settings.h)
+};
+
+// Builds the database (and the grid over it).  Polygons with zero area produce no
+// triangles.  Throws std::invalid_argument for a primitive that cannot be represented
+// (non-finite after conversion to R).
+template <class R>
+Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& options = {});
+
+extern template Database<float> preprocess(const scene::Scene&, const PreprocessOptions&);
+extern template Database<double> preprocess(const scene::Scene&, const PreprocessOptions&);
+
+}  // namespace transray::render

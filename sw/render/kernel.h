@@ -1,0 +1,336 @@
+#pragma once
+// The ray kernel: a pure function of (ray message, local database) that walks the grid,
+// intersects, shades and emits.  The native renderer and the distributed firmware run
+// this very code; they differ only in the Sink (what "local", "forward", "spawn" and
+// "contribute" mean), so the simulated machine reproduces the native image bit for bit.
+//
+//   launch(db, params, msg, sink, stats)   a NEW ray (eye or spawned): counts it, enters
+//       the grid (DDA begin); a ray that misses the grid box is finished on the spot
+//       (background or unblocked light); otherwise sink.spawn(msg) gets it, its DDA
+//       state at its first cell (whose sub-region decides where it is processed).
+//   process(db, params, msg, mailbox, sink, stats)   walks msg from its current cell
+//       (which must be in a local sub-region) until it hits, misses, or its next cell's
+//       sub-region is not local (sink.forward(msg), DDA state inside).
+//
+// Sink concept (all called synchronously from the kernel):
+//   static constexpr bool all_local;              true: never asks local(), never forwards
+//   bool local(std::int32_t subregion);           is this sub-region's database here?
+//   void forward(const RayMessage<R>& msg);       msg leaves for msg.dda's sub-region
+//   void spawn(const RayMessage<R>& msg);         a new ray to process (its first cell)
+//   void contribute(std::uint32_t slot, const rt::Vec3<R>& rgb);
+//
+// Semantics that are part of the bit-exact contract:
+//  - The mailbox is reset whenever the ray enters a sub-region (also on each process()
+//    call), and a nearest-hit candidate found beyond the current cell is NOT carried
+//    across a sub-region boundary: the grid pads every primitive so its hit lies in a
+//    cell that lists it, and the primitive is re-tested there after the reset.  So a
+//    message carries no hit state and no sub-region order dependence.
+//  - Shadow rays stop at the first blocker with t < 1 (any hit, no nearest search).
+//  - Cell lists are ascending; the nearest hit is the first strict minimum of t.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "accel/dda.h"
+#include "accel/mailbox.h"
+#include "render/database.h"
+#include "render/stats.h"
+#include "rt/intersect.h"
+#include "rt/spawn.h"
+
+namespace transray::render {
+
+enum class RayKind : std::uint8_t { eye = 0, shadow = 1, reflected = 2, refracted = 3 };
+const char* ray_kind_name(RayKind k);
+
+// What travels between processors: everything the kernel needs to continue the ray.
+template <class R>
+struct RayMessage {
+  rt::Vec3<R> origin;
+  rt::Vec3<R> direction;  // unit for eye/reflected/refracted; light - origin for shadow rays
+  rt::Vec3<R> weight;     // eye/reflected/refracted: product of Ks / T factors (eye: 1)
+                          // shadow: the contribution it adds to `slot` if unblocked
+  R t_max;                // +inf, or 1 for a shadow ray (the light)
+  accel::DdaState<R> dda; // current cell and next crossings (valid after launch)
+  std::uint32_t slot;     // sample slot the ray tree contributes to (film.h)
+  RayKind kind;
+  std::uint8_t depth;     // eye ray = 1; shadow rays carry the depth of their parent
+};
+
+// Which effects the kernel is compiled with (scene::analyse_effects decides at run time;
+// render_dispatch.h maps the four booleans to one instantiation).
+template <bool Shadows, bool Highlights, bool Reflect, bool Refract>
+struct Effects {
+  static constexpr bool shadows = Shadows;
+  static constexpr bool highlights = Highlights;
+  static constexpr bool reflect = Reflect;
+  static constexpr bool refract = Refract;
+};
+
+struct KernelParams {
+  int max_depth = 5;  // reflected/refracted rays are spawned only from depth < max_depth
+};
+
+namespace detail {
+
+template <class R>
+struct Hit {
+  R t;
+  std::uint32_t prim;
+  R b1, b2;
+};
+
+template <class R>
+inline rt::Vec3<R> mul(const rt::Vec3<R>& a, const rt::Vec3<R>& b) {
+  return rt::Vec3<R>(a.x * b.x, a.y * b.y, a.z * b.z);
+}
+template <class R>
+inline rt::Vec3<R> normalised(const rt::Vec3<R>& v) {
+  return v * (R(1) / std::sqrt(rt::dot3(v, v)));
+}
+
+// Tests every not-yet-seen primitive of one cell.  Returns true if a shadow ray is
+// blocked (Any = true); for other rays updates `best` (strictly nearer only).
+template <bool Any, class R>
+inline bool test_cell(const Database<R>& db, const rt::PreparedRay<R>& pr, std::int32_t cell,
+                      accel::Mailbox& mb, Hit<R>& best, RayStats& st) {
+  const std::uint32_t* it = db.grid.cells.cell_begin(cell);
+  const std::uint32_t* end = db.grid.cells.cell_end(cell);
+  for (; it != end; ++it) {
+    const std::uint32_t p = *it;
+    if (!mb.first_visit(p)) continue;
+    if (p < db.sphere_end) {
+      ++st.sphere_tests;
+      R t;
+      if (rt::intersect(db.spheres[p], pr, best.t, t)) {
+        if (Any) return true;
+        best.t = t;
+        best.prim = p;
+      }
+    } else if (p < db.triangle_end) {
+      ++st.triangle_tests;
+      rt::TriangleHit<R> h;
+      if (rt::intersect(db.triangles[p - db.sphere_end], pr, best.t, h)) {
+        if (Any) return true;
+        best.t = h.t;
+        best.prim = p;
+        best.b1 = h.b1;
+        best.b2 = h.b2;
+      }
+    } else {
+      ++st.cone_tests;
+      R t;
+      const rt::Ray<R> ray{pr.origin, pr.direction};
+      if (rt::intersect(db.cones[p - db.triangle_end], ray, best.t, t)) {
+        if (Any) return true;
+        best.t = t;
+        best.prim = p;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace detail
+
+// A ray that never enters the grid (or leaves it without a hit).
+template <class R, class Sink>
+inline void finish_miss(const Database<R>& db, const RayMessage<R>& m, Sink& sink, RayStats& st) {
+  if (m.kind == RayKind::shadow) {
+    ++st.contributions;
+    sink.contribute(m.slot, m.weight);
+  } else if (db.background.x != R(0) || db.background.y != R(0) || db.background.z != R(0)) {
+    ++st.contributions;
+    sink.contribute(m.slot, detail::mul(m.weight, db.background));
+  }
+}
+
+// A new ray: count it, enter the grid, hand it to the sink (or finish it if it misses
+// the grid box).  m.origin, direction, weight, t_max, slot, kind, depth must be set.
+template <class R, class Sink>
+inline void launch(const Database<R>& db, RayMessage<R>& m, Sink& sink, RayStats& st) {
+  switch (m.kind) {
+    case RayKind::eye: ++st.eye; break;
+    case RayKind::shadow: ++st.shadow; break;
+    case RayKind::reflected: ++st.reflected; break;
+    case RayKind::refracted: ++st.refracted; break;
+  }
+  accel::DdaSetup<R> setup;
+  R t_enter;
+  const rt::Ray<R> ray{m.origin, m.direction};
+  if (!accel::dda_begin(db.grid, ray, m.t_max, setup, m.dda, t_enter)) {
+    finish_miss(db, m, sink, st);
+    return;
+  }
+  sink.spawn(m);
+}
+
+template <class R, class Fx, class Sink>
+void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R>& m,
+           const detail::Hit<R>& h, Sink& sink, RayStats& st);
+
+// Walks m from its current cell.  See the file comment.
+template <class R, class Fx, class Sink>
+inline void process(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
+                    accel::Mailbox& mb, Sink& sink, RayStats& st) {
+  const rt::Ray<R> ray{m.origin, m.direction};
+  accel::DdaSetup<R> setup;
+  accel::dda_resume(db.grid, ray, m.t_max, setup);
+  const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+  detail::Hit<R> best{m.t_max, 0, R(0), R(0)};
+  bool found = false;
+  mb.next();
+  ++st.subregion_entries;
+  const bool shadow = m.kind == RayKind::shadow;
+  for (;;) {
+    ++st.cells_visited;
+    if (shadow) {
+      if (detail::test_cell<true>(db, pr, m.dda.linear, mb, best, st)) {
+        ++st.shadow_blocked;
+        return;
+      }
+    } else {
+      const R before = best.t;
+      detail::test_cell<false>(db, pr, m.dda.linear, mb, best, st);
+      if (best.t != before) found = true;
+      if (found && best.t <= accel::dda_exit(m.dda)) break;
+    }
+    const accel::DdaStep k = accel::dda_step(db.grid, setup, m.dda);
+    if (k == accel::DdaStep::end) break;
+    if (k == accel::DdaStep::new_subregion) {
+      // Allocation-independent: the same reset and the same dropped candidate whether or
+      // not the next sub-region is on this processor (a forwarded ray gets both from
+      // process() on the receiving side).
+      if constexpr (!Sink::all_local) {
+        if (!sink.local(db.grid.cells.subregion_of(m.dda.cell))) {
+          sink.forward(m);
+          return;
+        }
+      }
+      mb.next();
+      ++st.subregion_entries;
+      best = detail::Hit<R>{m.t_max, 0, R(0), R(0)};
+      found = false;
+    }
+  }
+  if (!found) {
+    finish_miss(db, m, sink, st);
+    return;
+  }
+  shade<R, Fx>(db, params, m, best, sink, st);
+}
+
+template <class R, class Fx, class Sink>
+void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R>& m,
+           const detail::Hit<R>& h, Sink& sink, RayStats& st) {
+  using V = rt::Vec3<R>;
+  switch (m.kind) {
+    case RayKind::eye: ++st.eye_hits; break;
+    case RayKind::reflected: ++st.reflected_hits; break;
+    case RayKind::refracted: ++st.refracted_hits; break;
+    case RayKind::shadow: break;
+  }
+  const std::uint32_t p = h.prim;
+  const ShadeMaterial<R>& mat = db.materials[db.material[p]];
+  const V& D = m.direction;
+  V P, Ng;
+  V Ns;
+  bool patch = false;
+  if (p < db.sphere_end) {
+    const rt::Sphere<R>& s = db.spheres[p];
+    P = rt::sphere_hit_point(s, rt::Ray<R>{m.origin, m.direction}, h.t);
+    Ng = rt::sphere_normal(s, P);
+  } else if (p < db.triangle_end) {
+    const rt::Triangle<R>& tri = db.triangles[p - db.sphere_end];
+    P = rt::triangle_hit_point(tri, rt::TriangleHit<R>{h.t, h.b1, h.b2});
+    Ng = detail::normalised(rt::triangle_normal(tri));
+    if (p >= db.flat_end) {
+      const PatchNormals<R>& pn = db.patch_normals[p - db.flat_end];
+      const R b0 = R(1) - h.b1 - h.b2;
+      Ns = pn.n0 * b0 + pn.n1 * h.b1 + pn.n2 * h.b2;
+      const R len2 = rt::dot3(Ns, Ns);
+      patch = len2 > R(0);
+      if (patch) Ns = Ns * (R(1) / std::sqrt(len2));
+    }
+  } else {
+    const rt::Cone<R>& c = db.cones[p - db.triangle_end];
+    P = m.origin + h.t * m.direction;
+    Ng = rt::cone_normal(c, P);
+  }
+  // Geometric normal facing the incoming ray; `entering` by the outward (file) side.
+  const bool entering = rt::dot3(D, Ng) < R(0);
+  const V Nf = entering ? Ng : -Ng;
+  if (patch) {
+    if (rt::dot3(Ns, Nf) < R(0)) Ns = -Ns;  // interpolated normal on the geometric side
+  } else {
+    Ns = Nf;
+  }
+  const R cos_i = -rt::dot3(D, Ns);
+  const V mirror = D + (R(2) * cos_i) * Ns;
+  const rt::SpawnScale<R>& sc = db.spawn;
+
+  if constexpr (Fx::shadows) {
+    for (const ShadeLight<R>& l : db.lights) {
+      const V L = l.position - P;
+      const R nl = rt::dot3(Ns, L);
+      if (!(nl > R(0))) continue;  // the surface faces away from the light: no shadow ray
+      const R inv_len = R(1) / std::sqrt(rt::dot3(L, L));
+      V c = mat.diffuse * (nl * inv_len);
+      if constexpr (Fx::highlights) {
+        if (mat.ks > R(0) && mat.shine > R(0)) {
+          const R rv = rt::dot3(mirror, L) * inv_len;
+          if (rv > R(0)) {
+            const R s = mat.ks * std::pow(rv, mat.shine);
+            c = c + V(s, s, s);
+          }
+        }
+      }
+      RayMessage<R> sh;
+      sh.origin = rt::offset_ray_origin(P, rt::dot3(Nf, L) > R(0) ? Nf : -Nf, sc);
+      sh.direction = l.position - sh.origin;
+      sh.weight = detail::mul(detail::mul(m.weight, l.intensity), c);
+      sh.t_max = R(1);
+      sh.slot = m.slot;
+      sh.kind = RayKind::shadow;
+      sh.depth = m.depth;
+      launch(db, sh, sink, st);
+    }
+  }
+  if (m.depth >= params.max_depth) return;
+  if constexpr (Fx::reflect) {
+    if (mat.ks > R(0)) {
+      RayMessage<R> r;
+      r.origin = rt::offset_ray_origin(P, rt::dot3(mirror, Nf) > R(0) ? Nf : -Nf, sc);
+      r.direction = mirror;
+      r.weight = m.weight * mat.ks;
+      r.t_max = std::numeric_limits<R>::infinity();
+      r.slot = m.slot;
+      r.kind = RayKind::reflected;
+      r.depth = static_cast<std::uint8_t>(m.depth + 1);
+      launch(db, r, sink, st);
+    }
+  }
+  if constexpr (Fx::refract) {
+    if (mat.t > R(0)) {
+      // Snell at the shading normal; from outside (by the geometric normal) into ior.
+      const R eta = entering ? R(1) / mat.ior : mat.ior;
+      const R k = R(1) - eta * eta * (R(1) - cos_i * cos_i);
+      RayMessage<R> r;
+      if (k < R(0)) {
+        ++st.total_internal_reflections;
+        r.direction = mirror;  // SPD: total internal reflection still spawns a ray
+      } else {
+        r.direction = eta * D + (eta * cos_i - std::sqrt(k)) * Ns;
+      }
+      r.origin = rt::offset_ray_origin(P, rt::dot3(r.direction, Nf) > R(0) ? Nf : -Nf, sc);
+      r.weight = m.weight * mat.t;
+      r.t_max = std::numeric_limits<R>::infinity();
+      r.slot = m.slot;
+      r.kind = RayKind::refracted;
+      r.depth = static_cast<std::uint8_t>(m.depth + 1);
+      launch(db, r, sink, st);
+    }
+  }
+}
+
+}  // namespace transray::render

@@ -1,0 +1,112 @@
+#include "render/native_renderer.h"
+
+#include <nlohmann/json.hpp>
+
+#include "render/kernel.h"
+#include "render/native_trace.h"
+
+namespace transray::render {
+
+const char* ray_kind_name(RayKind k) {
+  switch (k) {
+    case RayKind::eye: return "eye";
+    case RayKind::shadow: return "shadow";
+    case RayKind::reflected: return "reflected";
+    case RayKind::refracted: return "refracted";
+  }
+  return "?";
+}
+
+bool operator==(const RayStats& a, const RayStats& b) {
+  return a.eye == b.eye && a.eye_hits == b.eye_hits && a.shadow == b.shadow &&
+         a.shadow_blocked == b.shadow_blocked && a.reflected == b.reflected &&
+         a.reflected_hits == b.reflected_hits && a.refracted == b.refracted &&
+         a.refracted_hits == b.refracted_hits &&
+         a.total_internal_reflections == b.total_internal_reflections &&
+         a.intersection_tests == b.intersection_tests && a.sphere_tests == b.sphere_tests &&
+         a.triangle_tests == b.triangle_tests && a.cone_tests == b.cone_tests &&
+         a.cells_visited == b.cells_visited && a.subregion_entries == b.subregion_entries &&
+         a.contributions == b.contributions && a.ops == b.ops;
+}
+
+FilmLayout film_layout(const RenderSettings& s) {
+  FilmLayout l;
+  l.width = s.width;
+  l.height = s.height;
+  l.spp = s.spd ? 1 : s.spp;
+  l.corners = s.spd;
+  return l;
+}
+
+RenderResult render_native(const scene::Scene& scene, const RenderSettings& settings) {
+  RenderResult out{Film(film_layout(settings)), RenderReport{}};
+  RenderReport& r = out.report;
+  r.layout = out.film.layout();
+  r.effects = scene::analyse_effects(scene);
+  r.supersampling = r.layout.spp > 1;
+  r.scene_polygons = scene.polygons.size();
+  r.lights = scene.lights.size();
+  if (settings.precision == Precision::single_)
+    detail::render_native_typed<float>(scene, settings, out.film, r);
+  else
+    detail::render_native_typed<double>(scene, settings, out.film, r);
+  r.stats.intersection_tests = r.stats.sphere_tests + r.stats.triangle_tests + r.stats.cone_tests;
+  return out;
+}
+
+nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r) {
+  using nlohmann::json;
+  const RayStats& s = r.stats;
+  json j;
+  j["scene"] = settings.scene_path;
+  j["resolution"] = {r.layout.width, r.layout.height};
+  j["spp"] = r.layout.spp;
+  j["sampling"] = r.layout.corners ? "pixel corners (SPD)" : (r.layout.spp > 1 ? "jittered" : "pixel centres");
+  j["spd"] = settings.spd;
+  j["depth"] = settings.depth;
+  j["precision"] = precision_name(settings.precision);
+  j["threads"] = settings.threads;
+  j["seed"] = settings.seed;
+  j["rays"] = {{"eye", s.eye},
+               {"eye_hits", s.eye_hits},
+               {"shadow", s.shadow},
+               {"shadow_blocked", s.shadow_blocked},
+               {"reflected", s.reflected},
+               {"reflected_hits", s.reflected_hits},
+               {"refracted", s.refracted},
+               {"refracted_hits", s.refracted_hits},
+               {"total_internal_reflections", s.total_internal_reflections},
+               {"total", s.total_rays()}};
+  j["intersection_tests"] = s.intersection_tests;
+  j["intersection_tests_by_kind"] = {
+      {"sphere", s.sphere_tests}, {"triangle", s.triangle_tests}, {"cone", s.cone_tests}};
+  j["cells_visited"] = s.cells_visited;
+  j["subregion_entries"] = s.subregion_entries;
+  j["contributions"] = s.contributions;
+  j["preprocess_seconds"] = r.preprocess_seconds;
+  j["trace_seconds"] = r.trace_seconds;
+  j["rays_per_second"] = r.trace_seconds > 0 ? static_cast<double>(s.total_rays()) / r.trace_seconds : 0.0;
+  j["effects"] = {{"shadows", r.effects.shadows},
+                  {"reflection", r.effects.reflection},
+                  {"refraction", r.effects.refraction},
+                  {"highlights", r.effects.highlights && r.effects.shadows},
+                  {"supersampling", r.supersampling}};
+  j["grid"] = {{"resolution", r.grid_res},
+               {"subregions", r.grid_subregions},
+               {"cells", static_cast<std::int64_t>(r.grid_res[0]) * r.grid_res[1] * r.grid_res[2]},
+               {"items", r.grid_items}};
+  j["primitives"] = {{"spheres", r.spheres},
+                     {"triangles", r.triangles},
+                     {"patch_triangles", r.patch_triangles},
+                     {"cones", r.cones},
+                     {"total", r.spheres + r.triangles + r.patch_triangles + r.cones},
+                     {"scene_polygons", r.scene_polygons},
+                     {"lights", r.lights}};
+  json ops = json::object();
+  for (std::size_t i = 0; i < rt::op_count; ++i)
+    ops[rt::op_name(static_cast<rt::Op>(i))] = s.ops.n[i];
+  j["ops"] = ops;
+  return j;
+}
+
+}  // namespace transray::render

@@ -1,0 +1,48 @@
+#pragma once
+// The native (host) reference renderer: the message kernel (kernel.h) with every
+// sub-region local, driven by a per-thread depth-first work stack, tiles of sample
+// slots handed to --threads threads.  Results are independent of the thread count:
+// each slot's contributions come from its own eye rays only, and they are summed in
+// fixed point.
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "render/film.h"
+#include "render/settings.h"
+#include "render/stats.h"
+#include "scene/effects.h"
+#include "scene/scene.h"
+
+namespace transray::render {
+
+// Everything the stats JSON reports that is not a ray counter.
+struct RenderReport {
+  FilmLayout layout;
+  RayStats stats;
+  scene::Effects effects;
+  bool supersampling = false;
+  double preprocess_seconds = 0, trace_seconds = 0;
+  std::array<std::int32_t, 3> grid_res{0, 0, 0}, grid_subregions{0, 0, 0};
+  std::uint64_t grid_items = 0;  // (primitive, cell) pairs
+  std::uint64_t spheres = 0, triangles = 0, patch_triangles = 0, cones = 0;
+  std::uint64_t scene_polygons = 0, lights = 0;
+};
+
+struct RenderResult {
+  Film film;
+  RenderReport report;
+};
+
+// `settings` must be resolve()d against `scene`.
+RenderResult render_native(const scene::Scene& scene, const RenderSettings& settings);
+
+// The film layout a resolved setting asks for (shared with the simulated machine).
+FilmLayout film_layout(const RenderSettings& settings);
+
+// The stats document (docs/renderer.md lists the keys); drivers add their own keys.
+nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& report);
+
+}  // namespace transray::render

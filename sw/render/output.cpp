@@ -1,0 +1,115 @@
+#include "render/output.h"
+
+#include <png.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace transray::render {
+
+namespace {
+std::string temp_name(const std::string& path) {
+  return path + ".tmp." + std::to_string(::getpid());
+}
+
+void commit(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write: " + ec.message());
+  }
+}
+
+struct PngWriteGuard {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ~PngWriteGuard() { png_destroy_write_struct(&png, &info); }
+};
+struct PngReadGuard {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ~PngReadGuard() { png_destroy_read_struct(&png, &info, nullptr); }
+};
+}  // namespace
+
+void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  if (width < 1 || height < 1 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
+    throw std::runtime_error(path + ": image size does not match its pixels");
+  const std::string tmp = temp_name(path);
+  FILE* fp = std::fopen(tmp.c_str(), "wb");
+  if (!fp) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+  volatile bool ok = false;  // set after setjmp
+  {
+    PngWriteGuard g;
+    g.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    if (g.png) g.info = png_create_info_struct(g.png);
+    if (g.png && g.info && !setjmp(png_jmpbuf(g.png))) {
+      png_init_io(g.png, fp);
+      png_set_IHDR(g.png, g.info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                   PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+      png_write_info(g.png, g.info);
+      for (int y = 0; y < height; ++y)
+        png_write_row(g.png, const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3));
+      png_write_end(g.png, nullptr);
+      ok = true;
+    }
+  }
+  if (std::fclose(fp) != 0) ok = false;
+  if (!ok) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write PNG");
+  }
+  commit(tmp, path);
+}
+
+std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height) {
+  FILE* fp = std::fopen(path.c_str(), "rb");
+  if (!fp) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  std::vector<std::uint8_t> out;
+  volatile bool ok = false;
+  {
+    PngReadGuard g;
+    g.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    if (g.png) g.info = png_create_info_struct(g.png);
+    if (g.png && g.info && !setjmp(png_jmpbuf(g.png))) {
+      png_init_io(g.png, fp);
+      png_read_info(g.png, g.info);
+      if (png_get_bit_depth(g.png, g.info) == 8 &&
+          png_get_color_type(g.png, g.info) == PNG_COLOR_TYPE_RGB) {
+        width = static_cast<int>(png_get_image_width(g.png, g.info));
+        height = static_cast<int>(png_get_image_height(g.png, g.info));
+        out.resize(static_cast<std::size_t>(width) * height * 3);
+        for (int y = 0; y < height; ++y) png_read_row(g.png, out.data() + static_cast<std::size_t>(y) * width * 3, nullptr);
+        ok = true;
+      }
+    }
+  }
+  std::fclose(fp);
+  if (!ok) throw std::runtime_error(path + ": not an 8-bit RGB PNG");
+  return out;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = temp_name(path);
+  {
+    std::ofstream os(tmp);
+    if (!os) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+    os << j.dump(2) << "\n";
+    os.close();
+    if (!os) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": cannot write");
+    }
+  }
+  commit(tmp, path);
+}
+
+}  // namespace transray::render

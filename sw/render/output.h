@@ -1,0 +1,20 @@
+#pragma once
+// Output files are never half-written: each is written to "<path>.tmp.<pid>" in the
+// same folder and renamed over `path` only when complete.  Errors throw
+// std::runtime_error naming the file.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace transray::render {
+
+// 8-bit RGB, rows top first.
+void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+// Reads what write_png wrote (tests, comparisons); throws on anything else.
+std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height);
+
+void write_json(const std::string& path, const nlohmann::json& j);
+
+}  // namespace transray::render

@@ -1,0 +1,94 @@
+#include "render/settings.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#include "scene/scene.h"
+
+namespace transray::render {
+
+const char* precision_name(Precision p) { return p == Precision::single_ ? "float" : "double"; }
+
+namespace {
+// "WxH" with both positive.
+bool parse_resolution(const std::string& text, int& w, int& h) {
+  auto x = text.find_first_of("xX");
+  if (x == std::string::npos || x == 0 || x + 1 == text.size()) return false;
+  try {
+    std::size_t a = 0, b = 0;
+    long lw = std::stol(text.substr(0, x), &a);
+    long lh = std::stol(text.substr(x + 1), &b);
+    if (a != x || b != text.size() - x - 1) return false;
+    if (lw < 1 || lh < 1 || lw > 65536 || lh > 65536) return false;
+    w = static_cast<int>(lw);
+    h = static_cast<int>(lh);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+}  // namespace
+
+void add_render_options(CLI::App& app, RenderSettings& s) {
+  app.add_option("SCENE", s.scene_path, "NFF scene file")->required();
+  app.add_flag("--native", s.native, "render on the host (the reference renderer)");
+  app.add_option("--out", s.out_path, "PNG image to write (default: <scene>.png)");
+  app.add_option("--stats", s.stats_path, "JSON statistics to write");
+  app.add_option_function<std::string>(
+         "--precision",
+         [&s](const std::string& v) {
+           s.precision = v == "double" ? Precision::double_ : Precision::single_;
+         },
+         "real type of the geometry: float (default) or double")
+      ->check(CLI::IsMember({"float", "double"}));
+  app.add_option_function<int>(
+         "--spp", [&s](int v) { s.spp = v; s.spp_given = true; },
+         "samples per pixel (1 = pixel centre; more are jittered)")
+      ->check(CLI::Range(1, 4096));
+  app.add_option_function<int>(
+         "--depth", [&s](int v) { s.depth = v; s.depth_given = true; },
+         "recursion depth limit, eye ray = 1 (default 5)")
+      ->check(CLI::Range(1, 64));
+  app.add_option_function<std::string>(
+         "--resolution",
+         [&s](const std::string& v) {
+           if (!parse_resolution(v, s.width, s.height))
+             throw CLI::ValidationError("--resolution", "expected WxH with W, H in 1..65536, got '" + v + "'");
+           s.resolution_given = true;
+         },
+         "image size WxH (default: the scene's)");
+  app.add_option("--threads", s.threads, "host threads (the image does not depend on it)")
+      ->check(CLI::Range(1, 256));
+  app.add_option("--seed", s.seed, "seed mixed into the per-pixel sample jitter");
+  app.add_flag("--spd", s.spd,
+               "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
+}
+
+void resolve(RenderSettings& s, const scene::Scene& scene) {
+  if (s.spd) {
+    if (s.spp_given && s.spp != 1)
+      throw std::invalid_argument("--spp: the SPD procedure shoots one ray per pixel corner");
+    s.spp = 1;
+    if (!s.resolution_given) s.width = s.height = 512;
+    if (!s.depth_given) s.depth = 5;
+  } else if (!s.resolution_given) {
+    s.width = scene.camera.xres;
+    s.height = scene.camera.yres;
+  }
+  if (s.width < 1 || s.height < 1) throw std::invalid_argument("resolution: must be positive");
+  if (s.out_path.empty()) {
+    s.out_path = std::filesystem::path(s.scene_path).stem().string() + ".png";
+    if (s.out_path == ".png") s.out_path = "render.png";
+  }
+}
+
+double light_intensity(std::size_t lights) {
+  if (lights == 0) return 0;
+  const double l = static_cast<double>(lights);
+  return std::sqrt(l) / (2 * l);
+}
+
+}  // namespace transray::render

@@ -1,0 +1,50 @@
+#pragma once
+// What a render is asked to do, independent of where it runs (native host renderer or
+// the simulated machine).  The command line fills it (add_render_options); resolve()
+// applies the scene's defaults and the SPD procedure, after which every driver reads
+// the same numbers.
+#include <cstdint>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace transray::scene {
+struct Scene;
+}
+
+namespace transray::render {
+
+enum class Precision { single_, double_ };
+const char* precision_name(Precision p);  // "float" / "double"
+
+struct RenderSettings {
+  std::string scene_path;
+  std::string out_path;    // PNG; empty -> "<scene stem>.png" (resolve())
+  std::string stats_path;  // JSON; empty -> none
+  Precision precision = Precision::single_;
+  int spp = 1;             // samples per pixel; 1 = pixel centre, >1 = jittered
+  int depth = 5;           // recursion limit, eye ray = depth 1
+  int width = 0, height = 0;  // 0 = the scene's resolution
+  int threads = 1;
+  std::uint64_t seed = 0;  // mixed into the jitter hash (spp > 1 only)
+  bool spd = false;        // SPD benchmark procedure (corner rays, 512x512, depth 5)
+  bool native = false;     // --native: force the host renderer
+  // Set by the command line parser so resolve() knows which values were given.
+  bool depth_given = false, resolution_given = false, spp_given = false;
+};
+
+// Adds SCENE and every render option to `app`, writing into `s`.  Other drivers (the
+// platform's --arch ...) add their own options to the same app afterwards.
+void add_render_options(CLI::App& app, RenderSettings& s);
+
+// Fills defaults from the scene (resolution, output name) and applies --spd.  Throws
+// std::invalid_argument naming the option when the combination is impossible.
+void resolve(RenderSettings& s, const scene::Scene& scene);
+
+// Light intensity of every light for a scene with `lights` lights: the SPD rule
+// sqrt(L)/(2L) (also the default: NFF itself does not say).
+double light_intensity(std::size_t lights);
+
+}  // namespace transray::render

@@ -1,0 +1,43 @@
+#pragma once
+// Ray statistics of a render: integer counters only, so the sum over threads or
+// processors is exact and independent of order (the simulated machine must report the
+// same numbers as the native renderer).
+#include <cstdint>
+
+#include "rt/op_counts.h"
+
+namespace transray::render {
+
+struct RayStats {
+  std::uint64_t eye = 0, eye_hits = 0;
+  std::uint64_t shadow = 0, shadow_blocked = 0;
+  std::uint64_t reflected = 0, reflected_hits = 0;
+  std::uint64_t refracted = 0, refracted_hits = 0;
+  std::uint64_t total_internal_reflections = 0;  // refracted rays sent the mirror way
+  std::uint64_t intersection_tests = 0;          // ray/primitive tests after the mailbox
+  std::uint64_t sphere_tests = 0, triangle_tests = 0, cone_tests = 0;
+  std::uint64_t cells_visited = 0;               // DDA steps into a cell (incl. empty)
+  std::uint64_t subregion_entries = 0;           // mailbox resets (entries into a sub-region)
+  std::uint64_t contributions = 0;               // (slot, rgb) contributions emitted
+  rt::OpCounts ops;                              // charged kernel costs
+
+  RayStats& operator+=(const RayStats& o) {
+    eye += o.eye; eye_hits += o.eye_hits;
+    shadow += o.shadow; shadow_blocked += o.shadow_blocked;
+    reflected += o.reflected; reflected_hits += o.reflected_hits;
+    refracted += o.refracted; refracted_hits += o.refracted_hits;
+    total_internal_reflections += o.total_internal_reflections;
+    intersection_tests += o.intersection_tests;
+    sphere_tests += o.sphere_tests; triangle_tests += o.triangle_tests; cone_tests += o.cone_tests;
+    cells_visited += o.cells_visited;
+    subregion_entries += o.subregion_entries;
+    contributions += o.contributions;
+    ops += o.ops;
+    return *this;
+  }
+  std::uint64_t total_rays() const { return eye + shadow + reflected + refracted; }
+};
+
+bool operator==(const RayStats& a, const RayStats& b);
+
+}  // namespace transray::render
