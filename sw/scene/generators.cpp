@@ -163,7 +163,8 @@ Scene glass(const GenOptions& o) {
 }
 
 // One 200x200 diffuse square under one light (about 35 degrees up), seen at grazing
-// angles towards the horizon: nothing occludes the floor, so any dark floor pixel is self-intersection acne.
+// angles towards the horizon: nothing occludes the floor, so any dark floor pixel is
+// self-intersection acne.
 Scene floor_scene(const GenOptions& o) {
   Builder b(res(o, 256));
   b.camera({0, -10, 1.5}, {0, 10, 0}, {0, 0, 1}, 60, 0.01);
