@@ -1,8 +1,12 @@
 #define BOOST_TEST_MODULE scene_nff_errors
 #include <boost/test/unit_test.hpp>
 
+#include <cstdint>
+#include <fstream>
+#include <sstream>
 #include <string>
 
+#include "common/source_dir.h"
 #include "scene/nff_reader.h"
 
 using namespace transray::scene;
@@ -205,4 +209,50 @@ BOOST_AUTO_TEST_CASE(missing_file_names_the_path) {
     BOOST_TEST(msg.find("/nonexistent/dir/scene.nff") == 0u);
     BOOST_TEST(msg.find("cannot open") != std::string::npos);
   }
+}
+
+namespace {
+std::string slurp_spd(const std::string& name) {
+  std::ifstream in(transray::tb::spd_dir() + "/" + name, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(every_truncation_loads_or_fails_cleanly) {
+  // Cutting a real file anywhere gives a scene or an NffError, never anything else.
+  const std::string text = slurp_spd("balls-s1.nff");
+  BOOST_TEST_REQUIRE(text.size() > 500u);
+  std::size_t failed = 0;
+  for (std::size_t n = 0; n <= text.size(); ++n) {
+    try {
+      read_nff_string(text.substr(0, n), "cut.nff");
+    } catch (const NffError& e) {
+      ++failed;
+      BOOST_TEST_REQUIRE(e.line() >= 1);
+      BOOST_TEST_REQUIRE(std::string(e.what()).rfind("cut.nff:", 0) == 0u);
+    }
+  }
+  BOOST_TEST(failed > text.size() / 2);  // most cuts land inside a statement
+}
+
+BOOST_AUTO_TEST_CASE(random_byte_damage_loads_or_fails_cleanly) {
+  const std::string text = slurp_spd("tetra-s2.nff");
+  BOOST_TEST_REQUIRE(!text.empty());
+  std::uint32_t state = 12345;  // fixed LCG: deterministic
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  const char alphabet[] = "0123456789.-+eE \n#abcpfslv\t\x01";
+  std::size_t failed = 0;
+  for (int round = 0; round < 3000; ++round) {
+    std::string t = text;
+    for (int k = 0; k < 3; ++k) t[next() % t.size()] = alphabet[next() % (sizeof alphabet - 1)];
+    try {
+      read_nff_string(t, "damaged.nff");
+    } catch (const NffError& e) {
+      ++failed;
+      BOOST_TEST_REQUIRE(e.line() >= 1);
+    }
+  }
+  BOOST_TEST(failed > 0u);
 }
