@@ -23,22 +23,6 @@ const char* to_string(LinkProtocol p) { return p == LinkProtocol::ds ? "ds" : "o
 const char* to_string(Fidelity f) {
   return f == Fidelity::bit ? "bit" : f == Fidelity::character ? "character" : "message";
 }
-const char* to_string(LinkUse u) {
-  switch (u) {
-    case LinkUse::router_x: return "row router";
-    case LinkUse::router_y: return "column router";
-    case LinkUse::worker: return "worker";
-    case LinkUse::east: return "east";
-    case LinkUse::west: return "west";
-    case LinkUse::north: return "north";
-    case LinkUse::south: return "south";
-    case LinkUse::cross: return "other router";
-    case LinkUse::lbu_switch: return "LBU crossbar";
-    case LinkUse::display_switch: return "display switch";
-  }
-  return "?";
-}
-
 namespace {
 
 // A value that does not fit its field: the reason, without the key (the caller adds it).
@@ -280,7 +264,10 @@ const std::vector<Field>& fields() {
       duration_field("display.poll_seconds", TR_ACC(display.poll_seconds)),
       int_field("farm.chunk_pixels", TR_ACC(farm.chunk_pixels)),
       int_field("router.buffers_per_class", TR_ACC(router.buffers_per_class)),
-      int_field("regions.subregions_per_worker", TR_ACC(regions.subregions_per_worker)),
+      int_field("regions.block", TR_ACC(regions.block)),
+      int_field("regions.adaptive_max_primitives", TR_ACC(regions.adaptive_max_primitives)),
+      int_field("worker.eye_threshold", TR_ACC(worker.eye_threshold)),
+      duration_field("worker.poll_seconds", TR_ACC(worker.poll_seconds)),
   };
   return f;
 }
@@ -355,11 +342,6 @@ std::pair<int, int> line_column(const std::string& text, std::size_t byte) {
   return {line, col};
 }
 
-
-void push_ring(std::vector<LinkUse>& v, int k, LinkUse a, LinkUse b) {
-  if (k >= 2) v.push_back(a);
-  if (k >= 3) v.push_back(b);
-}
 
 std::string field_origin(const Config& c, const std::string& key) {
   auto it = c.set_by.find(key);
@@ -492,37 +474,10 @@ Config load_machine(const std::string& arch_path, const std::vector<Override>& o
 }
 
 std::vector<TransputerLinks> node_wiring(const Config& c) {
-  const int kx = c.grid.cols, ky = c.grid.rows;
-  std::vector<TransputerLinks> nodes;
-  TransputerLinks worker{"worker", {}};
-  if (c.routers_per_worker == 0) {
-    push_ring(worker.links, kx, LinkUse::east, LinkUse::west);
-    push_ring(worker.links, ky, LinkUse::north, LinkUse::south);
-  } else if (c.routers_per_worker == 1) {
-    worker.links.push_back(LinkUse::router_x);
-  } else {
-    for (int r = 0; r < c.routers_per_worker; ++r)
-      worker.links.push_back(r % 2 == 0 ? LinkUse::router_x : LinkUse::router_y);
-  }
-  worker.links.push_back(LinkUse::lbu_switch);
-  worker.links.push_back(LinkUse::display_switch);
-  nodes.push_back(worker);
-  if (c.routers_per_worker == 1) {
-    TransputerLinks r{"router", {LinkUse::worker}};
-    push_ring(r.links, kx, LinkUse::east, LinkUse::west);
-    push_ring(r.links, ky, LinkUse::north, LinkUse::south);
-    nodes.push_back(r);
-  } else if (c.routers_per_worker >= 2) {
-    TransputerLinks rx{"row router", {LinkUse::worker}};
-    push_ring(rx.links, kx, LinkUse::east, LinkUse::west);
-    rx.links.push_back(LinkUse::cross);
-    TransputerLinks ry{"column router", {LinkUse::worker}};
-    push_ring(ry.links, ky, LinkUse::north, LinkUse::south);
-    ry.links.push_back(LinkUse::cross);
-    nodes.push_back(rx);
-    nodes.push_back(ry);
-  }
-  return nodes;
+  std::vector<TransputerLinks> out;
+  for (auto& t : fw::node_ports(c.grid.rows, c.grid.cols, c.routers_per_worker))
+    out.push_back({fw::role_name(t.role), t.links});
+  return out;
 }
 
 void validate(const Config& c) {
@@ -601,9 +556,15 @@ void validate(const Config& c) {
     refuse(c, "farm.chunk_pixels", "must be at least 1, got " + std::to_string(c.farm.chunk_pixels));
   if (c.router.buffers_per_class < 1)
     refuse(c, "router.buffers_per_class", "must be at least 1, got " + std::to_string(c.router.buffers_per_class));
-  if (c.regions.subregions_per_worker < 1)
-    refuse(c, "regions.subregions_per_worker",
-           "must be at least 1, got " + std::to_string(c.regions.subregions_per_worker));
+  if (c.regions.block < 1)
+    refuse(c, "regions.block", "must be at least 1 sub-region, got " + std::to_string(c.regions.block));
+  if (c.regions.adaptive_max_primitives < 1)
+    refuse(c, "regions.adaptive_max_primitives",
+           "must be at least 1, got " + std::to_string(c.regions.adaptive_max_primitives));
+  if (c.worker.eye_threshold < 1)
+    refuse(c, "worker.eye_threshold", "must be at least 1, got " + std::to_string(c.worker.eye_threshold));
+  if (!(c.worker.poll_seconds > 0) || !std::isfinite(c.worker.poll_seconds))
+    refuse(c, "worker.poll_seconds", "must be positive, got " + num(c.worker.poll_seconds));
 }
 
 void check_databases_fit(const Config& c, const std::vector<std::uint64_t>& db_bytes) {

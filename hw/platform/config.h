@@ -17,6 +17,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "firmware/wiring.h"
+
 namespace transray::hw::platform {
 
 enum class Topology { torus };
@@ -43,7 +45,7 @@ struct LinkConfig {
   double rate = 20e6;               // bits per second on the wire
   Fidelity fidelity = Fidelity::message;
   double os_ack_delay_bits = 5.5;   // OS: ack leaves this long after the start bit
-  double os_gap_bits = 5.5;         // OS: next byte this long after the ack arrives
+  double os_gap_bits = 4.0;         // OS: next byte this long after the ack arrives
 };
 
 struct T800Config {
@@ -89,8 +91,16 @@ struct RouterConfig {
   int buffers_per_class = 4;    // ray-message buffers per input link and dateline class
 };
 
+// Regions over the grid's sub-regions (accel/region_map.h): uniform units of
+// block^3 sub-regions, or adaptive merging of sparse neighbours (replicated regions).
 struct RegionsConfig {
-  int subregions_per_worker = 1;  // sub-regions = this x workers (a multiple, per the paper)
+  int block = 1;                       // sub-regions per unit along each axis
+  int adaptive_max_primitives = 16;    // adaptive: merge while the union holds at most this
+};
+
+struct WorkerConfig {
+  int eye_threshold = 4;        // launch more eye rays when fewer than this are queued
+  double poll_seconds = 50e-6;  // control-register poll (load, commands)
 };
 
 struct Config {
@@ -111,6 +121,7 @@ struct Config {
   FarmConfig farm;
   RouterConfig router;
   RegionsConfig regions;
+  WorkerConfig worker;
 
   int workers() const { return grid.rows * grid.cols; }
 
@@ -163,18 +174,10 @@ const std::vector<std::string>& override_options();
 
 // ---- validation ----------------------------------------------------------------------
 
-// What is wired to each link of one node's transputers (docs/machine.md "Node wiring").
-enum class LinkUse {
-  router_x,      // worker <-> its row router
-  router_y,      // worker <-> its column router
-  worker,        // router -> its worker
-  east, west,    // row ring neighbours (torus)
-  north, south,  // column ring neighbours (torus)
-  cross,         // row router <-> column router of the same node (dimension turn)
-  lbu_switch,    // worker -> the LBU crossbar
-  display_switch // worker -> the display switch
-};
-const char* to_string(LinkUse);
+// What is wired to each link of one node's transputers: the firmware's table
+// (firmware/wiring.h, docs/machine.md "Node wiring").
+using LinkUse = fw::Port;
+inline const char* to_string(LinkUse u) { return fw::port_name(u); }
 
 struct TransputerLinks {
   std::string role;               // "worker", "row router", "column router", "router"

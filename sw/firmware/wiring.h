@@ -1,0 +1,112 @@
+#pragma once
+// Node wiring of the distributed machine (docs/machine.md "Node wiring"): what each of
+// the four links of a grid node's transputers is connected to.  The platform builder
+// wires links by this table and the firmware finds its ports by it, so the two cannot
+// disagree.
+//
+// A node is one worker plus `routers` router transputers:
+//   routers = 2  worker: row router, column router, LBU crossbar, display switch
+//                row router: worker, east, west, column router      (the X ring)
+//                column router: worker, south, north, row router    (the Y ring)
+//   routers = 1  worker: router, LBU, display;  router: worker, east, west, south, north
+//   routers = 0  worker: east, west, south, north, LBU, display (it routes itself)
+// Ring directions collapse on short rings: a ring of 1 needs no link, a ring of 2 one
+// link ("east"/"south": both neighbours are the same transputer), 3 or more two links.
+#include <string>
+#include <vector>
+
+namespace transray::fw {
+
+enum class Port {
+  router_x,       // worker -> its row router (or its only router)
+  router_y,       // worker -> its column router
+  worker,         // router -> its worker
+  east, west,     // row ring: column + 1 / column - 1 (torus)
+  south, north,   // column ring: row + 1 / row - 1 (torus)
+  cross,          // row router <-> column router of the same node (the X -> Y turn)
+  lbu_switch,     // worker -> the LBU crossbar
+  display_switch  // worker -> the display switch
+};
+inline const char* port_name(Port p) {
+  switch (p) {
+    case Port::router_x: return "row router";
+    case Port::router_y: return "column router";
+    case Port::worker: return "worker";
+    case Port::east: return "east";
+    case Port::west: return "west";
+    case Port::south: return "south";
+    case Port::north: return "north";
+    case Port::cross: return "other router";
+    case Port::lbu_switch: return "LBU crossbar";
+    case Port::display_switch: return "display switch";
+  }
+  return "?";
+}
+
+enum class Role { worker, row_router, column_router, router };
+inline const char* role_name(Role r) {
+  switch (r) {
+    case Role::worker: return "worker";
+    case Role::row_router: return "row router";
+    case Role::column_router: return "column router";
+    case Role::router: return "router";
+  }
+  return "?";
+}
+
+struct TransputerPorts {
+  Role role;
+  std::vector<Port> links;  // link 0, 1, ... in order (at most 4 fit a T800)
+};
+
+// Links a ring of k transputers needs per transputer.
+inline int ring_links(int k) { return k <= 1 ? 0 : k == 2 ? 1 : 2; }
+
+namespace detail {
+inline void push_ring(std::vector<Port>& v, int k, Port a, Port b) {
+  if (k >= 2) v.push_back(a);
+  if (k >= 3) v.push_back(b);
+}
+}  // namespace detail
+
+// All transputers of one node (all nodes of a torus are alike): the worker first.
+// `routers` > 2 is not a machine (the worker has no links left); it gives the worker
+// one router link per router so the caller can count and refuse.
+inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers) {
+  std::vector<TransputerPorts> nodes;
+  TransputerPorts w{Role::worker, {}};
+  if (routers <= 0) {
+    detail::push_ring(w.links, cols, Port::east, Port::west);
+    detail::push_ring(w.links, rows, Port::south, Port::north);
+  } else {
+    for (int r = 0; r < routers; ++r) w.links.push_back(r % 2 == 0 ? Port::router_x : Port::router_y);
+  }
+  w.links.push_back(Port::lbu_switch);
+  w.links.push_back(Port::display_switch);
+  nodes.push_back(w);
+  if (routers == 1) {
+    TransputerPorts r{Role::router, {Port::worker}};
+    detail::push_ring(r.links, cols, Port::east, Port::west);
+    detail::push_ring(r.links, rows, Port::south, Port::north);
+    nodes.push_back(r);
+  } else if (routers >= 2) {
+    TransputerPorts rx{Role::row_router, {Port::worker}};
+    detail::push_ring(rx.links, cols, Port::east, Port::west);
+    rx.links.push_back(Port::cross);
+    TransputerPorts ry{Role::column_router, {Port::worker}};
+    detail::push_ring(ry.links, rows, Port::south, Port::north);
+    ry.links.push_back(Port::cross);
+    nodes.push_back(rx);
+    nodes.push_back(ry);
+  }
+  return nodes;
+}
+
+// Link index of `p` on a transputer, -1 if it has none.
+inline int link_of(const TransputerPorts& t, Port p) {
+  for (std::size_t i = 0; i < t.links.size(); ++i)
+    if (t.links[i] == p) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace transray::fw
