@@ -202,7 +202,8 @@ inline bool intersect(const Triangle<R>& tri, const Ray<R>& ray, R t_max, Triang
 }
 
 // ---------------------------------------------------------------------------------
-// Truncated cone / cylinder without caps, in the cone's frame: with f = o - base,
+// Truncated cone / cylinder without caps, in the cone's frame: with f = o' - base
+// (o' the ray point nearest the cone's middle, see below),
 // h(t) = f.a + t d.a the height along the axis, the radial vector
 // w(t) = fp + t dp (fp, dp the parts of f, d perpendicular to a) and the radius
 // rho(t) = rf + t rd (rf = r0 + k f.a, rd = k d.a, k = (r1 - r0)/length), the surface
@@ -214,9 +215,11 @@ inline bool intersect(const Triangle<R>& tri, const Ray<R>& ray, R t_max, Triang
 // (ray parallel to a generator line: one root) or negative (the other nappe, removed
 // by the height test).  Only hits with 0 <= h <= length count.
 namespace detail {
+// t = tc + tr is the root on the original ray; h is measured from the shifted origin.
 template <class R>
-inline bool cone_root_ok(const Cone<R>& c, R hf, R hd, R tr, R t_max) {
-  if (!(tr > R(0)) || !(tr < t_max)) return false;
+inline bool cone_root_ok(const Cone<R>& c, R hf, R hd, R tc, R tr, R t_max, R& t) {
+  t = tc + tr;
+  if (!(t > R(0)) || !(t < t_max)) return false;
   const R h = hf + tr * hd;
   return h >= R(0) && h <= c.length;
 }
@@ -227,7 +230,13 @@ inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
   using std::sqrt;
   const Vec3<R>& a = c.axis;
   const Vec3<R>& d = ray.direction;
-  const Vec3<R> f = ray.origin - c.base;
+  // Solve from the point of the ray nearest the cone's middle (Wald, RTG II ch. 34):
+  // the quadric's coefficients are then of the size of the cone, not of the distance
+  // to it, so a thin cone far away keeps its shape.  The shift itself costs only the
+  // rounding of that point (ULPs of its coordinates).
+  const Vec3<R> mid = c.base + (R(0.5) * c.length) * a;
+  const R tc = dot3(mid - ray.origin, d) / dot3(d, d);
+  const Vec3<R> f = (ray.origin + tc * d) - c.base;
   const R hf = dot3(f, a);
   const R hd = dot3(d, a);
   const Vec3<R> fp = f - hf * a;
@@ -245,12 +254,12 @@ inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
   const R root = sqrt(disc);
   // Roots of A t^2 - 2G t + C: q = G + sign(G) root, t = C/q and t = q/A.
   const R q = G >= R(0) ? G + root : G - root;
-  if (q == R(0)) return false;  // G = 0 and disc = 0: double root at t = 0 (or none)
-  R t0 = C / q;
-  bool ok0 = detail::cone_root_ok(c, hf, hd, t0, t_max);
+  if (q == R(0)) return false;  // G = 0 and disc = 0: double root at the shifted origin
+  R t0;
+  const bool ok0 = detail::cone_root_ok(c, hf, hd, tc, C / q, t_max, t0);
   if (A != R(0)) {
-    const R t1 = q / A;
-    const bool ok1 = detail::cone_root_ok(c, hf, hd, t1, t_max);
+    R t1;
+    const bool ok1 = detail::cone_root_ok(c, hf, hd, tc, q / A, t_max, t1);
     if (ok1 && (!ok0 || t1 < t0)) {
       t = t1;
       return true;
