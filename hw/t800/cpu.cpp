@@ -1,0 +1,625 @@
+#include "t800/cpu.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+namespace transray::hw::t800 {
+
+using namespace sc_core;
+using runtime::Priority;
+using runtime::RuntimeError;
+
+namespace {
+constexpr int kHigh = static_cast<int>(Priority::high);
+constexpr int kLow = static_cast<int>(Priority::low);
+constexpr std::uint64_t ps_per_us = 1'000'000;
+constexpr std::uint64_t ps_per_low_tick = 64 * ps_per_us;
+sc_time ps(std::uint64_t v) { return sc_time::from_value(v); }
+}  // namespace
+
+sc_time QuantumKeeper::compute_local_quantum() {
+  if (quantum_ps_ == 0) return SC_ZERO_TIME;
+  const std::uint64_t now = sc_time_stamp().value();
+  return ps(quantum_ps_ - now % quantum_ps_);
+}
+
+// ---- the runtime::Processor face --------------------------------------------------------
+
+class Cpu::Face final : public runtime::Processor {
+ public:
+  explicit Face(Cpu& c) : c_(c) {}
+  const std::string& name() const override { return c_.pname_; }
+  void spawn(Priority p, std::string name, runtime::ProcessBody body) override {
+    c_.spawn(p, std::move(name), std::move(body));
+  }
+  runtime::Channel& make_channel(std::string name) override { return c_.make_channel(std::move(name)); }
+  runtime::Channel& link_out(int l) override { return c_.link(l, true); }
+  runtime::Channel& link_in(int l) override { return c_.link(l, false); }
+  runtime::MemoryUsage memory(runtime::Memory where) const override { return c_.usage_[static_cast<int>(where)]; }
+  runtime::ProcessorStats stats() const override { return c_.stats(); }
+
+ private:
+  Cpu& c_;
+};
+
+// ---- construction -----------------------------------------------------------------------
+
+Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p, LinkEngine* const* engines)
+    : sc_module(name),
+      params_(p),
+      pname_(processor_name),
+      cycle_ps_(t800::cycle_ps(p)),
+      slice_ps_(p.timeslice_ticks * ps_per_us),
+      table_(cycle_table(p)),
+      copy_word_cycles_(t800::copy_word_cycles(p)),
+      face_(std::make_unique<Face>(*this)) {
+  if (sc_get_time_resolution() != sc_time(1, SC_PS))
+    throw std::logic_error("t800: the model needs the SystemC time resolution of 1 ps");
+  for (int i = 0; i < runtime::link_count; ++i) {
+    engines_[i] = engines ? engines[i] : nullptr;
+    link_out_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".out",
+                                                 runtime::ChannelKind::link_out, this, i);
+    link_in_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".in",
+                                                runtime::ChannelKind::link_in, this, i);
+  }
+  usage_[0].capacity = p.on_chip_bytes;
+  usage_[1].capacity = p.external_bytes;
+  qk_.set_quantum_ps(p.quantum_ps);
+  qk_.reset();
+  next_sync_ps_ = qk_.next_sync_ps();
+  limit_ps_ = next_sync_ps_;
+  idle_.granted = true;  // the CPU starts idle
+  SC_HAS_PROCESS(Cpu);
+  SC_THREAD(idle_thread);
+}
+
+Cpu::~Cpu() {
+  for (auto& a : allocations_) std::free(a.first);
+}
+
+runtime::Processor& Cpu::processor() { return *face_; }
+
+// ---- scheduling -------------------------------------------------------------------------
+
+std::uint64_t Cpu::next_slice_tick(std::uint64_t t) const { return (t / slice_ps_ + 1) * slice_ps_; }
+
+void Cpu::recompute_limit() {
+  while (!timers_.empty()) {
+    const TimerEntry& e = timers_.top();
+    if (e.gen == e.proc->gen && (e.proc->wait == Wait::timer || e.proc->wait == Wait::alt)) break;
+    timers_.pop();  // stale: its process was woken otherwise
+  }
+  std::uint64_t lim = next_sync_ps_;
+  if (!timers_.empty() && timers_.top().deadline_ps < lim) lim = timers_.top().deadline_ps;
+  if (current_ && current_->prio == Priority::low && current_->slice_deadline_ps < lim)
+    lim = current_->slice_deadline_ps;
+  limit_ps_ = lim;
+}
+
+void Cpu::make_ready(Process* p) {
+  p->wait = Wait::none;
+  p->wait_ch = nullptr;
+  ++p->gen;
+  if (p->queued) return;
+  p->queued = true;
+  ready_[static_cast<int>(p->prio)].push_back(p);
+}
+
+bool Cpu::any_ready() const { return !ready_[kHigh].empty() || interrupted_ || !ready_[kLow].empty(); }
+
+Process* Cpu::pick(bool& resumed) {
+  resumed = false;
+  Process* p = nullptr;
+  if (!ready_[kHigh].empty()) {
+    p = ready_[kHigh].front();
+    ready_[kHigh].pop_front();
+  } else if (interrupted_) {
+    p = std::exchange(interrupted_, nullptr);
+    resumed = true;
+    return p;
+  } else if (!ready_[kLow].empty()) {
+    p = ready_[kLow].front();
+    ready_[kLow].pop_front();
+  }
+  if (p) p->queued = false;
+  return p;
+}
+
+void Cpu::end_segment() {
+  if (!current_) return;
+  const std::uint64_t seg = local_ps_ - seg_start_ps_;
+  st_.busy_ps += seg;
+  (current_->prio == Priority::high ? st_.high_ps : st_.low_ps) += seg;
+}
+
+void Cpu::start(Process* next, bool resumed, std::uint32_t sw) {
+  current_ = next;
+  seg_start_ps_ = local_ps_;
+  local_ps_ += sw * cycle_ps_;
+  st_.switch_cycles += sw;
+  ++st_.context_switches;
+  if (next->prio == Priority::low && !resumed)
+    next->slice_deadline_ps = next_slice_tick(local_ps_) + (params_.slices_before_deschedule - 1) * slice_ps_;
+  recompute_limit();
+}
+
+void Cpu::switch_from(CpuHolder* self_holder, SwitchKind kind) {
+  auto* self = static_cast<Process*>(self_holder);
+  end_segment();
+  bool resumed = false;
+  Process* next = pick(resumed);
+  if (next == self) {  // e.g. made ready again before anyone else was
+    current_ = self;
+    seg_start_ps_ = local_ps_;
+    recompute_limit();
+    return;
+  }
+  self->granted = false;
+  if (next) {
+    const std::uint32_t sw = kind == SwitchKind::preempt ? params_.preempt_cycles
+                             : resumed                   ? params_.resume_cycles
+                                                         : params_.switch_cycles;
+    start(next, resumed, sw);
+    next->granted = true;
+    next->ev.notify();
+  } else {
+    current_ = nullptr;
+    idle_.granted = true;
+    idle_.ev.notify();
+  }
+  if (self->wait == Wait::finished) return;  // the thread ends
+  while (!self->granted) sc_core::wait(self->ev);
+}
+
+void Cpu::block(Process* self, Wait w, const runtime::Channel* ch) {
+  self->wait = w;
+  self->wait_ch = ch;
+  switch_from(self, SwitchKind::block);
+}
+
+void Cpu::finish(Process* self, std::exception_ptr error) {
+  if (error && !failure_) {
+    failure_ = error;
+    sc_stop();
+  }
+  ++st_.processes_finished;
+  self->wait = Wait::finished;
+  switch_from(self, SwitchKind::block);
+}
+
+void Cpu::schedule_point() {
+  Process* cur = current_;
+  if (!cur || cur->prio != Priority::low) return;
+  if (!ready_[kHigh].empty()) {
+    interrupted_ = cur;
+    ++st_.preemptions;
+    switch_from(cur, SwitchKind::preempt);
+    return;
+  }
+  if (local_ps_ >= cur->slice_deadline_ps) {
+    if (!ready_[kLow].empty()) {
+      ++st_.timeslices;
+      make_ready(cur);
+      switch_from(cur, SwitchKind::timeslice);
+      return;
+    }
+    cur->slice_deadline_ps = next_slice_tick(local_ps_);
+  }
+}
+
+void Cpu::sync() {
+  const std::uint64_t now = now_sc_ps();
+  qk_.set(ps(local_ps_ > now ? local_ps_ - now : 0));
+  qk_.sync();  // wait(local offset), then the next sync point
+  next_sync_ps_ = qk_.next_sync_ps();
+}
+
+void Cpu::release_timers() {
+  while (!timers_.empty() && timers_.top().deadline_ps <= local_ps_) {
+    const TimerEntry e = timers_.top();
+    timers_.pop();
+    if (e.gen != e.proc->gen || (e.proc->wait != Wait::timer && e.proc->wait != Wait::alt)) continue;
+    make_ready(e.proc);
+  }
+}
+
+void Cpu::slow_path() {
+  if (!current_) return;
+  if (local_ps_ >= next_sync_ps_) sync();
+  release_timers();
+  schedule_point();
+  recompute_limit();
+}
+
+void Cpu::add_timer(Process* p, std::uint64_t deadline_ps) {
+  timers_.push({deadline_ps, timer_seq_++, p, p->gen});
+  recompute_limit();
+}
+
+void Cpu::idle_thread() {
+  for (;;) {
+    while (!idle_.granted) wait(idle_.ev);
+    const std::uint64_t from = local_ps_;
+    if (local_ps_ > now_sc_ps()) wait(ps(local_ps_ - now_sc_ps()));  // catch up first
+    for (;;) {
+      if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
+      release_timers();
+      if (any_ready()) break;
+      recompute_limit();  // drops stale timer entries
+      if (!timers_.empty())
+        wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
+      else
+        wait(wakeup_ev_);
+    }
+    st_.idle_ps += local_ps_ - from;
+    qk_.reset();
+    next_sync_ps_ = qk_.next_sync_ps();
+    bool resumed = false;
+    Process* next = pick(resumed);
+    idle_.granted = false;
+    start(next, resumed, resumed ? params_.resume_cycles : params_.switch_cycles);
+    next->granted = true;
+    next->ev.notify();
+  }
+}
+
+// ---- external events (link engines) --------------------------------------------------
+
+void Cpu::link_done(int link, bool out, void* process, std::size_t) {
+  LinkChannel& lc = out ? *link_out_[link] : *link_in_[link];
+  lc.user = nullptr;
+  make_ready(static_cast<Process*>(process));
+  wakeup_ev_.notify();
+}
+
+void Cpu::link_data_arrived(int link) {
+  LinkChannel& lc = *link_in_[link];
+  if (lc.alter && lc.alter->wait == Wait::alt) {
+    make_ready(lc.alter);
+    wakeup_ev_.notify();
+  }
+}
+
+// ---- processes, channels, memory -------------------------------------------------------
+
+Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body) {
+  procs_.push_back(std::make_unique<Process>(*this, next_id_++, p, std::move(name), std::move(body)));
+  Process* raw = procs_.back().get();
+  sc_spawn_options o;
+  o.set_stack_size(static_cast<int>(params_.stack_bytes));
+  sc_spawn([raw] { raw->thread_main(); }, sc_gen_unique_name("proc"), &o);
+  ++st_.processes_spawned;
+  make_ready(raw);
+  if (sc_is_running()) wakeup_ev_.notify(SC_ZERO_TIME);
+  return raw;
+}
+
+SoftChannel& Cpu::make_channel(std::string name) {
+  channels_.push_back(std::make_unique<SoftChannel>(pname_ + "." + name, this));
+  return *channels_.back();
+}
+
+LinkChannel& Cpu::link(int l, bool out) {
+  if (l < 0 || l >= runtime::link_count)
+    throw RuntimeError(pname_ + ": link " + std::to_string(l) + " does not exist (a transputer has links 0..3)");
+  return out ? *link_out_[l] : *link_in_[l];
+}
+
+void Cpu::link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, bool out) {
+  if (lc.owner != this) throw RuntimeError(self->name() + ": channel '" + lc.name() + "' belongs to another processor");
+  if (out && lc.kind() != runtime::ChannelKind::link_out)
+    throw RuntimeError(self->name() + ": output to '" + lc.name() + "', an input link channel");
+  if (!out && lc.kind() != runtime::ChannelKind::link_in)
+    throw RuntimeError(self->name() + ": input from '" + lc.name() + "', an output link channel");
+  if (!engines_[lc.link] || !engines_[lc.link]->bound())
+    throw RuntimeError(self->name() + ": '" + lc.name() + "': link " + std::to_string(lc.link) + " is not bound");
+  advance(params_.link_cycles);
+  st_.comm_cycles += params_.link_cycles;
+  if (lc.user) throw RuntimeError(self->name() + ": second process on channel '" + lc.name() + "'");
+  if (lc.alter && lc.alter != self)
+    throw RuntimeError(self->name() + ": input on channel '" + lc.name() + "' while another process ALTs on it");
+  tlm::tlm_generic_payload& t = self->trans;
+  t.set_command(out ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND);
+  t.set_address(static_cast<std::uint64_t>(lc.link));
+  t.set_data_ptr(static_cast<unsigned char*>(data));
+  t.set_data_length(static_cast<unsigned>(n));
+  t.set_streaming_width(static_cast<unsigned>(n ? n : 1));
+  t.set_byte_enable_ptr(nullptr);
+  t.set_dmi_allowed(false);
+  t.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+  const std::uint64_t now = now_sc_ps();
+  sc_time delay = ps(local_ps_ > now ? local_ps_ - now : 0);
+  link_socket[lc.link]->b_transport(t, delay);
+  if (t.is_response_error())
+    throw RuntimeError(self->name() + ": link engine refused the transfer on '" + lc.name() +
+                       "': " + t.get_response_string());
+  lc.user = self;
+  block(self, out ? Wait::link_out : Wait::link_in, &lc);
+}
+
+void* Cpu::allocate(std::size_t bytes, runtime::Memory where) {
+  runtime::MemoryUsage& u = usage_[static_cast<int>(where)];
+  if (bytes > u.capacity - u.used)
+    throw runtime::OutOfMemory(pname_ + ": " + (where == runtime::Memory::on_chip ? "on-chip" : "external") +
+                               " memory exhausted: asked for " + std::to_string(bytes) + " bytes with " +
+                               std::to_string(u.used) + " of " + std::to_string(u.capacity) + " in use");
+  void* p = std::malloc(bytes ? bytes : 1);
+  if (!p) throw runtime::OutOfMemory(pname_ + ": host out of memory");
+  u.used += bytes;
+  if (u.used > u.peak) u.peak = u.used;
+  allocations_[p] = {bytes, where};
+  return p;
+}
+
+void Cpu::deallocate(void* p) {
+  if (!p) return;
+  auto it = allocations_.find(p);
+  if (it == allocations_.end()) throw RuntimeError(pname_ + ": deallocate of a pointer this processor did not allocate");
+  usage_[static_cast<int>(it->second.second)].used -= it->second.first;
+  std::free(p);
+  allocations_.erase(it);
+}
+
+runtime::ProcessorStats Cpu::stats() const {
+  runtime::ProcessorStats s = st_;
+  if (current_) {  // the running segment so far
+    const std::uint64_t seg = local_ps_ - seg_start_ps_;
+    s.busy_ps += seg;
+    (current_->prio == Priority::high ? s.high_ps : s.low_ps) += seg;
+  }
+  for (int i = 0; i < runtime::link_count; ++i) {
+    if (!engines_[i]) continue;
+    const LinkEngine::Counters& c = engines_[i]->counters();
+    s.link_messages_out[i] = c.messages_out;
+    s.link_bytes_out[i] = c.bytes_out;
+    s.link_busy_out_ps[i] = c.busy_out_ps;
+    s.link_messages_in[i] = c.messages_in;
+    s.link_bytes_in[i] = c.bytes_in;
+    s.link_busy_in_ps[i] = c.busy_in_ps;
+  }
+  return s;
+}
+
+std::vector<std::string> Cpu::unfinished() const {
+  std::vector<std::string> r;
+  for (const auto& p : procs_) {
+    std::string what;
+    switch (p->wait) {
+      case Wait::finished: continue;
+      case Wait::none: what = p.get() == current_ ? "running" : "ready"; break;
+      case Wait::soft_in: case Wait::link_in: what = "in on '" + p->wait_ch->name() + "'"; break;
+      case Wait::soft_out: case Wait::link_out: what = "out on '" + p->wait_ch->name() + "'"; break;
+      case Wait::alt: what = "ALT"; break;
+      case Wait::timer: what = "timer"; break;
+    }
+    r.push_back(p->name() + ": " + what);
+  }
+  return r;
+}
+
+// ---- Process: the Context a firmware process sees ------------------------------------
+
+Process::Process(Cpu& c, std::uint64_t i, Priority p, std::string n, runtime::ProcessBody b)
+    : cpu(c), id(i), prio(p), name_(c.pname() + "." + n), body(std::move(b)) {
+  auto* tag = new LinkJobTag;
+  tag->process = this;
+  trans.set_extension(tag);  // owned (and freed) by the payload
+}
+
+runtime::Processor& Process::processor() { return cpu.processor(); }
+
+void Process::thread_main() {
+  while (!granted) sc_core::wait(ev);
+  std::exception_ptr err;
+  try {
+    body(*this);
+  } catch (const sc_core::sc_unwind_exception&) {
+    throw;  // SystemC kill/reset: must propagate
+  } catch (...) {
+    err = std::current_exception();
+  }
+  body = nullptr;
+  cpu.finish(this, err);
+}
+
+std::uint64_t Process::deadline_ps(runtime::Ticks t) const {
+  return prio == Priority::high ? t * ps_per_us : t * ps_per_low_tick;
+}
+
+namespace {
+SoftChannel& soft(Process& self, runtime::Channel& ch) {
+  auto& c = static_cast<SoftChannel&>(ch);
+  if (c.owner != &self.cpu)
+    throw RuntimeError(self.name() + ": channel '" + ch.name() + "' belongs to another processor");
+  return c;
+}
+[[noreturn]] void mismatch(Process& self, runtime::Channel& ch, std::size_t out_n, std::size_t in_n) {
+  throw RuntimeError(self.name() + ": channel '" + ch.name() + "' size mismatch: out " + std::to_string(out_n) +
+                     " bytes, in " + std::to_string(in_n) + " bytes");
+}
+}  // namespace
+
+void Process::out(runtime::Channel& ch, const void* data, std::size_t n) {
+  if (ch.kind() != runtime::ChannelKind::soft) {
+    cpu.link_io(this, static_cast<LinkChannel&>(ch), const_cast<void*>(data), n, true);
+    return;
+  }
+  SoftChannel& c = soft(*this, ch);
+  const std::uint32_t instr = cpu.params().chan_cycles;
+  cpu.st_.comm_cycles += instr;
+  cpu.advance(instr);
+  if (c.waiter) {
+    if (c.waiter_out) throw RuntimeError(name_ + ": second outputter on channel '" + ch.name() + "'");
+    if (c.n != n) mismatch(*this, ch, n, c.n);
+    if (n) std::memcpy(c.in_data, data, n);
+    Process* w = std::exchange(c.waiter, nullptr);
+    ++cpu.st_.soft_messages;
+    cpu.st_.soft_bytes += n;
+    cpu.make_ready(w);
+    const std::uint64_t copy = (n + 3) / 4 * copy_word_cycles(cpu.params());
+    cpu.st_.comm_cycles += copy;
+    cpu.advance(copy);
+    cpu.schedule_point();  // w may be high priority
+    return;
+  }
+  c.waiter = this;
+  c.waiter_out = true;
+  c.out_data = data;
+  c.n = n;
+  if (c.alter && c.alter->wait == Wait::alt) cpu.make_ready(c.alter);
+  cpu.block(this, Wait::soft_out, &ch);
+}
+
+void Process::in(runtime::Channel& ch, void* data, std::size_t n) {
+  if (ch.kind() != runtime::ChannelKind::soft) {
+    cpu.link_io(this, static_cast<LinkChannel&>(ch), data, n, false);
+    return;
+  }
+  SoftChannel& c = soft(*this, ch);
+  const std::uint32_t instr = cpu.params().chan_cycles;
+  cpu.st_.comm_cycles += instr;
+  cpu.advance(instr);
+  if (c.waiter) {
+    if (!c.waiter_out) throw RuntimeError(name_ + ": second inputter on channel '" + ch.name() + "'");
+    if (c.n != n) mismatch(*this, ch, c.n, n);
+    if (n) std::memcpy(data, c.out_data, n);
+    Process* w = std::exchange(c.waiter, nullptr);
+    ++cpu.st_.soft_messages;
+    cpu.st_.soft_bytes += n;
+    cpu.make_ready(w);
+    const std::uint64_t copy = (n + 3) / 4 * copy_word_cycles(cpu.params());
+    cpu.st_.comm_cycles += copy;
+    cpu.advance(copy);
+    cpu.schedule_point();
+    return;
+  }
+  if (c.alter && c.alter != this)
+    throw RuntimeError(name_ + ": input on channel '" + ch.name() + "' while another process ALTs on it");
+  c.waiter = this;
+  c.waiter_out = false;
+  c.in_data = data;
+  c.n = n;
+  cpu.block(this, Wait::soft_in, &ch);
+}
+
+std::size_t Process::alt(const runtime::Guard* g, std::size_t n) {
+  std::size_t enabled = 0;
+  for (std::size_t i = 0; i < n; ++i) enabled += g[i].enabled ? 1 : 0;
+  if (!enabled) throw RuntimeError(name_ + ": ALT with no enabled guard (would be STOP)");
+  const std::uint64_t cost = cpu.params().alt_cycles + enabled * cpu.params().alt_guard_cycles;
+  cpu.st_.comm_cycles += cost;
+  cpu.advance(cost);
+  for (;;) {
+    bool have_timeout = false;
+    std::uint64_t earliest = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!g[i].enabled) continue;
+      switch (g[i].kind) {
+        case runtime::Guard::Kind::skip: return i;
+        case runtime::Guard::Kind::timeout: {
+          const std::uint64_t d = deadline_ps(g[i].after);
+          if (cpu.local_ps_ >= d) return i;
+          if (!have_timeout || d < earliest) earliest = d;
+          have_timeout = true;
+          break;
+        }
+        case runtime::Guard::Kind::input: {
+          runtime::Channel& ch = *g[i].channel;
+          if (ch.kind() == runtime::ChannelKind::soft) {
+            SoftChannel& c = soft(*this, ch);
+            if (c.waiter && c.waiter_out) return i;
+            if (c.waiter) throw RuntimeError(name_ + ": ALT on channel '" + ch.name() + "' while another process inputs from it");
+            if (c.alter && c.alter != this) throw RuntimeError(name_ + ": two processes ALT on channel '" + ch.name() + "'");
+          } else {
+            auto& lc = static_cast<LinkChannel&>(ch);
+            if (lc.owner != &cpu || lc.kind() != runtime::ChannelKind::link_in)
+              throw RuntimeError(name_ + ": ALT input guard on '" + ch.name() + "', not an input channel of this processor");
+            LinkEngine* e = cpu.engines_[lc.link];
+            if (!e || !e->bound()) throw RuntimeError(name_ + ": '" + ch.name() + "': link " + std::to_string(lc.link) + " is not bound");
+            if (lc.user) throw RuntimeError(name_ + ": ALT on channel '" + ch.name() + "' while another process inputs from it");
+            if (lc.alter && lc.alter != this) throw RuntimeError(name_ + ": two processes ALT on channel '" + ch.name() + "'");
+            if (e->input_pending()) return i;
+          }
+          break;
+        }
+      }
+    }
+    auto each_input = [&](auto&& f) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (g[i].enabled && g[i].kind == runtime::Guard::Kind::input) f(*g[i].channel);
+    };
+    each_input([&](runtime::Channel& ch) {
+      if (ch.kind() == runtime::ChannelKind::soft) {
+        static_cast<SoftChannel&>(ch).alter = this;
+      } else {
+        auto& lc = static_cast<LinkChannel&>(ch);
+        lc.alter = this;
+        cpu.engines_[lc.link]->arm(true);
+      }
+    });
+    if (have_timeout) cpu.add_timer(this, earliest);
+    cpu.block(this, Wait::alt, nullptr);
+    each_input([&](runtime::Channel& ch) {
+      if (ch.kind() == runtime::ChannelKind::soft) {
+        static_cast<SoftChannel&>(ch).alter = nullptr;
+      } else {
+        auto& lc = static_cast<LinkChannel&>(ch);
+        lc.alter = nullptr;
+        cpu.engines_[lc.link]->arm(false);
+      }
+    });
+  }
+}
+
+runtime::Ticks Process::timer() {
+  cpu.advance(cpu.params().timer_cycles);
+  return prio == Priority::high ? cpu.local_ps_ / ps_per_us : cpu.local_ps_ / ps_per_low_tick;
+}
+
+void Process::wait_until(runtime::Ticks t) {
+  const std::uint64_t d = deadline_ps(t);
+  if (cpu.local_ps_ >= d) {
+    cpu.advance(cpu.params().timer_cycles);
+    return;
+  }
+  cpu.advance(cpu.params().timer_wait_cycles);
+  if (cpu.local_ps_ >= d) return;
+  cpu.add_timer(this, d);
+  cpu.block(this, Wait::timer, nullptr);
+}
+
+std::uint64_t Process::now_ps() { return cpu.local_ps_; }
+
+void Process::charge(const rt::OpCounts& ops) {
+  const CycleRow& r = cpu.table()[precision_];
+  runtime::ProcessorStats& s = cpu.st_;
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < rt::op_count; ++i) {
+    const std::uint64_t c = ops.n[i] * r[i];
+    s.ops.n[i] += ops.n[i];
+    s.op_cycles[i] += c;
+    total += c;
+  }
+  cpu.advance(total);
+}
+
+void Process::charge_cycles(std::uint64_t cycles) {
+  cpu.st_.raw_cycles += cycles;
+  cpu.advance(cycles);
+}
+
+void* Process::allocate(std::size_t bytes, runtime::Memory where) { return cpu.allocate(bytes, where); }
+void Process::deallocate(void* p) { cpu.deallocate(p); }
+
+void Process::spawn(Priority p, std::string name, runtime::ProcessBody b) {
+  cpu.spawn(p, std::move(name), std::move(b));
+  if (p == Priority::high && prio == Priority::low) cpu.schedule_point();
+}
+
+runtime::Channel& Process::make_channel(std::string name) { return cpu.make_channel(std::move(name)); }
+runtime::Channel& Process::link_out(int l) { return cpu.link(l, true); }
+runtime::Channel& Process::link_in(int l) { return cpu.link(l, false); }
+
+}  // namespace transray::hw::t800

@@ -1,0 +1,223 @@
+#pragma once
+// The T800 CPU: scheduler, cost model, timers, soft channels, memory accounting and
+// the initiator side of the four link engines.  Internal to hw/t800 (use t800.h).
+//
+// Execution model.  Every firmware process is an SC_THREAD; exactly one of them (or the
+// CPU's idle thread) holds the CPU at a time and the holder hands it on when it blocks,
+// is pre-empted or timesliced.  The CPU's time (local_ps_) runs ahead of SystemC time:
+// charging only adds to it.  The holder waits (synchronises) when local time passes the
+// next quantum boundary; the idle thread waits for external events.  Scheduling
+// decisions happen at those points and whenever the running process itself makes
+// another ready, reaches a timer deadline or a timeslice end (those are local, exact).
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <map>
+#include <memory>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/simple_initiator_socket.h>
+#include <tlm_utils/tlm_quantumkeeper.h>
+
+#include "runtime/runtime.h"
+#include "t800/link_engine.h"
+#include "t800/t800_params.h"
+
+namespace transray::hw::t800 {
+
+class Cpu;
+class Process;
+
+// Who can hold the CPU: a process or the idle thread.
+struct CpuHolder {
+  sc_core::sc_event ev;
+  bool granted = false;
+};
+
+// Quantum keeper with a per-instance quantum; sync points on multiples of it.
+class QuantumKeeper : public tlm_utils::tlm_quantumkeeper {
+ public:
+  void set_quantum_ps(std::uint64_t q) { quantum_ps_ = q; }
+  std::uint64_t next_sync_ps() const { return m_next_sync_point.value(); }
+
+ protected:
+  sc_core::sc_time compute_local_quantum() override;
+
+ private:
+  std::uint64_t quantum_ps_ = 0;
+};
+
+enum class Wait : std::uint8_t { none, soft_in, soft_out, link_in, link_out, alt, timer, finished };
+
+class SoftChannel final : public runtime::Channel {
+ public:
+  SoftChannel(std::string n, Cpu* o) : name_(std::move(n)), owner(o) {}
+  const std::string& name() const override { return name_; }
+  runtime::ChannelKind kind() const override { return runtime::ChannelKind::soft; }
+  std::string name_;
+  Cpu* owner;
+  Process* waiter = nullptr;
+  bool waiter_out = false;
+  const void* out_data = nullptr;
+  void* in_data = nullptr;
+  std::size_t n = 0;
+  Process* alter = nullptr;
+};
+
+class LinkChannel final : public runtime::Channel {
+ public:
+  LinkChannel(std::string n, runtime::ChannelKind k, Cpu* o, int l) : name_(std::move(n)), kind_(k), owner(o), link(l) {}
+  const std::string& name() const override { return name_; }
+  runtime::ChannelKind kind() const override { return kind_; }
+  std::string name_;
+  runtime::ChannelKind kind_;
+  Cpu* owner;
+  int link;
+  Process* user = nullptr;   // process with a transfer in progress
+  Process* alter = nullptr;  // process ALTing on it (link_in only)
+};
+
+class Process final : public runtime::Context, public CpuHolder {
+ public:
+  Process(Cpu& cpu, std::uint64_t id, runtime::Priority p, std::string name, runtime::ProcessBody body);
+
+  const std::string& name() const override { return name_; }
+  runtime::Priority priority() const override { return prio; }
+  runtime::Processor& processor() override;
+  void out(runtime::Channel& ch, const void* data, std::size_t n) override;
+  void in(runtime::Channel& ch, void* data, std::size_t n) override;
+  std::size_t alt(const runtime::Guard* guards, std::size_t n) override;
+  runtime::Ticks timer() override;
+  void wait_until(runtime::Ticks t) override;
+  std::uint64_t now_ps() override;
+  void charge(const rt::OpCounts& ops) override;
+  void charge_cycles(std::uint64_t cycles) override;
+  void set_precision(runtime::Precision p) override { precision_ = p; }
+  runtime::Precision precision() const override { return precision_; }
+  void* allocate(std::size_t bytes, runtime::Memory where) override;
+  void deallocate(void* p) override;
+  void spawn(runtime::Priority p, std::string name, runtime::ProcessBody body) override;
+  runtime::Channel& make_channel(std::string name) override;
+  runtime::Channel& link_out(int link) override;
+  runtime::Channel& link_in(int link) override;
+
+  void thread_main();
+  std::uint64_t deadline_ps(runtime::Ticks t) const;
+
+  Cpu& cpu;
+  std::uint64_t id;
+  runtime::Priority prio;
+  std::string name_;
+  runtime::ProcessBody body;
+  runtime::Precision precision_ = runtime::Precision::single_length;
+  Wait wait = Wait::none;
+  const runtime::Channel* wait_ch = nullptr;
+  std::uint64_t gen = 0;  // bumped whenever the process becomes ready (stale timers)
+  bool queued = false;
+  std::uint64_t slice_deadline_ps = 0;  // kept across a pre-emption
+  tlm::tlm_generic_payload trans;       // for link transfers
+};
+
+class Cpu : public sc_core::sc_module, public LinkEngineClient {
+ public:
+  tlm_utils::simple_initiator_socket<Cpu> link_socket[runtime::link_count];
+
+  Cpu(sc_core::sc_module_name name, const std::string& processor_name, const Params& p,
+      LinkEngine* const* engines);
+  ~Cpu() override;
+
+  runtime::Processor& processor();
+  runtime::ProcessorStats stats() const;
+  std::uint64_t local_time_ps() const { return local_ps_; }
+  std::exception_ptr failure() const { return failure_; }
+  std::vector<std::string> unfinished() const;
+
+  // --- used by Process --------------------------------------------------------------
+  // Advance the CPU's time by `cycles` (the whole fast path of charge()).
+  void advance(std::uint64_t cycles) {
+    local_ps_ += cycles * cycle_ps_;
+    if (local_ps_ >= limit_ps_) slow_path();
+  }
+  void slow_path();
+  void schedule_point();
+  void make_ready(Process* p);
+  void block(Process* self, Wait w, const runtime::Channel* ch);
+  void finish(Process* self, std::exception_ptr error);
+  void add_timer(Process* p, std::uint64_t deadline_ps);
+  Process* spawn(runtime::Priority p, std::string name, runtime::ProcessBody body);
+  SoftChannel& make_channel(std::string name);
+  LinkChannel& link(int l, bool out);
+  void link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, bool out);
+  void* allocate(std::size_t bytes, runtime::Memory where);
+  void deallocate(void* p);
+  std::uint64_t now_sc_ps() const { return sc_core::sc_time_stamp().value(); }
+
+  const std::string& pname() const { return pname_; }
+  const CycleTable& table() const { return table_; }
+  const Params& params() const { return params_; }
+  Process* current() const { return current_; }
+
+  std::uint64_t local_ps_ = 0;
+  runtime::ProcessorStats st_;
+  LinkEngine* engines_[runtime::link_count];
+
+ private:
+  class Face;
+  struct TimerEntry {
+    std::uint64_t deadline_ps, seq;
+    Process* proc;
+    std::uint64_t gen;
+    bool operator>(const TimerEntry& o) const {
+      return deadline_ps != o.deadline_ps ? deadline_ps > o.deadline_ps : seq > o.seq;
+    }
+  };
+  enum class SwitchKind : std::uint8_t { block, preempt, timeslice };
+
+  void link_done(int link, bool out, void* process, std::size_t n) override;
+  void link_data_arrived(int link) override;
+
+  void idle_thread();
+  void sync();
+  void release_timers();
+  bool any_ready() const;
+  Process* pick(bool& resumed);
+  void switch_from(CpuHolder* self, SwitchKind kind);
+  void start(Process* next, bool resumed, std::uint32_t switch_cycles);
+  void end_segment();
+  void recompute_limit();
+  std::uint64_t next_slice_tick(std::uint64_t t) const;
+
+  Params params_;
+  std::string pname_;
+  std::uint64_t cycle_ps_;
+  std::uint64_t slice_ps_;
+  CycleTable table_;
+  std::uint32_t copy_word_cycles_;
+  QuantumKeeper qk_;
+  std::uint64_t limit_ps_ = 0;
+  std::uint64_t next_sync_ps_ = 0;
+
+  std::unique_ptr<Face> face_;
+  std::vector<std::unique_ptr<Process>> procs_;
+  std::vector<std::unique_ptr<SoftChannel>> channels_;
+  std::unique_ptr<LinkChannel> link_out_[runtime::link_count], link_in_[runtime::link_count];
+  std::deque<Process*> ready_[2];
+  Process* interrupted_ = nullptr;  // low process pre-empted by high priority
+  Process* current_ = nullptr;      // nullptr: idle thread holds the CPU
+  CpuHolder idle_;
+  sc_core::sc_event wakeup_ev_;     // external readiness while idle
+  std::priority_queue<TimerEntry, std::vector<TimerEntry>, std::greater<TimerEntry>> timers_;
+  std::uint64_t timer_seq_ = 0;
+  std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
+  std::uint64_t next_id_ = 0;
+
+  runtime::MemoryUsage usage_[2];
+  std::map<void*, std::pair<std::size_t, runtime::Memory>> allocations_;
+  std::exception_ptr failure_;
+};
+
+}  // namespace transray::hw::t800

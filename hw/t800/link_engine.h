@@ -1,0 +1,74 @@
+#pragma once
+// One of the T800's four link interfaces: an output DMA engine and an input DMA engine
+// that move a message between memory and the link while the CPU runs other processes.
+// The CPU starts a transfer with a TLM b_transport (WRITE = out, READ = in; the
+// annotated delay is the CPU's local time offset, so the transfer starts at the CPU's
+// local time); the engine completes it over link_end_if and calls its client back.
+#include <cstddef>
+#include <cstdint>
+
+#include <systemc>
+#include <tlm>
+#include <tlm_utils/simple_target_socket.h>
+
+#include "link/link_if.h"
+
+namespace transray::hw::t800 {
+
+// Carried on the payload: which process the transfer belongs to.
+struct LinkJobTag : tlm::tlm_extension<LinkJobTag> {
+  void* process = nullptr;
+  tlm::tlm_extension_base* clone() const override { auto* t = new LinkJobTag; t->process = process; return t; }
+  void copy_from(const tlm::tlm_extension_base& e) override { process = static_cast<const LinkJobTag&>(e).process; }
+};
+
+class LinkEngineClient {
+ public:
+  virtual ~LinkEngineClient() = default;
+  // A transfer finished (sc_time_stamp() is the completion time).
+  virtual void link_done(int link, bool out, void* process, std::size_t n) = 0;
+  // While armed: a byte is waiting at the link input with no in() posted.
+  virtual void link_data_arrived(int link) = 0;
+};
+
+class LinkEngine : public sc_core::sc_module {
+ public:
+  tlm_utils::simple_target_socket<LinkEngine> in;  // from the CPU
+
+  LinkEngine(sc_core::sc_module_name name, int index, LinkEngineClient& client);
+  void bind(link::link_end_if& end);
+  bool bound() const { return end_ != nullptr; }
+
+  // For ALT: a byte has arrived and no input is in progress.
+  bool input_pending() const;
+  // Arm/disarm the data-arrived call-back (one ALT at a time).
+  void arm(bool on);
+
+  struct Counters {
+    std::uint64_t messages_out = 0, bytes_out = 0, busy_out_ps = 0;
+    std::uint64_t messages_in = 0, bytes_in = 0, busy_in_ps = 0;
+  };
+  const Counters& counters() const { return counters_; }
+
+ private:
+  struct Job {
+    std::uint8_t* data = nullptr;
+    std::size_t n = 0;
+    void* process = nullptr;
+    bool pending = false;
+  };
+  void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void out_thread();
+  void in_thread();
+  void watch_thread();
+
+  int index_;
+  LinkEngineClient& client_;
+  link::link_end_if* end_ = nullptr;
+  Job out_job_, in_job_;
+  sc_core::sc_event out_ev_, in_ev_, arm_ev_;
+  bool armed_ = false;
+  Counters counters_;
+};
+
+}  // namespace transray::hw::t800
