@@ -256,3 +256,12 @@ BOOST_AUTO_TEST_CASE(random_byte_damage_loads_or_fails_cleanly) {
   }
   BOOST_TEST(failed > 0u);
 }
+
+BOOST_AUTO_TEST_CASE(directory_is_not_a_scene) {
+  try {
+    read_nff_file(transray::tb::spd_dir());
+    BOOST_FAIL("directory accepted");
+  } catch (const NffError& e) {
+    BOOST_TEST(std::string(e.what()).find("is a directory") != std::string::npos);
+  }
+}
