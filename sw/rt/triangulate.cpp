@@ -5,6 +5,7 @@
 #include "rt/triangulate.h"
 
 #include <cmath>
+#include <limits>
 
 namespace transray::rt {
 namespace {
@@ -13,9 +14,15 @@ struct P2 {
   double x, y;
 };
 
-// Twice the signed area of (a, b, c); > 0 counter-clockwise.
+// Twice the signed area of (a, b, c); > 0 counter-clockwise.  A value within its own
+// rounding-error bound is returned as exactly 0: vertices that are collinear before
+// rounding (edge midpoints of a tilted face, say) then stay collinear, so they never
+// form sliver ears.
 double orient(const P2& a, const P2& b, const P2& c) {
-  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+  const double l = (b.x - a.x) * (c.y - a.y), r = (b.y - a.y) * (c.x - a.x);
+  const double det = l - r;
+  const double bound = 8 * std::numeric_limits<double>::epsilon() * (std::fabs(l) + std::fabs(r));
+  return std::fabs(det) <= bound ? 0.0 : det;
 }
 
 bool same(const P2& a, const P2& b) { return a.x == b.x && a.y == b.y; }
@@ -53,14 +60,31 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
   std::vector<P2> p(n);
   for (std::size_t i = 0; i < n; ++i) p[i] = {vertices[i][u], vertices[i][w]};
 
-  // Remaining polygon, without consecutive repeats (zero-length edges).
+  // Remaining polygon, cleaned of zero-length edges (consecutive repeats) and of
+  // spikes (a -> b -> c turning back along the same line, zero area), repeated until
+  // stable.  Collinear vertices that go on in the same direction are kept: a
+  // neighbouring polygon may use them, and dropping them would leave a T-junction.
   std::vector<std::uint32_t> idx;
   idx.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!idx.empty() && same(p[idx.back()], p[i])) continue;
-    idx.push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < n; ++i) idx.push_back(static_cast<std::uint32_t>(i));
+  for (bool changed = true; changed && idx.size() >= 3;) {
+    changed = false;
+    for (std::size_t c = 0; c < idx.size() && idx.size() >= 3; ++c) {
+      const std::size_t m = idx.size();
+      const P2 &a = p[idx[(c + m - 1) % m]], &b = p[idx[c]], &d = p[idx[(c + 1) % m]];
+      const bool repeat = same(a, b);
+      const bool spike = orient(a, b, d) == 0 &&
+                         (b.x - a.x) * (d.x - b.x) + (b.y - a.y) * (d.y - b.y) < 0;
+      if (repeat || spike) {
+        // Of a repeated pair keep the earlier occurrence (at the wrap: the first vertex).
+        const std::size_t drop = repeat && c == 0 ? m - 1 : c;
+        idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(drop));
+        changed = true;
+        if (drop == c) --c;
+      }
+    }
   }
-  while (idx.size() > 1 && same(p[idx.front()], p[idx.back()])) idx.pop_back();
+  if (idx.size() < 3) return out;
 
   while (idx.size() > 3) {
     const std::size_t m = idx.size();
@@ -74,7 +98,18 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(const std::vector<
         const std::uint32_t ij = idx[j];
         if (ij == i0 || ij == i1 || ij == i2) continue;
         const P2& q = p[ij];
-        if (same(q, a) || same(q, b) || same(q, d)) continue;  // a repeated vertex
+        if (same(q, a) || same(q, b) || same(q, d)) {
+          // A repeated vertex (e.g. a keyhole bridge) on an ear corner: it blocks the ear
+          // if one of its edges leaves that corner into the ear's interior.
+          const P2 &qp = p[idx[(j + m - 1) % m]], &qn = p[idx[(j + 1) % m]];
+          const auto into = [&](const P2& x) {
+            if (same(q, a)) return orient(a, b, x) > 0 && orient(d, a, x) > 0;
+            if (same(q, b)) return orient(a, b, x) > 0 && orient(b, d, x) > 0;
+            return orient(b, d, x) > 0 && orient(d, a, x) > 0;
+          };
+          if (into(qp) || into(qn)) empty = false;
+          continue;
+        }
         // On the boundary blocks too: a vertex on the new diagonal would otherwise be a
         // T-junction inside the polygon.
         if (in_closed_triangle(a, b, d, q)) empty = false;
