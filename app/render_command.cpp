@@ -55,13 +55,13 @@ int run_render(int argc, char** argv) {
   }
   const auto& r = result.report;
   std::printf("%s: %dx%d %s, %llu rays (%llu eye, %llu shadow, %llu reflected, %llu refracted), "
-              "preprocess %.3f s, trace %.3f s -> %s%s%s\n",
+              "preprocess %.3f s, trace %.3f s (cpu %.3f s) -> %s%s%s\n",
               settings.scene_path.c_str(), r.layout.width, r.layout.height,
               render::precision_name(settings.precision),
               static_cast<unsigned long long>(r.stats.total_rays()),
               static_cast<unsigned long long>(r.stats.eye), static_cast<unsigned long long>(r.stats.shadow),
               static_cast<unsigned long long>(r.stats.reflected),
-              static_cast<unsigned long long>(r.stats.refracted), r.preprocess_seconds, r.trace_seconds,
+              static_cast<unsigned long long>(r.stats.refracted), r.preprocess_seconds, r.trace_seconds, r.trace_cpu_seconds,
               settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
   return 0;

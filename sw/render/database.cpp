@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <glm/common.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +26,52 @@ bool finite(const rt::Vec3<R>& v) {
 rt::dvec3 unit(const rt::dvec3& v) {
   const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
   return l > 0 ? v / l : v;
+}
+
+// Largest extent of a box.
+template <class R>
+double extent_of(const rt::Bounds3<R>& b) {
+  double e = 0;
+  for (int a = 0; a < 3; ++a) e = std::max(e, static_cast<double>(b.hi[a]) - static_cast<double>(b.lo[a]));
+  return e;
+}
+
+// Primitives at least a quarter of the (remaining) scene's extent, taken away as long
+// as that at least halves the extent of the rest; at most 64 in all, and never all.
+template <class R>
+std::vector<std::uint32_t> select_globals(const std::vector<rt::Bounds3<R>>& bounds) {
+  constexpr std::size_t max_globals = 64;
+  std::vector<char> taken(bounds.size(), 0);
+  std::vector<std::uint32_t> out;
+  for (;;) {
+    rt::Bounds3<R> all{};
+    std::size_t left = 0;
+    for (std::size_t p = 0; p < bounds.size(); ++p)
+      if (!taken[p]) {
+        all = left ? rt::Bounds3<R>{glm::min(all.lo, bounds[p].lo), glm::max(all.hi, bounds[p].hi)} : bounds[p];
+        ++left;
+      }
+    if (left < 2) break;
+    const double e = extent_of(all);
+    std::vector<std::uint32_t> big;
+    for (std::size_t p = 0; p < bounds.size(); ++p)
+      if (!taken[p] && extent_of(bounds[p]) >= 0.25 * e) big.push_back(static_cast<std::uint32_t>(p));
+    if (big.empty() || big.size() >= left || out.size() + big.size() > max_globals) break;
+    rt::Bounds3<R> rest{};
+    bool any = false;
+    for (std::size_t p = 0; p < bounds.size(); ++p)
+      if (!taken[p] && !std::binary_search(big.begin(), big.end(), static_cast<std::uint32_t>(p))) {
+        rest = any ? rt::Bounds3<R>{glm::min(rest.lo, bounds[p].lo), glm::max(rest.hi, bounds[p].hi)} : bounds[p];
+        any = true;
+      }
+    if (!(extent_of(rest) <= 0.5 * e)) break;
+    for (std::uint32_t p : big) {
+      taken[p] = 1;
+      out.push_back(p);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 }  // namespace
 
@@ -98,7 +146,25 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
     if (!finite(bounds[p].lo) || !finite(bounds[p].hi))
       throw std::invalid_argument("primitive " + std::to_string(db.source[p]) +
                                   " is not representable in " + (sizeof(R) == 4 ? "float" : "double"));
-  db.grid = accel::build_grid<R>(bounds, options.grid);
+  if (options.globals) db.globals = select_globals(bounds);
+  std::vector<char> is_global(db.prim_count, 0);
+  for (std::uint32_t g : db.globals) is_global[g] = 1;
+  if (!db.globals.empty()) {
+    // The grid sees a global primitive as a point inside the others' box (so the box is
+    // theirs), and the filter keeps it out of every cell.
+    rt::Bounds3<R> rest{};
+    bool any = false;
+    for (std::uint32_t p = 0; p < db.prim_count; ++p)
+      if (!is_global[p]) {
+        rest = any ? rt::Bounds3<R>{glm::min(rest.lo, bounds[p].lo), glm::max(rest.hi, bounds[p].hi)} : bounds[p];
+        any = true;
+      }
+    for (std::uint32_t g : db.globals) bounds[g] = {rest.lo, rest.lo};
+  }
+  const accel::CellFilter<R> filter = [&is_global](std::uint32_t prim, const rt::Bounds3<R>&) {
+    return !is_global[prim];
+  };
+  db.grid = accel::build_grid<R>(bounds, options.grid, db.globals.empty() ? accel::CellFilter<R>{} : filter);
   R extent = 0;
   auto grow = [&extent](const rt::Vec3<R>& v) {
     for (int a = 0; a < 3; ++a) extent = std::max(extent, std::fabs(v[a]));

@@ -54,6 +54,11 @@ struct Database {
   // scene order, as one index: spheres, then polygons, then cones).
   std::vector<std::uint32_t> source;
   accel::Grid<R> grid;
+  // GLOBAL primitives: the few that are huge compared with the rest of the scene (the
+  // SPD floors).  They are kept out of the grid (its box is the box of the others, so
+  // the grid is fine where the detail is) and tested once per ray at launch; the
+  // distributed machine replicates them on every worker.  Ascending.
+  std::vector<std::uint32_t> globals;
   rt::dvec3 world_origin{0, 0, 0};  // camera.from: rendering space = world - world_origin
   // Secondary-ray origin offset constants scaled to the rendering space's extent
   // (largest |coordinate| of the grid box, the lights and the eye), so a scene scaled by
@@ -66,6 +71,7 @@ struct Database {
 
 struct PreprocessOptions {
   accel::GridOptions grid;
+  bool globals = true;  // false: every primitive goes into the grid
   double light_intensity = -1;  // < 0: light_intensity(L) (settings.h)
 };
 

@@ -46,6 +46,8 @@ inline RayMessage<R> eye_ray(const CameraFrame& cam, const FilmLayout& layout, s
   m.weight = rt::Vec3<R>(R(1), R(1), R(1));
   m.t_max = std::numeric_limits<R>::infinity();
   m.dda = {};
+  m.global_b1 = m.global_b2 = R(0);
+  m.global_prim = no_prim;
   m.slot = slot;
   m.kind = RayKind::eye;
   m.depth = 1;

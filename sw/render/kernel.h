@@ -4,9 +4,11 @@
 // this very code; they differ only in the Sink (what "local", "forward", "spawn" and
 // "contribute" mean), so the simulated machine reproduces the native image bit for bit.
 //
-//   launch(db, params, msg, sink, stats)   a NEW ray (eye or spawned): counts it, enters
-//       the grid (DDA begin); a ray that misses the grid box is finished on the spot
-//       (background or unblocked light); otherwise sink.spawn(msg) gets it, its DDA
+//   launch<R, Fx>(db, params, msg, sink, stats)   a NEW ray (eye or spawned): counts it,
+//       tests it against the database's global primitives (database.h; the result
+//       travels in the message as t_max + global_prim), enters the grid (DDA begin); a
+//       ray that misses the grid box is finished on the spot (shaded global hit,
+//       background or unblocked light); otherwise sink.spawn(msg) gets it, its DDA
 //       state at its first cell (whose sub-region decides where it is processed).
 //   process(db, params, msg, mailbox, sink, stats)   walks msg from its current cell
 //       (which must be in a local sub-region) until it hits, misses, or its next cell's
@@ -41,6 +43,7 @@
 namespace transray::render {
 
 enum class RayKind : std::uint8_t { eye = 0, shadow = 1, reflected = 2, refracted = 3 };
+constexpr std::uint32_t no_prim = 0xffffffffu;
 const char* ray_kind_name(RayKind k);
 
 // What travels between processors: everything the kernel needs to continue the ray.
@@ -50,7 +53,10 @@ struct RayMessage {
   rt::Vec3<R> direction;  // unit for eye/reflected/refracted; light - origin for shadow rays
   rt::Vec3<R> weight;     // eye/reflected/refracted: product of Ks / T factors (eye: 1)
                           // shadow: the contribution it adds to `slot` if unblocked
-  R t_max;                // +inf, or 1 for a shadow ray (the light)
+  R t_max;                // +inf, or 1 for a shadow ray (the light); after launch: the
+                          // nearest global primitive's t if one was hit
+  R global_b1, global_b2; // barycentrics of that global hit (triangles)
+  std::uint32_t global_prim;  // the global primitive hit at launch, or no_prim
   accel::DdaState<R> dda; // current cell and next crossings (valid after launch)
   std::uint32_t slot;     // sample slot the ray tree contributes to (film.h)
   RayKind kind;
@@ -89,8 +95,43 @@ inline rt::Vec3<R> normalised(const rt::Vec3<R>& v) {
   return v * (R(1) / std::sqrt(rt::dot3(v, v)));
 }
 
-// Tests every not-yet-seen primitive of one cell.  Returns true if a shadow ray is
-// blocked (Any = true); for other rays updates `best` (strictly nearer only).
+// Tests one primitive.  Any: returns true on any hit (shadow rays); otherwise keeps the
+// strictly nearest in `best` and returns false.
+template <bool Any, class R>
+inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::uint32_t p,
+                      Hit<R>& best, RayStats& st) {
+  if (p < db.sphere_end) {
+    ++st.sphere_tests;
+    R t;
+    if (rt::intersect(db.spheres[p], pr, best.t, t)) {
+      if (Any) return true;
+      best.t = t;
+      best.prim = p;
+    }
+  } else if (p < db.triangle_end) {
+    ++st.triangle_tests;
+    rt::TriangleHit<R> h;
+    if (rt::intersect(db.triangles[p - db.sphere_end], pr, best.t, h)) {
+      if (Any) return true;
+      best.t = h.t;
+      best.prim = p;
+      best.b1 = h.b1;
+      best.b2 = h.b2;
+    }
+  } else {
+    ++st.cone_tests;
+    R t;
+    const rt::Ray<R> ray{pr.origin, pr.direction};
+    if (rt::intersect(db.cones[p - db.triangle_end], ray, best.t, t)) {
+      if (Any) return true;
+      best.t = t;
+      best.prim = p;
+    }
+  }
+  return false;
+}
+
+// Tests every not-yet-seen primitive of one cell.
 template <bool Any, class R>
 inline bool test_cell(const Database<R>& db, const rt::PreparedRay<R>& pr, std::int32_t cell,
                       accel::Mailbox& mb, Hit<R>& best, RayStats& st) {
@@ -99,34 +140,7 @@ inline bool test_cell(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
   for (; it != end; ++it) {
     const std::uint32_t p = *it;
     if (!mb.first_visit(p)) continue;
-    if (p < db.sphere_end) {
-      ++st.sphere_tests;
-      R t;
-      if (rt::intersect(db.spheres[p], pr, best.t, t)) {
-        if (Any) return true;
-        best.t = t;
-        best.prim = p;
-      }
-    } else if (p < db.triangle_end) {
-      ++st.triangle_tests;
-      rt::TriangleHit<R> h;
-      if (rt::intersect(db.triangles[p - db.sphere_end], pr, best.t, h)) {
-        if (Any) return true;
-        best.t = h.t;
-        best.prim = p;
-        best.b1 = h.b1;
-        best.b2 = h.b2;
-      }
-    } else {
-      ++st.cone_tests;
-      R t;
-      const rt::Ray<R> ray{pr.origin, pr.direction};
-      if (rt::intersect(db.cones[p - db.triangle_end], ray, best.t, t)) {
-        if (Any) return true;
-        best.t = t;
-        best.prim = p;
-      }
-    }
+    if (test_prim<Any>(db, pr, p, best, st)) return true;
   }
   return false;
 }
@@ -145,29 +159,55 @@ inline void finish_miss(const Database<R>& db, const RayMessage<R>& m, Sink& sin
   }
 }
 
-// A new ray: count it, enter the grid, hand it to the sink (or finish it if it misses
-// the grid box).  m.origin, direction, weight, t_max, slot, kind, depth must be set.
-template <class R, class Sink>
-inline void launch(const Database<R>& db, RayMessage<R>& m, Sink& sink, RayStats& st) {
+template <class R, class Fx, class Sink>
+void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R>& m,
+           const detail::Hit<R>& h, Sink& sink, RayStats& st);
+
+// A new ray: count it, test the global primitives, enter the grid, hand it to the sink
+// (or finish it here if it misses the grid box).  m.origin, direction, weight, t_max,
+// slot, kind, depth must be set.
+template <class R, class Fx, class Sink>
+inline void launch(const Database<R>& db, const KernelParams& params, RayMessage<R>& m, Sink& sink,
+                   RayStats& st) {
   switch (m.kind) {
     case RayKind::eye: ++st.eye; break;
     case RayKind::shadow: ++st.shadow; break;
     case RayKind::reflected: ++st.reflected; break;
     case RayKind::refracted: ++st.refracted; break;
   }
+  const rt::Ray<R> ray{m.origin, m.direction};
+  m.global_prim = no_prim;
+  m.global_b1 = m.global_b2 = R(0);
+  if (!db.globals.empty()) {
+    const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+    detail::Hit<R> best{m.t_max, no_prim, R(0), R(0)};
+    if (m.kind == RayKind::shadow) {
+      for (std::uint32_t g : db.globals)
+        if (detail::test_prim<true>(db, pr, g, best, st)) {
+          ++st.shadow_blocked;
+          return;
+        }
+    } else {
+      for (std::uint32_t g : db.globals) detail::test_prim<false>(db, pr, g, best, st);
+      if (best.prim != no_prim) {
+        m.t_max = best.t;
+        m.global_prim = best.prim;
+        m.global_b1 = best.b1;
+        m.global_b2 = best.b2;
+      }
+    }
+  }
   accel::DdaSetup<R> setup;
   R t_enter;
-  const rt::Ray<R> ray{m.origin, m.direction};
   if (!accel::dda_begin(db.grid, ray, m.t_max, setup, m.dda, t_enter)) {
-    finish_miss(db, m, sink, st);
+    if (m.global_prim != no_prim)
+      shade<R, Fx>(db, params, m, detail::Hit<R>{m.t_max, m.global_prim, m.global_b1, m.global_b2}, sink, st);
+    else
+      finish_miss(db, m, sink, st);
     return;
   }
   sink.spawn(m);
 }
-
-template <class R, class Fx, class Sink>
-void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R>& m,
-           const detail::Hit<R>& h, Sink& sink, RayStats& st);
 
 // Walks m from its current cell.  See the file comment.
 template <class R, class Fx, class Sink>
@@ -214,7 +254,10 @@ inline void process(const Database<R>& db, const KernelParams& params, RayMessag
     }
   }
   if (!found) {
-    finish_miss(db, m, sink, st);
+    if (m.global_prim != no_prim)
+      shade<R, Fx>(db, params, m, detail::Hit<R>{m.t_max, m.global_prim, m.global_b1, m.global_b2}, sink, st);
+    else
+      finish_miss(db, m, sink, st);
     return;
   }
   shade<R, Fx>(db, params, m, best, sink, st);
@@ -293,7 +336,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       sh.slot = m.slot;
       sh.kind = RayKind::shadow;
       sh.depth = m.depth;
-      launch(db, sh, sink, st);
+      launch<R, Fx>(db, params, sh, sink, st);
     }
   }
   if (m.depth >= params.max_depth) return;
@@ -307,7 +350,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       r.slot = m.slot;
       r.kind = RayKind::reflected;
       r.depth = static_cast<std::uint8_t>(m.depth + 1);
-      launch(db, r, sink, st);
+      launch<R, Fx>(db, params, r, sink, st);
     }
   }
   if constexpr (Fx::refract) {
@@ -328,7 +371,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       r.slot = m.slot;
       r.kind = RayKind::refracted;
       r.depth = static_cast<std::uint8_t>(m.depth + 1);
-      launch(db, r, sink, st);
+      launch<R, Fx>(db, params, r, sink, st);
     }
   }
 }

@@ -85,6 +85,7 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
   j["contributions"] = s.contributions;
   j["preprocess_seconds"] = r.preprocess_seconds;
   j["trace_seconds"] = r.trace_seconds;
+  j["trace_cpu_seconds"] = r.trace_cpu_seconds;
   j["rays_per_second"] = r.trace_seconds > 0 ? static_cast<double>(s.total_rays()) / r.trace_seconds : 0.0;
   j["effects"] = {{"shadows", r.effects.shadows},
                   {"reflection", r.effects.reflection},
@@ -94,7 +95,8 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
   j["grid"] = {{"resolution", r.grid_res},
                {"subregions", r.grid_subregions},
                {"cells", static_cast<std::int64_t>(r.grid_res[0]) * r.grid_res[1] * r.grid_res[2]},
-               {"items", r.grid_items}};
+               {"items", r.grid_items},
+               {"global_primitives", r.globals}};
   j["primitives"] = {{"spheres", r.spheres},
                      {"triangles", r.triangles},
                      {"patch_triangles", r.patch_triangles},

@@ -25,10 +25,12 @@ struct RenderReport {
   scene::Effects effects;
   bool supersampling = false;
   double preprocess_seconds = 0, trace_seconds = 0;
+  double trace_cpu_seconds = 0;  // process CPU time of the trace (robust on a busy machine)
   std::array<std::int32_t, 3> grid_res{0, 0, 0}, grid_subregions{0, 0, 0};
   std::uint64_t grid_items = 0;  // (primitive, cell) pairs
   std::uint64_t spheres = 0, triangles = 0, patch_triangles = 0, cones = 0;
   std::uint64_t scene_polygons = 0, lights = 0;
+  std::uint64_t globals = 0;  // primitives kept out of the grid (database.h)
 };
 
 struct RenderResult {

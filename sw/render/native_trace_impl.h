@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <thread>
 #include <vector>
 
@@ -61,7 +62,7 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
           const std::uint32_t slot = y * sw + x;
           for (std::uint32_t s = 0; s < samples; ++s) {
             RayMessage<R> eye = eye_ray<R>(cam, layout, slot, s, settings.seed);
-            launch(db, eye, sink, st);
+            launch<R, Fx>(db, params, eye, sink, st);
             while (!stack.empty()) {
               RayMessage<R> m = stack.back();
               stack.pop_back();
@@ -114,11 +115,19 @@ void render_native_typed(const scene::Scene& scene, const RenderSettings& settin
                          RenderReport& report) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const Database<R> db = preprocess<R>(scene);
+  PreprocessOptions po;
+  if (settings.grid_density > 0) po.grid.density = settings.grid_density;
+  if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
+  const Database<R> db = preprocess<R>(scene, po);
   const auto t1 = clock::now();
+  timespec c1{}, c2{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
   const CameraFrame cam = CameraFrame::from_scene(scene.camera, film.layout().width, film.layout().height);
   trace_dispatch<R>(db, cam, settings, report.effects, film, report.stats);
   const auto t2 = clock::now();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c2);
+  report.trace_cpu_seconds = static_cast<double>(c2.tv_sec - c1.tv_sec) + 1e-9 * static_cast<double>(c2.tv_nsec - c1.tv_nsec);
+  report.globals = db.globals.size();
   report.preprocess_seconds = std::chrono::duration<double>(t1 - t0).count();
   report.trace_seconds = std::chrono::duration<double>(t2 - t1).count();
   report.grid_res = db.grid.cells.res;

@@ -63,6 +63,10 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
   app.add_option("--threads", s.threads, "host threads (the image does not depend on it)")
       ->check(CLI::Range(1, 256));
   app.add_option("--seed", s.seed, "seed mixed into the per-pixel sample jitter");
+  app.add_option("--grid-density", s.grid_density, "grid cells per primitive (tuning)")
+      ->check(CLI::Range(0.01, 1000.0));
+  app.add_option("--grid-max-axis", s.grid_max_axis, "grid cells per axis at most (tuning)")
+      ->check(CLI::Range(1, 1024));
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

@@ -31,6 +31,9 @@ struct RenderSettings {
   std::uint64_t seed = 0;  // mixed into the jitter hash (spp > 1 only)
   bool spd = false;        // SPD benchmark procedure (corner rays, 512x512, depth 5)
   bool native = false;     // --native: force the host renderer
+  // Grid tuning (accel::GridOptions); <= 0 keeps the renderer's default.
+  double grid_density = 0;    // cells per primitive (Woo)
+  int grid_max_axis = 0;      // cells per axis at most
   // Set by the command line parser so resolve() knows which values were given.
   bool depth_given = false, resolution_given = false, spp_given = false;
 };
