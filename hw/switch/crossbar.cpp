@@ -35,7 +35,7 @@ crossbar::crossbar(sc_core::sc_module_name name, crossbar_params params)
   }
   SC_HAS_PROCESS(crossbar);
   SC_THREAD(server);
-  SC_METHOD(write_signals);  // runs once at initialisation, then is called directly
+  SC_THREAD(driver);
 }
 
 crossbar::~crossbar() = default;
@@ -47,6 +47,11 @@ int crossbar::driver_of(int out) const {
   return driver_[out];
 }
 
+const sc_core::sc_signal<int>& crossbar::output_signal(int out) const {
+  driver_of(out);  // range check
+  return *out_sig_[out];
+}
+
 void crossbar::apply(const command& c) {
   switch (c.op) {
     case cmd_connect: driver_[c.b] = c.a; break;
@@ -56,16 +61,12 @@ void crossbar::apply(const command& c) {
     case cmd_disconnect_pair: driver_[c.a] = -1; driver_[c.b] = -1; break;
     default: return;  // enquire changes nothing
   }
-  if (sc_core::sc_is_running()) {
-    write_signals();
-    changed_.notify(sc_core::SC_ZERO_TIME);
-  }  // else the initialising run of write_signals() publishes the preset state
-  for (auto& l : listeners_) l();
-}
-
-void crossbar::write_signals() {
+  // Written only by the server thread, or during elaboration (preset), so each signal
+  // keeps a single driver.
   for (int o = 0; o < params_.ports; ++o)
     if (out_sig_[o]->read() != driver_[o]) out_sig_[o]->write(driver_[o]);
+  if (sc_core::sc_is_running()) changed_.notify(sc_core::SC_ZERO_TIME);
+  for (auto& l : listeners_) l();
 }
 
 void crossbar::refuse(const std::string& why) {
@@ -121,22 +122,37 @@ std::vector<std::uint8_t> crossbar::configure(int requester,
   arbiter_.acquire(requester);
   const sc_core::sc_time granted = sc_core::sc_time_stamp();
   ++stats_.configure_calls;
-  const std::uint64_t target = processed_ + cmds.size();
-  link::link_end_if& end = config_link_->end(0);
-  std::vector<std::uint8_t> replies;
-  for (const command& c : cmds) {
-    const std::vector<std::uint8_t> b = encode(c);
-    end.send(b.data(), b.size());
-    if (c.op == cmd_enquire) {
-      std::uint8_t r = 0;
-      end.receive(&r, 1);
-      replies.push_back(r);
-    }
-  }
-  while (processed_ < target) sc_core::wait(processed_ev_);
+  job_ = &cmds;
+  job_replies_.clear();
+  job_ev_.notify();
+  while (job_) sc_core::wait(job_done_ev_);
+  std::vector<std::uint8_t> replies = std::move(job_replies_);
   stats_.total_service += sc_core::sc_time_stamp() - granted;
   arbiter_.release();
   return replies;
+}
+
+// The controller's end of the configuration link is driven by this one thread (whoever
+// holds the grant hands it the commands), so the link sees a single sender.  Commands go
+// one at a time: an enquire's reply is read before the next command is sent.
+void crossbar::driver() {
+  link::link_end_if& end = config_link_->end(0);
+  for (;;) {
+    while (!job_) sc_core::wait(job_ev_);
+    const std::uint64_t target = processed_ + job_->size();
+    for (const command& c : *job_) {
+      const std::vector<std::uint8_t> b = encode(c);
+      end.send(b.data(), b.size());
+      if (c.op == cmd_enquire) {
+        std::uint8_t r = 0;
+        end.receive(&r, 1);
+        job_replies_.push_back(r);
+      }
+    }
+    while (processed_ < target) sc_core::wait(processed_ev_);
+    job_ = nullptr;
+    job_done_ev_.notify();
+  }
 }
 
 // Port numbers are checked as ints, before they are narrowed to command bytes.
@@ -165,6 +181,8 @@ void crossbar::disconnect_pair(int requester, int a, int b) {
 }
 
 void crossbar::preset(const std::vector<std::uint8_t>& bytes) {
+  if (sc_core::sc_is_running())
+    throw std::logic_error(std::string(name()) + ": preset() is for elaboration; use configure()");
   std::vector<command> cmds;
   std::string error;
   if (!decode(bytes, params_.ports, cmds, error))

@@ -11,7 +11,8 @@
 //  * configure()/connect()/... from C++ (an SC_THREAD): several requesters are arbitrated
 //    (FIFO or fixed priority, xbar::arbiter), each request is sent command by command on
 //    the configuration link and returns once every command has taken effect;
-//  * bind firmware to config_end() and write the bytes yourself.
+//  * bind firmware to config_end() and write the bytes yourself (then never call
+//    configure(): the configuration link must have a single driver).
 // The data path is not here: xbar::fabric joins link ends through one or more crossbars.
 #include <cstdint>
 #include <functional>
@@ -65,6 +66,8 @@ class crossbar : public sc_core::sc_module {
   const crossbar_params& params() const { return params_; }
   // Input driving output `out`, -1 if none.  Throws std::out_of_range on a bad port.
   int driver_of(int out) const;
+  // The traced state of output `out` ("<name>.out<N>": driving input or -1).
+  const sc_core::sc_signal<int>& output_signal(int out) const;
 
   // Arbitrated configuration from an SC_THREAD.  `bytes` may hold several commands; it is
   // checked first (std::invalid_argument naming the byte, the command and the valid
@@ -77,8 +80,8 @@ class crossbar : public sc_core::sc_module {
   void disconnect_output(int requester, int out);
   void disconnect_pair(int requester, int a, int b);
 
-  // Zero-time setting (e.g. the boot configuration during elaboration).  Throws
-  // std::invalid_argument on a bad command.
+  // Zero-time setting during elaboration (the boot configuration).  Throws
+  // std::invalid_argument on a bad command, std::logic_error once simulation runs.
   void preset(const std::vector<std::uint8_t>& bytes);
 
   // Controller side of the configuration link, for firmware that drives it directly.
@@ -95,7 +98,7 @@ class crossbar : public sc_core::sc_module {
  private:
   void server();  // SC_THREAD on the switch's end of the configuration link
   void apply(const command& c);
-  void write_signals();
+  void driver();  // SC_THREAD on the controller's end, serving configure()
   std::vector<std::uint8_t> checked_encode(const command& c) const;
   void refuse(const std::string& why);
 
@@ -104,6 +107,9 @@ class crossbar : public sc_core::sc_module {
   std::vector<std::unique_ptr<sc_core::sc_signal<int>>> out_sig_;  // traced as <name>.outN
   std::unique_ptr<link::link_if> config_link_;
   arbiter arbiter_;
+  const std::vector<command>* job_ = nullptr;  // commands of the granted configure()
+  std::vector<std::uint8_t> job_replies_;
+  sc_core::sc_event job_ev_, job_done_ev_;
   std::uint64_t processed_ = 0;  // commands taken off the configuration link (applied or refused)
   sc_core::sc_event processed_ev_;
   sc_core::sc_event changed_;

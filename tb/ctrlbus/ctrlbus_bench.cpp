@@ -1,5 +1,6 @@
 // Control bus: register access and its timing, arbitration order and queueing delay,
 // TLM error responses.  Each case is its own process (see cmake/transray_test.cmake).
+#define SC_INCLUDE_DYNAMIC_PROCESSES
 #include <boost/test/unit_test.hpp>
 
 #include <memory>

@@ -1,0 +1,473 @@
+// Crossbar: hop delay through one and two switches at every fidelity, configuration
+// latency, enquire/reset/disconnect, arbitration order and queueing delay, 72-port
+// sizing and refusals, traced connection state.  One process per case.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
+#include <boost/test/unit_test.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "link/link_if.h"
+#include "switch/crossbar.h"
+#include "switch/fabric.h"
+#include "trace/trace.h"
+
+using namespace transray::hw;
+using sc_core::sc_time;
+using sc_core::SC_PS;
+using sc_core::SC_NS;
+using sc_core::SC_US;
+
+namespace {
+
+sc_time ps(std::uint64_t v) { return sc_time(static_cast<double>(v), SC_PS); }
+sc_time now() { return sc_core::sc_time_stamp(); }
+
+link::link_params data_link(link::protocol p, link::fidelity f, std::uint64_t rate) {
+  link::link_params lp;
+  lp.proto = p;
+  lp.level = f;
+  lp.rate_bps = rate;
+  return lp;
+}
+
+std::vector<std::uint8_t> pattern(std::size_t n, unsigned seed) {
+  std::vector<std::uint8_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint8_t>(i * 131 + seed * 17 + (i >> 8));
+  return v;
+}
+
+// One transfer of `n` bytes from tx to rx starting at `start`; records when the sender
+// returned, when the receiver had everything, and what arrived.
+struct transfer {
+  std::vector<std::uint8_t> sent, got;
+  sc_time send_done, receive_done;
+  void spawn(link::link_end_if& tx, link::link_end_if& rx, std::size_t n, sc_time start,
+             unsigned seed) {
+    sent = pattern(n, seed);
+    got.assign(n, 0);
+    sc_core::sc_spawn([this, &tx, start] {
+      sc_core::wait(start);
+      tx.send(sent.data(), sent.size());
+      send_done = now();
+    });
+    sc_core::sc_spawn([this, &rx] {
+      rx.receive(got.data(), got.size());
+      receive_done = now();
+    });
+  }
+};
+
+// DS-links send NULLs forever: stop once every transfer has finished at both ends.
+void stop_when_done(std::vector<transfer*> ts) {
+  sc_core::sc_spawn([ts] {
+    for (;;) {
+      bool done = true;
+      for (const transfer* t : ts)
+        done = done && t->send_done != sc_core::SC_ZERO_TIME && t->receive_done != sc_core::SC_ZERO_TIME;
+      if (done) break;
+      sc_core::wait(sc_time(1, SC_US));
+    }
+    sc_core::sc_stop();
+  });
+}
+
+// A chain of `switches` crossbars (4 ports each): device A on switch 0 port 0, device B
+// on the last switch's port 1, switch i port 3 trunked to switch i+1 port 2, every
+// switch preset so A and B are joined (hops = switches).
+struct chain {
+  std::vector<std::unique_ptr<xbar::crossbar>> xs;
+  std::unique_ptr<xbar::fabric> fab;
+  link::link_end_if* a = nullptr;
+  link::link_end_if* b = nullptr;
+
+  chain(const std::string& prefix, int switches, const link::link_params& lp) {
+    std::vector<xbar::crossbar*> raw;
+    for (int i = 0; i < switches; ++i) {
+      xbar::crossbar_params p;
+      p.ports = 4;
+      xs.push_back(std::make_unique<xbar::crossbar>((prefix + "_x" + std::to_string(i)).c_str(), p));
+      raw.push_back(xs.back().get());
+    }
+    xbar::fabric_params fp;
+    fp.link = lp;
+    fp.pool.assign(switches, 0);
+    fp.pool.back() = 1;  // one link, for the one path of length `switches`
+    fab = std::make_unique<xbar::fabric>((prefix + "_fabric").c_str(), raw, fp);
+    for (int i = 0; i + 1 < switches; ++i) fab->trunk(*xs[i], 3, *xs[i + 1], 2);
+    a = &fab->attach(*xs[0], 0, prefix + ".A");
+    b = &fab->attach(*xs.back(), 1, prefix + ".B");
+    for (int i = 0; i < switches; ++i) {
+      const int left = i == 0 ? 0 : 2, right = i + 1 == switches ? 1 : 3;
+      xs[i]->preset({xbar::cmd_link_pair, static_cast<std::uint8_t>(left),
+                     static_cast<std::uint8_t>(right)});
+    }
+  }
+};
+
+// Through h switches, a transfer must take exactly what a direct link with hops = h
+// takes (the fabric composes, it does not store and forward), and one byte arrives
+// exactly h hop delays after it would on a direct cable: 11 bit times (OS) / 10 (DS).
+void hop_delay_case(link::protocol proto, link::fidelity level, std::uint64_t rate,
+                    std::size_t n_long) {
+  const link::link_params lp = data_link(proto, level, rate);
+  chain one("one", 1, lp), two("two", 2, lp);
+  // Direct reference links with hops 0, 1, 2 (same parameters).
+  std::vector<std::unique_ptr<link::link_if>> direct;
+  for (unsigned h = 0; h <= 2; ++h) {
+    link::link_params d = lp;
+    d.hops = h;
+    d.hop_delay_bits = 1.75;
+    direct.push_back(link::make_link("direct" + std::to_string(h), d));
+  }
+  BOOST_CHECK_EQUAL(one.fab->peer(0), 1);
+  unsigned hops = 0;
+  BOOST_CHECK_EQUAL(two.fab->peer(1, &hops), 0);
+  BOOST_CHECK_EQUAL(hops, 2u);
+  transfer t1_short, t1_long, t2_short, t2_long, d_short[3], d_long[3];
+  const sc_time later = sc_time(1, sc_core::SC_MS);
+  t1_short.spawn(*one.a, *one.b, 1, sc_core::SC_ZERO_TIME, 1);
+  t1_long.spawn(*one.b, *one.a, n_long, later, 2);
+  t2_short.spawn(*two.a, *two.b, 1, sc_core::SC_ZERO_TIME, 3);
+  t2_long.spawn(*two.b, *two.a, n_long, later, 4);
+  for (unsigned h = 0; h <= 2; ++h) {
+    d_short[h].spawn(direct[h]->end(0), direct[h]->end(1), 1, sc_core::SC_ZERO_TIME, 1);
+    d_long[h].spawn(direct[h]->end(1), direct[h]->end(0), n_long, later, 2);
+  }
+  std::vector<transfer*> all{&t1_short, &t1_long, &t2_short, &t2_long};
+  for (unsigned h = 0; h <= 2; ++h) all.insert(all.end(), {&d_short[h], &d_long[h]});
+  stop_when_done(all);
+  sc_core::sc_start();
+  const link::link_timing tm = direct[1]->timing();
+  BOOST_TEST_MESSAGE("bit " << tm.bit_ps << " ps, hop " << tm.hop_ps << " ps");
+  BOOST_CHECK_EQUAL(tm.hop_ps, static_cast<std::uint64_t>(1.75 * tm.bit_ps + 0.5));
+  // Direct OS cable: one 11-bit packet, nothing else.  (A DS-link's first data character
+  // waits for the NULL stream's next character boundary, so only the hop difference is
+  // independent of the link model there.)
+  if (proto == link::protocol::os) BOOST_CHECK(d_short[0].receive_done == ps(11 * tm.bit_ps));
+  BOOST_CHECK(t1_short.receive_done == d_short[0].receive_done + ps(tm.hop_ps));
+  BOOST_CHECK(t2_short.receive_done == d_short[0].receive_done + ps(2 * tm.hop_ps));
+  BOOST_CHECK(t1_short.receive_done == d_short[1].receive_done);
+  BOOST_CHECK(t2_short.receive_done == d_short[2].receive_done);
+  BOOST_CHECK(t1_short.send_done == d_short[1].send_done);
+  BOOST_CHECK(t2_short.send_done == d_short[2].send_done);
+  // Long transfers: identical to the direct link with the same hop count, both ends.
+  BOOST_CHECK(t1_long.receive_done == d_long[1].receive_done);
+  BOOST_CHECK(t1_long.send_done == d_long[1].send_done);
+  BOOST_CHECK(t2_long.receive_done == d_long[2].receive_done);
+  BOOST_CHECK(t2_long.send_done == d_long[2].send_done);
+  BOOST_CHECK(t1_long.got == t1_long.sent);
+  BOOST_CHECK(t2_long.got == t2_long.sent);
+  BOOST_CHECK(t2_short.got == t2_short.sent);
+  // Hops cost time on long OS transfers too (acks cross the switches).
+  if (proto == link::protocol::os) BOOST_CHECK(t2_long.receive_done > d_long[0].receive_done);
+  const double secs0 = (d_long[0].receive_done - later).to_seconds();
+  const double secs1 = (t1_long.receive_done - later).to_seconds();
+  const double secs2 = (t2_long.receive_done - later).to_seconds();
+  std::printf("hop_delay %s/%s %llu bit/s, %zu bytes: direct %.3f MB/s, 1 switch %.3f MB/s, "
+              "2 switches %.3f MB/s; 1-byte latency %.1f / %.1f / %.1f ns\n",
+              link::to_string(proto), link::to_string(level),
+              static_cast<unsigned long long>(rate), n_long, n_long / secs0 / 1e6,
+              n_long / secs1 / 1e6, n_long / secs2 / 1e6,
+              d_short[0].receive_done.to_seconds() * 1e9, t1_short.receive_done.to_seconds() * 1e9,
+              t2_short.receive_done.to_seconds() * 1e9);
+}
+
+// Configuration-link arithmetic for an OS-link at message level, independent of the link
+// model: byte k starts every max(11, ack_delay + 2 + gap) bit times (the sender waits for
+// each byte's ack, sent ack_delay after the start bit); the switch has the last of n
+// bytes 11 bit times after its start, and applies it `settle` later.
+sc_time config_latency(const link::link_params& cfg, unsigned n, sc_time settle) {
+  const link::link_timing t = link::derive_timing(cfg);
+  const std::uint64_t period = std::max<std::uint64_t>(11 * t.bit_ps, t.ack_delay_ps + 2 * t.bit_ps + t.gap_ps);
+  return ps((n - 1) * period + 11 * t.bit_ps) + settle;
+}
+sc_time enquire_latency(const link::link_params& cfg, sc_time settle) {
+  const link::link_timing t = link::derive_timing(cfg);
+  return config_latency(cfg, 2, settle) + ps(11 * t.bit_ps);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(hop_delay_os_message) {
+  hop_delay_case(link::protocol::os, link::fidelity::message, 20'000'000, 1000);
+}
+BOOST_AUTO_TEST_CASE(hop_delay_os_character) {
+  hop_delay_case(link::protocol::os, link::fidelity::character, 20'000'000, 300);
+}
+BOOST_AUTO_TEST_CASE(hop_delay_os_bit) {
+  hop_delay_case(link::protocol::os, link::fidelity::bit, 10'000'000, 64);
+}
+BOOST_AUTO_TEST_CASE(hop_delay_ds_message) {
+  hop_delay_case(link::protocol::ds, link::fidelity::message, 100'000'000, 1000);
+}
+BOOST_AUTO_TEST_CASE(hop_delay_ds_bit) {
+  hop_delay_case(link::protocol::ds, link::fidelity::bit, 100'000'000, 64);
+}
+
+// connect at t = 0; a sender already waiting on the unconnected port gets through as
+// soon as the setting takes effect: config latency + one byte + one hop.
+BOOST_AUTO_TEST_CASE(reconfiguration_latency) {
+  xbar::crossbar_params p;
+  p.ports = 8;
+  xbar::crossbar x("xbar", p);
+  xbar::fabric_params fp;
+  fp.link = data_link(link::protocol::os, link::fidelity::message, 20'000'000);
+  xbar::fabric fab("fabric", {&x}, fp);
+  link::link_end_if& a = fab.attach(x, 2, "A");
+  link::link_end_if& b = fab.attach(x, 5, "B");
+  const sc_time expect_connect = config_latency(p.config_link, 3, p.settle);
+  const sc_time expect_enquire = enquire_latency(p.config_link, p.settle);
+  sc_time connected, enquired, disconnected;
+  int enquire_reply = -2;
+  transfer t;
+  t.spawn(a, b, 1, sc_core::SC_ZERO_TIME, 9);
+  sc_core::sc_spawn([&] {
+    x.link_pair(0, 2, 5);
+    connected = now();
+    const sc_time t0 = now();
+    enquire_reply = x.enquire(0, 5);
+    enquired = now() - t0;
+    const sc_time t1 = now();
+    x.disconnect_output(0, 5);
+    disconnected = now() - t1;
+  });
+  sc_core::sc_start();
+  BOOST_TEST_MESSAGE("connect " << connected << ", enquire " << enquired);
+  BOOST_CHECK(connected == expect_connect);  // 3.4 us of bytes + 0.2 us settle at 10 Mbit/s
+  BOOST_CHECK(connected == sc_time(3.6, SC_US));
+  BOOST_CHECK(enquired == expect_enquire);
+  BOOST_CHECK_EQUAL(enquire_reply, 2);
+  BOOST_CHECK(disconnected == config_latency(p.config_link, 2, p.settle));
+  const link::link_timing dt = link::derive_timing(fp.link);
+  BOOST_CHECK(t.receive_done == connected + ps(11 * dt.bit_ps + dt.hop_ps));
+  BOOST_CHECK(t.got == t.sent);
+  BOOST_CHECK_EQUAL(fab.stats().waits_for_path, 2u);  // the sender and the receiver
+  BOOST_CHECK_EQUAL(fab.peer(0), -1);                 // disconnected at the end
+  std::printf("reconfiguration: connect %.3f us, enquire %.3f us, disconnect_output %.3f us "
+              "(config link %llu bit/s, settle %.3f us)\n",
+              connected.to_seconds() * 1e6, enquired.to_seconds() * 1e6,
+              disconnected.to_seconds() * 1e6,
+              static_cast<unsigned long long>(p.config_link.rate_bps), p.settle.to_seconds() * 1e6);
+}
+
+BOOST_AUTO_TEST_CASE(enquire_reset_disconnect) {
+  xbar::crossbar_params p;
+  p.ports = 16;
+  xbar::crossbar x("xbar", p);
+  sc_core::sc_spawn([&] {
+    x.connect(0, 3, 12);  // 3 drives 12
+    BOOST_CHECK_EQUAL(x.enquire(0, 12), 3);
+    BOOST_CHECK_EQUAL(x.enquire(0, 3), -1);  // one-way: 3's own output is not driven
+    x.connect(0, 3, 13);                     // fan-out is a legal switch state
+    BOOST_CHECK_EQUAL(x.enquire(0, 13), 3);
+    x.link_pair(0, 7, 9);
+    BOOST_CHECK_EQUAL(x.enquire(0, 7), 9);
+    BOOST_CHECK_EQUAL(x.enquire(0, 9), 7);
+    x.disconnect_pair(0, 7, 9);
+    BOOST_CHECK_EQUAL(x.enquire(0, 7), -1);
+    BOOST_CHECK_EQUAL(x.enquire(0, 9), -1);
+    x.disconnect_output(0, 13);
+    BOOST_CHECK_EQUAL(x.driver_of(13), -1);
+    BOOST_CHECK_EQUAL(x.driver_of(12), 3);
+    x.link_pair(0, 0, 15);
+    x.reset(0);
+    for (int o = 0; o < 16; ++o) BOOST_CHECK_EQUAL(x.driver_of(o), -1);
+    BOOST_CHECK_EQUAL(x.enquire(0, 12), -1);
+    // Several commands in one request, replies in order.
+    const auto r = x.configure(0, {xbar::cmd_link_pair, 1, 2, xbar::cmd_enquire, 1,
+                                   xbar::cmd_connect, 4, 1, xbar::cmd_enquire, 1});
+    BOOST_CHECK(r == (std::vector<std::uint8_t>{2, 4}));
+  });
+  sc_core::sc_start();
+  BOOST_CHECK_EQUAL(x.stats().refused, 0u);
+  BOOST_CHECK_EQUAL(x.stats().commands, 19u);
+}
+
+// Three requesters, each one connect (3.6 us of configuration-link time).
+static void arbitration_case(xbar::arbitration policy, const std::vector<double>& start_us,
+                             const std::vector<int>& expected_order) {
+  xbar::crossbar_params p;
+  p.ports = 8;
+  p.policy = policy;
+  p.requesters = 3;
+  xbar::crossbar x("xbar", p);
+  const sc_time s = config_latency(p.config_link, 3, p.settle);
+  std::vector<int> order;
+  std::vector<sc_time> done(3), asked(3);
+  for (int r = 0; r < 3; ++r)
+    sc_core::sc_spawn([&, r] {
+      sc_core::wait(sc_time(start_us[r], SC_US));
+      asked[r] = now();
+      x.connect(r, r, 4 + r);
+      done[r] = now();
+      order.push_back(r);
+    });
+  sc_core::sc_start();
+  BOOST_CHECK(order == expected_order);
+  // Served back to back from the first arrival: the k-th served finishes at first + k*S.
+  const sc_time first = asked[expected_order[0]];
+  sc_time total_wait;
+  for (int k = 0; k < 3; ++k) {
+    const int r = expected_order[k];
+    BOOST_CHECK(done[r] == first + s * static_cast<double>(k + 1));
+    total_wait += (first + s * static_cast<double>(k)) - asked[r];
+  }
+  const auto& st = x.arbitration_stats();
+  BOOST_CHECK_EQUAL(st.requests, 3u);
+  BOOST_CHECK_EQUAL(st.queued, 2u);
+  BOOST_CHECK(st.total_wait == total_wait);
+  for (int r = 0; r < 3; ++r) BOOST_CHECK_EQUAL(x.driver_of(4 + r), r);
+  std::printf("arbitration %s: order %d %d %d, service %.3f us each, total queueing %.3f us\n",
+              xbar::to_string(policy), order[0], order[1], order[2], s.to_seconds() * 1e6,
+              st.total_wait.to_seconds() * 1e6);
+}
+
+BOOST_AUTO_TEST_CASE(arbitration_simultaneous) {
+  // All at t = 0: both policies serve by requester id.
+  arbitration_case(xbar::arbitration::fifo, {0, 0, 0}, {0, 1, 2});
+}
+BOOST_AUTO_TEST_CASE(arbitration_fifo) {
+  arbitration_case(xbar::arbitration::fifo, {2, 1, 0}, {2, 1, 0});
+}
+BOOST_AUTO_TEST_CASE(arbitration_fixed_priority) {
+  arbitration_case(xbar::arbitration::fixed_priority, {2, 1, 0}, {2, 0, 1});
+}
+
+// The seed's rejected scheme: a connection per ray.  k workers ask at the same instant for
+// connect + disconnect (two requests each); the configuration link serialises them.
+BOOST_AUTO_TEST_CASE(per_ray_bottleneck) {
+  const int k = 16;
+  xbar::crossbar_params p;
+  p.ports = 72;
+  p.requesters = k;
+  p.config_link.rate_bps = 20'000'000;
+  xbar::crossbar x("xbar", p);
+  for (int r = 0; r < k; ++r)
+    sc_core::sc_spawn([&, r] {
+      x.link_pair(r, 2 * r, 2 * r + 1);
+      x.disconnect_pair(r, 2 * r, 2 * r + 1);
+    });
+  sc_core::sc_start();
+  const auto& st = x.arbitration_stats();
+  BOOST_CHECK_EQUAL(st.requests, static_cast<std::uint64_t>(2 * k));
+  const sc_time c = config_latency(p.config_link, 3, p.settle);
+  BOOST_CHECK(now() == c * static_cast<double>(2 * k));
+  std::printf("per-ray reconfiguration, %d simultaneous requesters, config link 20 Mbit/s: "
+              "%.3f us per command, all done after %.3f us, mean queueing %.3f us, max %.3f us, "
+              "%llu of %llu requests queued\n",
+              k, c.to_seconds() * 1e6, now().to_seconds() * 1e6,
+              st.total_wait.to_seconds() * 1e6 / st.requests, st.max_wait.to_seconds() * 1e6,
+              static_cast<unsigned long long>(st.queued),
+              static_cast<unsigned long long>(st.requests));
+}
+
+BOOST_AUTO_TEST_CASE(ports_72_and_out_of_range) {
+  xbar::crossbar x("xbar");  // default: the Supernode's 72
+  BOOST_CHECK_EQUAL(x.ports(), 72);
+  BOOST_CHECK_THROW(xbar::crossbar("too_big", [] {
+                      xbar::crossbar_params p;
+                      p.ports = 256;
+                      return p;
+                    }()),
+                    std::invalid_argument);
+  BOOST_CHECK_THROW(xbar::crossbar("empty", [] {
+                      xbar::crossbar_params p;
+                      p.ports = 0;
+                      return p;
+                    }()),
+                    std::invalid_argument);
+  std::string msg_out, msg_bytes, msg_in;
+  sc_core::sc_spawn([&] {
+    x.link_pair(0, 0, 71);
+    BOOST_CHECK_EQUAL(x.enquire(0, 71), 0);
+    BOOST_CHECK_EQUAL(x.enquire(0, 0), 71);
+    const sc_time t0 = now();
+    try {
+      x.connect(0, 0, 72);
+    } catch (const std::out_of_range& e) {
+      msg_out = e.what();
+    }
+    try {
+      x.connect(0, -1, 3);
+    } catch (const std::out_of_range& e) {
+      msg_in = e.what();
+    }
+    try {
+      x.configure(0, {xbar::cmd_link_pair, 1, 2, xbar::cmd_connect, 0, 200});
+    } catch (const std::invalid_argument& e) {
+      msg_bytes = e.what();
+    }
+    BOOST_CHECK_THROW(x.configure(0, {3}), std::invalid_argument);         // unknown opcode
+    BOOST_CHECK_THROW(x.configure(0, {0, 1}), std::invalid_argument);      // truncated
+    BOOST_CHECK_THROW(x.enquire(0, 100), std::out_of_range);
+    BOOST_CHECK(now() == t0);  // refused before anything was sent
+    BOOST_CHECK_EQUAL(x.driver_of(1), -1);  // the valid first command was not applied
+  });
+  sc_core::sc_start();
+  BOOST_TEST_MESSAGE(msg_out << " | " << msg_in << " | " << msg_bytes);
+  BOOST_CHECK_EQUAL(msg_out, "xbar: connect: output 72 out of range 0..71");
+  BOOST_CHECK_EQUAL(msg_in, "xbar: connect: input -1 out of range 0..71");
+  BOOST_CHECK_EQUAL(msg_bytes, "xbar: byte 3: connect: output 200 out of range 0..71");
+  BOOST_CHECK_THROW(x.driver_of(72), std::out_of_range);
+}
+
+// Firmware drives the configuration link itself: good bytes take effect, a bad one is
+// refused (counted, warned), an enquire of a bad port answers "unconnected".
+BOOST_AUTO_TEST_CASE(config_link_raw_bytes) {
+  sc_core::sc_report_handler::set_actions("transray/switch/crossbar", sc_core::SC_WARNING,
+                                          sc_core::SC_DO_NOTHING);
+  xbar::crossbar_params p;
+  p.ports = 8;
+  xbar::crossbar x("xbar", p);
+  std::uint8_t reply[2] = {0, 0};
+  sc_core::sc_spawn([&] {
+    link::link_end_if& e = x.config_end();
+    const std::uint8_t cmds[] = {xbar::cmd_connect, 1, 6,  // good
+                                 3,                        // unknown opcode
+                                 xbar::cmd_connect, 9, 2,  // input 9 of 8 ports
+                                 xbar::cmd_enquire, 6};
+    e.send(cmds, sizeof cmds);
+    e.receive(reply, 1);
+    const std::uint8_t bad_enquire[] = {xbar::cmd_enquire, 40};
+    e.send(bad_enquire, 2);
+    e.receive(reply + 1, 1);
+  });
+  sc_core::sc_start();
+  BOOST_CHECK_EQUAL(x.driver_of(6), 1);
+  BOOST_CHECK_EQUAL(x.driver_of(2), -1);
+  BOOST_CHECK_EQUAL(reply[0], 1);
+  BOOST_CHECK_EQUAL(reply[1], xbar::enquire_unconnected);
+  BOOST_CHECK_EQUAL(x.stats().refused, 3u);
+  BOOST_CHECK_EQUAL(x.stats().commands, 2u);
+  BOOST_CHECK(x.stats().last_error.find("output 40 out of range 0..7") != std::string::npos);
+}
+
+// Connection state is registered with the trace service as <crossbar>.out<N>.
+BOOST_AUTO_TEST_CASE(trace_signals) {
+  xbar::crossbar_params p;
+  p.ports = 16;
+  xbar::crossbar x("xbar", p);
+  const auto names = trace::trace_service::instance().registered_names();
+  BOOST_CHECK(std::find(names.begin(), names.end(), "xbar.out12") != names.end());
+  BOOST_CHECK(std::find(names.begin(), names.end(), "xbar.out15") != names.end());
+  x.preset({xbar::cmd_connect, 4, 12});
+  int at_start = -2, after = -2;
+  sc_core::sc_spawn([&] {
+    sc_core::wait(sc_core::SC_ZERO_TIME);
+    at_start = x.output_signal(12).read();
+    x.connect(0, 9, 12);
+    sc_core::wait(sc_core::SC_ZERO_TIME);
+    after = x.output_signal(12).read();
+  });
+  sc_core::sc_start();
+  BOOST_CHECK_EQUAL(at_start, 4);
+  BOOST_CHECK_EQUAL(after, 9);
+  BOOST_CHECK_EQUAL(x.output_signal(0).read(), -1);
+}
