@@ -559,6 +559,7 @@ std::size_t Process::alt(const runtime::Guard* g, std::size_t n) {
         cpu.engines_[lc.link]->arm(true);
       }
     });
+    wait = Wait::alt;  // before add_timer: an entry of a non-waiting process is stale
     if (have_timeout) cpu.add_timer(this, earliest);
     cpu.block(this, Wait::alt, nullptr);
     each_input([&](runtime::Channel& ch) {
@@ -586,6 +587,7 @@ void Process::wait_until(runtime::Ticks t) {
   }
   cpu.advance(cpu.params().timer_wait_cycles);
   if (cpu.local_ps_ >= d) return;
+  wait = Wait::timer;  // before add_timer: an entry of a non-waiting process is stale
   cpu.add_timer(this, d);
   cpu.block(this, Wait::timer, nullptr);
 }
@@ -595,14 +597,16 @@ std::uint64_t Process::now_ps() { return cpu.local_ps_; }
 void Process::charge(const rt::OpCounts& ops) {
   const CycleRow& r = cpu.table()[precision_];
   runtime::ProcessorStats& s = cpu.st_;
-  std::uint64_t total = 0;
+  std::uint64_t iu = 0, fpu = 0;
   for (std::size_t i = 0; i < rt::op_count; ++i) {
     const std::uint64_t c = ops.n[i] * r[i];
     s.ops.n[i] += ops.n[i];
     s.op_cycles[i] += c;
-    total += c;
+    (on_fpu(i) ? fpu : iu) += c;
   }
-  cpu.advance(total);
+  const std::uint64_t hidden = hidden_cycles(cpu.table(), iu, fpu);
+  s.overlap_cycles += hidden;
+  cpu.advance(iu + fpu - hidden);
 }
 
 void Process::charge_cycles(std::uint64_t cycles) {

@@ -17,6 +17,7 @@ void validate(const Params& p) {
   require(p.on_chip_word_cycles > 0, "on_chip_word_cycles", "must be positive");
   require(p.external_word_cycles > 0, "external_word_cycles", "must be positive");
   require(p.stack_bytes >= 16384, "stack_bytes", "must be at least 16384");
+  require(p.fpu_overlap >= 0.0 && p.fpu_overlap <= 1.0, "fpu_overlap", "must be in [0, 1]");
 }
 
 std::uint64_t cycle_ps(const Params& p) {
@@ -30,6 +31,7 @@ std::uint32_t copy_word_cycles(const Params& p) {
 
 CycleTable cycle_table(const Params& p) {
   CycleTable t{};
+  t.overlap_q16 = static_cast<std::uint32_t>(p.fpu_overlap * 65536.0 + 0.5);
   const OpPrices* prices[2] = {&p.single_length, &p.double_length};
   for (int prec = 0; prec < 2; ++prec) {
     const OpPrices& o = *prices[prec];
@@ -53,9 +55,9 @@ CycleTable cycle_table(const Params& p) {
 
 std::uint64_t price(const CycleTable& t, const rt::OpCounts& ops, runtime::Precision prec) {
   const CycleRow& r = t[prec];
-  std::uint64_t c = 0;
-  for (std::size_t i = 0; i < rt::op_count; ++i) c += ops.n[i] * r[i];
-  return c;
+  std::uint64_t iu = 0, fpu = 0;
+  for (std::size_t i = 0; i < rt::op_count; ++i) (on_fpu(i) ? fpu : iu) += ops.n[i] * r[i];
+  return iu + fpu - hidden_cycles(t, iu, fpu);
 }
 
 }  // namespace transray::hw::t800

@@ -51,6 +51,12 @@ struct Params {
   std::uint32_t wait_states = 0;
   std::uint64_t on_chip_bytes = 4096;
   std::uint64_t external_bytes = 4ull << 20;
+  // FPU concurrency (simplified): the FPU runs alongside the integer unit, so within
+  // one charge() this fraction of the integer-unit cycles (int_*, branch, loads and
+  // stores) is hidden under the FPU cycles (fp_*), never more than the FPU cycles.
+  // 0.5 calibrates the typical ray-tracing mix to ~13.2 cycles a flop (1.5 Mflops at
+  // 20 MHz); docs/t800.md shows the arithmetic.
+  double fpu_overlap = 0.5;
 
   // Scheduler.  Low-priority timeslice: a timeslice tick every timeslice_ticks high
   // ticks (1 us each); a low process is descheduled at the first scheduling point after
@@ -80,6 +86,7 @@ struct Params {
 using CycleRow = std::array<std::uint32_t, rt::op_count>;
 struct CycleTable {
   CycleRow row[2];  // [Precision]
+  std::uint32_t overlap_q16 = 0;  // fpu_overlap in 1/65536
   const CycleRow& operator[](runtime::Precision p) const { return row[static_cast<int>(p)]; }
 };
 
@@ -88,7 +95,18 @@ void validate(const Params& p);
 std::uint64_t cycle_ps(const Params& p);
 CycleTable cycle_table(const Params& p);
 std::uint32_t copy_word_cycles(const Params& p);
-// Cycles the table charges for `ops` at precision `prec`.
+// Op classes executed by the FPU (the rest run on the integer unit).
+constexpr bool on_fpu(std::size_t op) {
+  return op == static_cast<std::size_t>(rt::Op::fp_add) || op == static_cast<std::size_t>(rt::Op::fp_mul) ||
+         op == static_cast<std::size_t>(rt::Op::fp_div) || op == static_cast<std::size_t>(rt::Op::fp_sqrt) ||
+         op == static_cast<std::size_t>(rt::Op::fp_cmp);
+}
+// Cycles hidden by FPU concurrency for `iu` integer-unit and `fpu` FPU cycles.
+inline std::uint64_t hidden_cycles(const CycleTable& t, std::uint64_t iu, std::uint64_t fpu) {
+  const std::uint64_t h = (iu * t.overlap_q16) >> 16;
+  return h < fpu ? h : fpu;
+}
+// Cycles the model charges for `ops` at precision `prec` (overlap included).
 std::uint64_t price(const CycleTable& t, const rt::OpCounts& ops, runtime::Precision prec);
 
 }  // namespace transray::hw::t800

@@ -192,6 +192,7 @@ struct MemoryUsage {
 struct ProcessorStats {
   rt::OpCounts ops;                         // op counts charged, by class
   std::uint64_t op_cycles[rt::op_count]{};  // cycles charged, by op class (T800 only)
+  std::uint64_t overlap_cycles = 0;         // of those, hidden by FPU concurrency (T800)
   std::uint64_t raw_cycles = 0;             // charge_cycles() total
   std::uint64_t comm_cycles = 0;            // in/out/alt instruction and copy cycles
   std::uint64_t switch_cycles = 0;          // context-switch overhead cycles

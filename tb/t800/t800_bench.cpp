@@ -1,0 +1,436 @@
+// T800 model testbenches: scheduler, cost model, decoupling.  One ctest entry a case
+// (SystemC elaborates once per process).
+#include <boost/test/unit_test.hpp>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "rt/kernel_costs.h"
+#include "t800/t800.h"
+
+using namespace transray;
+using namespace transray::hw::t800;
+using runtime::Context;
+using runtime::Guard;
+using runtime::Priority;
+using rt::Op;
+using rt::OpCounts;
+
+namespace {
+constexpr std::uint64_t us = 1'000'000;  // ps
+constexpr std::uint64_t cyc = 50'000;    // ps per cycle at 20 MHz
+
+Params quiet(std::uint64_t quantum_ps = 100 * us) {
+  Params p;
+  p.quantum_ps = quantum_ps;
+  return p;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(clock_periods) {
+  Params p;
+  BOOST_TEST(cycle_ps(p) == 50000u);
+  p.clock_mhz = 25;
+  BOOST_TEST(cycle_ps(p) == 40000u);
+  p.clock_mhz = 30;
+  BOOST_TEST(cycle_ps(p) == 33333u);
+  p.cycle_ps = 12345;
+  BOOST_TEST(cycle_ps(p) == 12345u);
+  p.clock_mhz = 0;
+  p.cycle_ps = 0;
+  BOOST_CHECK_THROW(validate(p), std::invalid_argument);
+  // A 30 MHz part really runs 1000 cycles in 33.333 us.
+  Params q = quiet();
+  q.clock_mhz = 30;
+  T800 w("w", q);
+  std::uint64_t t = 0;
+  w.processor().spawn(Priority::low, "p", [&](Context& c) {
+    const std::uint64_t t0 = c.now_ps();
+    c.charge_cycles(1000);
+    t = c.now_ps() - t0;
+  });
+  sc_core::sc_start();
+  BOOST_TEST(t == 1000u * 33333u);
+}
+
+// A high process woken by its timer pre-empts a CPU-bound low one at once (timers are
+// local to the CPU, so this does not wait for a quantum boundary).
+BOOST_AUTO_TEST_CASE(high_preempts_low) {
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  std::uint64_t h_start = 0, h_end = 0, l_end = 0;
+  std::vector<std::uint64_t> l_chunks;  // end time of each low chunk
+  w.processor().spawn(Priority::low, "l", [&](Context& c) {
+    for (int i = 0; i < 400; ++i) {  // 400 x 100 cycles = 2 ms
+      c.charge_cycles(100);
+      l_chunks.push_back(c.now_ps());
+    }
+    l_end = c.now_ps();
+  });
+  w.processor().spawn(Priority::high, "h", [&](Context& c) {
+    c.wait_until(500);  // 500 us
+    h_start = c.now_ps();
+    c.charge_cycles(1000);
+    h_end = c.now_ps();
+  });
+  sc_core::sc_start();
+  const auto st = w.stats();
+  // h blocks first (switch from idle + tin), l starts; at 500 us l is inside a chunk;
+  // the chunk ends past 500 us, the timer is seen there, h pre-empts.
+  BOOST_TEST(h_start >= 500 * us);
+  BOOST_TEST(h_start <= 500 * us + (100 + P.preempt_cycles) * cyc);
+  BOOST_TEST(h_end - h_start == 1000 * cyc);
+  // No low chunk ends inside h's run: the low process was not running.
+  for (std::uint64_t t : l_chunks) BOOST_TEST((t <= h_start || t > h_end));
+  // Low finishes 1000 cycles + switch costs later than it would have alone.
+  const std::uint64_t alone = (P.switch_cycles + P.timer_wait_cycles + P.switch_cycles + 400 * 100) * cyc;
+  BOOST_TEST(l_end == alone + (1000 + P.preempt_cycles + P.resume_cycles) * cyc);
+  BOOST_TEST(st.preemptions == 1u);
+  BOOST_TEST(st.high_ps == (P.switch_cycles + P.timer_wait_cycles + P.preempt_cycles + 1000) * cyc);
+  BOOST_TEST(st.busy_ps == st.high_ps + st.low_ps);
+}
+
+// High priority is never timesliced: two CPU-bound high processes run one after the
+// other, each until it ends or blocks.
+BOOST_AUTO_TEST_CASE(high_runs_until_it_blocks) {
+  T800 w("w", quiet());
+  std::vector<std::pair<int, std::uint64_t>> log;
+  for (int id = 0; id < 2; ++id) {
+    w.processor().spawn(Priority::high, "h" + std::to_string(id), [&, id](Context& c) {
+      for (int i = 0; i < 100; ++i) {  // 100 x 1000 cycles = 5 ms, beyond two timeslices
+        c.charge_cycles(1000);
+        log.push_back({id, c.now_ps()});
+      }
+      c.wait_until(c.timer() + 100);  // block: the other one may run now
+      log.push_back({id, c.now_ps()});
+    });
+  }
+  sc_core::sc_start();
+  BOOST_REQUIRE(log.size() == 202u);
+  for (int i = 0; i < 100; ++i) BOOST_TEST(log[i].first == 0);
+  for (int i = 100; i < 200; ++i) BOOST_TEST(log[i].first == 1);
+  BOOST_TEST(w.stats().timeslices == 0u);
+  BOOST_TEST(w.stats().preemptions == 0u);
+}
+
+// Two CPU-bound low processes alternate every two timeslice periods: 2 x 1024 us
+// (t414pc.html: "descheduled at first j/lend after two timeslices").
+BOOST_AUTO_TEST_CASE(timeslicing) {
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  int last = -1;
+  std::vector<std::uint64_t> switches;
+  for (int id = 0; id < 2; ++id) {
+    w.processor().spawn(Priority::low, "l" + std::to_string(id), [&, id](Context& c) {
+      for (int i = 0; i < 20000; ++i) {  // 20000 x 10 cycles = 10 ms each
+        if (last != id) {
+          switches.push_back(c.now_ps());
+          last = id;
+        }
+        c.charge_cycles(10);
+      }
+    });
+  }
+  sc_core::sc_start();
+  BOOST_REQUIRE(switches.size() >= 8u);
+  std::printf("timeslice switches (us):");
+  for (auto t : switches) std::printf(" %.3f", t / 1e6);
+  std::printf("\n");
+  // Each slice ends at the first 10-cycle chunk boundary at or after a 1024 us tick,
+  // two ticks after it started; the next process starts switch_cycles later.
+  // (The last switch is l0 ending, not a timeslice.)
+  for (std::size_t i = 1; i + 2 < switches.size(); ++i) {
+    const std::uint64_t slice = switches[i + 1] - switches[i];
+    BOOST_TEST(slice >= 2048 * us - 10 * cyc);
+    BOOST_TEST(slice <= 2048 * us + (10 + P.switch_cycles) * cyc);
+  }
+  BOOST_TEST(switches[1] >= 2048 * us);
+  BOOST_TEST(switches[1] <= 2048 * us + (10 + P.switch_cycles) * cyc);
+  BOOST_TEST(w.stats().timeslices == switches.size() - 2);
+}
+
+// Reader (high) waits first; the writer (low) arrives, copies, and the reader pre-empts
+// it.  Times follow the cycle rules exactly (docs/t800.md, soft channels).
+BOOST_AUTO_TEST_CASE(soft_rendezvous_timing) {
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  runtime::Channel& ch = w.processor().make_channel("c");
+  char got[17] = {};
+  std::uint64_t r_done = 0, w_done = 0;
+  w.processor().spawn(Priority::low, "writer", [&](Context& c) {
+    c.out(ch, "0123456789abcdef", 16);
+    w_done = c.now_ps();
+  });
+  w.processor().spawn(Priority::high, "reader", [&](Context& c) {
+    c.in(ch, got, 16);
+    r_done = c.now_ps();
+  });
+  sc_core::sc_start();
+  BOOST_TEST(std::string(got) == "0123456789abcdef");
+  const std::uint64_t copy = 4 * copy_word_cycles(P);  // 16 bytes = 4 words
+  BOOST_TEST(copy == 24u);                             // 2 x (3 + 0) cycles a word
+  // idle->reader switch, reader's in, reader->writer switch, writer's out, copy, pre-empt.
+  const std::uint64_t r = P.switch_cycles + P.chan_cycles + P.switch_cycles + P.chan_cycles + copy + P.preempt_cycles;
+  BOOST_TEST(r_done == r * cyc);
+  BOOST_TEST(w_done == (r + P.resume_cycles) * cyc);  // resumes when the reader ends
+  BOOST_TEST(w.stats().soft_messages == 1u);
+  BOOST_TEST(w.stats().soft_bytes == 16u);
+}
+
+BOOST_AUTO_TEST_CASE(soft_rendezvous_writer_first) {
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  runtime::Channel& ch = w.processor().make_channel("c");
+  std::uint64_t r_done = 0, w_done = 0, v = 0;
+  w.processor().spawn(Priority::low, "writer", [&](Context& c) {
+    const std::uint64_t x = 0x1122334455667788ull;
+    c.out(ch, x);
+    w_done = c.now_ps();
+  });
+  w.processor().spawn(Priority::low, "reader", [&](Context& c) {
+    c.charge_cycles(500);  // arrives late
+    c.in(ch, v);
+    r_done = c.now_ps();
+  });
+  sc_core::sc_start();
+  BOOST_TEST(v == 0x1122334455667788ull);
+  const std::uint64_t copy = 2 * copy_word_cycles(P);
+  const std::uint64_t r = P.switch_cycles + P.chan_cycles + P.switch_cycles + 500 + P.chan_cycles + copy;
+  BOOST_TEST(r_done == r * cyc);
+  // The writer was readied by the copy and runs when the reader ends.
+  BOOST_TEST(w_done == (r + P.switch_cycles) * cyc);
+}
+
+BOOST_AUTO_TEST_CASE(alt_with_timeout) {
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  runtime::Channel& a = w.processor().make_channel("a");
+  runtime::Channel& b = w.processor().make_channel("b");
+  std::vector<std::pair<std::size_t, std::uint64_t>> picks;
+  int va = 0, vb = 0;
+  w.processor().spawn(Priority::high, "alter", [&](Context& c) {
+    // 1: nothing ready -> the timeout at 1000 us.
+    std::size_t i = c.alt({Guard::input(a), Guard::input(b), Guard::timeout(1000)});
+    picks.push_back({i, c.now_ps()});
+    // 2: wait for a writer; b's writer arrives first at 3000 us.
+    i = c.alt({Guard::input(a), Guard::input(b), Guard::timeout(c.timer() + 10'000)});
+    picks.push_back({i, c.now_ps()});
+    c.in(b, vb);
+    // 3: by 5000 us both writers wait: lowest index (a) wins.
+    c.wait_until(5000);
+    i = c.alt({Guard::input(b, false), Guard::input(a), Guard::input(b)});
+    picks.push_back({i, c.now_ps()});
+    c.in(a, va);
+  });
+  w.processor().spawn(Priority::low, "wb", [&](Context& c) {
+    c.wait_until(3000 / 64 + 1);  // low ticks: 3008 us
+    c.out(b, 2);
+  });
+  w.processor().spawn(Priority::low, "wa", [&](Context& c) {
+    c.wait_until(4000 / 64);  // 3968 us
+    c.out(a, 1);
+  });
+  sc_core::sc_start();
+  BOOST_REQUIRE(picks.size() == 3u);
+  BOOST_TEST(picks[0].first == 2u);
+  BOOST_TEST(picks[0].second >= 1000 * us);
+  BOOST_TEST(picks[0].second <= 1000 * us + (P.switch_cycles + P.chan_cycles) * cyc);
+  BOOST_TEST(picks[1].first == 1u);
+  BOOST_TEST(picks[1].second >= 3008 * us);
+  BOOST_TEST(picks[1].second <= 3008 * us + 100 * cyc);
+  BOOST_TEST(vb == 2);
+  BOOST_TEST(picks[2].first == 1u);
+  BOOST_TEST(va == 1);
+}
+
+// N loads from on-chip RAM cost N cycles; from external memory N x (3 + wait states).
+BOOST_AUTO_TEST_CASE(memory_cost) {
+  Params p = quiet();
+  p.wait_states = 2;
+  T800 w("w", p);
+  constexpr std::uint64_t N = 10000;
+  std::uint64_t on_chip = 0, external = 0, on_chip_db = 0, external_db = 0;
+  w.processor().spawn(Priority::low, "m", [&](Context& c) {
+    OpCounts local, db;
+    local[Op::local_load] = N;
+    db[Op::db_load] = N;
+    std::uint64_t t0 = c.now_ps();
+    c.charge(local);
+    on_chip = c.now_ps() - t0;
+    t0 = c.now_ps();
+    c.charge(db);
+    external = c.now_ps() - t0;
+    c.set_precision(runtime::Precision::double_length);  // a real is 2 words
+    t0 = c.now_ps();
+    c.charge(local);
+    on_chip_db = c.now_ps() - t0;
+    t0 = c.now_ps();
+    c.charge(db);
+    external_db = c.now_ps() - t0;
+  });
+  sc_core::sc_start();
+  BOOST_TEST(on_chip == N * cyc);
+  BOOST_TEST(external == N * (3 + 2) * cyc);
+  BOOST_TEST(on_chip_db == 2 * N * cyc);
+  BOOST_TEST(external_db == 2 * N * (3 + 2) * cyc);
+  std::printf("%llu loads: on-chip %.1f us, external (2 wait states) %.1f us\n",
+              static_cast<unsigned long long>(N), on_chip / 1e6, external / 1e6);
+  BOOST_TEST(w.stats().op_cycles[static_cast<int>(Op::db_load)] == 3 * N * 5);
+}
+
+namespace {
+// A ray's work in a small scene: 8 spheres and 8 triangles tested (one hit each),
+// the boxes of 4 cells, the hit's normal and point, and one spawned ray's origin.
+OpCounts typical_mix() {
+  using namespace rt::cost;
+  return prepare_ray + sphere_ray_setup * 8 + sphere_miss * 7 + sphere_hit + triangle_miss * 7 +
+         triangle_hit + box_hit * 4 + sphere_normal + sphere_hit_point + offset_origin;
+}
+std::uint64_t flops(const OpCounts& m) { return m[Op::fp_add] + m[Op::fp_mul] + m[Op::fp_div] + m[Op::fp_sqrt]; }
+}  // namespace
+
+// The same op mix in single and double length: double costs what the table says more.
+BOOST_AUTO_TEST_CASE(precision_cost) {
+  T800 w("w", quiet());
+  const OpCounts mix = typical_mix();
+  std::uint64_t t_sn = 0, t_db = 0;
+  w.processor().spawn(Priority::low, "m", [&](Context& c) {
+    std::uint64_t t0 = c.now_ps();
+    c.charge(mix);
+    t_sn = c.now_ps() - t0;
+    c.set_precision(runtime::Precision::double_length);
+    t0 = c.now_ps();
+    c.charge(mix);
+    t_db = c.now_ps() - t0;
+  });
+  sc_core::sc_start();
+  const CycleTable t = cycle_table(w.params());
+  BOOST_TEST(t_sn == price(t, mix, runtime::Precision::single_length) * cyc);
+  BOOST_TEST(t_db == price(t, mix, runtime::Precision::double_length) * cyc);
+  BOOST_TEST(t_db > t_sn);
+  std::printf("typical mix: single %.2f us, double %.2f us (x%.3f)\n", t_sn / 1e6, t_db / 1e6,
+              static_cast<double>(t_db) / t_sn);
+}
+
+// The default table lands a ray-tracing mix near the sustained 1.5 Mflops of a T800-20
+// (transputer.net gallery), i.e. about 13 cycles a flop.
+BOOST_AUTO_TEST_CASE(calibration_mix) {
+  const Params p;
+  const CycleTable t = cycle_table(p);
+  const OpCounts mix = typical_mix();
+  const double c_sn = static_cast<double>(price(t, mix, runtime::Precision::single_length)) / flops(mix);
+  const double c_db = static_cast<double>(price(t, mix, runtime::Precision::double_length)) / flops(mix);
+  std::printf("typical mix: %llu flops; %.2f cycles/flop single (%.2f Mflops @20 MHz), %.2f double (%.2f)\n",
+              static_cast<unsigned long long>(flops(mix)), c_sn, 20.0 / c_sn, c_db, 20.0 / c_db);
+  BOOST_TEST(c_sn > 12.8);  // 1.56 Mflops
+  BOOST_TEST(c_sn < 13.8);  // 1.45 Mflops
+  BOOST_TEST(c_db > c_sn);
+}
+
+// The same workload on T800s that differ only in their quantum: the order of events is
+// identical; a pre-emption caused from outside the CPU (a process started by another
+// SystemC thread) is late by at most one quantum.
+BOOST_AUTO_TEST_CASE(quantum_effect) {
+  const std::uint64_t quanta[] = {0, 1 * us, 10 * us, 100 * us, 1000 * us};
+  constexpr int n = 5;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::vector<std::vector<std::string>> logs(n);
+  std::vector<std::uint64_t> h_start(n), l_end(n);
+  for (int k = 0; k < n; ++k) {
+    ws.push_back(std::make_unique<T800>(("w" + std::to_string(k)).c_str(), quiet(quanta[k])));
+    ws[k]->processor().spawn(Priority::low, "l", [&, k](Context& c) {
+      for (int i = 0; i < 300; ++i) {
+        c.charge_cycles(200);
+        logs[k].push_back("l" + std::to_string(i));
+      }
+      l_end[k] = c.now_ps();
+    });
+  }
+  struct Stim : sc_core::sc_module {
+    SC_HAS_PROCESS(Stim);
+    std::function<void()> f;
+    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
+    void run() { f(); }
+  };
+  const std::uint64_t t_ext = 1234567890;  // ps: an external event at 1234.56789 us
+  Stim stim("stim", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(t_ext));
+    for (int k = 0; k < n; ++k)
+      ws[k]->processor().spawn(Priority::high, "h", [&, k](Context& c) {
+        h_start[k] = c.now_ps();
+        logs[k].push_back("h");
+        c.charge_cycles(100);
+      });
+  });
+  sc_core::sc_start();
+  for (int k = 0; k < n; ++k) {
+    BOOST_TEST(logs[k].size() == 301u);
+    std::printf("quantum %7.1f us: h started %.3f us after the event, l ended at %.3f us\n", quanta[k] / 1e6,
+                (h_start[k] - t_ext) / 1e6, l_end[k] / 1e6);
+    BOOST_TEST(h_start[k] >= t_ext);
+    // Seen at the first chunk end at or after the quantum boundary (quantum 0: after
+    // the event), plus the pre-emption.
+    const std::uint64_t q = quanta[k];
+    const std::uint64_t boundary = q ? (t_ext / q + 1) * q : t_ext;
+    BOOST_TEST(h_start[k] <= boundary + (200 + ws[k]->params().preempt_cycles) * cyc);
+  }
+  // Same logical order whenever the event falls inside the same chunk of work; across
+  // quanta the interleaving point moves by at most q / (200 cycles) chunks.
+  for (int k = 1; k < n; ++k) {
+    const auto pos0 = std::find(logs[0].begin(), logs[0].end(), "h") - logs[0].begin();
+    const auto posk = std::find(logs[k].begin(), logs[k].end(), "h") - logs[k].begin();
+    const long max_shift = static_cast<long>(quanta[k] / (200 * cyc)) + 1;
+    BOOST_TEST(posk >= pos0);
+    BOOST_TEST(posk - pos0 <= max_shift);
+    // Total work is the same, so the low process ends at the same time.
+    BOOST_TEST(l_end[k] == l_end[0]);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(memory_is_finite) {
+  Params p = quiet();
+  p.external_bytes = 100000;
+  T800 w("w9", p);
+  std::string what;
+  w.processor().spawn(Priority::low, "db", [&](Context& c) {
+    void* a = c.allocate(60000);
+    try {
+      c.allocate(50000);
+    } catch (const runtime::OutOfMemory& e) {
+      what = e.what();
+    }
+    c.deallocate(a);
+    c.allocate(4096, runtime::Memory::on_chip);
+    c.allocate(1, runtime::Memory::on_chip);  // on-chip is full: not caught
+  });
+  sc_core::sc_start();
+  BOOST_TEST(what == "w9: external memory exhausted: asked for 50000 bytes with 60000 of 100000 in use");
+  BOOST_CHECK_THROW(w.rethrow_failure(), runtime::OutOfMemory);
+  BOOST_TEST(w.processor().memory(runtime::Memory::external).peak == 60000u);
+}
+
+BOOST_AUTO_TEST_CASE(firmware_error_stops_simulation) {
+  T800 w("w", quiet());
+  runtime::Channel& ch = w.processor().make_channel("c");
+  bool later = false;
+  w.processor().spawn(Priority::low, "a", [&](Context& c) { c.out(ch, 1); });
+  w.processor().spawn(Priority::low, "b", [&](Context& c) {
+    char x;
+    c.in(ch, &x, 1);  // size mismatch
+  });
+  w.processor().spawn(Priority::low, "c", [&](Context& c) {
+    c.wait_until(1000);
+    later = true;
+  });
+  sc_core::sc_start();
+  BOOST_CHECK_THROW(w.rethrow_failure(), runtime::RuntimeError);
+  BOOST_TEST(!later);
+  try {
+    w.rethrow_failure();
+  } catch (const std::exception& e) {
+    BOOST_TEST(std::string(e.what()) == "w.b: channel 'w.c' size mismatch: out 4 bytes, in 1 bytes");
+  }
+}
