@@ -15,10 +15,20 @@ struct Bounds3 {
 
 // pbrt's gamma(n) = n eps / (1 - n eps), eps = half an ULP of 1 (unit roundoff): bounds
 // the relative error of n successive roundings.
+// Evaluated in the plain floating type of R (numeric_limits<R>::epsilon()'s type), so it
+// is a compile-time constant even for the op-counting real type.
 template <class R>
-constexpr R gamma_bound(int n) {
-  const R eps = std::numeric_limits<R>::epsilon() * R(0.5);
-  return (R(n) * eps) / (R(1) - R(n) * eps);
+constexpr auto gamma_bound(int n) {
+  using E = decltype(std::numeric_limits<R>::epsilon());
+  const E eps = std::numeric_limits<R>::epsilon() * E(0.5);
+  return (E(n) * eps) / (E(1) - E(n) * eps);
+}
+
+// The factor t_far is enlarged by in the slab test: 1 + 2 gamma(3).
+template <class R>
+constexpr auto slab_grow() {
+  using E = decltype(std::numeric_limits<R>::epsilon());
+  return E(1) + E(2) * gamma_bound<R>(3);
 }
 
 // Conservative: a ray grazing a face or edge is never culled (t_far is enlarged by
@@ -29,7 +39,8 @@ constexpr R gamma_bound(int n) {
 template <class R>
 inline bool intersect_bounds(const Bounds3<R>& b, const Ray<R>& ray, R t_max, R& t_near,
                              R& t_far) {
-  const R grow = R(1) + R(2) * gamma_bound<R>(3);
+  constexpr auto grow_c = slab_grow<R>();
+  const R grow = R(grow_c);
   R t0 = R(0), t1 = t_max;
   for (int i = 0; i < 3; ++i) {
     const R o = comp(ray.origin, i), d = comp(ray.direction, i);
