@@ -104,6 +104,7 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
     ++st.sphere_tests;
     R t;
     if (rt::intersect(db.spheres[p], pr, best.t, t)) {
+      ++st.sphere_hits;
       if (Any) return true;
       best.t = t;
       best.prim = p;
@@ -112,6 +113,7 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
     ++st.triangle_tests;
     rt::TriangleHit<R> h;
     if (rt::intersect(db.triangles[p - db.sphere_end], pr, best.t, h)) {
+      ++st.triangle_hits;
       if (Any) return true;
       best.t = h.t;
       best.prim = p;
@@ -123,6 +125,7 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
     R t;
     const rt::Ray<R> ray{pr.origin, pr.direction};
     if (rt::intersect(db.cones[p - db.triangle_end], ray, best.t, t)) {
+      ++st.cone_hits;
       if (Any) return true;
       best.t = t;
       best.prim = p;
@@ -139,7 +142,10 @@ inline bool test_cell(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
   const std::uint32_t* end = db.grid.cells.cell_end(cell);
   for (; it != end; ++it) {
     const std::uint32_t p = *it;
-    if (!mb.first_visit(p)) continue;
+    if (!mb.first_visit(p)) {
+      ++st.mailbox_skips;
+      continue;
+    }
     if (test_prim<Any>(db, pr, p, best, st)) return true;
   }
   return false;
@@ -180,14 +186,18 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
   m.global_b1 = m.global_b2 = R(0);
   if (!db.globals.empty()) {
     const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+    ++st.prepared;
     detail::Hit<R> best{m.t_max, no_prim, R(0), R(0)};
     if (m.kind == RayKind::shadow) {
-      for (std::uint32_t g : db.globals)
+      for (std::uint32_t g : db.globals) {
+        ++st.global_tests;
         if (detail::test_prim<true>(db, pr, g, best, st)) {
           ++st.shadow_blocked;
           return;
         }
+      }
     } else {
+      st.global_tests += db.globals.size();
       for (std::uint32_t g : db.globals) detail::test_prim<false>(db, pr, g, best, st);
       if (best.prim != no_prim) {
         m.t_max = best.t;
@@ -217,6 +227,8 @@ inline void process(const Database<R>& db, const KernelParams& params, RayMessag
   accel::DdaSetup<R> setup;
   accel::dda_resume(db.grid, ray, m.t_max, setup);
   const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+  ++st.prepared;
+  ++st.processed;
   detail::Hit<R> best{m.t_max, 0, R(0), R(0)};
   bool found = false;
   mb.next();
@@ -280,10 +292,12 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
   V Ns;
   bool patch = false;
   if (p < db.sphere_end) {
+    ++st.shaded[0];
     const rt::Sphere<R>& s = db.spheres[p];
     P = rt::sphere_hit_point(s, rt::Ray<R>{m.origin, m.direction}, h.t);
     Ng = rt::sphere_normal(s, P);
   } else if (p < db.triangle_end) {
+    ++st.shaded[1];
     const rt::Triangle<R>& tri = db.triangles[p - db.sphere_end];
     P = rt::triangle_hit_point(tri, rt::TriangleHit<R>{h.t, h.b1, h.b2});
     Ng = detail::normalised(rt::triangle_normal(tri));
@@ -296,6 +310,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       if (patch) Ns = Ns * (R(1) / std::sqrt(len2));
     }
   } else {
+    ++st.shaded[2];
     const rt::Cone<R>& c = db.cones[p - db.triangle_end];
     P = m.origin + h.t * m.direction;
     Ng = rt::cone_normal(c, P);
@@ -314,6 +329,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
 
   if constexpr (Fx::shadows) {
     for (const ShadeLight<R>& l : db.lights) {
+      ++st.light_samples;
       const V L = l.position - P;
       const R nl = rt::dot3(Ns, L);
       if (!(nl > R(0))) continue;  // the surface faces away from the light: no shadow ray
@@ -323,6 +339,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
         if (mat.ks > R(0) && mat.shine > R(0)) {
           const R rv = rt::dot3(mirror, L) * inv_len;
           if (rv > R(0)) {
+            ++st.highlights;
             const R s = mat.ks * std::pow(rv, mat.shine);
             c = c + V(s, s, s);
           }

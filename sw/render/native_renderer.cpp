@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/kernel.h"
+#include "render/kernel_ops.h"
 #include "render/native_trace.h"
 
 namespace transray::render {
@@ -26,7 +27,12 @@ bool operator==(const RayStats& a, const RayStats& b) {
          a.intersection_tests == b.intersection_tests && a.sphere_tests == b.sphere_tests &&
          a.triangle_tests == b.triangle_tests && a.cone_tests == b.cone_tests &&
          a.cells_visited == b.cells_visited && a.subregion_entries == b.subregion_entries &&
-         a.contributions == b.contributions && a.ops == b.ops;
+         a.contributions == b.contributions && a.sphere_hits == b.sphere_hits &&
+         a.triangle_hits == b.triangle_hits && a.cone_hits == b.cone_hits &&
+         a.global_tests == b.global_tests && a.mailbox_skips == b.mailbox_skips &&
+         a.highlights == b.highlights && a.processed == b.processed && a.prepared == b.prepared &&
+         a.light_samples == b.light_samples && a.shaded[0] == b.shaded[0] &&
+         a.shaded[1] == b.shaded[1] && a.shaded[2] == b.shaded[2] && a.ops == b.ops;
 }
 
 FilmLayout film_layout(const RenderSettings& s) {
@@ -50,7 +56,7 @@ RenderResult render_native(const scene::Scene& scene, const RenderSettings& sett
     detail::render_native_typed<float>(scene, settings, out.film, r);
   else
     detail::render_native_typed<double>(scene, settings, out.film, r);
-  r.stats.intersection_tests = r.stats.sphere_tests + r.stats.triangle_tests + r.stats.cone_tests;
+  finalise(r.stats);
   return out;
 }
 
@@ -83,6 +89,12 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
   j["cells_visited"] = s.cells_visited;
   j["subregion_entries"] = s.subregion_entries;
   j["contributions"] = s.contributions;
+  j["kernel"] = {{"sphere_hits", s.sphere_hits},     {"triangle_hits", s.triangle_hits},
+                 {"cone_hits", s.cone_hits},         {"global_tests", s.global_tests},
+                 {"mailbox_skips", s.mailbox_skips}, {"highlights", s.highlights},
+                 {"processed", s.processed},         {"prepared", s.prepared},
+                 {"light_samples", s.light_samples},
+                 {"shaded", {{"sphere", s.shaded[0]}, {"triangle", s.shaded[1]}, {"cone", s.shaded[2]}}}};
   j["preprocess_seconds"] = r.preprocess_seconds;
   j["trace_seconds"] = r.trace_seconds;
   j["trace_cpu_seconds"] = r.trace_cpu_seconds;

@@ -16,6 +16,14 @@ struct RayStats {
   std::uint64_t total_internal_reflections = 0;  // refracted rays sent the mirror way
   std::uint64_t intersection_tests = 0;          // ray/primitive tests after the mailbox
   std::uint64_t sphere_tests = 0, triangle_tests = 0, cone_tests = 0;
+  std::uint64_t sphere_hits = 0, triangle_hits = 0, cone_hits = 0;  // tests that hit
+  std::uint64_t global_tests = 0;                // tests against global primitives (in the above)
+  std::uint64_t mailbox_skips = 0;               // cell items skipped as already tested
+  std::uint64_t highlights = 0;                  // Phong terms evaluated (pow)
+  std::uint64_t processed = 0;                   // process() calls (DDA resumes)
+  std::uint64_t prepared = 0;                    // prepare_ray calls
+  std::uint64_t light_samples = 0;               // lights considered at shaded hits
+  std::uint64_t shaded[3] = {0, 0, 0};           // shaded hits on spheres, triangles, cones
   std::uint64_t cells_visited = 0;               // DDA steps into a cell (incl. empty)
   std::uint64_t subregion_entries = 0;           // mailbox resets (entries into a sub-region)
   std::uint64_t contributions = 0;               // (slot, rgb) contributions emitted
@@ -29,6 +37,14 @@ struct RayStats {
     total_internal_reflections += o.total_internal_reflections;
     intersection_tests += o.intersection_tests;
     sphere_tests += o.sphere_tests; triangle_tests += o.triangle_tests; cone_tests += o.cone_tests;
+    sphere_hits += o.sphere_hits; triangle_hits += o.triangle_hits; cone_hits += o.cone_hits;
+    global_tests += o.global_tests;
+    mailbox_skips += o.mailbox_skips;
+    highlights += o.highlights;
+    processed += o.processed;
+    prepared += o.prepared;
+    light_samples += o.light_samples;
+    for (int i = 0; i < 3; ++i) shaded[i] += o.shaded[i];
     cells_visited += o.cells_visited;
     subregion_entries += o.subregion_entries;
     contributions += o.contributions;
