@@ -10,6 +10,7 @@ namespace transray::hw::t800 {
 using namespace sc_core;
 using runtime::Priority;
 using runtime::RuntimeError;
+using rt::Op;
 
 namespace {
 constexpr int kHigh = static_cast<int>(Priority::high);
@@ -594,19 +595,24 @@ void Process::wait_until(runtime::Ticks t) {
 
 std::uint64_t Process::now_ps() { return cpu.local_ps_; }
 
-void Process::charge(const rt::OpCounts& ops) {
+// The hottest path of a simulated render: one pass, scalar (GCC's vectorised 64-bit
+// multiplies are slower here than 11 imuls).
+__attribute__((optimize("no-tree-vectorize"))) void Process::charge(const rt::OpCounts& ops) {
   const CycleRow& r = cpu.table()[precision_];
   runtime::ProcessorStats& s = cpu.st_;
-  std::uint64_t iu = 0, fpu = 0;
+  std::uint64_t total = 0, fpu = 0;
+#pragma GCC unroll 16
   for (std::size_t i = 0; i < rt::op_count; ++i) {
-    const std::uint64_t c = ops.n[i] * r[i];
-    s.ops.n[i] += ops.n[i];
+    const std::uint64_t n = ops.n[i];
+    const std::uint64_t c = n * r[i];
+    s.ops.n[i] += n;
     s.op_cycles[i] += c;
-    (on_fpu(i) ? fpu : iu) += c;
+    total += c;
+    if (on_fpu(i)) fpu += c;
   }
-  const std::uint64_t hidden = hidden_cycles(cpu.table(), iu, fpu);
+  const std::uint64_t hidden = hidden_cycles(cpu.table(), total - fpu, fpu);
   s.overlap_cycles += hidden;
-  cpu.advance(iu + fpu - hidden);
+  cpu.advance(total - hidden);
 }
 
 void Process::charge_cycles(std::uint64_t cycles) {

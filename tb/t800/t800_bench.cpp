@@ -2,7 +2,9 @@
 // (SystemC elaborates once per process).
 #include <boost/test/unit_test.hpp>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -433,4 +435,47 @@ BOOST_AUTO_TEST_CASE(firmware_error_stops_simulation) {
   } catch (const std::exception& e) {
     BOOST_TEST(std::string(e.what()) == "w.b: channel 'w.c' size mismatch: out 4 bytes, in 1 bytes");
   }
+}
+
+// Host speed of the model's hot paths (figures only; no host-time assertion).
+BOOST_AUTO_TEST_CASE(host_speed) {
+  const char* q = std::getenv("T800_QUANTUM_US");
+  T800 w("w", quiet((q ? std::strtoull(q, nullptr, 10) : 100) * us));
+  runtime::Channel& ping = w.processor().make_channel("ping");
+  runtime::Channel& pong = w.processor().make_channel("pong");
+  constexpr int charges = 2'000'000, messages = 200'000;
+  const OpCounts small = rt::cost::sphere_miss;  // ~250 cycles: one intersection test
+  double t_charge = 0, t_msg = 0;
+  std::uint64_t sim_charge = 0;
+  w.processor().spawn(Priority::low, "cpu", [&](Context& c) {
+    auto h0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < charges; ++i) c.charge(small);
+    t_charge = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    sim_charge = c.now_ps();
+    h0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < messages; ++i) {
+      c.out(ping, i);
+      int v;
+      c.in(pong, v);
+      if (v != i) throw std::runtime_error("echo out of order");
+    }
+    t_msg = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    c.out(ping, -1);
+  });
+  w.processor().spawn(Priority::high, "echo", [&](Context& c) {
+    for (;;) {
+      int v;
+      c.in(ping, v);
+      if (v < 0) break;
+      c.out(pong, v);
+    }
+  });
+  sc_core::sc_start();
+  const auto st = w.stats();
+  BOOST_TEST(st.ops[Op::fp_mul] == charges * small[Op::fp_mul]);
+  BOOST_TEST(st.soft_messages == 2u * messages + 1);
+  std::printf("charge(): %.1f ns host each (%.0f simulated us per host s at quantum 100 us)\n",
+              t_charge / charges * 1e9, sim_charge / 1e6 / t_charge);
+  std::printf("soft rendezvous with a process switch: %.0f ns host per message (%llu switches)\n",
+              t_msg / (2.0 * messages) * 1e9, static_cast<unsigned long long>(st.context_switches));
 }
