@@ -25,7 +25,7 @@ struct frame_buffer_stats {
 
 class frame_buffer : public sc_core::sc_module {
  public:
-  tlm_utils::simple_target_socket<frame_buffer> in;
+  tlm_utils::simple_target_socket_optional<frame_buffer> in;  // may stay unbound
 
   // `png_path` non-empty: written at end_of_simulation.  Throws std::invalid_argument
   // for a zero or absurd size.

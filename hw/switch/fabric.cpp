@@ -3,6 +3,7 @@
 #include "switch/fabric.h"
 
 #include <algorithm>
+#include <deque>
 #include <stdexcept>
 #include <tuple>
 
@@ -10,7 +11,9 @@ namespace transray::hw::xbar {
 
 static const char* const msg_type = "transray/switch/fabric";
 
-// What a device holds: forwards to the pool link of its current path.
+// What a device holds.  Sends go straight to the current path's link end.  Receives are
+// served by the pump of whichever link end the port's path currently uses (see pump()),
+// so a device waiting for input follows its path across reconfigurations.
 struct fabric::port_end : link::link_end_if {
   fabric* f = nullptr;
   int index = -1;
@@ -20,33 +23,45 @@ struct fabric::port_end : link::link_end_if {
   unsigned end_no = 0;
   int peer = -1;
   unsigned hops = 0;
+  std::deque<std::uint8_t> buf;  // bytes a pump delivered, not yet taken
+  std::size_t demand = 0;        // bytes the waiting receive() still needs beyond buf
   sc_core::sc_event remapped;
-  sc_core::sc_event arrived;
+  sc_core::sc_event arrived;     // data_arrived_event()
+  sc_core::sc_event got;         // a pump delivered a byte
 
   link::link_end_if* mapped() const { return link < 0 ? nullptr : &f->links_[link].l->end(end_no); }
 
-  // Waits for a path, then runs `op` on that path's link end.
-  template <class Op>
-  void on_path(Op op) {
+  void send(const std::uint8_t* data, std::size_t n) override {
     if (link < 0) {
       ++f->stats_.waits_for_path;
       while (link < 0) sc_core::wait(remapped);
     }
-    const int l = link;
-    link::link_end_if& e = f->links_[l].l->end(end_no);
-    ++f->links_[l].users;
-    op(e);
-    --f->links_[l].users;
-  }
-  void send(const std::uint8_t* data, std::size_t n) override {
-    on_path([&](link::link_end_if& e) { e.send(data, n); });
+    pool_link& pl = f->links_[link];
+    send_job job{data, n, false, {}};
+    ++pl.users;
+    pl.sends[end_no].push_back(&job);
+    pl.send_wake[end_no].notify();
+    while (!job.done) sc_core::wait(job.done_ev);
+    --pl.users;
   }
   void receive(std::uint8_t* data, std::size_t n) override {
-    on_path([&](link::link_end_if& e) { e.receive(data, n); });
+    if (link < 0 && buf.size() < n) ++f->stats_.waits_for_path;
+    std::size_t k = 0;
+    while (k < n) {
+      if (!buf.empty()) {
+        data[k++] = buf.front();
+        buf.pop_front();
+        continue;
+      }
+      demand = n - k;
+      if (link >= 0) f->links_[link].pump_wake[end_no].notify();
+      sc_core::wait(got);
+    }
+    demand = 0;
   }
   std::size_t available() const override {
     const link::link_end_if* e = mapped();
-    return e ? e->available() : 0;
+    return buf.size() + (e ? e->available() : 0);
   }
   const sc_core::sc_event& data_arrived_event() const override { return arrived; }
 };
@@ -75,12 +90,19 @@ fabric::fabric(sc_core::sc_module_name name, std::vector<crossbar*> switches,
     lp.hops = static_cast<unsigned>(h + 1);
     lp.hop_delay_bits = switches_[0]->params().hop_delay_bits;
     for (unsigned i = 0; i < params_.pool[h]; ++i) {
-      pool_link pl;
+      pool_link& pl = links_.emplace_back();
       pl.hops = lp.hops;
       pl.l = link::make_link("hop" + std::to_string(h + 1) + "_link" + std::to_string(i), lp);
-      links_.push_back(std::move(pl));
     }
   }
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    for (unsigned e = 0; e < 2; ++e) {
+      const std::string tag = std::to_string(i) + "_" + std::to_string(e);
+      sc_core::sc_spawn([this, i, e] { pump(static_cast<int>(i), e); },
+                        sc_core::sc_gen_unique_name(("pump" + tag).c_str()));
+      sc_core::sc_spawn([this, i, e] { sender(static_cast<int>(i), e); },
+                        sc_core::sc_gen_unique_name(("sender" + tag).c_str()));
+    }
   stats_.pool_in_use_max.assign(params_.pool.size(), 0);
 }
 
@@ -194,6 +216,7 @@ void fabric::unmap(int a) {
   port_end& e = *ends_[a];
   if (e.link < 0) return;
   links_[e.link].assigned = false;
+  links_[e.link].owner[e.end_no] = -1;
   e.link = -1;
   e.peer = -1;
   if (sc_core::sc_is_running()) e.remapped.notify(sc_core::SC_ZERO_TIME);
@@ -224,6 +247,8 @@ void fabric::map_pair(int a, int b, unsigned hops) {
   pool_link& p = links_[pick];
   if (p.l->end(0).available() + p.l->end(1).available() > 0) ++stats_.stale_reuse;
   p.assigned = true;
+  p.owner[0] = a;
+  p.owner[1] = b;
   stats_.pool_in_use_max[hops - 1] = std::max(stats_.pool_in_use_max[hops - 1], in_use + 1);
   port_end& ea = *ends_[a];
   port_end& eb = *ends_[b];
@@ -233,10 +258,64 @@ void fabric::map_pair(int a, int b, unsigned hops) {
   ea.peer = b;
   eb.peer = a;
   ea.hops = eb.hops = hops;
+  for (unsigned k = 0; k < 2; ++k) {  // bytes a pump took while the end had no owner
+    port_end& pe = k == 0 ? ea : eb;
+    pe.buf.insert(pe.buf.end(), p.stash[k].begin(), p.stash[k].end());
+    p.stash[k].clear();
+  }
   ++stats_.paths_established;
   if (sc_core::sc_is_running()) {
     ea.remapped.notify(sc_core::SC_ZERO_TIME);
     eb.remapped.notify(sc_core::SC_ZERO_TIME);
+    p.pump_wake[0].notify(sc_core::SC_ZERO_TIME);
+    p.pump_wake[1].notify(sc_core::SC_ZERO_TIME);
+  }
+}
+
+// One per pool link end: performs the sends of whichever devices use the end, in call
+// order, so each link end has a single calling thread (the link drives its busy
+// signals from the caller).  Hand-over and completion are immediate notifications: the
+// device's send starts and returns at the same simulated time as a direct call would.
+void fabric::sender(int li, unsigned e) {
+  pool_link& pl = links_[li];
+  for (;;) {
+    while (pl.sends[e].empty()) sc_core::wait(pl.send_wake[e]);
+    send_job* j = pl.sends[e].front();
+    pl.l->end(e).send(j->data, j->n);
+    pl.sends[e].pop_front();
+    j->done = true;
+    j->done_ev.notify();
+  }
+}
+
+// One per pool link end: while the port that owns the end has a receive waiting, post a
+// one-byte receive on the link and hand the byte to whoever owns the end when it
+// arrives.  Posting one byte at a time keeps the link's own timing (the next byte's
+// start bit always comes after the previous byte's stop bit, when the next receive is
+// already posted) while letting a waiting device follow its path to a new link.  A
+// receive cannot be withdrawn from a link, so a posted byte left behind by a path change
+// is delivered to the end's next owner (counted as early_bytes if it had not asked).
+void fabric::pump(int li, unsigned e) {
+  pool_link& pl = links_[li];
+  for (;;) {
+    while (pl.owner[e] < 0 || ends_[pl.owner[e]]->demand == 0) sc_core::wait(pl.pump_wake[e]);
+    std::uint8_t b = 0;
+    pl.l->end(e).receive(&b, 1);
+    const int o = pl.owner[e];
+    if (o < 0) {
+      pl.stash[e].push_back(b);
+      ++stats_.early_bytes;
+      continue;
+    }
+    port_end& pe = *ends_[o];
+    pe.buf.push_back(b);
+    if (pe.demand > 0) {
+      --pe.demand;
+      pe.got.notify();
+    } else {
+      ++stats_.early_bytes;
+      pe.arrived.notify(sc_core::SC_ZERO_TIME);
+    }
   }
 }
 

@@ -16,11 +16,20 @@
 // What a device sees (attach() returns a link_end_if):
 //  * send/receive on a port with no established path wait until one exists (a real link
 //    would lose the byte and hang waiting for its ack; the model waits, and counts it);
-//  * a transfer that has started finishes on the link it started on, even if the path is
-//    switched away meanwhile (the switch is not modelled cutting a packet in half);
+//  * a device waiting in receive() follows its path: its receive is posted, one byte at
+//    a time, on whichever link its path uses now (a per-link-end pump thread does this;
+//    the timing is the link's own, since each next byte's start bit comes after the
+//    previous stop bit, when the next one-byte receive is already posted);
+//  * a receive cannot be withdrawn from a link, so after a path change the link end left
+//    behind stays ready for one byte; if its next owner had not asked for input, that
+//    byte is acked early and buffered for it (stats().early_bytes; it does not happen when
+//    the device at the far end is already waiting for input, e.g. polled workers);
+//  * a send that has started finishes on the link it started on, even if the path is
+//    switched away meanwhile (a real sender would hang; so may this one);
 //  * bytes left unread on a path when it is torn down stay in that pool link and are
 //    seen by the next pair that gets it (counted in stats().stale_reuse).
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +56,7 @@ struct fabric_stats {
   std::uint64_t waits_for_path = 0;   // send/receive calls that found no path and waited
   std::uint64_t asymmetric_paths = 0; // a<->b reachable both ways but via unequal hop counts
   std::uint64_t stale_reuse = 0;      // pool link reassigned with unread bytes in it
+  std::uint64_t early_bytes = 0;      // bytes taken by a receive posted before a path change
   std::vector<unsigned> pool_in_use_max;  // per hop count
 };
 
@@ -73,11 +83,22 @@ class fabric : public sc_core::sc_module {
 
  private:
   struct port_end;
+  struct send_job {
+    const std::uint8_t* data;
+    std::size_t n;
+    bool done;
+    sc_core::sc_event done_ev;
+  };
   struct pool_link {
     std::unique_ptr<link::link_if> l;
     unsigned hops = 0;
     bool assigned = false;
-    int users = 0;  // transfers in progress through it
+    int users = 0;                 // sends in progress through it
+    int owner[2] = {-1, -1};       // attachment holding each end
+    sc_core::sc_event pump_wake[2];
+    std::vector<std::uint8_t> stash[2];  // bytes received while the end had no owner
+    std::deque<send_job*> sends[2];      // queued device sends, per end
+    sc_core::sc_event send_wake[2];
   };
   struct node {
     int attach = -1;                   // attachment index at this (switch, port)
@@ -92,12 +113,14 @@ class fabric : public sc_core::sc_module {
   void map_pair(int a, int b, unsigned hops);
   void release_if_idle(int link_index);
   void relay(int a);  // spawned method: forwards the mapped end's data_arrived_event
+  void pump(int link_index, unsigned end);    // spawned thread: receives for the end's owner
+  void sender(int link_index, unsigned end);  // spawned thread: sends for the end's users
 
   std::vector<crossbar*> switches_;
   fabric_params params_;
   std::vector<std::vector<node>> nodes_;  // [switch][port]
   std::vector<std::unique_ptr<port_end>> ends_;
-  std::vector<pool_link> links_;
+  std::deque<pool_link> links_;  // deque: pool_link holds events (not movable)
   fabric_stats stats_;
 };
 

@@ -471,3 +471,46 @@ BOOST_AUTO_TEST_CASE(trace_signals) {
   BOOST_CHECK_EQUAL(after, 9);
   BOOST_CHECK_EQUAL(x.output_signal(0).read(), -1);
 }
+
+// The load-balancing use: the Supernode-sized switch with 64 workers attached; the master
+// joins worker 5 to worker 40, worker 5 sends a 10 KB region database (seed: "usually not
+// exceed 10 Kbytes ... transferred on a transputer link in only a few milliseconds"), the
+// master removes the connection.  The transfer must take exactly what a direct one-hop
+// link takes once the connection exists.
+BOOST_AUTO_TEST_CASE(load_balancing_transfer) {
+  xbar::crossbar_params p;
+  p.config_link.rate_bps = 20'000'000;
+  xbar::crossbar x("lbu_xbar", p);
+  xbar::fabric_params fp;
+  fp.link = data_link(link::protocol::os, link::fidelity::message, 20'000'000);
+  xbar::fabric fab("lbu_fabric", {&x}, fp);
+  std::vector<link::link_end_if*> w;
+  for (int i = 0; i < 64; ++i) w.push_back(&fab.attach(x, i, "worker" + std::to_string(i)));
+  link::link_params d = fp.link;
+  d.hops = 1;
+  auto direct = link::make_link("direct", d);
+  const std::size_t n = 10 * 1024;
+  transfer db, ref;
+  db.spawn(*w[5], *w[40], n, sc_core::SC_ZERO_TIME, 5);
+  sc_time connected, removed;
+  sc_core::sc_spawn([&] {
+    x.link_pair(0, 5, 40);
+    connected = now();
+    ref.spawn(direct->end(0), direct->end(1), n, sc_core::SC_ZERO_TIME, 5);
+    while (db.receive_done == sc_core::SC_ZERO_TIME) sc_core::wait(sc_time(10, SC_US));
+    x.disconnect_pair(0, 5, 40);
+    removed = now();
+  });
+  sc_core::sc_start();
+  BOOST_CHECK(db.got == db.sent);
+  BOOST_CHECK(connected == config_latency(p.config_link, 3, p.settle));
+  BOOST_CHECK(db.receive_done - connected == ref.receive_done - connected);
+  BOOST_CHECK(db.send_done - connected == ref.send_done - connected);
+  BOOST_CHECK_EQUAL(fab.peer(fab.attachment(x, 5)), -1);
+  BOOST_CHECK_EQUAL(fab.stats().paths_established, 1u);
+  BOOST_CHECK_EQUAL(fab.stats().paths_removed, 1u);
+  std::printf("load balancing: connect %.3f us, 10 KB database through the switch in %.3f ms "
+              "(%.3f MB/s), connection removed at %.3f ms\n",
+              connected.to_seconds() * 1e6, (db.receive_done - connected).to_seconds() * 1e3,
+              n / (db.receive_done - connected).to_seconds() / 1e6, removed.to_seconds() * 1e3);
+}
