@@ -32,6 +32,7 @@ struct PreparedRay {
   R dd;           // dot(d, d)
   R inv_dd;       // 1 / dd
   int kx, ky, kz; // kz: axis of largest |d|; kx, ky the others, swapped if d[kz] < 0
+  int perm;       // 2 * kz + (swapped): selects the compiled axis permutation
   R sx, sy, sz;   // shear d[kx]/d[kz], d[ky]/d[kz], and scale 1/d[kz]
 };
 template <class R>
@@ -52,11 +53,13 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
   if (az > (kz == 0 ? ax : ay)) kz = 2;
   int kx = kz + 1 == 3 ? 0 : kz + 1;
   int ky = kx + 1 == 3 ? 0 : kx + 1;
-  if (comp(d, kz) < R(0)) {  // keep the winding: swap the 2D axes for a mirrored z
+  const bool swapped = comp(d, kz) < R(0);
+  if (swapped) {  // keep the winding: swap the 2D axes for a mirrored z
     const int tmp = kx;
     kx = ky;
     ky = tmp;
   }
+  p.perm = 2 * kz + (swapped ? 1 : 0);
   p.kx = kx;
   p.ky = ky;
   p.kz = kz;
@@ -152,30 +155,42 @@ inline R exact_edge(R a, R b, R c, R d) {  // other real types (op counting): no
   return a * b - c * d;
 }
 
-template <class R>
-inline bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r, R t_max,
+template <int K, class R>
+inline const R& axis(const Vec3<R>& v) {
+  if constexpr (K == 0) return v.x;
+  else if constexpr (K == 1) return v.y;
+  else return v.z;
+}
+
+// The test for one axis permutation, fixed at compile time, so the permuted components
+// come straight from registers (a run-time index would go through memory).
+template <int KX, int KY, int KZ, class R>
+inline bool triangle_perm(const Triangle<R>& tri, const PreparedRay<R>& r, R t_max,
                           TriangleHit<R>& hit) {
   const Vec3<R> A = tri.p0 - r.origin;
   const Vec3<R> B = tri.p1 - r.origin;
   const Vec3<R> C = tri.p2 - r.origin;
-  const R Akz = comp(A, r.kz), Bkz = comp(B, r.kz), Ckz = comp(C, r.kz);
-  const R ax = comp(A, r.kx) - r.sx * Akz;
-  const R ay = comp(A, r.ky) - r.sy * Akz;
-  const R bx = comp(B, r.kx) - r.sx * Bkz;
-  const R by = comp(B, r.ky) - r.sy * Bkz;
-  const R cx = comp(C, r.kx) - r.sx * Ckz;
-  const R cy = comp(C, r.ky) - r.sy * Ckz;
+  const R Akz = axis<KZ>(A), Bkz = axis<KZ>(B), Ckz = axis<KZ>(C);
+  const R ax = axis<KX>(A) - r.sx * Akz;
+  const R ay = axis<KY>(A) - r.sy * Akz;
+  const R bx = axis<KX>(B) - r.sx * Bkz;
+  const R by = axis<KY>(B) - r.sy * Bkz;
+  const R cx = axis<KX>(C) - r.sx * Ckz;
+  const R cy = axis<KY>(C) - r.sy * Ckz;
   R U = cx * by - cy * bx;  // edge p1-p2: weight of p0
   R V = ax * cy - ay * cx;  // edge p2-p0: weight of p1
   R W = bx * ay - by * ax;  // edge p0-p1: weight of p2
-  if ((U == R(0)) | (V == R(0)) | (W == R(0))) {  // rare: refine only the zeros
+  // Reject when the signs differ: min < 0 < max.  A zero can only change the outcome
+  // when it is the min or the max; then (rarely) refine the zeros and decide again.
+  R mn = min_r(min_r(U, V), W), mx = max_r(max_r(U, V), W);
+  if ((mn == R(0)) | (mx == R(0))) {
     if (U == R(0)) U = exact_edge(cx, by, cy, bx);
     if (V == R(0)) V = exact_edge(ax, cy, ay, cx);
     if (W == R(0)) W = exact_edge(bx, ay, by, ax);
+    mn = min_r(min_r(U, V), W);
+    mx = max_r(max_r(U, V), W);
   }
-  const bool neg = (U < R(0)) | (V < R(0)) | (W < R(0));
-  const bool pos = (U > R(0)) | (V > R(0)) | (W > R(0));
-  if (neg & pos) return false;
+  if ((mn < R(0)) & (mx > R(0))) return false;
   const R det = U + V + W;
   if (det == R(0)) return false;  // ray in the triangle's plane, or degenerate triangle
   const R T = U * (r.sz * Akz) + V * (r.sz * Bkz) + W * (r.sz * Ckz);
@@ -186,6 +201,20 @@ inline bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r, R t_m
   hit.b1 = V * rcp;
   hit.b2 = W * rcp;
   return true;
+}
+
+template <class R>
+inline bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r, R t_max,
+                          TriangleHit<R>& hit) {
+  // kz, then kx = kz+1, ky = kz+2 (mod 3), swapped when d[kz] < 0.
+  switch (r.perm) {
+    case 0: return triangle_perm<1, 2, 0>(tri, r, t_max, hit);
+    case 1: return triangle_perm<2, 1, 0>(tri, r, t_max, hit);
+    case 2: return triangle_perm<2, 0, 1>(tri, r, t_max, hit);
+    case 3: return triangle_perm<0, 2, 1>(tri, r, t_max, hit);
+    case 4: return triangle_perm<0, 1, 2>(tri, r, t_max, hit);
+    default: return triangle_perm<1, 0, 2>(tri, r, t_max, hit);
+  }
 }
 }  // namespace detail
 
@@ -223,20 +252,28 @@ inline bool cone_root_ok(const Cone<R>& c, R hf, R hd, R tc, R tr, R t_max, R& t
   const R h = hf + tr * hd;
   return h >= R(0) && h <= c.length;
 }
-}  // namespace detail
 
 template <class R>
-inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
+inline bool cone_core(const Cone<R>& c, const Vec3<R>& o, const Vec3<R>& d, R inv_dd, R t_max,
+                      R& t) {
   using std::sqrt;
   const Vec3<R>& a = c.axis;
-  const Vec3<R>& d = ray.direction;
   // Solve from the point of the ray nearest the cone's middle (Wald, RTG II ch. 34):
   // the quadric's coefficients are then of the size of the cone, not of the distance
   // to it, so a thin cone far away keeps its shape.  The shift itself costs only the
   // rounding of that point (ULPs of its coordinates).
-  const Vec3<R> mid = c.base + (R(0.5) * c.length) * a;
-  const R tc = dot3(mid - ray.origin, d) / dot3(d, d);
-  const Vec3<R> f = (ray.origin + tc * d) - c.base;
+  const R half = R(0.5) * c.length;
+  const Vec3<R> mid = c.base + half * a;
+  const R tc = dot3(mid - o, d) * inv_dd;
+  const Vec3<R> g = (o + tc * d) - mid;
+  // Early out: the ray's nearest point to the middle is outside the bounding sphere
+  // (radius^2 = half^2 + max radius^2), enlarged by 1/16 for the rounding of g, which
+  // is a few ULPs of the coordinates: safe while the cone is not 1e5 (float) / 1e14
+  // (double) times smaller than its distance from the origin.
+  const R rm = max_r(c.base_radius, c.apex_radius);
+  const R bound = (half * half + rm * rm) * R(1.0625);
+  if (dot3(g, g) > bound) return false;
+  const Vec3<R> f = g + half * a;  // shifted origin - base
   const R hf = dot3(f, a);
   const R hd = dot3(d, a);
   const Vec3<R> fp = f - hf * a;
@@ -256,10 +293,10 @@ inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
   const R q = G >= R(0) ? G + root : G - root;
   if (q == R(0)) return false;  // G = 0 and disc = 0: double root at the shifted origin
   R t0;
-  const bool ok0 = detail::cone_root_ok(c, hf, hd, tc, C / q, t_max, t0);
+  const bool ok0 = cone_root_ok(c, hf, hd, tc, C / q, t_max, t0);
   if (A != R(0)) {
     R t1;
-    const bool ok1 = detail::cone_root_ok(c, hf, hd, tc, q / A, t_max, t1);
+    const bool ok1 = cone_root_ok(c, hf, hd, tc, q / A, t_max, t1);
     if (ok1 && (!ok0 || t1 < t0)) {
       t = t1;
       return true;
@@ -270,6 +307,19 @@ inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
     return true;
   }
   return false;
+}
+}  // namespace detail
+
+template <class R>
+inline bool intersect(const Cone<R>& c, const Ray<R>& ray, R t_max, R& t) {
+  const R inv_dd = R(1) / dot3(ray.direction, ray.direction);
+  return detail::cone_core(c, ray.origin, ray.direction, inv_dd, t_max, t);
+}
+
+// Bit-identical to the Ray overload, without its division.
+template <class R>
+inline bool intersect(const Cone<R>& c, const PreparedRay<R>& ray, R t_max, R& t) {
+  return detail::cone_core(c, ray.origin, ray.direction, ray.inv_dd, t_max, t);
 }
 
 // ---------------------------------------------------------------------------------

@@ -54,25 +54,30 @@ inline constexpr OpCounts sphere_exit = make({{Op::fp_add, 15}, {Op::fp_mul, 16}
     {Op::fp_div, 1}, {Op::fp_sqrt, 1}, {Op::fp_cmp, 7}, {Op::branch, 7},
     {Op::db_load, 4}, {Op::local_load, 9}, {Op::local_store, 1}});
 
-// Triangle, PreparedRay overload.  miss: rejected by the edge-function signs (no
-// edge function exactly 0).
+// Triangle, PreparedRay overload (one of six compiled axis permutations, chosen by a
+// switch on PreparedRay::perm).  miss: rejected by the edge-function signs (min < 0 <
+// max of U, V, W; no min or max exactly 0).
 inline constexpr OpCounts triangle_miss = make({{Op::fp_add, 18}, {Op::fp_mul, 12},
-    {Op::fp_cmp, 9}, {Op::branch, 2}, {Op::int_alu, 14}, {Op::db_load, 9},
+    {Op::fp_cmp, 8}, {Op::branch, 3}, {Op::int_alu, 3}, {Op::db_load, 9},
     {Op::local_load, 5}});
 // hit: inside, in front, before t_max.
 inline constexpr OpCounts triangle_hit = make({{Op::fp_add, 22}, {Op::fp_mul, 21},
-    {Op::fp_div, 1}, {Op::fp_cmp, 12}, {Op::branch, 5}, {Op::int_alu, 14},
+    {Op::fp_div, 1}, {Op::fp_cmp, 11}, {Op::branch, 6}, {Op::int_alu, 3},
     {Op::db_load, 9}, {Op::local_load, 7}, {Op::local_store, 3}});
 
-// Cone (including the shift of the origin to the cone's middle).  miss: negative
-// discriminant.
-inline constexpr OpCounts cone_miss = make({{Op::fp_add, 39}, {Op::fp_mul, 45},
-    {Op::fp_div, 2}, {Op::fp_cmp, 1}, {Op::branch, 1}, {Op::db_load, 9},
-    {Op::local_load, 6}});
+// Cone, PreparedRay overload (shift of the origin to the cone's middle included; the Ray
+// overload adds cone_ray_setup).  cull: outside the bounding sphere, the usual miss.
+inline constexpr OpCounts cone_cull = make({{Op::fp_add, 17}, {Op::fp_mul, 17},
+    {Op::fp_cmp, 2}, {Op::branch, 2}, {Op::db_load, 9}, {Op::local_load, 7}});
+// miss: inside the bounding sphere, negative discriminant.
+inline constexpr OpCounts cone_miss = make({{Op::fp_add, 43}, {Op::fp_mul, 52},
+    {Op::fp_div, 1}, {Op::fp_cmp, 3}, {Op::branch, 3}, {Op::db_load, 9},
+    {Op::local_load, 7}});
 // hit: both roots positive, before t_max and within the height range.
-inline constexpr OpCounts cone_hit = make({{Op::fp_add, 53}, {Op::fp_mul, 59},
-    {Op::fp_div, 4}, {Op::fp_sqrt, 1}, {Op::fp_cmp, 13}, {Op::branch, 13},
-    {Op::db_load, 9}, {Op::local_load, 7}, {Op::local_store, 1}});
+inline constexpr OpCounts cone_hit = make({{Op::fp_add, 57}, {Op::fp_mul, 66},
+    {Op::fp_div, 3}, {Op::fp_sqrt, 1}, {Op::fp_cmp, 15}, {Op::branch, 15},
+    {Op::db_load, 9}, {Op::local_load, 8}, {Op::local_store, 1}});
+inline constexpr OpCounts cone_ray_setup = sphere_ray_setup;
 
 // Slab test, all three axes with nonzero direction, box hit.
 inline constexpr OpCounts box_hit = make({{Op::fp_add, 6}, {Op::fp_mul, 9},

@@ -31,6 +31,16 @@ inline R abs_r(R x) {
   return x < R(0) ? -x : x;
 }
 
+template <class R>
+inline R min_r(R a, R b) {
+  return b < a ? b : a;
+}
+
+template <class R>
+inline R max_r(R a, R b) {
+  return a < b ? b : a;
+}
+
 // Component k (0, 1, 2) without glm's switch and assert: vec3 is three packed reals.
 template <class R>
 inline const R& comp(const Vec3<R>& v, int k) {

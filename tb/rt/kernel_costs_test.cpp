@@ -92,13 +92,20 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(triangle_costs, R, counted_reals) {
 BOOST_AUTO_TEST_CASE_TEMPLATE(cone_costs, R, counted_reals) {
   const Cone<R> c{v3<R>(0, -1, -5), v3<R>(0, 1, 0), R(2), R(1), R(0.5)};
   const Ray<R> hit{v3<R>(0.1, 0, 0), v3<R>(0, 0.02, -1)};   // in through the side, out the other
-  const Ray<R> miss{v3<R>(3, 0, 0), v3<R>(0, 0.02, -1)};
+  const PreparedRay<R> phit = prepare_ray(hit);
+  const PreparedRay<R> far = prepare_ray(Ray<R>{v3<R>(3, 0, 0), v3<R>(0, 0.02, -1)});
+  const PreparedRay<R> near = prepare_ray(Ray<R>{v3<R>(1.1, 0, 0), v3<R>(0, 0.02, -1)});
   bool r = false;
   R t(0);
   const R big(1e30);
-  check("cone_miss", measure([&] { r = intersect(c, miss, big, t); }), cost::cone_miss);
+  check("cone_cull", measure([&] { r = intersect(c, far, big, t); }), cost::cone_cull);
   BOOST_TEST(!r);
-  check("cone_hit", measure([&] { r = intersect(c, hit, big, t); }), cost::cone_hit);
+  check("cone_miss", measure([&] { r = intersect(c, near, big, t); }), cost::cone_miss);
+  BOOST_TEST(!r);
+  check("cone_hit", measure([&] { r = intersect(c, phit, big, t); }), cost::cone_hit);
+  BOOST_TEST(r);
+  check("cone_hit via Ray", measure([&] { r = intersect(c, hit, big, t); }),
+        cost::cone_hit + cost::cone_ray_setup);
   BOOST_TEST(r);
   const Vec3<R> p = hit.origin + t * hit.direction;
   Vec3<R> n;
