@@ -118,6 +118,7 @@ void render_native_typed(const scene::Scene& scene, const RenderSettings& settin
   PreprocessOptions po;
   if (settings.grid_density > 0) po.grid.density = settings.grid_density;
   if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
+  po.globals = !settings.grid_no_globals;
   const Database<R> db = preprocess<R>(scene, po);
   const auto t1 = clock::now();
   timespec c1{}, c2{};

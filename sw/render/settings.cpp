@@ -67,6 +67,8 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
       ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--grid-max-axis", s.grid_max_axis, "grid cells per axis at most (tuning)")
       ->check(CLI::Range(1, 1024));
+  app.add_flag("--no-globals", s.grid_no_globals,
+               "keep huge primitives in the grid too (tuning; same image)");
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

@@ -34,6 +34,7 @@ struct RenderSettings {
   // Grid tuning (accel::GridOptions); <= 0 keeps the renderer's default.
   double grid_density = 0;    // cells per primitive (Woo)
   int grid_max_axis = 0;      // cells per axis at most
+  bool grid_no_globals = false;  // put every primitive into the grid (database.h)
   // Set by the command line parser so resolve() knows which values were given.
   bool depth_given = false, resolution_given = false, spp_given = false;
 };
