@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <systemc>
 
 #include "link/link_if.h"
@@ -87,11 +89,13 @@ struct chain {
   link::link_end_if* a = nullptr;
   link::link_end_if* b = nullptr;
 
-  chain(const std::string& prefix, int switches, const link::link_params& lp) {
+  chain(const std::string& prefix, int switches, const link::link_params& lp,
+        double hop_delay_bits = 1.75) {
     std::vector<xbar::crossbar*> raw;
     for (int i = 0; i < switches; ++i) {
       xbar::crossbar_params p;
       p.ports = 4;
+      p.hop_delay_bits = hop_delay_bits;
       xs.push_back(std::make_unique<xbar::crossbar>((prefix + "_x" + std::to_string(i)).c_str(), p));
       raw.push_back(xs.back().get());
     }
@@ -513,4 +517,50 @@ BOOST_AUTO_TEST_CASE(load_balancing_transfer) {
               "(%.3f MB/s), connection removed at %.3f ms\n",
               connected.to_seconds() * 1e6, (db.receive_done - connected).to_seconds() * 1e3,
               n / (db.receive_done - connected).to_seconds() / 1e6, removed.to_seconds() * 1e3);
+}
+
+// The hop delay is a crossbar parameter (TN19: 1.6-2 bit times): 2.0 bit times at
+// 10 Mbit/s is 200 ns a switch, so one byte through two switches arrives after
+// 1100 + 400 ns.  Crossbars of one fabric must agree on it.
+BOOST_AUTO_TEST_CASE(hop_delay_parameter) {
+  const link::link_params lp = data_link(link::protocol::os, link::fidelity::message, 10'000'000);
+  chain c("slow", 2, lp, 2.0);
+  transfer t;
+  t.spawn(*c.a, *c.b, 1, sc_core::SC_ZERO_TIME, 1);
+  xbar::crossbar_params p16, p20;
+  p16.ports = p20.ports = 4;
+  p16.hop_delay_bits = 1.6;
+  p20.hop_delay_bits = 2.0;
+  xbar::crossbar x16("x16", p16), x20("x20", p20);
+  BOOST_CHECK_THROW(xbar::fabric("mixed", {&x16, &x20}), std::invalid_argument);
+  sc_core::sc_start();
+  BOOST_CHECK(t.receive_done == sc_time(1500, SC_NS));
+  BOOST_CHECK(t.got == t.sent);
+}
+
+// --vcd/--trace: the connection state of chosen outputs lands in the VCD under the
+// crossbar's hierarchical name, with its changes.
+BOOST_AUTO_TEST_CASE(trace_vcd) {
+  const std::string file = "/tmp/transray_xbar_trace_" + std::to_string(::getpid()) + ".vcd";
+  {
+    trace::vcd_session vcd(file, "xbar.out1*");
+    xbar::crossbar_params p;
+    p.ports = 16;
+    xbar::crossbar x("xbar", p);
+    sc_core::sc_spawn([&] { x.connect(0, 7, 12); });
+    sc_core::sc_start();
+    const auto traced = trace::trace_service::instance().traced_names();
+    BOOST_CHECK_EQUAL(traced.size(), 7u);  // out1, out10 .. out15
+  }
+  std::FILE* f = std::fopen(file.c_str(), "r");
+  BOOST_REQUIRE(f);
+  std::string text;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+  std::fclose(f);
+  std::remove(file.c_str());
+  BOOST_CHECK(text.find("out12") != std::string::npos);
+  BOOST_CHECK(text.find("out2 ") == std::string::npos);  // not selected
+  // out12 goes from -1 to 7 at 3.6 us (binary vectors in the VCD): 3600000 ps.
+  BOOST_CHECK(text.find("#3600000") != std::string::npos);
 }
