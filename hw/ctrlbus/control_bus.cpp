@@ -11,6 +11,7 @@ static const bus_params& checked(const bus_params& p, const char* name) {
   if (p.width_bits == 0) throw std::invalid_argument(n + ": width_bits must be > 0");
   if (p.window < 4 * reg_count) throw std::invalid_argument(n + ": window too small");
   if (p.masters < 1) throw std::invalid_argument(n + ": masters must be >= 1");
+  if (p.arbitration < sc_core::SC_ZERO_TIME) throw std::invalid_argument(n + ": arbitration must be >= 0");
   return p;
 }
 
@@ -33,7 +34,8 @@ void control_bus::before_end_of_elaboration() {
 
 sc_core::sc_time control_bus::transfer_time(unsigned bytes) const {
   const unsigned data_cycles = (8 * bytes + params_.width_bits - 1) / params_.width_bits;
-  return params_.cycle * static_cast<double>(params_.overhead_cycles + data_cycles);
+  return params_.arbitration +
+         params_.cycle * static_cast<double>(params_.overhead_cycles + data_cycles);
 }
 
 void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_time& delay) {
@@ -41,7 +43,9 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   delay = sc_core::SC_ZERO_TIME;
   arbiter_.acquire(id);
   ++stats_.transactions;
-  sc_core::wait(params_.cycle * static_cast<double>(params_.overhead_cycles));
+  const sc_core::sc_time address_phase =
+      params_.arbitration + params_.cycle * static_cast<double>(params_.overhead_cycles);
+  sc_core::wait(address_phase);
   const std::uint64_t a = gp.get_address();
   const std::uint64_t w = a / params_.window;
   if (w >= out.size()) {
@@ -54,8 +58,7 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   sc_core::sc_time target_delay = sc_core::SC_ZERO_TIME;
   out[static_cast<int>(w)]->b_transport(gp, target_delay);
   gp.set_address(a);
-  sc_core::wait(transfer_time(gp.get_data_length()) -
-                params_.cycle * static_cast<double>(params_.overhead_cycles) + target_delay);
+  sc_core::wait(transfer_time(gp.get_data_length()) - address_phase + target_delay);
   arbiter_.release();
 }
 

@@ -3,6 +3,7 @@
 // "each working transputer is connected through a special control bus to a master
 // controller").  A shared bus: one transaction at a time, granted by an arbiter (FIFO or
 // fixed priority by master number), each transaction paying
+//   arbitration                        grant time (fixed, after the grant),
 //   overhead_cycles * cycle            address / turnaround phase, then the target is accessed,
 //   ceil(8 * bytes / width_bits) * cycle   data phase,
 // plus the target's own annotated access time.  Worker w answers at w * window.
@@ -30,6 +31,7 @@ struct bus_params {
   sc_core::sc_time cycle = sc_core::sc_time(200, sc_core::SC_NS);
   unsigned width_bits = 8;
   unsigned overhead_cycles = 2;
+  sc_core::sc_time arbitration = sc_core::SC_ZERO_TIME;  // fixed grant time per transaction
   std::uint64_t window = 0x100;  // bytes of address space per worker
   int masters = 1;               // initiators that may bind to `in`
   xbar::arbitration policy = xbar::arbitration::fifo;
@@ -47,7 +49,8 @@ class control_bus : public sc_core::sc_module {
 
   control_bus(sc_core::sc_module_name name, bus_params params = {});
 
-  // Time one transaction of `bytes` data bytes holds the bus (target time excluded).
+  // Time one transaction of `bytes` data bytes holds the bus (target time excluded):
+  // arbitration + (overhead_cycles + ceil(8 * bytes / width_bits)) * cycle.
   sc_core::sc_time transfer_time(unsigned bytes) const;
   const bus_params& params() const { return params_; }
   const bus_stats& stats() const { return stats_; }

@@ -85,19 +85,29 @@ BOOST_AUTO_TEST_CASE(read_write_timing) {
   BOOST_CHECK_EQUAL(b.workers[2]->stats().commands, 2u);
 }
 
-// A wider, faster bus: 32 bits at 10 MHz, 1 overhead cycle: (1 + 1) * 100 ns.
+// A wider, faster bus: 32 bits at 10 MHz, 1 overhead cycle, 50 ns grant:
+// 50 + (1 + 1) * 100 ns; the worker is accessed after the grant and the address phase.
 BOOST_AUTO_TEST_CASE(timing_parameters) {
   bus_params p;
   p.cycle = sc_time(100, SC_NS);
   p.width_bits = 32;
   p.overhead_cycles = 1;
+  p.arbitration = sc_time(50, SC_NS);
   bench b(1, 1, p);
-  BOOST_CHECK(b.bus.transfer_time(4) == sc_time(200, SC_NS));
+  BOOST_CHECK(b.bus.transfer_time(4) == sc_time(250, SC_NS));
+  sc_time seen;
   spawn([&] {
+    b.masters[0]->send_command(0, {opcode::receive_work, 1, 0});
+    BOOST_CHECK(sc_core::sc_time_stamp() == sc_time(250, SC_NS));
     b.masters[0]->read_load(0);
-    BOOST_CHECK(sc_core::sc_time_stamp() == sc_time(200, SC_NS));
+    BOOST_CHECK(sc_core::sc_time_stamp() == sc_time(500, SC_NS));
+  });
+  spawn([&] {
+    b.workers[0]->take_command();
+    seen = sc_core::sc_time_stamp();
   });
   sc_core::sc_start();
+  BOOST_CHECK(seen == sc_time(150, SC_NS));
 }
 
 // Three masters at once, FIFO: simultaneous requests by master number, later arrivals in
