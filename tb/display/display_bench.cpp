@@ -141,12 +141,13 @@ BOOST_AUTO_TEST_CASE(display_switch_select) {
   BOOST_CHECK_THROW(ds.worker_end(6), std::out_of_range);
   BOOST_CHECK_THROW(ds.display_end(2), std::out_of_range);
   std::uint8_t got3 = 0, got5 = 0;
-  sc_time first_select, second_select;
+  sc_time first_select, second_select, reselect_start;
   sc_core::sc_spawn([&] {
     ds.select(0, 3);
     first_select = now();
     const std::uint8_t q = 42;
     ds.display_end(0).send(&q, 1);
+    reselect_start = now();
     ds.select(0, 5);
     second_select = now();
     const std::uint8_t r = 43;
@@ -162,9 +163,13 @@ BOOST_AUTO_TEST_CASE(display_switch_select) {
   BOOST_CHECK_EQUAL(ds.crossbar().driver_of(2 + 5), 0);
   BOOST_CHECK_EQUAL(ds.crossbar().driver_of(2 + 3), -1);
   BOOST_CHECK(first_select == sc_time(3.6, SC_US));  // one link_pair at 10 Mbit/s + settle
+  // disconnect_pair then link_pair: the second command's first byte waits for the gap
+  // after the first one's last ack (34.5 T), its ack is not delayed by the settle, so
+  // it ends at 34.5 T + 2 * 11.5 T + 11 T + settle = 70.5 T = 7.05 us.
+  BOOST_CHECK(second_select - reselect_start == sc_time(7.05, SC_US));
   std::printf("display select: first %.3f us, re-select (disconnect + connect) %.3f us\n",
               first_select.to_seconds() * 1e6,
-              (second_select - first_select).to_seconds() * 1e6);
+              (second_select - reselect_start).to_seconds() * 1e6);
 }
 
 namespace {
