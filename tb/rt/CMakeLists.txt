@@ -5,3 +5,8 @@ foreach(t sphere triangle cone bounds spawn triangulate kernel_costs)
     target_include_directories(rt_${t}_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
   endif()
 endforeach()
+# Watertightness on the SPD meshes (reads ../shared/scenes/spd through the NFF reader).
+if(TARGET transray_scene)
+  transray_unit_test(NAME rt_spd_mesh_test SOURCES spd_mesh_test.cpp LIBS transray_rt transray_scene)
+  target_include_directories(rt_spd_mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
+endif()
