@@ -88,6 +88,16 @@ inline Vec3<R> offset_ray_origin(const Vec3<R>& p, const Vec3<R>& n, const Spawn
                  detail::offset_component(p.z, u.z, sc.fixed, sc.origin));
 }
 
+// As above for a normal that is already unit length (to a few ULPs), e.g. from
+// sphere_normal, cone_normal or a normalised triangle_normal: saves the sqrt and the
+// division.  (Results can differ from the normalising overload in the last bit of u.)
+template <class R>
+inline Vec3<R> offset_ray_origin_unit(const Vec3<R>& p, const Vec3<R>& u, const SpawnScale<R>& sc) {
+  return Vec3<R>(detail::offset_component(p.x, u.x, sc.fixed, sc.origin),
+                 detail::offset_component(p.y, u.y, sc.fixed, sc.origin),
+                 detail::offset_component(p.z, u.z, sc.fixed, sc.origin));
+}
+
 template <class R>
 inline Vec3<R> offset_ray_origin(const Vec3<R>& p, const Vec3<R>& n) {
   return offset_ray_origin(p, n, default_spawn_scale<R>());

@@ -265,4 +265,8 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(offset_constants, R, reals) {
   const Vec3<R> z = offset_ray_origin(Vec3<R>(0), Vec3<R>(0, 0, 1));
   BOOST_TEST(z.z == d.fixed);
   BOOST_TEST(finite3(offset_ray_origin(Vec3<R>(R(1e30), 0, R(-1e-30)), Vec3<R>(1, 1, 1))));
+  // The unit-normal variant agrees with the normalising one for an exactly unit normal.
+  const Vec3<R> u(R(0.6), R(0), R(-0.8));
+  const Vec3<R> a = offset_ray_origin(p, u, d), b = offset_ray_origin_unit(p, u, d);
+  BOOST_TEST((a.x == b.x && a.y == b.y && a.z == b.z));
 }
