@@ -132,6 +132,7 @@ void Cpu::end_segment() {
   if (!current_) return;
   const std::uint64_t seg = local_ps_ - seg_start_ps_;
   st_.busy_ps += seg;
+  current_->busy_ps += seg;
   (current_->prio == Priority::high ? st_.high_ps : st_.low_ps) += seg;
 }
 
@@ -381,6 +382,16 @@ runtime::ProcessorStats Cpu::stats() const {
     s.link_busy_in_ps[i] = c.busy_in_ps;
   }
   return s;
+}
+
+std::vector<ProcessTime> Cpu::process_times() const {
+  std::vector<ProcessTime> r;
+  for (const auto& p : procs_) {
+    std::uint64_t b = p->busy_ps;
+    if (p.get() == current_) b += local_ps_ - seg_start_ps_;
+    r.push_back({p->name(), p->prio, b, p->wait == Wait::finished});
+  }
+  return r;
 }
 
 std::vector<std::string> Cpu::unfinished() const {

@@ -25,6 +25,7 @@
 
 #include "runtime/runtime.h"
 #include "t800/link_engine.h"
+#include "t800/t800.h"
 #include "t800/t800_params.h"
 
 namespace transray::hw::t800 {
@@ -119,6 +120,7 @@ class Process final : public runtime::Context, public CpuHolder {
   std::uint64_t gen = 0;  // bumped whenever the process becomes ready (stale timers)
   bool queued = false;
   std::uint64_t slice_deadline_ps = 0;  // kept across a pre-emption
+  std::uint64_t busy_ps = 0;            // CPU time of this process (incl. switches into it)
   tlm::tlm_generic_payload trans;       // for link transfers
 };
 
@@ -135,6 +137,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::uint64_t local_time_ps() const { return local_ps_; }
   std::exception_ptr failure() const { return failure_; }
   std::vector<std::string> unfinished() const;
+  std::vector<ProcessTime> process_times() const;
 
   // --- used by Process --------------------------------------------------------------
   // Advance the CPU's time by `cycles` (the whole fast path of charge()).

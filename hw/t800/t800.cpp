@@ -39,5 +39,6 @@ void T800::rethrow_failure() const {
   if (auto e = cpu_->failure()) std::rethrow_exception(e);
 }
 std::vector<std::string> T800::unfinished() const { return cpu_->unfinished(); }
+std::vector<ProcessTime> T800::process_times() const { return cpu_->process_times(); }
 
 }  // namespace transray::hw::t800

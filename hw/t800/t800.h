@@ -28,6 +28,14 @@ namespace transray::hw::t800 {
 class Cpu;
 class LinkEngine;
 
+// CPU time of one firmware process, switches into it included.
+struct ProcessTime {
+  std::string name;
+  runtime::Priority priority;
+  std::uint64_t busy_ps;
+  bool finished;
+};
+
 class T800 : public sc_core::sc_module {
  public:
   T800(sc_core::sc_module_name name, const Params& params = {});
@@ -56,6 +64,8 @@ class T800 : public sc_core::sc_module {
 
   // Names of processes not finished, with what they wait on ("w0.router: in on ...").
   std::vector<std::string> unfinished() const;
+  // CPU time of every process spawned so far, in spawn order.
+  std::vector<ProcessTime> process_times() const;
 
  private:
   Params params_;

@@ -93,6 +93,12 @@ BOOST_AUTO_TEST_CASE(high_preempts_low) {
   BOOST_TEST(st.preemptions == 1u);
   BOOST_TEST(st.high_ps == (P.switch_cycles + P.timer_wait_cycles + P.preempt_cycles + 1000) * cyc);
   BOOST_TEST(st.busy_ps == st.high_ps + st.low_ps);
+  const auto times = w.process_times();
+  BOOST_REQUIRE(times.size() == 2u);
+  BOOST_TEST(times[0].name == "w.l");
+  BOOST_TEST(times[0].busy_ps == st.low_ps);
+  BOOST_TEST(times[1].busy_ps == st.high_ps);
+  BOOST_TEST(times[1].finished);
 }
 
 // High priority is never timesliced: two CPU-bound high processes run one after the
