@@ -109,4 +109,46 @@ inline int link_of(const TransputerPorts& t, Port p) {
   return -1;
 }
 
+// A link between two transputers of the grid: node n (= row * cols + col), transputer t
+// of the node (index into node_ports: 0 the worker), link l.
+struct GridLink {
+  int node_a, t_a, link_a;
+  int node_b, t_b, link_b;
+};
+
+// Every link of the ray network: worker <-> routers, row <-> column router, the rings.
+inline std::vector<GridLink> grid_links(int rows, int cols, int routers) {
+  const std::vector<TransputerPorts> ports = node_ports(rows, cols, routers);
+  std::vector<GridLink> out;
+  auto find = [&](Port p, int& t, int& l) {
+    for (std::size_t i = 0; i < ports.size(); ++i) {
+      const int k = link_of(ports[i], p);
+      if (k >= 0) {
+        t = static_cast<int>(i);
+        l = k;
+        return true;
+      }
+    }
+    return false;
+  };
+  const int nodes = rows * cols;
+  for (int n = 0; n < nodes; ++n) {
+    const int r = n / cols, c = n % cols;
+    // worker <-> routers, and the X -> Y turn
+    for (std::size_t t = 1; t < ports.size(); ++t) {
+      const Port wp = (ports[t].role == Role::column_router) ? Port::router_y : Port::router_x;
+      out.push_back({n, 0, link_of(ports[0], wp), n, static_cast<int>(t), link_of(ports[t], Port::worker)});
+    }
+    if (routers >= 2) out.push_back({n, 1, link_of(ports[1], Port::cross), n, 2, link_of(ports[2], Port::cross)});
+    int t, l, t2, l2;
+    if (cols == 2 && c == 0 && find(Port::east, t, l)) out.push_back({n, t, l, r * cols + 1, t, l});
+    if (cols >= 3 && find(Port::east, t, l) && find(Port::west, t2, l2))
+      out.push_back({n, t, l, r * cols + (c + 1) % cols, t2, l2});
+    if (rows == 2 && r == 0 && find(Port::south, t, l)) out.push_back({n, t, l, cols + c, t, l});
+    if (rows >= 3 && find(Port::south, t, l) && find(Port::north, t2, l2))
+      out.push_back({n, t, l, ((r + 1) % rows) * cols + c, t2, l2});
+  }
+  return out;
+}
+
 }  // namespace transray::fw

@@ -1,0 +1,124 @@
+#include "firmware/deploy.h"
+
+#include <string>
+
+#include "firmware/wiring.h"
+
+namespace transray::fw {
+
+template <class R>
+void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, MachineRun& run) {
+  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers);
+  const int nodes = p.rows * p.cols;
+  run.workers.assign(static_cast<std::size_t>(nodes), WorkerStats{});
+  run.switches.assign(static_cast<std::size_t>(nodes),
+                      std::vector<SwitchStats>(std::max<std::size_t>(1, ports.size() - 1)));
+  for (int n = 0; n < nodes; ++n) {
+    const std::vector<runtime::Processor*>& procs = d.node[static_cast<std::size_t>(n)];
+    const NodeAddress at{p.rows, p.cols, n / p.cols, n % p.cols};
+    WorkerSpec ws;
+    ws.name = "w" + std::to_string(n);
+    ws.id = n;
+    ws.at = at;
+    ws.routers = p.routers;
+    runtime::Processor& wp = *procs[0];
+    for (std::size_t l = 0; l < ports[0].links.size(); ++l) {
+      const Port k = ports[0].links[l];
+      if (k == Port::lbu_switch) continue;
+      if (k == Port::display_switch) {
+        if (d.display) {
+          ws.display_in = &wp.link_in(static_cast<int>(l));
+          ws.display_out = &wp.link_out(static_cast<int>(l));
+        }
+        continue;
+      }
+      ws.net.push_back({k, &wp.link_out(static_cast<int>(l)), &wp.link_in(static_cast<int>(l))});
+    }
+    ws.control = d.registers.empty() ? nullptr : d.registers[static_cast<std::size_t>(n)];
+    ws.eye_threshold = p.eye_threshold;
+    ws.poll_seconds = p.worker_poll_seconds;
+    ws.buffers_per_class = p.buffers_per_class;
+    ws.chunk_slots = p.chunk_slots;
+    start_worker<R>(wp, ws, setup, &run.workers[static_cast<std::size_t>(n)],
+                    p.routers == 0 ? &run.switches[static_cast<std::size_t>(n)][0] : nullptr);
+    for (std::size_t t = 1; t < ports.size(); ++t) {
+      SwitchSpec ss;
+      ss.name = std::string(role_name(ports[t].role)) == "row router" ? "rx" : (ports[t].role == Role::column_router ? "ry" : "r");
+      ss.role = ports[t].role;
+      ss.at = at;
+      ss.buffers_per_class = p.buffers_per_class;
+      runtime::Processor& rp = *procs[t];
+      for (std::size_t l = 0; l < ports[t].links.size(); ++l)
+        ss.ports.push_back({ports[t].links[l], &rp.link_out(static_cast<int>(l)), &rp.link_in(static_cast<int>(l))});
+      start_router(rp, ss, &run.switches[static_cast<std::size_t>(n)][t - 1]);
+    }
+  }
+  if (d.master && d.bus) {
+    MasterSpec ms;
+    ms.bus = d.bus;
+    ms.strategy = setup.strategy;
+    ms.poll_seconds = p.master_poll_seconds;
+    ms.slot_count = setup.layout.slot_count();
+    ms.chunk_slots = p.chunk_slots;
+    ms.chunks_ahead = p.chunks_ahead;
+    start_master(*d.master, ms, &run.master);
+  }
+  if (d.display) {
+    DisplaySpec ds;
+    ds.config_out = &d.display->link_out(d.display_config_link);
+    ds.data_out = &d.display->link_out(d.display_data_link);
+    ds.data_in = &d.display->link_in(d.display_data_link);
+    ds.display_port = d.display_port;
+    ds.worker_port = d.worker_display_port;
+    ds.slot_count = setup.layout.slot_count();
+    ds.poll_seconds = p.display_poll_seconds;
+    start_display(*d.display, ds, &run.display);
+  }
+}
+
+render::Film collect_film(const render::FilmLayout& layout, const MachineRun& run) {
+  render::Film film(layout);
+  for (const WorkerStats& w : run.workers)
+    for (const SlotValue& v : w.finished) film.add(v.slot, v.rgb);
+  return film;
+}
+
+render::RayStats total_rays(const MachineRun& run) {
+  render::RayStats t;
+  for (const WorkerStats& w : run.workers) t += w.rays;
+  return t;
+}
+
+template <class R>
+NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& p) {
+  NativeRunOutput out;
+  runtime::NativeMachine m;
+  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers);
+  const int nodes = p.rows * p.cols;
+  runtime::NativeProcessorConfig pc;
+  pc.external_bytes = p.external_bytes;
+  Deployment d;
+  d.node.resize(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n)
+    for (std::size_t t = 0; t < ports.size(); ++t)
+      d.node[static_cast<std::size_t>(n)].push_back(
+          &m.add_processor((t == 0 ? "w" : t == 1 ? "rx" : "ry") + std::to_string(n), pc));
+  for (const GridLink& g : grid_links(p.rows, p.cols, p.routers))
+    m.connect(*d.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)], g.link_a,
+              *d.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)], g.link_b);
+  d.master = &m.add_processor("master", pc);
+  NativeControl ctl(nodes);
+  d.bus = &ctl;
+  for (int n = 0; n < nodes; ++n) d.registers.push_back(&ctl.worker(n));
+  deploy(setup, p, d, out.run);
+  out.result = m.run();
+  out.film = collect_film(setup.layout, out.run);
+  return out;
+}
+
+template void deploy(const SceneSetup<float>&, const MachineParams&, Deployment&, MachineRun&);
+template void deploy(const SceneSetup<double>&, const MachineParams&, Deployment&, MachineRun&);
+template NativeRunOutput run_native(const SceneSetup<float>&, const MachineParams&);
+template NativeRunOutput run_native(const SceneSetup<double>&, const MachineParams&);
+
+}  // namespace transray::fw

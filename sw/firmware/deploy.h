@@ -1,0 +1,73 @@
+#pragma once
+// Loads the firmware onto a machine's processors (native or T800 model): one worker
+// program per node, the router program on each router transputer, the master, and the
+// display if there is one.  The caller has made the processors and wired their links
+// by wiring.h (node_ports / grid_links); this spawns the processes.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "firmware/control.h"
+#include "firmware/programs.h"
+#include "firmware/setup.h"
+#include "render/film.h"
+#include "runtime/native_machine.h"
+
+namespace transray::fw {
+
+struct MachineParams {
+  int rows = 1, cols = 1, routers = 2;
+  int buffers_per_class = 4;
+  int eye_threshold = 4;
+  double worker_poll_seconds = 50e-6;
+  double master_poll_seconds = 2e-3;
+  std::uint32_t chunk_slots = 16;
+  int chunks_ahead = 2;
+  double display_poll_seconds = 5e-3;
+  std::uint64_t external_bytes = 8u << 20;  // native runs: each processor's memory
+};
+
+struct Deployment {
+  std::vector<std::vector<runtime::Processor*>> node;  // [node][transputer], node_ports order
+  runtime::Processor* master = nullptr;
+  ControlBus* bus = nullptr;
+  std::vector<ControlRegisters*> registers;            // per worker
+  // Display (optional): its processor, its config / data link indices, its switch port
+  // and every worker's switch port.
+  runtime::Processor* display = nullptr;
+  int display_config_link = -1, display_data_link = -1;
+  int display_port = 0;
+  std::vector<int> worker_display_port;
+};
+
+struct MachineRun {
+  std::vector<WorkerStats> workers;
+  std::vector<std::vector<SwitchStats>> switches;  // [node][router]; routers == 0: [node][0] local
+  MasterStats master;
+  DisplayStats display;
+};
+
+template <class R>
+void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, MachineRun& run);
+
+// Film from the workers' finished slots (host side; the display has its own copy).
+render::Film collect_film(const render::FilmLayout& layout, const MachineRun& run);
+render::RayStats total_rays(const MachineRun& run);
+
+// The firmware on the native runtime (no SystemC): the reference run of the machine's
+// algorithm, and what the firmware tests use.  No display (the native machine has no
+// switches); the film comes from the workers.
+struct NativeRunOutput {
+  MachineRun run;
+  render::Film film{render::FilmLayout{}};
+  runtime::NativeRunResult result;
+};
+template <class R>
+NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& p);
+
+extern template void deploy(const SceneSetup<float>&, const MachineParams&, Deployment&, MachineRun&);
+extern template void deploy(const SceneSetup<double>&, const MachineParams&, Deployment&, MachineRun&);
+extern template NativeRunOutput run_native(const SceneSetup<float>&, const MachineParams&);
+extern template NativeRunOutput run_native(const SceneSetup<double>&, const MachineParams&);
+
+}  // namespace transray::fw

@@ -1,0 +1,166 @@
+#include "firmware/programs.h"
+
+#include <algorithm>
+
+#include "firmware/worker_impl.h"
+
+namespace transray::fw {
+
+namespace {
+template <class R, bool S, bool H, bool Rf, bool Rr>
+void start_with(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup,
+                WorkerStats* stats, SwitchStats* sw) {
+  using Fx = render::Effects<S, H, Rf, Rr>;
+  if (setup.strategy == Strategy::farm)
+    detail::start_farm<R, Fx>(proc, spec, setup, stats);
+  else
+    detail::start_distributed<R, Fx>(proc, spec, setup, stats, sw);
+}
+
+runtime::Ticks ticks(runtime::Context& ctx, double seconds) {
+  return std::max<runtime::Ticks>(
+      1, static_cast<runtime::Ticks>(seconds * static_cast<double>(runtime::ticks_per_second(ctx.priority()))));
+}
+}  // namespace
+
+template <class R>
+void start_worker(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup,
+                  WorkerStats* stats, SwitchStats* local_switch_stats) {
+  switch (setup.fx_key) {
+#define TRANSRAY_FW_CASE(k)                                                                        \
+  case k:                                                                                          \
+    start_with<R, ((k) & 8) != 0, ((k) & 4) != 0, ((k) & 2) != 0, ((k) & 1) != 0>(proc, spec, setup, \
+                                                                                  stats,            \
+                                                                                  local_switch_stats); \
+    break;
+    TRANSRAY_FW_CASE(0) TRANSRAY_FW_CASE(1) TRANSRAY_FW_CASE(2) TRANSRAY_FW_CASE(3)
+    TRANSRAY_FW_CASE(8) TRANSRAY_FW_CASE(9) TRANSRAY_FW_CASE(10) TRANSRAY_FW_CASE(11)
+    TRANSRAY_FW_CASE(12) TRANSRAY_FW_CASE(13) TRANSRAY_FW_CASE(14) TRANSRAY_FW_CASE(15)
+#undef TRANSRAY_FW_CASE
+    default:
+      throw runtime::RuntimeError("start_worker: impossible effects key " + std::to_string(setup.fx_key));
+  }
+}
+
+template void start_worker(runtime::Processor&, const WorkerSpec&, const SceneSetup<float>&, WorkerStats*,
+                           SwitchStats*);
+template void start_worker(runtime::Processor&, const WorkerSpec&, const SceneSetup<double>&, WorkerStats*,
+                           SwitchStats*);
+
+void start_router(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats) {
+  start_switch(proc, spec, stats);
+}
+
+// ---- master -----------------------------------------------------------------------------
+
+namespace {
+
+void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st) {
+  ControlBus& bus = *spec.bus;
+  const runtime::Ticks period = ticks(ctx, spec.poll_seconds);
+  for (;;) {
+    bool all = true;
+    for (int w = 0; w < bus.workers(); ++w)
+      if (!load::complete(bus.read_load(ctx, w))) all = false;
+    ++st->sweeps;
+    if (all) break;
+    ctx.wait_until(ctx.timer() + period);
+  }
+  // Every slot's credit is back: no ray is left anywhere (credit.h).
+  st->end_ps = ctx.now_ps();
+  for (int w = 0; w < bus.workers(); ++w) bus.write_command(ctx, w, cmd::end());
+  st->finished = true;
+}
+
+void farm_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st) {
+  ControlBus& bus = *spec.bus;
+  const int n = bus.workers();
+  const std::uint32_t chunk = std::max<std::uint32_t>(1, spec.chunk_slots);
+  const std::uint32_t chunks = (spec.slot_count + chunk - 1) / chunk;
+  std::uint32_t next = 0;
+  std::vector<std::uint64_t> assigned(static_cast<std::size_t>(n), 0), done(static_cast<std::size_t>(n), 0);
+  std::vector<std::uint32_t> last(static_cast<std::size_t>(n), 0);
+  const runtime::Ticks period = ticks(ctx, spec.poll_seconds);
+  for (;;) {
+    bool idle = true;
+    for (int w = 0; w < n; ++w) {
+      const std::size_t i = static_cast<std::size_t>(w);
+      const std::uint32_t l = bus.read_load(ctx, w) & 0xFFFFu;
+      done[i] += (l - last[i]) & 0xFFFFu;
+      last[i] = l;
+      while (assigned[i] - done[i] < static_cast<std::uint64_t>(spec.chunks_ahead) && next < chunks) {
+        bus.write_command(ctx, w, cmd::chunk(next++));
+        ++assigned[i];
+        ++st->chunks_assigned;
+      }
+      if (assigned[i] != done[i]) idle = false;
+    }
+    ++st->sweeps;
+    if (next == chunks && idle) break;
+    ctx.wait_until(ctx.timer() + period);
+  }
+  st->end_ps = ctx.now_ps();
+  for (int w = 0; w < n; ++w) bus.write_command(ctx, w, cmd::end());
+  st->finished = true;
+}
+
+}  // namespace
+
+void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats* stats) {
+  proc.spawn(runtime::Priority::high, spec.name + ".lbu", [spec, stats](runtime::Context& ctx) {
+    if (spec.strategy == Strategy::farm)
+      farm_master(ctx, spec, stats);
+    else
+      distributed_master(ctx, spec, stats);
+  });
+}
+
+// ---- display ----------------------------------------------------------------------------
+
+void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplayStats* stats) {
+  proc.spawn(runtime::Priority::high, spec.name + ".poll", [spec, stats](runtime::Context& ctx) {
+    stats->frame.assign(spec.slot_count, {});
+    std::vector<char> seen(spec.slot_count, 0);
+    std::vector<SlotValue> buf(spec.max_per_poll);
+    const runtime::Ticks pause = ticks(ctx, spec.poll_seconds);
+    const int n = static_cast<int>(spec.worker_port.size());
+    auto program = [&](std::uint8_t op, int a, int b) {
+      const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)};
+      ctx.out(*spec.config_out, bytes, 3);
+    };
+    while (stats->slots_received < spec.slot_count) {
+      std::uint64_t got_this_sweep = 0;
+      for (int w = 0; w < n && stats->slots_received < spec.slot_count; ++w) {
+        program(1, spec.display_port, spec.worker_port[static_cast<std::size_t>(w)]);  // link pair
+        for (;;) {
+          const std::uint32_t max = spec.max_per_poll;
+          ctx.out(*spec.data_out, max);
+          std::uint32_t count;
+          ctx.in(*spec.data_in, count);
+          ++stats->polls;
+          if (count > max) throw runtime::RuntimeError(ctx.name() + ": worker sent too many slots");
+          if (count) ctx.in(*spec.data_in, buf.data(), count * sizeof(SlotValue));
+          stats->bytes += 8 + count * sizeof(SlotValue);
+          for (std::uint32_t i = 0; i < count; ++i) {
+            const SlotValue& v = buf[i];
+            if (v.slot >= spec.slot_count || seen[v.slot])
+              throw runtime::RuntimeError(ctx.name() + ": bad or repeated slot " + std::to_string(v.slot));
+            seen[v.slot] = 1;
+            stats->frame[v.slot] = v.rgb;
+            ++stats->slots_received;
+          }
+          got_this_sweep += count;
+          ctx.charge_cycles(20 + 10 * static_cast<std::uint64_t>(count));
+          if (count < max) break;
+        }
+        program(6, spec.display_port, spec.worker_port[static_cast<std::size_t>(w)]);  // disconnect pair
+      }
+      ++stats->sweeps;
+      if (got_this_sweep == 0 && stats->slots_received < spec.slot_count) ctx.wait_until(ctx.timer() + pause);
+    }
+    stats->end_ps = ctx.now_ps();
+    stats->finished = true;
+  });
+}
+
+}  // namespace transray::fw

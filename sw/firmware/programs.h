@@ -1,0 +1,115 @@
+#pragma once
+// The firmware programs (docs/machine.md): start_* spawn a program's processes on a
+// runtime::Processor (native or T800 model).  Everything a program shares with the host
+// is read-only set-up (SceneSetup) and the live statistics it writes (the platform reads
+// them for the stats JSON and the image; the display program's frame buffer is the
+// machine's own copy of the image).
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "firmware/control.h"
+#include "firmware/setup.h"
+#include "firmware/switch.h"
+#include "render/film.h"
+#include "render/stats.h"
+#include "runtime/runtime.h"
+
+namespace transray::fw {
+
+// A finished slot as the display receives it.
+struct SlotValue {
+  std::uint32_t slot = 0;
+  std::uint32_t pad = 0;
+  render::FixedRgb rgb;
+};
+
+struct WorkerStats {
+  render::RayStats rays;               // this worker's share of the kernel's counters
+  std::uint64_t rays_processed = 0;    // kernel steps: process() calls and eye launches
+  std::uint64_t eye_launched = 0;
+  std::uint64_t forwarded = 0;         // rays handed to another worker
+  std::uint64_t frames_sent = 0, frames_received = 0;  // ray and report frames on the network
+  std::uint64_t reports_sent = 0, reports_applied = 0;
+  std::uint64_t spawned = 0, terminated = 0;  // conservation: rays launched / rays finished
+  std::uint64_t max_queue = 0;         // work queue high-water mark (rays)
+  std::uint64_t db_bytes = 0;
+  std::uint64_t kernel_cycles_estimate = 0;
+  std::uint64_t chunks = 0;            // farm: chunks rendered
+  std::uint64_t owned_slots = 0, finished_slots = 0;
+  std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
+  bool ended = false;
+};
+
+struct WorkerSpec {
+  std::string name = "w";
+  int id = 0;
+  NodeAddress at;
+  int routers = 2;
+  // Network ports: routers > 0: the links to the worker's routers (Port::router_x /
+  // router_y); routers == 0: the worker's own ring links (east/west/south/north), and
+  // a local switch is run on the worker.
+  std::vector<SwitchPort> net;
+  runtime::Channel* display_in = nullptr;   // display switch link (may be null)
+  runtime::Channel* display_out = nullptr;
+  ControlRegisters* control = nullptr;
+  int eye_threshold = 4;
+  double poll_seconds = 50e-6;
+  int buffers_per_class = 4;
+  std::uint32_t chunk_slots = 16;  // farm: slots per chunk (as the master's)
+};
+
+template <class R>
+void start_worker(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup,
+                  WorkerStats* stats, SwitchStats* local_switch_stats = nullptr);
+
+// Router transputer: the switch program with its ports (routing.h).
+void start_router(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats);
+
+struct MasterSpec {
+  std::string name = "master";
+  ControlBus* bus = nullptr;
+  Strategy strategy = Strategy::distributed;
+  double poll_seconds = 2e-3;
+  // Farm: chunks of `chunk_slots` consecutive slots, handed out on demand.
+  std::uint32_t slot_count = 0;
+  std::uint32_t chunk_slots = 16;
+  int chunks_ahead = 2;  // chunks a worker may hold before finishing one
+};
+
+struct MasterStats {
+  std::uint64_t sweeps = 0;
+  std::uint64_t chunks_assigned = 0;
+  std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
+  bool finished = false;
+};
+
+void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats* stats);
+
+// Display transputer: polls the workers in turn over the display switch for finished
+// slots and keeps them in its frame buffer until every slot has arrived.  The switch is
+// programmed with C004 link-pair commands ([1, a, b]) on `config_out`; the display's data
+// link is switch port `display_port`, worker w's display link is port `worker_port[w]`.
+struct DisplaySpec {
+  std::string name = "display";
+  runtime::Channel* config_out = nullptr;
+  runtime::Channel* data_out = nullptr;
+  runtime::Channel* data_in = nullptr;
+  int display_port = 0;
+  std::vector<int> worker_port;
+  std::uint32_t slot_count = 0;
+  std::uint32_t max_per_poll = 256;  // slots a worker returns per request
+  double poll_seconds = 5e-3;        // pause after a sweep that brought nothing
+};
+
+struct DisplayStats {
+  std::vector<render::FixedRgb> frame;  // the frame buffer, by slot
+  std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
+  std::uint64_t end_ps = 0;
+  bool finished = false;
+};
+
+void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplayStats* stats);
+
+}  // namespace transray::fw

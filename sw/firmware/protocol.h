@@ -1,0 +1,70 @@
+#pragma once
+// Frames on the ray network (docs/machine.md "Protocol").  Every transfer on a network
+// link is a FrameHeader, then `bytes` bytes of body if bytes > 0 (two occam outputs, so
+// the receiver learns the body size before it inputs it).  Between processes of one
+// transputer a whole Frame travels in one soft-channel transfer.
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#include "render/film.h"
+#include "render/kernel.h"
+
+namespace transray::fw {
+
+enum class FrameType : std::uint8_t {
+  ray = 1,     // a ray message going to the worker that holds its next sub-region
+  report = 2,  // a terminated ray's contribution and returned credit, to the slot's owner
+  credit = 3,  // flow control: `credits` buffers of class `cls` freed downstream
+};
+
+struct FrameHeader {
+  FrameType type = FrameType::credit;
+  std::uint8_t cls = 0;      // dateline class of the hop the frame is on (0 or 1)
+  std::uint8_t dim = 0;      // 0: X ring (row), 1: Y ring (column), of that hop
+  std::uint8_t credits = 0;  // credit frames: buffers returned
+  std::uint16_t dest = 0;    // destination worker
+  std::uint16_t bytes = 0;   // body bytes that follow
+};
+static_assert(sizeof(FrameHeader) == 8, "8-byte header on the wire");
+
+// A ray in flight: the kernel's message plus the termination bookkeeping.
+template <class R>
+struct RayBody {
+  render::RayMessage<R> msg;
+  std::uint16_t owner = 0;      // worker owning msg.slot (where reports go)
+  std::uint8_t credit_exp = 0;  // this ray carries credit 2^-credit_exp of one eye ray
+};
+
+// What a terminated ray (or a ray tree's leaves) returns to the slot's owner.
+struct ReportBody {
+  render::FixedRgb rgb;         // sum of the fixed-point contributions
+  std::uint32_t slot = 0;
+  std::uint16_t credit_m = 0;   // credit returned: credit_m * 2^-credit_exp
+  std::uint8_t credit_exp = 0;
+};
+
+constexpr std::size_t max_body = 160;
+static_assert(sizeof(RayBody<double>) <= max_body, "ray body fits a frame");
+static_assert(sizeof(ReportBody) <= max_body, "report body fits a frame");
+
+struct Frame {
+  FrameHeader h;
+  alignas(8) std::uint8_t body[max_body];
+
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>, "plain bytes");
+    std::memcpy(body, &v, sizeof(T));
+    h.bytes = static_cast<std::uint16_t>(sizeof(T));
+  }
+  template <class T>
+  T get() const {
+    T v;
+    std::memcpy(&v, body, sizeof(T));
+    return v;
+  }
+  std::size_t wire_bytes() const { return sizeof(FrameHeader) + h.bytes; }
+};
+
+}  // namespace transray::fw

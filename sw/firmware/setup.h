@@ -1,0 +1,80 @@
+#pragma once
+// What every transputer is loaded with before the frame starts (docs/machine.md "Frame
+// set-up"): the camera and film layout, the kernel parameters, and per worker either its
+// restricted database (distributed: only the primitives of its regions, with the cell
+// index of its own sub-regions; primitive order kept, so intersection order and every
+// tie are the native renderer's) or a copy of the whole database (farm).  Built on the
+// host from the same preprocess() the native renderer runs.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "accel/region_map.h"
+#include "render/camera.h"
+#include "render/database.h"
+#include "render/film.h"
+#include "render/kernel.h"
+#include "render/settings.h"
+#include "scene/effects.h"
+
+namespace transray::fw {
+
+enum class Strategy { distributed, farm };
+
+template <class R>
+struct SceneSetup {
+  Strategy strategy = Strategy::distributed;
+  std::shared_ptr<const render::Database<R>> full;  // the whole database (native preprocess)
+  render::CameraFrame camera;
+  render::FilmLayout layout;
+  render::KernelParams kernel;
+  std::uint64_t seed = 0;
+  std::uint32_t samples = 1;    // eye rays per slot
+  int fx_key = 0;               // effects instantiation (shadows 8, highlights 4, reflect 2, refract 1)
+  int rows = 1, cols = 1;
+  // Distributed only.
+  std::shared_ptr<const accel::RegionMap> regions;
+  std::vector<render::Database<R>> slices;              // per worker: restricted database
+  std::vector<std::vector<std::uint32_t>> owned_slots;  // per worker: slots it launches and collects
+  std::vector<std::uint16_t> slot_owner;                // per slot
+  // Modelled memory of each worker's database (bytes), for allocation and refusal.
+  std::vector<std::uint64_t> db_bytes;
+
+  int workers() const { return rows * cols; }
+};
+
+struct SetupOptions {
+  accel::RegionOptions regions;
+};
+
+// Preprocesses `scene` exactly as render_native does for `settings` (resolved) and
+// prepares every worker.
+template <class R>
+SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings& settings,
+                         Strategy strategy, int rows, int cols, const SetupOptions& options = {});
+
+// The preprocessing options render_native uses for `settings`.
+render::PreprocessOptions preprocess_options(const render::RenderSettings& settings);
+
+// Worker `w`'s restricted database: the primitives of its regions and the global ones
+// (replicated everywhere), the cell index of its own sub-regions only (other cells
+// empty).  Primitive numbers stay global (a ray message names the global primitive it
+// hit at launch); the slots of primitives the worker does not hold are poisoned (all
+// bits set: NaN), so touching one could never produce the native image.
+template <class R>
+render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w);
+
+// Bytes a database occupies in a worker's memory: primitives, materials, lights and the
+// cell index of the cells it holds.
+template <class R>
+std::uint64_t database_bytes(const render::Database<R>& db);
+
+// The key of trace_dispatch (render/native_trace_impl.h): which kernel instantiation.
+int effects_key(const scene::Effects& e, bool has_lights);
+
+extern template SceneSetup<float> make_setup(const scene::Scene&, const render::RenderSettings&, Strategy,
+                                             int, int, const SetupOptions&);
+extern template SceneSetup<double> make_setup(const scene::Scene&, const render::RenderSettings&, Strategy,
+                                              int, int, const SetupOptions&);
+
+}  // namespace transray::fw

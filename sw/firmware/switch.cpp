@@ -1,0 +1,150 @@
+#include "firmware/switch.h"
+
+#include <algorithm>
+#include <deque>
+#include <memory>
+
+namespace transray::fw {
+
+void link_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_owner) {
+  Frame f;
+  for (;;) {
+    ctx.in(link, &f.h, sizeof f.h);
+    if (f.h.bytes > max_body) throw runtime::RuntimeError(ctx.name() + ": frame body too long");
+    if (f.h.bytes) ctx.in(link, f.body, f.h.bytes);
+    ctx.out(to_owner, f);
+  }
+}
+
+void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
+                         runtime::Channel& give) {
+  Frame f;
+  const std::uint8_t want = 1;
+  for (;;) {
+    ctx.out(request, want);
+    ctx.in(give, f);
+    ctx.out(link, &f.h, sizeof f.h);
+    if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
+  }
+}
+
+namespace {
+
+struct Held {
+  Frame f;
+  std::uint8_t in_port, in_cls;
+};
+
+struct SwitchState {
+  SwitchSpec spec;
+  SwitchStats* stats;
+  std::vector<runtime::Channel*> from_in, req, give;
+  std::vector<std::deque<Held>> q[2];   // per class, per output port
+  std::vector<int> credit[2];           // credits held for the receiver's class buffers
+  std::vector<int> owed[2];             // credits to return upstream, per input port
+  std::vector<int> port_of_kind;        // Port -> index
+  std::uint64_t queued = 0;
+};
+
+void switch_process(runtime::Context& ctx, SwitchState& s) {
+  const std::size_t n = s.spec.ports.size();
+  std::vector<runtime::Guard> g(2 * n);
+  for (;;) {
+    for (std::size_t i = 0; i < n; ++i) {
+      g[i] = runtime::Guard::input(*s.from_in[i]);
+      const bool ready = s.owed[0][i] > 0 || s.owed[1][i] > 0 ||
+                         (!s.q[1][i].empty() && s.credit[1][i] > 0) ||
+                         (!s.q[0][i].empty() && s.credit[0][i] > 0);
+      g[n + i] = runtime::Guard::input(*s.req[i], ready);
+    }
+    const std::size_t k = ctx.alt(g.data(), g.size());
+    if (k < n) {
+      Frame f;
+      ctx.in(*s.from_in[k], f);
+      if (f.h.type == FrameType::credit) {
+        s.credit[f.h.cls & 1][k] += f.h.credits;
+        continue;
+      }
+      const bool injected = s.spec.ports[k].kind == Port::worker;
+      const Hop hop = route(s.spec.role, s.spec.at, f.h.dest, f.h.cls, f.h.dim, injected);
+      const int out = s.port_of_kind[static_cast<int>(hop.port)];
+      if (out < 0) throw runtime::RuntimeError(ctx.name() + ": no port " + port_name(hop.port));
+      Held h{f, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(f.h.cls & 1)};
+      h.f.h.cls = hop.cls;
+      h.f.h.dim = hop.dim;
+      s.q[hop.cls][static_cast<std::size_t>(out)].push_back(h);
+      ++s.queued;
+      if (s.stats) {
+        ++s.stats->frames_routed;
+        s.stats->max_queued = std::max(s.stats->max_queued, s.queued);
+      }
+      ctx.charge_cycles(s.spec.route_cycles);
+    } else {
+      const std::size_t j = k - n;
+      std::uint8_t want;
+      ctx.in(*s.req[j], want);
+      Frame f;
+      if (s.owed[0][j] > 0 || s.owed[1][j] > 0) {
+        const int c = s.owed[1][j] > 0 ? 1 : 0;
+        f.h = FrameHeader{};
+        f.h.type = FrameType::credit;
+        f.h.cls = static_cast<std::uint8_t>(c);
+        f.h.credits = static_cast<std::uint8_t>(std::min(s.owed[c][j], 255));
+        s.owed[c][j] -= f.h.credits;
+        if (s.stats) ++s.stats->credit_frames;
+      } else {
+        const int c = (!s.q[1][j].empty() && s.credit[1][j] > 0) ? 1 : 0;
+        Held h = s.q[c][j].front();
+        s.q[c][j].pop_front();
+        --s.queued;
+        --s.credit[c][j];
+        ++s.owed[h.in_cls][h.in_port];
+        f = h.f;
+      }
+      if (s.stats) {
+        ++s.stats->port_frames_out[j];
+        s.stats->port_bytes_out[j] += f.wire_bytes();
+      }
+      ctx.out(*s.give[j], f);
+    }
+  }
+}
+
+}  // namespace
+
+void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats) {
+  auto s = std::make_shared<SwitchState>();
+  s->spec = spec;
+  s->stats = stats;
+  const std::size_t n = spec.ports.size();
+  s->port_of_kind.assign(16, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    s->port_of_kind[static_cast<int>(spec.ports[i].kind)] = static_cast<int>(i);
+    s->from_in.push_back(&proc.make_channel(spec.name + ".from." + port_name(spec.ports[i].kind)));
+    s->req.push_back(&proc.make_channel(spec.name + ".req." + port_name(spec.ports[i].kind)));
+    s->give.push_back(&proc.make_channel(spec.name + ".give." + port_name(spec.ports[i].kind)));
+  }
+  for (int c = 0; c < 2; ++c) {
+    s->q[c].resize(n);
+    s->credit[c].assign(n, spec.buffers_per_class);
+    s->owed[c].assign(n, 0);
+  }
+  if (stats) {
+    stats->port_frames_out.assign(n, 0);
+    stats->port_bytes_out.assign(n, 0);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const SwitchPort p = spec.ports[i];
+    runtime::Channel* from = s->from_in[i];
+    runtime::Channel* req = s->req[i];
+    runtime::Channel* give = s->give[i];
+    proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from); });
+    proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give); });
+  }
+  proc.spawn(runtime::Priority::high, spec.name + ".switch",
+             [s](runtime::Context& ctx) { switch_process(ctx, *s); });
+}
+
+}  // namespace transray::fw

@@ -1,0 +1,52 @@
+#pragma once
+// The router program (docs/machine.md "Routers"): a credit-flow-controlled switch for ray
+// network frames, run on each router transputer (and on the worker itself when a node
+// has no router).  Processes, all at high priority so routing never waits for rays
+// being traced:
+//   in.<port>   inputs a frame from its link and hands it to the switch;
+//   out.<port>  asks the switch for the next frame for its link and outputs it;
+//   switch      routes frames (routing.h), queues them per output and class, holds
+//               the credits of every downstream buffer class and returns credits
+//               upstream as buffers free.
+// An output only sends a class-c frame while it holds a class-c credit of the
+// receiver, so every input buffer class is bounded by `buffers_per_class`.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "firmware/routing.h"
+#include "runtime/runtime.h"
+
+namespace transray::fw {
+
+struct SwitchPort {
+  Port kind;
+  runtime::Channel* out = nullptr;  // to the neighbour (hard link or soft channel)
+  runtime::Channel* in = nullptr;   // from the neighbour
+};
+
+struct SwitchStats {
+  std::uint64_t frames_routed = 0;
+  std::uint64_t credit_frames = 0;
+  std::uint64_t max_queued = 0;
+  std::vector<std::uint64_t> port_frames_out, port_bytes_out;
+};
+
+struct SwitchSpec {
+  std::string name;   // process name prefix
+  Role role = Role::router;
+  NodeAddress at;
+  std::vector<SwitchPort> ports;
+  int buffers_per_class = 4;
+  std::uint64_t route_cycles = 40;  // CPU cycles to route one frame (table look-up, queue)
+};
+
+// Spawns the switch's processes on `proc`; `stats` (may be null) is updated live.
+void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats);
+
+// The two link processes, shared with the worker's own network end.
+void link_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_owner);
+void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
+                         runtime::Channel& give);
+
+}  // namespace transray::fw

@@ -1,0 +1,544 @@
+#pragma once
+// Worker programs (distributed and farm); template bodies for programs.cpp.
+//
+// Distributed worker processes (docs/machine.md "Worker"):
+//   mux      (high) owns the work queue, the outgoing network queues and credits, and the
+//            owned slots' film and credit; ALTs over network input, compute results,
+//            compute's work requests, output requests and the stop signal;
+//   compute  (low)  takes one work item (a ray, or "launch the eye ray of slot s"),
+//            runs the kernel on the worker's restricted database and hands back what it
+//            produced: rays for local sub-regions, frames for other workers, reports;
+//   in/out   (high) one pair per network link (switch.h);
+//   control  (high) publishes LOAD every poll period and takes COMMANDs (end of frame);
+//   display  (high) answers the display transputer's requests for finished slots.
+#include <algorithm>
+#include <deque>
+#include <memory>
+#include <unordered_map>
+
+#include "firmware/costs.h"
+#include "firmware/credit.h"
+#include "firmware/programs.h"
+#include "render/eye_rays.h"
+
+namespace transray::fw::detail {
+
+template <class R>
+struct Work {
+  std::uint8_t kind = 0;  // 0 ray, 1 eye (slot, sample), 2 stop
+  std::uint32_t slot = 0, sample = 0;
+  RayBody<R> ray;
+};
+
+template <class R>
+struct Results {
+  std::vector<Work<R>> local;
+  std::vector<Frame> remote;
+  std::vector<ReportBody> reports;  // for slots this worker owns
+  void clear() {
+    local.clear();
+    remote.clear();
+    reports.clear();
+  }
+};
+
+// Sink of one kernel step on a worker: records what the step produced.
+template <class R>
+struct StepSink {
+  static constexpr bool all_local = false;
+  const accel::RegionMap* map;
+  int self;
+  bool forwarded = false;
+  render::RayMessage<R> fwd;
+  std::vector<render::RayMessage<R>> children;
+  render::FixedRgb rgb;
+  bool any_rgb = false;
+  bool local(std::int32_t s) const { return map->owns(self, s); }
+  void forward(const render::RayMessage<R>& m) {
+    forwarded = true;
+    fwd = m;
+  }
+  void spawn(const render::RayMessage<R>& m) { children.push_back(m); }
+  void contribute(std::uint32_t, const rt::Vec3<R>& c) {
+    rgb += render::to_fixed_rgb(static_cast<double>(c.x), static_cast<double>(c.y), static_cast<double>(c.z));
+    any_rgb = true;
+  }
+  void reset() {
+    forwarded = false;
+    children.clear();
+    rgb = {};
+    any_rgb = false;
+  }
+};
+
+template <class R>
+struct WorkerState {
+  WorkerSpec spec;
+  const SceneSetup<R>* setup;
+  WorkerStats* stats;
+  const render::Database<R>* db;
+  // mux state
+  std::deque<Work<R>> work;
+  std::vector<std::deque<Frame>> outq;
+  std::vector<int> credit;           // class-0 credits of the router's input from us
+  std::vector<int> owed[2];          // credits to return per port and class
+  std::unordered_map<std::uint32_t, std::uint32_t> slot_index;
+  std::vector<render::FixedRgb> film;
+  std::vector<CreditSum> got;
+  CreditSum target = 0;
+  std::uint64_t unfinished = 0;
+  std::size_t eye_next = 0;          // next (owned slot x sample) to launch
+  std::size_t eye_total = 0;
+  std::deque<SlotValue> for_display;
+  // channels
+  std::vector<runtime::Channel*> from_in, out_req, out_give;
+  runtime::Channel *work_req = nullptr, *work_give = nullptr, *results = nullptr, *stop = nullptr;
+  bool stopping = false;
+
+  bool complete() const { return unfinished == 0; }
+  int port_index(Port p) const {
+    for (std::size_t i = 0; i < spec.net.size(); ++i)
+      if (spec.net[i].kind == p) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+template <class R>
+void apply_report(WorkerState<R>& s, const ReportBody& r) {
+  auto it = s.slot_index.find(r.slot);
+  if (it == s.slot_index.end()) throw runtime::RuntimeError(s.spec.name + ": report for a slot it does not own");
+  const std::uint32_t i = it->second;
+  s.film[i] += r.rgb;
+  s.got[i] += credit_units(r.credit_m, r.credit_exp);
+  ++s.stats->reports_applied;
+  if (s.got[i] == s.target) {
+    --s.unfinished;
+    SlotValue v{r.slot, 0, s.film[i]};
+    s.for_display.push_back(v);
+    s.stats->finished.push_back(v);
+    ++s.stats->finished_slots;
+  } else if (s.got[i] > s.target) {
+    throw runtime::RuntimeError(s.spec.name + ": slot " + std::to_string(r.slot) + " got more credit than it gave");
+  }
+}
+
+template <class R>
+void enqueue_frame(WorkerState<R>& s, const Frame& f) {
+  const Port p = injection_port(s.spec.routers, s.spec.at, f.h.dest);
+  const int i = s.port_index(s.spec.routers == 0 ? Port::router_x : p);
+  if (i < 0) throw runtime::RuntimeError(s.spec.name + ": no network port " + port_name(p));
+  s.outq[static_cast<std::size_t>(i)].push_back(f);
+  ++s.stats->frames_sent;
+}
+
+template <class R>
+void top_up_eyes(WorkerState<R>& s) {
+  while (s.work.size() < static_cast<std::size_t>(s.spec.eye_threshold) && s.eye_next < s.eye_total) {
+    Work<R> w;
+    w.kind = 1;
+    const std::size_t i = s.eye_next / s.setup->samples;
+    w.slot = s.setup->owned_slots[static_cast<std::size_t>(s.spec.id)][i];
+    w.sample = static_cast<std::uint32_t>(s.eye_next % s.setup->samples);
+    ++s.eye_next;
+    s.work.push_back(w);
+  }
+}
+
+template <class R>
+void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
+  const std::size_t n = s.spec.net.size();
+  std::vector<runtime::Guard> g;
+  for (;;) {
+    top_up_eyes(s);
+    s.stats->max_queue = std::max<std::uint64_t>(s.stats->max_queue, s.work.size());
+    g.clear();
+    for (std::size_t i = 0; i < n; ++i) g.push_back(runtime::Guard::input(*s.from_in[i]));
+    g.push_back(runtime::Guard::input(*s.results));
+    g.push_back(runtime::Guard::input(*s.stop));
+    g.push_back(runtime::Guard::input(*s.work_req, !s.work.empty() || s.stopping));
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool ready = s.owed[0][i] > 0 || s.owed[1][i] > 0 || (!s.outq[i].empty() && s.credit[i] > 0);
+      g.push_back(runtime::Guard::input(*s.out_req[i], ready));
+    }
+    const std::size_t k = ctx.alt(g.data(), g.size());
+    if (k < n) {  // a frame from the network
+      Frame f;
+      ctx.in(*s.from_in[k], f);
+      if (f.h.type == FrameType::credit) {
+        s.credit[k] += f.h.credits;
+        continue;
+      }
+      ++s.owed[f.h.cls & 1][k];  // we always consume: the buffer is free at once
+      ++s.stats->frames_received;
+      if (f.h.type == FrameType::ray) {
+        Work<R> w;
+        w.kind = 0;
+        w.ray = f.get<RayBody<R>>();
+        s.work.push_back(w);
+      } else {
+        apply_report(s, f.get<ReportBody>());
+      }
+    } else if (k == n) {  // results of a kernel step
+      Results<R>* r;
+      ctx.in(*s.results, r);
+      for (auto& w : r->local) s.work.push_back(w);
+      for (auto& f : r->remote) enqueue_frame(s, f);
+      for (auto& rep : r->reports) apply_report(s, rep);
+    } else if (k == n + 1) {  // end of frame
+      std::uint8_t b;
+      ctx.in(*s.stop, b);
+      s.stopping = true;
+    } else if (k == n + 2) {  // compute wants work
+      std::uint8_t b;
+      ctx.in(*s.work_req, b);
+      if (s.stopping && s.work.empty()) {
+        Work<R> w;
+        w.kind = 2;
+        ctx.out(*s.work_give, w);
+        return;
+      }
+      Work<R> w = s.work.front();
+      s.work.pop_front();
+      ctx.out(*s.work_give, w);
+    } else {  // an output process wants a frame
+      const std::size_t j = k - n - 3;
+      std::uint8_t b;
+      ctx.in(*s.out_req[j], b);
+      Frame f;
+      if (s.owed[0][j] > 0 || s.owed[1][j] > 0) {
+        const int c = s.owed[1][j] > 0 ? 1 : 0;
+        f.h = FrameHeader{};
+        f.h.type = FrameType::credit;
+        f.h.cls = static_cast<std::uint8_t>(c);
+        f.h.credits = static_cast<std::uint8_t>(std::min(s.owed[c][j], 255));
+        s.owed[c][j] -= f.h.credits;
+      } else {
+        f = s.outq[j].front();
+        s.outq[j].pop_front();
+        --s.credit[j];
+      }
+      ctx.out(*s.out_give[j], f);
+    }
+  }
+}
+
+template <class R, class Fx>
+void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
+  ctx.set_precision(runtime::precision_of<R>());
+  const SceneSetup<R>& set = *s.setup;
+  const render::Database<R>& db = *s.db;
+  accel::Mailbox mb(db.prim_count);
+  StepSink<R> sink{set.regions.get(), s.spec.id};
+  Results<R> res;
+  const std::uint8_t want = 1;
+  const int self = s.spec.id;
+  for (;;) {
+    ctx.out(*s.work_req, want);
+    Work<R> w;
+    ctx.in(*s.work_give, w);
+    if (w.kind == 2) break;
+    sink.reset();
+    res.clear();
+    const render::RayStats before = s.stats->rays;
+    RayBody<R> parent;
+    bool processed = false;
+    if (w.kind == 1) {
+      parent.msg = render::eye_ray<R>(set.camera, set.layout, w.slot, w.sample, set.seed);
+      parent.owner = static_cast<std::uint16_t>(self);
+      parent.credit_exp = 0;
+      render::launch<R, Fx>(db, set.kernel, parent.msg, sink, s.stats->rays);
+      ++s.stats->eye_launched;
+    } else {
+      parent = w.ray;
+      render::process<R, Fx>(db, set.kernel, parent.msg, mb, sink, s.stats->rays);
+      processed = true;
+    }
+    ++s.stats->rays_processed;
+    const render::RayStats& after = s.stats->rays;
+    const std::uint64_t launched = after.total_rays() - before.total_rays();
+    s.stats->spawned += launched;
+    s.stats->terminated += launched - sink.children.size();
+    auto send_ray = [&](const RayBody<R>& b) {
+      const std::int32_t sub = db.grid.cells.subregion_of(b.msg.dda.cell);
+      if (set.regions->owns(self, sub)) {
+        Work<R> lw;
+        lw.kind = 0;
+        lw.ray = b;
+        res.local.push_back(lw);
+      } else {
+        Frame f;
+        f.h = FrameHeader{};
+        f.h.type = FrameType::ray;
+        f.h.dest = static_cast<std::uint16_t>(set.regions->nearest_owner(sub, self));
+        f.put(b);
+        res.remote.push_back(f);
+      }
+    };
+    if (sink.forwarded) {
+      // Still travelling: same credit, next sub-region elsewhere.
+      RayBody<R> b = parent;
+      b.msg = sink.fwd;
+      ++s.stats->forwarded;
+      send_ray(b);
+    } else {
+      // An eye ray that entered the grid is its own only "child": it travels on.
+      const bool eye_in_grid =
+          w.kind == 1 && sink.children.size() == 1 && sink.children[0].kind == render::RayKind::eye;
+      if (eye_in_grid) {
+        RayBody<R> b = parent;
+        b.msg = sink.children[0];
+        send_ray(b);
+        if (sink.any_rgb) throw runtime::RuntimeError("eye launch contributed and entered the grid");
+      } else {
+        if (processed) ++s.stats->terminated;
+        const CreditSplit cs = split_credit(parent.credit_exp, static_cast<std::uint32_t>(sink.children.size()));
+        for (const auto& c : sink.children) {
+          RayBody<R> b;
+          b.msg = c;
+          b.owner = parent.owner;
+          b.credit_exp = static_cast<std::uint8_t>(cs.child_exp);
+          send_ray(b);
+        }
+        if (cs.m_back > 0 || sink.any_rgb) {
+          ReportBody r;
+          r.rgb = sink.rgb;
+          r.slot = parent.msg.slot;
+          r.credit_m = static_cast<std::uint16_t>(cs.m_back);
+          r.credit_exp = static_cast<std::uint8_t>(cs.back_exp);
+          if (parent.owner == self) {
+            res.reports.push_back(r);
+          } else {
+            Frame f;
+            f.h = FrameHeader{};
+            f.h.type = FrameType::report;
+            f.h.dest = parent.owner;
+            f.put(r);
+            res.remote.push_back(f);
+            ++s.stats->reports_sent;
+          }
+        }
+      }
+    }
+    // Price the step: the kernel's work plus packing what it produced.
+    const render::RayStats d = stats_diff(after, before);
+    const rt::OpCounts ops = kernel_ops(d, processed ? 1 : 0, w.kind == 1 ? 1 : 0);
+    ctx.charge(ops);
+    Results<R>* rp = &res;
+    ctx.out(*s.results, rp);
+  }
+}
+
+template <class R>
+void control_process(runtime::Context& ctx, WorkerState<R>& s) {
+  const runtime::Ticks period = std::max<runtime::Ticks>(
+      1, static_cast<runtime::Ticks>(s.spec.poll_seconds * runtime::ticks_per_second(ctx.priority())));
+  for (;;) {
+    s.spec.control->publish_load(ctx, load::distributed(s.complete(), s.work.size()));
+    std::uint32_t word;
+    while (s.spec.control->take_command(ctx, word)) {
+      if (cmd::is_end(word)) {
+        const std::uint8_t b = 1;
+        ctx.out(*s.stop, b);
+        s.stats->ended = true;
+        return;
+      }
+    }
+    ctx.wait_until(ctx.timer() + period);
+  }
+}
+
+// Answers the display: request = max slots wanted (u32); reply = count (u32) + values.
+template <class Take>
+void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channel& out, Take take) {
+  std::vector<SlotValue> batch;
+  for (;;) {
+    std::uint32_t max;
+    ctx.in(in, max);
+    batch.clear();
+    take(max, batch);
+    const std::uint32_t count = static_cast<std::uint32_t>(batch.size());
+    ctx.out(out, count);
+    if (count) ctx.out(out, batch.data(), count * sizeof(SlotValue));
+  }
+}
+
+template <class R, class Fx>
+void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup,
+                       WorkerStats* stats, SwitchStats* local_switch_stats) {
+  auto s = std::make_shared<WorkerState<R>>();
+  s->spec = spec;
+  s->setup = &setup;
+  s->stats = stats;
+  s->db = &setup.slices[static_cast<std::size_t>(spec.id)];
+  stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
+  const auto& owned = setup.owned_slots[static_cast<std::size_t>(spec.id)];
+  for (std::uint32_t i = 0; i < owned.size(); ++i) s->slot_index[owned[i]] = i;
+  s->film.assign(owned.size(), {});
+  s->got.assign(owned.size(), 0);
+  s->target = slot_credit(setup.samples);
+  s->unfinished = owned.size();
+  s->eye_total = owned.size() * setup.samples;
+  stats->owned_slots = owned.size();
+  // routers == 0: run a switch on this worker; the mux talks to it over soft channels.
+  if (spec.routers == 0) {
+    SwitchSpec sw;
+    sw.name = spec.name + ".sw";
+    sw.role = Role::router;
+    sw.at = spec.at;
+    sw.buffers_per_class = spec.buffers_per_class;
+    runtime::Channel& to_sw = proc.make_channel(spec.name + ".to_sw");
+    runtime::Channel& from_sw = proc.make_channel(spec.name + ".from_sw");
+    sw.ports.push_back({Port::worker, &from_sw, &to_sw});
+    for (const auto& p : spec.net) sw.ports.push_back(p);
+    start_switch(proc, sw, local_switch_stats);
+    s->spec.net = {{Port::router_x, &to_sw, &from_sw}};
+  }
+  const std::size_t n = s->spec.net.size();
+  s->outq.resize(n);
+  s->credit.assign(n, spec.buffers_per_class);
+  s->owed[0].assign(n, 0);
+  s->owed[1].assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string pn = port_name(s->spec.net[i].kind);
+    s->from_in.push_back(&proc.make_channel(spec.name + ".from." + pn));
+    s->out_req.push_back(&proc.make_channel(spec.name + ".req." + pn));
+    s->out_give.push_back(&proc.make_channel(spec.name + ".give." + pn));
+  }
+  s->work_req = &proc.make_channel(spec.name + ".work_req");
+  s->work_give = &proc.make_channel(spec.name + ".work_give");
+  s->results = &proc.make_channel(spec.name + ".results");
+  s->stop = &proc.make_channel(spec.name + ".stop");
+  for (std::size_t i = 0; i < n; ++i) {
+    const SwitchPort p = s->spec.net[i];
+    runtime::Channel *from = s->from_in[i], *req = s->out_req[i], *give = s->out_give[i];
+    proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from); });
+    proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give); });
+  }
+  proc.spawn(runtime::Priority::high, spec.name + ".mux", [s](runtime::Context& ctx) {
+    // The database lives in the worker's external memory.
+    if (s->stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s->stats->db_bytes), runtime::Memory::external);
+    mux_process(ctx, *s);
+  });
+  proc.spawn(runtime::Priority::low, spec.name + ".compute",
+             [s](runtime::Context& ctx) { compute_process<R, Fx>(ctx, *s); });
+  if (spec.control)
+    proc.spawn(runtime::Priority::high, spec.name + ".control",
+               [s](runtime::Context& ctx) { control_process(ctx, *s); });
+  if (spec.display_in && spec.display_out)
+    proc.spawn(runtime::Priority::high, spec.name + ".display", [s](runtime::Context& ctx) {
+      display_server(ctx, *s->spec.display_in, *s->spec.display_out,
+                     [s](std::uint32_t max, std::vector<SlotValue>& out) {
+                       while (out.size() < max && !s->for_display.empty()) {
+                         out.push_back(s->for_display.front());
+                         s->for_display.pop_front();
+                       }
+                     });
+    });
+}
+
+// ---- processor farm --------------------------------------------------------------------
+
+template <class R>
+struct FarmSink {
+  static constexpr bool all_local = true;
+  std::vector<render::RayMessage<R>>* stack;
+  render::FixedRgb* acc;
+  bool local(std::int32_t) const { return true; }
+  void forward(const render::RayMessage<R>&) {}
+  void spawn(const render::RayMessage<R>& m) { stack->push_back(m); }
+  void contribute(std::uint32_t, const rt::Vec3<R>& c) {
+    *acc += render::to_fixed_rgb(static_cast<double>(c.x), static_cast<double>(c.y), static_cast<double>(c.z));
+  }
+};
+
+template <class R>
+struct FarmState {
+  WorkerSpec spec;
+  const SceneSetup<R>* setup;
+  WorkerStats* stats;
+  std::deque<SlotValue> for_display;
+};
+
+template <class R, class Fx>
+void farm_process(runtime::Context& ctx, FarmState<R>& s) {
+  ctx.set_precision(runtime::precision_of<R>());
+  const SceneSetup<R>& set = *s.setup;
+  const render::Database<R>& db = *set.full;
+  if (s.stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s.stats->db_bytes), runtime::Memory::external);
+  accel::Mailbox mb(db.prim_count);
+  std::vector<render::RayMessage<R>> stack;
+  const runtime::Ticks period = std::max<runtime::Ticks>(
+      1, static_cast<runtime::Ticks>(s.spec.poll_seconds * runtime::ticks_per_second(ctx.priority())));
+  const std::uint32_t slots = set.layout.slot_count();
+  const std::uint32_t chunk_slots = std::max<std::uint32_t>(1, s.spec.chunk_slots);
+  std::uint32_t completed = 0;
+  s.spec.control->publish_load(ctx, 0);
+  for (;;) {
+    std::uint32_t word;
+    if (!s.spec.control->take_command(ctx, word)) {
+      ctx.wait_until(ctx.timer() + period);
+      continue;
+    }
+    if (cmd::is_end(word)) {
+      s.stats->ended = true;
+      return;
+    }
+    if (cmd::op(word) != cmd::receive_work) continue;
+    const std::uint32_t c = cmd::chunk_of(word);
+    const std::uint32_t first = c * chunk_slots, last = std::min(slots, first + chunk_slots);
+    for (std::uint32_t slot = first; slot < last; ++slot) {
+      SlotValue v{slot, 0, {}};
+      FarmSink<R> sink{&stack, &v.rgb};
+      for (std::uint32_t smp = 0; smp < set.samples; ++smp) {
+        const render::RayStats before = s.stats->rays;
+        render::RayMessage<R> eye = render::eye_ray<R>(set.camera, set.layout, slot, smp, set.seed);
+        render::launch<R, Fx>(db, set.kernel, eye, sink, s.stats->rays);
+        std::uint64_t steps = 0;
+        while (!stack.empty()) {
+          render::RayMessage<R> m = stack.back();
+          stack.pop_back();
+          render::process<R, Fx>(db, set.kernel, m, mb, sink, s.stats->rays);
+          ++steps;
+        }
+        const render::RayStats d = stats_diff(s.stats->rays, before);
+        const std::uint64_t launched = s.stats->rays.total_rays() - before.total_rays();
+        s.stats->spawned += launched;
+        s.stats->terminated += launched;  // every ray of the tree ended on this worker
+        s.stats->rays_processed += steps + 1;
+        ++s.stats->eye_launched;
+        ctx.charge(kernel_ops(d, steps, 1));
+      }
+      s.for_display.push_back(v);
+      s.stats->finished.push_back(v);
+      ++s.stats->finished_slots;
+    }
+    ++completed;
+    ++s.stats->chunks;
+    s.spec.control->publish_load(ctx, completed & 0xFFFFu);
+  }
+}
+
+template <class R, class Fx>
+void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup, WorkerStats* stats) {
+  auto s = std::make_shared<FarmState<R>>();
+  s->spec = spec;
+  s->setup = &setup;
+  s->stats = stats;
+  stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
+  proc.spawn(runtime::Priority::low, spec.name + ".farm",
+             [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); });
+  if (spec.display_in && spec.display_out)
+    proc.spawn(runtime::Priority::high, spec.name + ".display", [s](runtime::Context& ctx) {
+      display_server(ctx, *s->spec.display_in, *s->spec.display_out,
+                     [s](std::uint32_t max, std::vector<SlotValue>& out) {
+                       while (out.size() < max && !s->for_display.empty()) {
+                         out.push_back(s->for_display.front());
+                         s->for_display.pop_front();
+                       }
+                     });
+    });
+}
+
+}  // namespace transray::fw::detail

@@ -1,0 +1,3 @@
+transray_unit_test(NAME firmware_native_test SOURCES native_machine_test.cpp LIBS transray_firmware)
+target_include_directories(firmware_native_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
+transray_unit_test(NAME firmware_routing_test SOURCES routing_test.cpp LIBS transray_firmware)

@@ -1,0 +1,136 @@
+#define BOOST_TEST_MODULE firmware_native
+#include <boost/test/unit_test.hpp>
+
+#include "common/source_dir.h"
+#include "firmware/deploy.h"
+#include "render/native_renderer.h"
+#include "scene/nff_reader.h"
+
+using namespace transray;
+
+namespace {
+
+struct Reference {
+  scene::Scene scene;
+  render::RenderSettings settings;
+  render::RenderResult native{render::Film(render::FilmLayout{}), {}};
+};
+
+Reference reference(const std::string& path, int res, render::Precision prec = render::Precision::single_,
+                    int spp = 1) {
+  Reference r;
+  r.scene = scene::read_nff_file(path);
+  r.settings.scene_path = path;
+  r.settings.width = r.settings.height = res;
+  r.settings.resolution_given = true;
+  r.settings.precision = prec;
+  r.settings.spp = spp;
+  r.settings.spp_given = spp != 1;
+  render::resolve(r.settings, r.scene);
+  r.native = render::render_native(r.scene, r.settings);
+  return r;
+}
+
+template <class R>
+void check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
+                   accel::RegionMode mode = accel::RegionMode::uniform) {
+  fw::SetupOptions so;
+  so.regions.mode = mode;
+  const fw::SceneSetup<R> setup = fw::make_setup<R>(ref.scene, ref.settings, strategy, rows, cols, so);
+  fw::MachineParams p;
+  p.rows = rows;
+  p.cols = cols;
+  p.routers = routers;
+  p.chunk_slots = 7;  // odd, so chunks straddle rows
+  const fw::NativeRunOutput out = fw::run_native(setup, p);
+  BOOST_TEST(out.run.master.finished);
+  // Exactness: every slot's fixed-point sum, hence every pixel, equals the native one.
+  const auto& a = out.film.slots();
+  const auto& b = ref.native.film.slots();
+  BOOST_REQUIRE_EQUAL(a.size(), b.size());
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) wrong += !(a[i] == b[i]);
+  BOOST_TEST(wrong == 0u);
+  BOOST_TEST((out.film.resolve_rgb8() == ref.native.film.resolve_rgb8()));
+  render::RayStats t = fw::total_rays(out.run);
+  t.intersection_tests = t.sphere_tests + t.triangle_tests + t.cone_tests;
+  const render::RayStats& n = ref.native.report.stats;
+  BOOST_TEST(t.eye == n.eye);
+  BOOST_TEST(t.eye_hits == n.eye_hits);
+  BOOST_TEST(t.shadow == n.shadow);
+  BOOST_TEST(t.shadow_blocked == n.shadow_blocked);
+  BOOST_TEST(t.reflected == n.reflected);
+  BOOST_TEST(t.reflected_hits == n.reflected_hits);
+  BOOST_TEST(t.refracted == n.refracted);
+  BOOST_TEST(t.refracted_hits == n.refracted_hits);
+  BOOST_TEST(t.intersection_tests == n.intersection_tests);
+  BOOST_TEST(t.cells_visited == n.cells_visited);
+  BOOST_TEST(t.contributions == n.contributions);
+  std::uint64_t spawned = 0, terminated = 0, finished = 0, forwarded = 0, frames = 0;
+  for (const auto& w : out.run.workers) {
+    spawned += w.spawned;
+    terminated += w.terminated;
+    finished += w.finished_slots;
+    forwarded += w.forwarded;
+    frames += w.frames_received;
+  }
+  // The distributed runs really distribute: rays cross between workers.
+  if (strategy == fw::Strategy::distributed && rows * cols > 1) {
+    BOOST_TEST(forwarded > 0u);
+    BOOST_TEST(frames > 0u);
+  }
+  BOOST_TEST(spawned == n.total_rays());
+  BOOST_TEST(spawned == terminated);
+  BOOST_TEST(finished == setup.layout.slot_count());
+}
+
+std::string shipped(const char* name) { return tb::scenes_dir() + "/" + name; }
+std::string spd(const char* name) { return tb::spd_dir() + "/" + name; }
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(distributed_1x1_2x2_4x4_match_native) {
+  const Reference ref = reference(shipped("flake1.nff"), 24);
+  check_machine<float>(ref, fw::Strategy::distributed, 1, 1, 2);
+  check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 2);
+  check_machine<float>(ref, fw::Strategy::distributed, 4, 4, 2);
+}
+
+BOOST_AUTO_TEST_CASE(distributed_8x8_matches_native) {
+  const Reference ref = reference(spd("balls-s1.nff"), 16);
+  check_machine<float>(ref, fw::Strategy::distributed, 8, 8, 2);
+}
+
+BOOST_AUTO_TEST_CASE(routers_one_and_none_on_small_tori) {
+  const Reference ref = reference(shipped("flake1.nff"), 16);
+  check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 1);
+  check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 0);
+  check_machine<float>(ref, fw::Strategy::distributed, 1, 4, 0);
+  check_machine<float>(ref, fw::Strategy::distributed, 3, 1, 1);
+}
+
+BOOST_AUTO_TEST_CASE(region_boundaries_faces_edges_corners) {
+  const Reference ref = reference(shipped("boundary.nff"), 24);
+  check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 2);
+  check_machine<float>(ref, fw::Strategy::distributed, 3, 3, 2);
+  const Reference refd = reference(shipped("boundary.nff"), 24, render::Precision::double_);
+  check_machine<double>(refd, fw::Strategy::distributed, 4, 4, 2);
+}
+
+BOOST_AUTO_TEST_CASE(adaptive_regions_replicated) {
+  const Reference ref = reference(spd("tetra-s2.nff"), 20);
+  check_machine<float>(ref, fw::Strategy::distributed, 4, 4, 2, accel::RegionMode::adaptive);
+}
+
+BOOST_AUTO_TEST_CASE(glass_reflection_refraction_supersampled) {
+  const Reference ref = reference(shipped("glass.nff"), 16, render::Precision::single_, 3);
+  check_machine<float>(ref, fw::Strategy::distributed, 2, 3, 2);
+  check_machine<float>(ref, fw::Strategy::farm, 2, 3, 2);
+}
+
+BOOST_AUTO_TEST_CASE(farm_matches_native) {
+  const Reference ref = reference(shipped("flake1.nff"), 24);
+  check_machine<float>(ref, fw::Strategy::farm, 1, 1, 2);
+  check_machine<float>(ref, fw::Strategy::farm, 2, 2, 2);
+  check_machine<float>(ref, fw::Strategy::farm, 4, 4, 2);
+}

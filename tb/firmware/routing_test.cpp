@@ -1,0 +1,98 @@
+#define BOOST_TEST_MODULE firmware_routing
+#include <boost/test/unit_test.hpp>
+
+#include <set>
+
+#include "firmware/credit.h"
+#include "firmware/routing.h"
+
+using namespace transray::fw;
+
+namespace transray::fw {
+std::ostream& operator<<(std::ostream& os, Port p) { return os << port_name(p); }
+}  // namespace transray::fw
+
+namespace {
+// Follows a frame from worker `from` to `dest` through the node's routers (routers = 2),
+// returning the hops taken (each (node, port, class)).  Fails on a loop.
+struct Step {
+  int node;
+  Port port;
+  int cls;
+};
+std::vector<Step> walk(int rows, int cols, int from, int dest) {
+  std::vector<Step> path;
+  NodeAddress at{rows, cols, from / cols, from % cols};
+  Port inj = injection_port(2, at, dest);
+  if (inj == Port::worker) return path;
+  Role role = inj == Port::router_x ? Role::row_router : Role::column_router;
+  std::uint8_t cls = 0, dim = inj == Port::router_x ? 0 : 1;
+  bool injected = true;
+  for (int guard = 0; guard < 4 * (rows + cols) + 4; ++guard) {
+    const Hop h = route(role, at, dest, cls, dim, injected);
+    injected = false;
+    path.push_back({at.worker_id(), h.port, h.cls});
+    cls = h.cls;
+    dim = h.dim;
+    switch (h.port) {
+      case Port::worker: return path;
+      case Port::cross: role = Role::column_router; break;
+      case Port::east: at.col = (cols == 2) ? 1 - at.col : (at.col + 1) % cols; break;
+      case Port::west: at.col = (at.col + cols - 1) % cols; break;
+      case Port::south: at.row = (rows == 2) ? 1 - at.row : (at.row + 1) % rows; break;
+      case Port::north: at.row = (at.row + rows - 1) % rows; break;
+      default: BOOST_FAIL("unexpected port");
+    }
+  }
+  BOOST_FAIL("routing loop");
+  return path;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(every_pair_arrives_by_a_shortest_dimension_order_path) {
+  for (auto [rows, cols] : {std::pair{1, 1}, {2, 2}, {3, 5}, {4, 4}, {8, 8}, {1, 7}}) {
+    for (int a = 0; a < rows * cols; ++a)
+      for (int b = 0; b < rows * cols; ++b) {
+        auto p = walk(rows, cols, a, b);
+        if (a == b) {
+          BOOST_TEST(p.empty());
+          continue;
+        }
+        int ring_hops = 0, wraps_x = 0, wraps_y = 0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          const Port k = p[i].port;
+          if (k == Port::east || k == Port::west || k == Port::south || k == Port::north) ++ring_hops;
+          // Class never goes back from 1 to 0 within a ring.
+          if (i > 0 && (k == Port::east || k == Port::west) && p[i - 1].port != Port::worker)
+            if (p[i - 1].port == Port::east || p[i - 1].port == Port::west) BOOST_TEST(p[i].cls >= p[i - 1].cls);
+          if ((k == Port::east || k == Port::west) && p[i].cls == 1) wraps_x = 1;
+          if ((k == Port::south || k == Port::north) && p[i].cls == 1) wraps_y = 1;
+        }
+        auto ring = [](int d, int k) { d = ((d % k) + k) % k; return std::min(d, k - d); };
+        const int expect = ring(b % cols - a % cols, cols) + ring(b / cols - a / cols, rows);
+        BOOST_TEST(ring_hops == expect);
+        BOOST_TEST(p.back().port == Port::worker);
+        (void)wraps_x;
+        (void)wraps_y;
+      }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(dateline_class_only_after_the_wrap_link) {
+  // 1x8 ring: from column 6 to column 1 goes east over the wrap 7 -> 0.
+  auto p = walk(1, 8, 6, 1);
+  BOOST_REQUIRE(p.size() == 4u);  // 6->7, 7->0, 0->1, deliver
+  BOOST_TEST(p[0].cls == 0);      // leaves 6 in class 0
+  BOOST_TEST(p[1].cls == 1);      // the wrap hop 7 -> 0 is class 1
+  BOOST_TEST(p[2].cls == 1);
+}
+
+BOOST_AUTO_TEST_CASE(credit_splits_are_exact) {
+  for (std::uint32_t n = 0; n < 40; ++n) {
+    const CreditSplit s = split_credit(3, n);
+    CreditSum sum = credit_units(s.m_back, s.back_exp);
+    for (std::uint32_t i = 0; i < n; ++i) sum += credit_units(1, s.child_exp);
+    BOOST_TEST((sum == credit_units(1, 3)));
+  }
+  BOOST_CHECK_THROW(split_credit(credit_bits, 3), std::runtime_error);
+}
