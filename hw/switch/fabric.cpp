@@ -288,34 +288,46 @@ void fabric::sender(int li, unsigned e) {
   }
 }
 
-// One per pool link end: while the port that owns the end has a receive waiting, post a
-// one-byte receive on the link and hand the byte to whoever owns the end when it
-// arrives.  Posting one byte at a time keeps the link's own timing (the next byte's
-// start bit always comes after the previous byte's stop bit, when the next receive is
-// already posted) while letting a waiting device follow its path to a new link.  A
-// receive cannot be withdrawn from a link, so a posted byte left behind by a path change
-// is delivered to the end's next owner (counted as early_bytes if it had not asked).
+// One per pool link end: while the port that owns the end has a receive waiting, post
+// receives on the link and hand the bytes to whoever owns the end when they arrive.
+// The first byte of a device's receive is posted alone: a waiting device may have its
+// path switched away before anything comes, and a receive cannot be withdrawn from a
+// link, so only one byte may be left posted on the old end (delivered to its next owner,
+// counted as early_bytes if that one had not asked).  Once the first byte is in, the
+// message is under way and the rest of the receive is posted in one call (one kernel
+// event at message level).  The timing is the link's own either way: the second post
+// happens when the first byte arrives, before the next byte's start bit.
 void fabric::pump(int li, unsigned e) {
   pool_link& pl = links_[li];
+  std::vector<std::uint8_t> bytes;
   for (;;) {
     while (pl.owner[e] < 0 || ends_[pl.owner[e]]->demand == 0) sc_core::wait(pl.pump_wake[e]);
-    std::uint8_t b = 0;
-    pl.l->end(e).receive(&b, 1);
-    const int o = pl.owner[e];
-    if (o < 0) {
-      pl.stash[e].push_back(b);
-      ++stats_.early_bytes;
-      continue;
+    std::size_t n = 1;
+    for (int part = 0; part < 2 && n > 0; ++part) {
+      bytes.resize(n);
+      pl.l->end(e).receive(bytes.data(), n);
+      deliver(pl, e, bytes.data(), n);
+      const int o = pl.owner[e];
+      n = (part == 0 && o >= 0) ? ends_[o]->demand : 0;
     }
-    port_end& pe = *ends_[o];
-    pe.buf.push_back(b);
-    if (pe.demand > 0) {
-      --pe.demand;
-      pe.got.notify();
-    } else {
-      ++stats_.early_bytes;
-      pe.arrived.notify(sc_core::SC_ZERO_TIME);
-    }
+  }
+}
+
+void fabric::deliver(pool_link& pl, unsigned e, const std::uint8_t* b, std::size_t n) {
+  const int o = pl.owner[e];
+  if (o < 0) {
+    pl.stash[e].insert(pl.stash[e].end(), b, b + n);
+    stats_.early_bytes += n;
+    return;
+  }
+  port_end& pe = *ends_[o];
+  pe.buf.insert(pe.buf.end(), b, b + n);
+  const std::size_t wanted = std::min(n, pe.demand);
+  pe.demand -= wanted;
+  if (wanted > 0) pe.got.notify();
+  if (wanted < n) {
+    stats_.early_bytes += n - wanted;
+    pe.arrived.notify(sc_core::SC_ZERO_TIME);
   }
 }
 

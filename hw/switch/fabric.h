@@ -16,16 +16,18 @@
 // What a device sees (attach() returns a link_end_if):
 //  * send/receive on a port with no established path wait until one exists (a real link
 //    would lose the byte and hang waiting for its ack; the model waits, and counts it);
-//  * a device waiting in receive() follows its path: its receive is posted, one byte at
-//    a time, on whichever link its path uses now (a per-link-end pump thread does this;
-//    the timing is the link's own, since each next byte's start bit comes after the
-//    previous stop bit, when the next one-byte receive is already posted);
+//  * a device waiting in receive() follows its path: a per-link-end pump thread posts the
+//    first byte of its receive on whichever link its path uses now, then the rest in one
+//    call once that byte is in (the timing is the link's own: the second post happens
+//    when the first byte arrives, before the next start bit);
 //  * a receive cannot be withdrawn from a link, so after a path change the link end left
 //    behind stays ready for one byte; if its next owner had not asked for input, that
 //    byte is acked early and buffered for it (stats().early_bytes; it does not happen when
 //    the device at the far end is already waiting for input, e.g. polled workers);
 //  * a send that has started finishes on the link it started on, even if the path is
-//    switched away meanwhile (a real sender would hang; so may this one);
+//    switched away meanwhile (a real sender would hang; so may this one); likewise a
+//    receive whose first byte has arrived is completed from that link, and its bytes go
+//    to whoever owns that link end then (switching a path in mid-message is undefined);
 //  * bytes left unread on a path when it is torn down stay in that pool link and are
 //    seen by the next pair that gets it (counted in stats().stale_reuse).
 #include <cstdint>
@@ -115,6 +117,7 @@ class fabric : public sc_core::sc_module {
   void relay(int a);  // spawned method: forwards the mapped end's data_arrived_event
   void pump(int link_index, unsigned end);    // spawned thread: receives for the end's owner
   void sender(int link_index, unsigned end);  // spawned thread: sends for the end's users
+  void deliver(pool_link& pl, unsigned end, const std::uint8_t* b, std::size_t n);
 
   std::vector<crossbar*> switches_;
   fabric_params params_;

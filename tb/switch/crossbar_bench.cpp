@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <numeric>
@@ -563,4 +564,33 @@ BOOST_AUTO_TEST_CASE(trace_vcd) {
   BOOST_CHECK(text.find("out2 ") == std::string::npos);  // not selected
   // out12 goes from -1 to 7 at 3.6 us (binary vectors in the VCD): 3600000 ps.
   BOOST_CHECK(text.find("#3600000") != std::string::npos);
+}
+
+// Host cost of the routed path against a direct link (figures, not checks on host time):
+// the direct transfer runs first, the same transfer through one switch one second later.
+BOOST_AUTO_TEST_CASE(fabric_host_cost) {
+  const link::link_params lp = data_link(link::protocol::os, link::fidelity::message, 20'000'000);
+  chain c("cost", 1, lp);
+  link::link_params d = lp;
+  d.hops = 1;
+  auto direct = link::make_link("direct", d);
+  const std::size_t n = 256 * 1024;
+  const sc_time second(1, sc_core::SC_SEC);
+  transfer through, ref;
+  ref.spawn(direct->end(0), direct->end(1), n, sc_core::SC_ZERO_TIME, 1);
+  through.spawn(*c.a, *c.b, n, second, 1);
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  sc_core::sc_start(second);
+  const auto t1 = clock::now();
+  sc_core::sc_start();
+  const auto t2 = clock::now();
+  BOOST_CHECK(through.receive_done - second == ref.receive_done);
+  BOOST_CHECK(through.send_done - second == ref.send_done);
+  BOOST_CHECK(through.got == through.sent);
+  std::printf("fabric host cost, %zu bytes OS 20 Mbit/s message level (%.3f ms simulated): "
+              "direct link %.4f s host, through one switch %.4f s host\n",
+              n, ref.receive_done.to_seconds() * 1e3,
+              std::chrono::duration<double>(t1 - t0).count(),
+              std::chrono::duration<double>(t2 - t1).count());
 }
