@@ -485,3 +485,61 @@ BOOST_AUTO_TEST_CASE(host_speed) {
   std::printf("soft rendezvous with a process switch: %.0f ns host per message (%llu switches)\n",
               t_msg / (2.0 * messages) * 1e9, static_cast<unsigned long long>(st.context_switches));
 }
+
+// Many processes on one T800: 500 writers (half high, half low) fan in through one ALT.
+BOOST_AUTO_TEST_CASE(many_processes) {
+  constexpr int n = 500;
+  Params p = quiet();
+  p.stack_bytes = 64 << 10;
+  T800 w("w", p);
+  std::vector<runtime::Channel*> chans;
+  for (int i = 0; i < n; ++i) chans.push_back(&w.processor().make_channel("c" + std::to_string(i)));
+  long sum = 0;
+  for (int i = 0; i < n; ++i)
+    w.processor().spawn(i % 2 ? Priority::high : Priority::low, "w" + std::to_string(i), [&, i](Context& c) {
+      c.charge_cycles(10 * (i % 7));
+      c.out(*chans[i], i);
+    });
+  w.processor().spawn(Priority::low, "sink", [&](Context& c) {
+    std::vector<Guard> g;
+    for (auto* ch : chans) g.push_back(Guard::input(*ch));
+    for (int k = 0; k < n; ++k) {
+      const std::size_t i = c.alt(g.data(), g.size());
+      int v;
+      c.in(*chans[i], v);
+      g[i].enabled = false;
+      sum += v;
+    }
+  });
+  sc_core::sc_start();
+  w.rethrow_failure();
+  BOOST_TEST(sum == static_cast<long>(n) * (n - 1) / 2);
+  BOOST_TEST(w.stats().processes_finished == static_cast<std::uint64_t>(n + 1));
+  BOOST_TEST(w.unfinished().empty());
+}
+
+// Three low processes share the CPU round-robin; a high process spawned by a low one
+// runs at once (pre-emption at the spawn).
+BOOST_AUTO_TEST_CASE(round_robin_and_spawn_preemption) {
+  T800 w("w", quiet());
+  std::vector<int> order;
+  int last = -1;
+  for (int id = 0; id < 3; ++id)
+    w.processor().spawn(Priority::low, "l" + std::to_string(id), [&, id](Context& c) {
+      for (int i = 0; i < 3000; ++i) {  // 3000 x 100 cycles = 15 ms
+        if (last != id) order.push_back(last = id);
+        c.charge_cycles(100);
+      }
+    });
+  std::uint64_t spawned_at = 0, started_at = 0;
+  w.processor().spawn(Priority::low, "parent", [&](Context& c) {
+    c.wait_until(1);  // 64 us: behind the three in the queue
+    spawned_at = c.now_ps();
+    c.spawn(Priority::high, "child", [&](Context& cc) { started_at = cc.now_ps(); });
+  });
+  sc_core::sc_start();
+  // l0 l1 l2 parent(blocks at once) ... then l0 l1 l2 l0 ...: strict rotation.
+  BOOST_REQUIRE(order.size() >= 6u);
+  for (std::size_t i = 0; i < 6; ++i) BOOST_TEST(order[i] == static_cast<int>(i % 3));
+  BOOST_TEST(started_at == spawned_at + w.params().preempt_cycles * cyc);
+}

@@ -1,0 +1,292 @@
+// T800 hard channels over the link helper's link models: the link DMA engines, their
+// concurrency with the CPU, ALT on a link, and the quantum's effect across processors.
+#include <boost/test/unit_test.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "link/link_if.h"
+#include "t800/t800.h"
+
+using namespace transray;
+using namespace transray::hw;
+using namespace transray::hw::t800;
+using runtime::Context;
+using runtime::Guard;
+using runtime::Priority;
+
+namespace {
+constexpr std::uint64_t us = 1'000'000;
+constexpr std::uint64_t cyc = 50'000;
+
+link::link_params os20(link::fidelity f = link::fidelity::message) {
+  link::link_params p;
+  p.proto = link::protocol::os;
+  p.level = f;
+  p.rate_bps = 20'000'000;
+  return p;
+}
+Params with_quantum(std::uint64_t q) {
+  Params p;
+  p.quantum_ps = q;
+  return p;
+}
+
+// A plain SC_THREAD for reference transfers straight over a link.
+struct Thread : sc_core::sc_module {
+  SC_HAS_PROCESS(Thread);
+  std::function<void()> f;
+  Thread(sc_core::sc_module_name n, std::function<void()> fn) : sc_module(n), f(std::move(fn)) { SC_THREAD(run); }
+  void run() { f(); }
+};
+
+std::vector<std::uint8_t> pattern(std::size_t n) {
+  std::vector<std::uint8_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint8_t>(i * 7 + 3);
+  return v;
+}
+}  // namespace
+
+// out on w0's link 1 -> in on w1's link 2.  The engines start at the CPUs' local time of
+// the instruction and the transfer takes exactly what the link model says: compared
+// against the same transfer made directly over an identical link.
+BOOST_AUTO_TEST_CASE(hard_channel_transfer) {
+  constexpr std::size_t n = 1000;
+  auto lk = link::make_link("lk", os20());
+  auto ref = link::make_link("ref", os20());
+  T800 w0("w0", with_quantum(100 * us)), w1("w1", with_quantum(100 * us));
+  w0.bind_link(1, lk->end(0));
+  w1.bind_link(2, lk->end(1));
+  const Params& P = w0.params();
+  const std::vector<std::uint8_t> src = pattern(n);
+  std::vector<std::uint8_t> dst(n), ref_dst(n);
+  std::uint64_t out_done = 0, in_done = 0, ref_send = 0, ref_recv = 0;
+  w0.processor().spawn(Priority::low, "tx", [&](Context& c) {
+    c.out(c.link_out(1), src.data(), n);
+    out_done = c.now_ps();
+  });
+  w1.processor().spawn(Priority::low, "rx", [&](Context& c) {
+    c.in(c.link_in(2), dst.data(), n);
+    in_done = c.now_ps();
+  });
+  const std::uint64_t start = (P.switch_cycles + P.link_cycles) * cyc;  // local time of the instruction
+  Thread ts("ts", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(start));
+    ref->end(0).send(src.data(), n);
+    ref_send = sc_core::sc_time_stamp().value();
+  });
+  Thread tr("tr", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(start));
+    ref->end(1).receive(ref_dst.data(), n);
+    ref_recv = sc_core::sc_time_stamp().value();
+  });
+  sc_core::sc_start();
+  w0.rethrow_failure();
+  w1.rethrow_failure();
+  BOOST_TEST(dst == src);
+  BOOST_TEST(ref_dst == src);
+  // The processes resume switch_cycles after the engines complete (the CPUs were idle).
+  BOOST_TEST(in_done == ref_recv + P.switch_cycles * cyc);
+  BOOST_TEST(out_done == ref_send + P.switch_cycles * cyc);
+  std::printf("1000 bytes over a 20 Mbit/s OS-link: %.3f us (%.3f MB/s)\n", (ref_recv - start) / 1e6,
+              n / ((ref_recv - start) / 1e12) / 1e6);
+  const auto s0 = w0.stats(), s1 = w1.stats();
+  BOOST_TEST(s0.link_bytes_out[1] == n);
+  BOOST_TEST(s0.link_messages_out[1] == 1u);
+  BOOST_TEST(s1.link_bytes_in[2] == n);
+  BOOST_TEST(s1.link_busy_in_ps[2] == ref_recv - start);
+  BOOST_TEST(s0.idle_ps > 0u);
+}
+
+// The same transfer at every link fidelity and both protocols: the T800 side adds the
+// same overheads, so completion times agree wherever the link models agree.
+BOOST_AUTO_TEST_CASE(hard_channel_all_fidelities) {
+  constexpr std::size_t n = 37;  // odd-sized
+  const link::fidelity fs[] = {link::fidelity::message, link::fidelity::character, link::fidelity::bit};
+  const link::protocol ps[] = {link::protocol::os, link::protocol::ds};
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::vector<std::uint64_t> done(6, 0);
+  int finished = 0;
+  std::vector<std::vector<std::uint8_t>> got(6, std::vector<std::uint8_t>(n));
+  const std::vector<std::uint8_t> src = pattern(n);
+  for (int j = 0; j < 6; ++j) {
+    link::link_params lp = os20(fs[j % 3]);
+    lp.proto = ps[j / 3];
+    if (lp.proto == link::protocol::ds) lp.rate_bps = 100'000'000;
+    links.push_back(link::make_link("lk" + std::to_string(j), lp));
+    ws.push_back(std::make_unique<T800>(("a" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+    ws.push_back(std::make_unique<T800>(("b" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+    ws[2 * j]->bind_link(0, links[j]->end(0));
+    ws[2 * j + 1]->bind_link(3, links[j]->end(1));
+    ws[2 * j]->processor().spawn(Priority::low, "tx", [&](Context& c) { c.out(c.link_out(0), src.data(), n); });
+    ws[2 * j + 1]->processor().spawn(Priority::low, "rx", [&, j](Context& c) {
+      c.in(c.link_in(3), got[j].data(), n);
+      done[j] = c.now_ps();
+      if (++finished == 6) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
+    });
+  }
+  sc_core::sc_start(sc_core::sc_time(1, sc_core::SC_SEC));
+  for (int j = 0; j < 6; ++j) {
+    BOOST_TEST(got[j] == src);
+    std::printf("%s %-9s: received at %.4f us\n", j < 3 ? "os" : "ds", link::to_string(fs[j % 3]), done[j] / 1e6);
+  }
+  for (int j : {1, 2}) BOOST_TEST(done[j] == done[0]);
+  for (int j : {4, 5}) BOOST_TEST(done[j] == done[3]);
+}
+
+// The DMA runs concurrently with the CPU: a CPU-bound low process on the sender is not
+// slowed by the transfer, and the high-priority outputter pre-empts it when the
+// transfer completes, at most one quantum late.
+BOOST_AUTO_TEST_CASE(link_dma_concurrent_with_cpu) {
+  constexpr std::size_t n = 2000;
+  auto lk = link::make_link("lk", os20());
+  T800 w0("w0", with_quantum(20 * us)), w1("w1", with_quantum(20 * us));
+  w0.bind_link(0, lk->end(0));
+  w1.bind_link(0, lk->end(1));
+  const Params& P = w0.params();
+  const std::vector<std::uint8_t> src = pattern(n);
+  std::vector<std::uint8_t> dst(n);
+  std::uint64_t out_done = 0, in_engine_done = 0, work_done = 0;
+  w0.processor().spawn(Priority::high, "tx", [&](Context& c) {
+    c.out(c.link_out(0), src.data(), n);
+    out_done = c.now_ps();
+  });
+  w0.processor().spawn(Priority::low, "work", [&](Context& c) {
+    for (int i = 0; i < 10000; ++i) c.charge_cycles(100);  // 50 ms of work
+    work_done = c.now_ps();
+  });
+  w1.processor().spawn(Priority::low, "rx", [&](Context& c) {
+    c.in(c.link_in(0), dst.data(), n);
+    in_engine_done = c.now_ps() - P.switch_cycles * cyc;
+  });
+  sc_core::sc_start();
+  BOOST_TEST(dst == src);
+  const auto s0 = w0.stats();
+  const std::uint64_t send_done = s0.link_busy_out_ps[0] + (P.switch_cycles + P.link_cycles) * cyc;
+  // The outputter resumes at the first quantum boundary at or after the completion
+  // (seen at the end of a 100-cycle chunk), plus the pre-emption.
+  BOOST_TEST(out_done >= send_done);
+  BOOST_TEST(out_done <= send_done + 20 * us + (100 + P.preempt_cycles) * cyc);
+  BOOST_TEST(s0.preemptions == 1u);
+  // The work took its 1e6 cycles plus the switches and one pre-emption: no DMA stall.
+  const std::uint64_t overhead = P.switch_cycles + P.link_cycles + P.switch_cycles + P.preempt_cycles + P.resume_cycles;
+  BOOST_TEST(work_done == (1'000'000 + overhead) * cyc);
+  // OS-link: the sender completes on the last ack, which the receiver starts 5.5 bit
+  // times into the byte; the receiver completes when the byte has fully arrived.
+  const std::uint64_t bit = 50'000;  // ps at 20 Mbit/s
+  BOOST_TEST(in_engine_done + 11 * bit >= send_done);
+  BOOST_TEST(in_engine_done <= send_done + 11 * bit);
+  std::printf("transfer done %.3f us; outputter resumed %.3f us (quantum 20 us)\n", send_done / 1e6, out_done / 1e6);
+}
+
+// ALT over a link input and a timeout: times out first, then selects the link when the
+// first byte arrives, and the following in() completes the message.
+BOOST_AUTO_TEST_CASE(alt_on_link) {
+  auto lk = link::make_link("lk", os20());
+  T800 w0("w0", with_quantum(10 * us)), w1("w1", with_quantum(10 * us));
+  w0.bind_link(3, lk->end(0));
+  w1.bind_link(1, lk->end(1));
+  runtime::Channel& soft = w1.processor().make_channel("never");
+  std::vector<std::size_t> picks;
+  std::uint64_t picked_at = 0;
+  std::uint32_t got = 0;
+  w0.processor().spawn(Priority::low, "tx", [&](Context& c) {
+    c.wait_until(2000 / 64);  // 1984 us
+    const std::uint32_t v = 0xdeadbeef;
+    c.out(c.link_out(3), v);
+  });
+  w1.processor().spawn(Priority::high, "alter", [&](Context& c) {
+    runtime::Channel& in = c.link_in(1);
+    picks.push_back(c.alt({Guard::input(soft), Guard::input(in), Guard::timeout(500)}));
+    picks.push_back(c.alt({Guard::input(soft), Guard::input(in), Guard::timeout(c.timer() + 100'000)}));
+    picked_at = c.now_ps();
+    c.in(in, got);
+  });
+  sc_core::sc_start();
+  w1.rethrow_failure();
+  BOOST_REQUIRE(picks.size() == 2u);
+  BOOST_TEST(picks[0] == 2u);
+  BOOST_TEST(picks[1] == 1u);
+  BOOST_TEST(got == 0xdeadbeefu);
+  // The first byte arrives one byte time (11 bits at 50 ns) after the engine starts.
+  BOOST_TEST(picked_at > 1984 * us);
+  BOOST_TEST(picked_at < 1984 * us + 5 * us);
+}
+
+// Ping-pong between two processors whose receivers are busy with low-priority work:
+// the same values in the same order for every quantum; each round trip is late by at
+// most the two processors' quanta.
+BOOST_AUTO_TEST_CASE(quantum_effect_over_links) {
+  const std::uint64_t quanta[] = {1 * us, 10 * us, 100 * us, 1000 * us};
+  constexpr int k = 4, rounds = 20;
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::vector<std::vector<std::uint32_t>> seen(k);
+  std::vector<std::uint64_t> end_time(k);
+  for (int j = 0; j < k; ++j) {
+    links.push_back(link::make_link("lk" + std::to_string(j), os20()));
+    ws.push_back(std::make_unique<T800>(("a" + std::to_string(j)).c_str(), with_quantum(quanta[j])));
+    ws.push_back(std::make_unique<T800>(("b" + std::to_string(j)).c_str(), with_quantum(quanta[j])));
+    T800& a = *ws[2 * j];
+    T800& b = *ws[2 * j + 1];
+    a.bind_link(0, links[j]->end(0));
+    b.bind_link(0, links[j]->end(1));
+    a.processor().spawn(Priority::high, "ping", [&, j](Context& c) {
+      std::uint32_t v = 1;
+      for (int r = 0; r < rounds; ++r) {
+        c.out(c.link_out(0), v);
+        c.in(c.link_in(0), v);
+        seen[j].push_back(v);
+        c.charge_cycles(2000);
+      }
+      end_time[j] = c.now_ps();
+    });
+    b.processor().spawn(Priority::high, "pong", [&](Context& c) {
+      for (int r = 0; r < rounds; ++r) {
+        std::uint32_t v;
+        c.in(c.link_in(0), v);
+        v = v * 3 + 1;
+        c.out(c.link_out(0), v);
+      }
+    });
+    for (T800* w : {&a, &b})
+      w->processor().spawn(Priority::low, "busy", [&](Context& c) {
+        for (int i = 0; i < 40000; ++i) c.charge_cycles(50);  // 100 ms
+      });
+  }
+  sc_core::sc_start();
+  for (int j = 0; j < k; ++j) {
+    BOOST_TEST(seen[j] == seen[0]);
+    std::printf("quantum %7.1f us: %d round trips end at %.3f us\n", quanta[j] / 1e6, rounds, end_time[j] / 1e6);
+  }
+  BOOST_TEST(seen[0].size() == static_cast<std::size_t>(rounds));
+  for (int j = 1; j < k; ++j) {
+    BOOST_TEST(end_time[j] >= end_time[0]);
+    // Per round: two wake-ups (pong's in, ping's in) each late by up to one quantum.
+    BOOST_TEST(end_time[j] <= end_time[0] + rounds * 2 * (quanta[j] + 50 * cyc + 100 * cyc));
+  }
+}
+
+// Misuse: an unbound link fails clearly.
+BOOST_AUTO_TEST_CASE(unbound_link_is_an_error) {
+  T800 w0("w0");
+  auto lk = link::make_link("lk", os20());
+  BOOST_CHECK_THROW(w0.bind_link(4, lk->end(0)), std::invalid_argument);
+  w0.bind_link(1, lk->end(0));
+  BOOST_CHECK_THROW(w0.bind_link(1, lk->end(1)), std::invalid_argument);
+  BOOST_TEST(w0.link_bound(1));
+  BOOST_TEST(!w0.link_bound(2));
+  w0.processor().spawn(Priority::low, "tx", [&](Context& c) { c.out(c.link_out(2), 1); });
+  sc_core::sc_start();
+  BOOST_CHECK_EXCEPTION(w0.rethrow_failure(), runtime::RuntimeError, [](const runtime::RuntimeError& e) {
+    return std::string(e.what()) == "w0.tx: 'w0.link2.out': link 2 is not bound";
+  });
+}
