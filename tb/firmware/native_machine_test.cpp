@@ -118,7 +118,7 @@ BOOST_AUTO_TEST_CASE(region_boundaries_faces_edges_corners) {
 }
 
 BOOST_AUTO_TEST_CASE(adaptive_regions_replicated) {
-  const Reference ref = reference(spd("tetra-s2.nff"), 20);
+  const Reference ref = reference(spd("balls-s2.nff"), 20);
   check_machine<float>(ref, fw::Strategy::distributed, 4, 4, 2, accel::RegionMode::adaptive);
 }
 
