@@ -594,3 +594,45 @@ BOOST_AUTO_TEST_CASE(fabric_host_cost) {
               std::chrono::duration<double>(t1 - t0).count(),
               std::chrono::duration<double>(t2 - t1).count());
 }
+
+// A device waiting for input follows its path: B waits for 4 bytes while the switch
+// first joins it to A (who sends nothing), then to C, who sends; B gets C's bytes exactly
+// when a direct one-hop link would deliver them from the moment of the second connect.
+BOOST_AUTO_TEST_CASE(receiver_follows_path) {
+  xbar::crossbar_params p;
+  p.ports = 8;
+  p.config_link.rate_bps = 20'000'000;
+  xbar::crossbar x("xbar", p);
+  xbar::fabric_params fp;
+  fp.link = data_link(link::protocol::os, link::fidelity::message, 20'000'000);
+  xbar::fabric fab("fabric", {&x}, fp);
+  link::link_end_if& a = fab.attach(x, 0, "A");
+  link::link_end_if& b = fab.attach(x, 1, "B");
+  link::link_end_if& c = fab.attach(x, 2, "C");
+  link::link_params d = fp.link;
+  d.hops = 1;
+  auto direct = link::make_link("direct", d);
+  std::vector<std::uint8_t> got(4, 0);
+  const std::vector<std::uint8_t> sent = pattern(4, 7);
+  sc_time b_done, c_connected;
+  transfer ref;
+  sc_core::sc_spawn([&] {
+    b.receive(got.data(), got.size());
+    b_done = now();
+  });
+  sc_core::sc_spawn([&] {
+    x.link_pair(0, 0, 1);  // A <-> B: B's receive is posted on that path
+    BOOST_CHECK_EQUAL(fab.peer(1), 0);
+    x.configure(0, {xbar::cmd_disconnect_pair, 0, 1, xbar::cmd_link_pair, 2, 1});
+    c_connected = now();
+    BOOST_CHECK_EQUAL(fab.peer(1), 2);
+    ref.spawn(direct->end(0), direct->end(1), 4, sc_core::SC_ZERO_TIME, 7);
+    c.send(sent.data(), sent.size());
+  });
+  (void)a;
+  sc_core::sc_start();
+  BOOST_CHECK(got == sent);
+  BOOST_CHECK(b_done - c_connected == ref.receive_done - c_connected);
+  BOOST_CHECK_EQUAL(fab.stats().paths_established, 2u);
+  BOOST_CHECK_EQUAL(fab.stats().paths_removed, 1u);
+}
