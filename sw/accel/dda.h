@@ -44,6 +44,10 @@ struct DdaSetup {
   int32_t stop[3];    // cell coordinate that means "left the grid": res or -1 (unused if step 0)
   int32_t dlinear[3]; // step * stride
   R t_max;
+  // Into the grid's tables (valid while the grid lives; never sent): the face crossed
+  // next from cell c is crossing[a][c], the sub-region coordinate of cell c is sub[a][c].
+  const R* crossing[3];
+  const int32_t* sub[3];
 };
 
 // The whole mutable state of a ray's walk: POD, copy it into a ray message.
@@ -82,6 +86,8 @@ inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup
       s.inv_dir[a] = R(0);
     }
     s.dlinear[a] = s.step[a] * g.cells.stride[a];
+    s.crossing[a] = g.planes[a].data() + s.face[a];
+    s.sub[a] = g.cells.sub_coord[a].data();
   }
   s.t_max = t_max;
 }
@@ -150,7 +156,7 @@ inline R dda_exit(const DdaState<R>& st) {
 // cell (the state is then unchanged).  Otherwise tells whether the new cell is in another
 // sub-region than the old one (reset the mailbox; on the machine, maybe hand the ray on).
 template <class R>
-inline DdaStep dda_step(const Grid<R>& g, const DdaSetup<R>& s, DdaState<R>& st) {
+inline DdaStep dda_step(const Grid<R>& /*g: tables reached through s*/, const DdaSetup<R>& s, DdaState<R>& st) {
   const int a = detail::argmin3(st.t_next);
   if (st.t_next[a] > s.t_max) return DdaStep::end;
   const int32_t old = st.cell[a];
@@ -158,8 +164,8 @@ inline DdaStep dda_step(const Grid<R>& g, const DdaSetup<R>& s, DdaState<R>& st)
   if (c == s.stop[a]) return DdaStep::end;
   st.cell[a] = c;
   st.linear += s.dlinear[a];
-  st.t_next[a] = detail::plane_t(g.planes[a][c + s.face[a]], s.origin[a], s.inv_dir[a]);
-  const std::vector<int32_t>& sc = g.cells.sub_coord[a];
+  st.t_next[a] = detail::plane_t(s.crossing[a][c], s.origin[a], s.inv_dir[a]);
+  const int32_t* sc = s.sub[a];
   return sc[c] != sc[old] ? DdaStep::new_subregion : DdaStep::same_subregion;
 }
 

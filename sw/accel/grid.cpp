@@ -153,7 +153,14 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
     for (int32_t z = c0[2]; z <= c1[2]; ++z)
       for (int32_t y = c0[1]; y <= c1[1]; ++y)
         for (int32_t x = c0[0]; x <= c1[0]; ++x) {
-          if (filter && !filter(static_cast<uint32_t>(i), g.cell_bounds(x, y, z))) continue;
+          if (filter) {
+            rt::Bounds3<R> cb = g.cell_bounds(x, y, z);
+            for (int a = 0; a < 3; ++a) {
+              cb.lo[a] -= pad;
+              cb.hi[a] += pad;
+            }
+            if (!filter(static_cast<uint32_t>(i), cb)) continue;
+          }
           pair_cell.push_back(static_cast<uint32_t>(t.linear(x, y, z)));
           pair_prim.push_back(static_cast<uint32_t>(i));
         }

@@ -89,7 +89,9 @@ struct Grid {
 };
 
 // Optional exact refinement: called for each (primitive, cell) pair whose padded bounds
-// overlap; return false to leave the primitive out of that cell.  It must be conservative.
+// overlap, with the cell's box grown by the grid's pad; return false to leave the
+// primitive out of that cell.  It must be conservative: false only if the primitive
+// certainly misses that grown box (accel/overlap.h has triangle and sphere tests).
 template <class R>
 using CellFilter = std::function<bool(uint32_t prim, const rt::Bounds3<R>& cell_box)>;
 

@@ -279,7 +279,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(build_10k_primitives, R, reals) {
   uint64_t steps = 0, items = 0;
   const auto t2 = std::chrono::steady_clock::now();
   for (int i = 0; i < 20000; ++i) {
-    const rt::Ray<R> r{rt::Vec3<R>(R(-8), R(u(rng) * 4), R(u(rng) * 4)), rt::Vec3<R>(R(1), R(u(rng) * 0.5), R(u(rng) * 0.5))};
+    const rt::Ray<R> r{rt::Vec3<R>(R(u(rng) * 4), R(u(rng) * 4), R(u(rng) * 4)), rt::Vec3<R>(R(u(rng)), R(u(rng)), R(u(rng)))};
     if (!accel::dda_begin(g, r, std::numeric_limits<R>::infinity(), s, st, te)) continue;
     do {
       ++steps;
