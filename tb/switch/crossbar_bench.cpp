@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
+#include <random>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -636,3 +637,47 @@ BOOST_AUTO_TEST_CASE(receiver_follows_path) {
   BOOST_CHECK_EQUAL(fab.stats().paths_established, 2u);
   BOOST_CHECK_EQUAL(fab.stats().paths_removed, 1u);
 }
+
+// The seed's per-ray reconfiguration under load (figures): 64 workers, each handing a ray
+// on every `interval` on average (exponential, fixed seed), each hand-over one connect and
+// one disconnect, 100 us apart (the ray's transfer), on the 72-port switch's 20 Mbit/s
+// configuration link.  Printed: configuration-link utilisation and queueing delay.
+static void per_ray_load(double mean_interval_s, double run_s) {
+  const int workers = 64;
+  xbar::crossbar_params p;
+  p.requesters = workers;
+  p.config_link.rate_bps = 20'000'000;
+  xbar::crossbar x("xbar", p);
+  std::uint64_t handovers = 0;
+  for (int w = 0; w < workers; ++w)
+    sc_core::sc_spawn([&, w] {
+      std::mt19937_64 rng(1000 + w);
+      std::exponential_distribution<double> gap(1.0 / mean_interval_s);
+      const int peer = (w + 1 + static_cast<int>(rng() % (workers - 1))) % workers;
+      for (;;) {
+        const sc_time next(gap(rng), sc_core::SC_SEC);
+        if (now() + next > sc_time(run_s, sc_core::SC_SEC)) break;
+        sc_core::wait(next);
+        x.connect(w, w, peer);
+        sc_core::wait(sc_time(100, SC_US));
+        x.disconnect_output(w, peer);
+        ++handovers;
+      }
+    });
+  sc_core::sc_start();
+  const auto& st = x.arbitration_stats();
+  BOOST_CHECK_EQUAL(st.requests, 2 * handovers);
+  BOOST_CHECK(handovers > 0);
+  std::printf("per-ray load: %d workers, a ray every %.2f ms each: %llu hand-overs in %.0f ms, "
+              "configuration link busy %.1f %%, %llu of %llu requests queued, mean wait %.3f us, "
+              "max %.3f us\n",
+              workers, mean_interval_s * 1e3, static_cast<unsigned long long>(handovers),
+              run_s * 1e3, 100.0 * st.busy.to_seconds() / now().to_seconds(),
+              static_cast<unsigned long long>(st.queued),
+              static_cast<unsigned long long>(st.requests),
+              st.total_wait.to_seconds() * 1e6 / st.requests, st.max_wait.to_seconds() * 1e6);
+}
+
+BOOST_AUTO_TEST_CASE(per_ray_load_10ms) { per_ray_load(10e-3, 0.2); }
+BOOST_AUTO_TEST_CASE(per_ray_load_100us) { per_ray_load(100e-6, 0.01); }
+BOOST_AUTO_TEST_CASE(per_ray_load_1ms) { per_ray_load(1e-3, 0.05); }
