@@ -1,4 +1,8 @@
 # OS-link and DS-link models at three fidelities behind hw/link/link_if.h.
-add_library(transray_hw_link STATIC link_params.cpp)
+add_library(transray_hw_link STATIC
+  link_params.cpp os_engine.cpp ds_engine.cpp engine_link.cpp
+  os_bit_link.cpp ds_bit_link.cpp make_link.cpp)
 target_include_directories(transray_hw_link PUBLIC ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR})
+# sc_spawn (the bit-level processes) needs the dynamic-process API.
+target_compile_definitions(transray_hw_link PRIVATE SC_INCLUDE_DYNAMIC_PROCESSES)
 target_link_libraries(transray_hw_link PUBLIC SystemC::systemc transray_hw_trace)

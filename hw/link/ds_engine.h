@@ -1,0 +1,73 @@
+#pragma once
+// Exact timing of an IEEE 1355 DS-link, as a small discrete-event model.
+//
+// Wire w is driven by end w and carries, in priority order at each character boundary:
+// FCTs (4 bits) that end w owes its peer, N-chars of direction w (data 10 bits, EOP 4
+// bits; each needs one credit), else NULLs (ESC+FCT, 8 bits).  An idle wire sends NULLs
+// back to back from the end of its last character, so a character that becomes ready
+// while idle starts at the next NULL boundary.  A character is received when its last
+// bit is seen: start + (len - 1) T + prop.  send() finishes at the end of its last
+// character (the EOP when ds_eop).  Each receiver has a buffer of 8 * ds_rx_buffer_fcts
+// characters; at time 0 all of it is promised to the peer (the initial FCTs), and it
+// queues one FCT whenever 8 more characters of room are unpromised.  EOPs are consumed as
+// soon as they reach the head of the buffer.
+// Events at one instant: wire decisions first (on the state from before the instant),
+// then arrivals and calls; so what becomes sendable at t starts at a boundary after t.
+#include "link/engine_common.h"
+
+namespace transray::hw::link {
+
+class ds_engine {
+ public:
+  ds_engine(const link_timing& t, const link_params& p);
+
+  void add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t);
+  void add_receive(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t,
+                   step_output& out);
+  std::uint64_t next_time() const;
+  void process(std::uint64_t t, step_output& out);
+  void advance_before(std::uint64_t t);
+  // Bring the engine to the point where a call made at time t is applied.
+  void prepare_input(std::uint64_t t);
+
+  std::size_t available(unsigned end) const;
+  direction_stats stats(unsigned dir) const { return d_[dir].st; }
+  std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
+
+ private:
+  struct arrival {
+    std::uint64_t t;
+    bool eop;
+  };
+  struct dir_state {
+    // sender, end d
+    std::deque<request> sends;           // end_pos in characters
+    std::deque<std::uint64_t> eop_tx;    // character indices of EOPs not yet started
+    std::deque<completion> send_done_q;  // send() calls ending with a started character
+    std::uint64_t submitted = 0, started = 0, credit = 0;
+    bool stalled = false;
+    std::deque<std::uint64_t> fct_arrive_q;  // FCTs for this direction, at the sender
+    // characters in flight on wire d
+    std::deque<arrival> arrive_q;
+    // receiver, end 1-d
+    std::deque<request> recvs;  // end_pos in bytes
+    std::deque<std::uint64_t> eop_rx;
+    std::uint64_t requested = 0, arrived = 0, consumed = 0, bytes_consumed = 0;
+    std::uint64_t promised = 0, fct_queued = 0;
+    direction_stats st;
+  };
+
+  bool sendable(unsigned w) const;
+  void wake(std::uint64_t t);
+  void consume(unsigned d, std::uint64_t t, step_output& out);
+
+  link_timing tm_;
+  bool eop_;
+  std::uint64_t cap_;
+  dir_state d_[2];
+  std::uint64_t busy_until_[2] = {0, 0};
+  std::uint64_t decision_[2] = {never, never};
+  std::uint64_t idle_since_[2] = {0, 0};
+};
+
+}  // namespace transray::hw::link

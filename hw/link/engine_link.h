@@ -1,0 +1,74 @@
+#pragma once
+// Message and character fidelity: a link whose timing comes from a protocol engine
+// (os_engine / ds_engine), wrapped as an sc_module implementing link_if.
+//
+// Every send()/receive() call is an input to the engine at the current time.  The
+// engine is advanced lazily (all events before now), the call is added, then:
+//  - message fidelity: a copy of the engine is run to its end in plain C++ and every
+//    waiting call's event is (re)notified at its forecast completion time, so a transfer
+//    costs O(1) kernel events however long it is (later inputs re-forecast);
+//  - character fidelity: a stepper thread walks a copy of the engine event by event in
+//    step with simulated time, one kernel activation per character / ack / FCT instant,
+//    waking calls as their last character arrives and toggling the busy signals.
+// Both see exactly the same arithmetic, so their completion times are identical.
+#include <memory>
+#include <unordered_map>
+
+#include <systemc>
+
+#include "link/ds_engine.h"
+#include "link/link_if.h"
+#include "link/os_engine.h"
+
+namespace transray::hw::link {
+
+template <class Engine>
+class engine_link : public sc_core::sc_module, public link_if {
+ public:
+  engine_link(const sc_core::sc_module_name& nm, const link_params& p, const link_timing& t);
+  ~engine_link() override;
+
+  link_end_if& end(unsigned port) override { return *ends_[port & 1u]; }
+  const link_params& params() const override { return p_; }
+  const link_timing& timing() const override { return t_; }
+  direction_stats stats(unsigned dir) const override;
+  std::string name() const override { return sc_core::sc_module::name(); }
+  const sc_core::sc_event& error_event(unsigned dir) const override { return error_ev_[dir & 1u]; }
+  void inject_parity_error(unsigned, std::uint64_t) override;
+  void cut_wire(unsigned, const sc_core::sc_time&) override;
+
+ private:
+  class end_port;
+  struct waiter {
+    sc_core::sc_event ev;
+    bool done = false;
+    unsigned dir = 0;
+  };
+
+  std::uint64_t input(bool is_send, unsigned end, std::uint64_t n);
+  void wait_for(std::uint64_t id);
+  void handle(const step_output& out, std::uint64_t now, bool immediate);
+  void forecast();
+  void stepper();
+
+  link_params p_;
+  link_timing t_;
+  Engine main_;
+  Engine shadow_;
+  bool character_;
+  std::unique_ptr<end_port> ends_[2];
+  std::uint64_t next_id_ = 1;
+  std::unordered_map<std::uint64_t, std::unique_ptr<waiter>> waiters_;
+  std::deque<std::uint8_t> payload_[2];  // bytes in flight, per direction
+  sc_core::sc_event stepper_wake_;
+  sc_core::sc_event error_ev_[2];
+  sc_core::sc_signal<bool> busy0_{"busy0"}, busy1_{"busy1"};
+  sc_core::sc_signal<bool>* busy_[2] = {&busy0_, &busy1_};
+  std::uint64_t busy_clear_[2] = {never, never};
+  std::uint64_t events_[2] = {0, 0};
+};
+
+extern template class engine_link<os_engine>;
+extern template class engine_link<ds_engine>;
+
+}  // namespace transray::hw::link

@@ -1,0 +1,69 @@
+#pragma once
+// Exact timing of an INMOS OS-link pair of wires, as a small discrete-event model.
+//
+// Wire w is driven by end w.  It carries data packets (11 bits: 1, 1, d0..d7, 0) for
+// direction w and acks (2 bits: 1, 0) for direction 1-w; packets never overlap, and at a
+// free wire an ack goes before a data packet.  Direction d:
+//  - the sender (end d) starts a data packet when it has a byte, no ack outstanding and
+//    gap_ps has passed since the previous ack arrived;
+//  - the receiver sees the start bit prop_ps later and may start the ack ack_delay_ps
+//    after that, once a receive() covers the byte (the byte waits in the 1-byte buffer
+//    otherwise); the byte arrives at the end of its stop bit (start + 11 T + prop);
+//  - the ack arrives at the sender at its end (start + 2 T + prop); send() finishes when
+//    the last byte's ack arrives.
+// Events at one instant: arrivals first, then wire decisions (wire 0, then wire 1).
+#include "link/engine_common.h"
+
+namespace transray::hw::link {
+
+class os_engine {
+ public:
+  explicit os_engine(const link_timing& t);
+
+  void add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t);
+  void add_receive(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t,
+                   step_output& out);
+  std::uint64_t next_time() const;
+  // Process every event at time t (t must be next_time()).
+  void process(std::uint64_t t, step_output& out);
+  // Process every event before t (all outputs discarded except statistics).
+  void advance_before(std::uint64_t t);
+  // Bring the engine to the point where a call made at time t is applied (decisions at
+  // t see calls made at t).
+  void prepare_input(std::uint64_t t) { advance_before(t); }
+
+  std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
+  direction_stats stats(unsigned dir) const { return d_[dir].st; }
+  std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
+
+ private:
+  struct dir_state {
+    // sender, end d
+    std::deque<request> sends;
+    std::uint64_t submitted = 0, started = 0, acked = 0;
+    bool awaiting_ack = false;
+    std::uint64_t next_data_ok = 0;  // gap after the last ack
+    std::uint64_t avail_since = 0;   // when started < submitted last became true
+    std::uint64_t ack_arrival = never;
+    // data packets in flight on wire d (times at the receiver)
+    std::deque<std::uint64_t> seen_q, arrive_q;
+    // receiver, end 1-d
+    std::deque<request> recvs;
+    std::uint64_t requested = 0, arrived = 0, consumed = 0;
+    std::uint64_t seen = 0, acks_sent = 0;
+    std::uint64_t t_seen = never;        // start-bit time of the byte awaiting its ack
+    std::uint64_t ack_ready_at = never;  // when that ack may start (never: not covered)
+    direction_stats st;
+  };
+
+  std::uint64_t data_ready(unsigned d) const;
+  std::uint64_t decision_time(unsigned w) const;
+  void consume(unsigned d, std::uint64_t t, step_output& out);
+  void cover(unsigned d);
+
+  link_timing tm_;
+  dir_state d_[2];
+  std::uint64_t busy_until_[2] = {0, 0};
+};
+
+}  // namespace transray::hw::link
