@@ -147,8 +147,25 @@ void Cpu::start(Process* next, bool resumed, std::uint32_t sw) {
   recompute_limit();
 }
 
+// The CPU sees what the engines readied: a high process readied while a low one ran
+// should have pre-empted it then; measure how late that is (the decoupling error).
+void Cpu::note_fresh() {
+  if (fresh_.empty()) return;
+  if (current_ && current_->prio == Priority::low) {
+    for (const auto& f : fresh_) {
+      if (f.first->prio != Priority::high || f.second >= local_ps_) continue;
+      const std::uint64_t late = local_ps_ - f.second;
+      ++st_.late_preemptions;
+      st_.late_preemption_total_ps += late;
+      if (late > st_.late_preemption_max_ps) st_.late_preemption_max_ps = late;
+    }
+  }
+  fresh_.clear();
+}
+
 void Cpu::switch_from(CpuHolder* self_holder, SwitchKind kind) {
   auto* self = static_cast<Process*>(self_holder);
+  note_fresh();
   end_segment();
   bool resumed = false;
   Process* next = pick(resumed);
@@ -230,6 +247,7 @@ void Cpu::release_timers() {
 void Cpu::slow_path() {
   if (!current_) return;
   if (local_ps_ >= next_sync_ps_) sync();
+  note_fresh();
   release_timers();
   schedule_point();
   recompute_limit();
@@ -256,6 +274,7 @@ void Cpu::idle_thread() {
         wait(wakeup_ev_);
     }
     st_.idle_ps += local_ps_ - from;
+    fresh_.clear();  // seen as soon as they happened (or when the CPU caught up)
     qk_.reset();
     next_sync_ps_ = qk_.next_sync_ps();
     bool resumed = false;
@@ -272,7 +291,9 @@ void Cpu::idle_thread() {
 void Cpu::link_done(int link, bool out, void* process, std::size_t) {
   LinkChannel& lc = out ? *link_out_[link] : *link_in_[link];
   lc.user = nullptr;
-  make_ready(static_cast<Process*>(process));
+  auto* p = static_cast<Process*>(process);
+  make_ready(p);
+  fresh_.push_back({p, now_sc_ps()});
   wakeup_ev_.notify();
 }
 
@@ -280,6 +301,7 @@ void Cpu::link_data_arrived(int link) {
   LinkChannel& lc = *link_in_[link];
   if (lc.alter && lc.alter->wait == Wait::alt) {
     make_ready(lc.alter);
+    fresh_.push_back({lc.alter, now_sc_ps()});
     wakeup_ev_.notify();
   }
 }

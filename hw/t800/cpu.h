@@ -215,6 +215,9 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
   std::priority_queue<TimerEntry, std::vector<TimerEntry>, std::greater<TimerEntry>> timers_;
   std::uint64_t timer_seq_ = 0;
+  // Processes readied by a link engine since the CPU last looked, with the time.
+  std::vector<std::pair<Process*, std::uint64_t>> fresh_;
+  void note_fresh();
   std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
   std::uint64_t next_id_ = 0;
 

@@ -208,6 +208,10 @@ struct ProcessorStats {
   std::uint64_t link_messages_in[link_count]{}, link_bytes_in[link_count]{};
   std::uint64_t link_busy_out_ps[link_count]{}, link_busy_in_ps[link_count]{};
   std::uint64_t processes_spawned = 0, processes_finished = 0;
+  // T800 decoupling error, exposed: a high process readied from outside the CPU (link
+  // completion, link data for an ALT) while a low one ran is noticed only at the next
+  // sync point or block; these measure how late (bounded by quantum + one charge).
+  std::uint64_t late_preemptions = 0, late_preemption_total_ps = 0, late_preemption_max_ps = 0;
 };
 
 // A processor as the platform sees it: start processes on it, make channels, reach its

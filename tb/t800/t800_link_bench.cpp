@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <numeric>
@@ -176,6 +177,11 @@ BOOST_AUTO_TEST_CASE(link_dma_concurrent_with_cpu) {
   BOOST_TEST(out_done >= send_done);
   BOOST_TEST(out_done <= send_done + 20 * us + (100 + P.preempt_cycles) * cyc);
   BOOST_TEST(s0.preemptions == 1u);
+  // The lateness is measured and exposed: completion to the sync that noticed it.
+  BOOST_TEST(s0.late_preemptions == 1u);
+  BOOST_TEST(s0.late_preemption_max_ps > 0u);
+  BOOST_TEST(s0.late_preemption_max_ps <= 20 * us + 100 * cyc);
+  BOOST_TEST(out_done == send_done + s0.late_preemption_max_ps + P.preempt_cycles * cyc);
   // The work took its 1e6 cycles plus the switches and one pre-emption: no DMA stall.
   const std::uint64_t overhead = P.switch_cycles + P.link_cycles + P.switch_cycles + P.preempt_cycles + P.resume_cycles;
   BOOST_TEST(work_done == (1'000'000 + overhead) * cyc);
@@ -265,6 +271,11 @@ BOOST_AUTO_TEST_CASE(quantum_effect_over_links) {
   sc_core::sc_start();
   for (int j = 0; j < k; ++j) {
     BOOST_TEST(seen[j] == seen[0]);
+    const auto sa = ws[2 * j]->stats(), sb = ws[2 * j + 1]->stats();
+    std::printf("  late pre-emptions %llu + %llu, max %.3f us\n",
+                static_cast<unsigned long long>(sa.late_preemptions), static_cast<unsigned long long>(sb.late_preemptions),
+                std::max(sa.late_preemption_max_ps, sb.late_preemption_max_ps) / 1e6);
+    BOOST_TEST(std::max(sa.late_preemption_max_ps, sb.late_preemption_max_ps) <= quanta[j] + 50 * cyc);
     std::printf("quantum %7.1f us: %d round trips end at %.3f us\n", quanta[j] / 1e6, rounds, end_time[j] / 1e6);
   }
   BOOST_TEST(seen[0].size() == static_cast<std::size_t>(rounds));
