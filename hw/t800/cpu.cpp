@@ -316,7 +316,7 @@ Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body) {
   sc_spawn([raw] { raw->thread_main(); }, sc_gen_unique_name("proc"), &o);
   ++st_.processes_spawned;
   make_ready(raw);
-  if (sc_is_running()) wakeup_ev_.notify(SC_ZERO_TIME);
+  if (sc_start_of_simulation_invoked()) wakeup_ev_.notify(SC_ZERO_TIME);  // also when paused
   return raw;
 }
 

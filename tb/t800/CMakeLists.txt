@@ -3,7 +3,7 @@ transray_sc_bench(NAME t800_bench SOURCES t800_bench.cpp LIBS transray_hw_t800
         soft_rendezvous_timing soft_rendezvous_writer_first alt_with_timeout
         memory_cost precision_cost calibration_mix quantum_effect memory_is_finite
         firmware_error_stops_simulation host_speed
-        many_processes round_robin_and_spawn_preemption)
+        many_processes round_robin_and_spawn_preemption spawn_between_runs)
 # Needs hw/link's link models (make_link); skipped until they have landed.
 if(EXISTS ${PROJECT_SOURCE_DIR}/hw/link/make_link.cpp)
 transray_sc_bench(NAME t800_link_bench SOURCES t800_link_bench.cpp LIBS transray_hw_t800

@@ -543,3 +543,19 @@ BOOST_AUTO_TEST_CASE(round_robin_and_spawn_preemption) {
   for (std::size_t i = 0; i < 6; ++i) BOOST_TEST(order[i] == static_cast<int>(i % 3));
   BOOST_TEST(started_at == spawned_at + w.params().preempt_cycles * cyc);
 }
+
+// The platform may start firmware between runs (sc_start(duration) then sc_start()).
+BOOST_AUTO_TEST_CASE(spawn_between_runs) {
+  T800 w("w", quiet());
+  std::uint64_t first = 0, second = 0;
+  w.processor().spawn(Priority::low, "a", [&](Context& c) { first = c.now_ps(); });
+  sc_core::sc_start(sc_core::sc_time(1, sc_core::SC_MS));
+  w.processor().spawn(Priority::low, "b", [&](Context& c) {
+    c.charge_cycles(10);
+    second = c.now_ps();
+  });
+  sc_core::sc_start();
+  BOOST_TEST(first == w.params().switch_cycles * cyc);
+  BOOST_TEST(second == 1000 * us + (w.params().switch_cycles + 10) * cyc);
+  BOOST_TEST(w.unfinished().empty());
+}
