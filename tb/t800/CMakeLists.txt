@@ -4,9 +4,7 @@ transray_sc_bench(NAME t800_bench SOURCES t800_bench.cpp LIBS transray_hw_t800
         memory_cost precision_cost calibration_mix quantum_effect memory_is_finite
         firmware_error_stops_simulation host_speed
         many_processes round_robin_and_spawn_preemption spawn_between_runs)
-# Needs hw/link's link models (make_link); skipped until they have landed.
-if(EXISTS ${PROJECT_SOURCE_DIR}/hw/link/make_link.cpp)
+# Hard channels over hw/link's link models.
 transray_sc_bench(NAME t800_link_bench SOURCES t800_link_bench.cpp LIBS transray_hw_t800
   CASES hard_channel_transfer hard_channel_all_fidelities link_dma_concurrent_with_cpu alt_on_link quantum_effect_over_links
         unbound_link_is_an_error)
-endif()
