@@ -1,0 +1,121 @@
+#define BOOST_TEST_MODULE render_cli
+#include <boost/test/unit_test.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/source_dir.h"
+#include "render/output.h"
+
+namespace fs = std::filesystem;
+namespace tb = transray::tb;
+
+namespace {
+// A fresh empty folder per test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("transray_render_cli_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(counter()++));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+int run(const std::string& args, std::string* err = nullptr, const fs::path& errfile = {}) {
+  std::string cmd = std::string(TRANSRAY_BIN) + " render " + args;
+  if (!errfile.empty()) cmd += " 2> " + errfile.string() + " > /dev/null";
+  const int st = std::system(cmd.c_str());
+  if (err && !errfile.empty()) {
+    std::ifstream is(errfile);
+    std::stringstream ss;
+    ss << is.rdbuf();
+    *err = ss.str();
+    fs::remove(errfile);
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(bad_scene_exits_2_with_location_and_writes_nothing) {
+  TempDir d;
+  const fs::path scene = d.path / "bad.nff";
+  {
+    std::ofstream os(scene);
+    os << "v\nfrom 0 0 0\nat 0 0 -1\nup 0 1 0\nangle 45\nhither 1\nresolution 8 8\ns 0 0 -5 oops\n";
+  }
+  std::string err;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err_" + std::to_string(::getpid()));
+  const int rc = run(scene.string() + " --out " + (d.path / "o.png").string() + " --stats " +
+                         (d.path / "o.json").string(),
+                     &err, errfile);
+  BOOST_TEST(rc == 2);
+  BOOST_TEST(err.find("bad.nff:8:") != std::string::npos);
+  BOOST_TEST(d.entries() == 1u);  // only the scene itself
+}
+
+BOOST_AUTO_TEST_CASE(missing_scene_and_bad_options_exit_2) {
+  TempDir d;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err2_" + std::to_string(::getpid()));
+  std::string err;
+  BOOST_TEST(run((d.path / "nope.nff").string() + " --out " + (d.path / "o.png").string(), &err, errfile) == 2);
+  const std::string good = tb::spd_dir() + "/tetra-s2.nff --out " + (d.path / "o.png").string();
+  BOOST_TEST(run(good + " --precision half", &err, errfile) == 2);
+  BOOST_TEST(run(good + " --resolution 0x8", &err, errfile) == 2);
+  BOOST_TEST(run(good + " --resolution 8by8", &err, errfile) == 2);
+  BOOST_TEST(run(good + " --spp 0", &err, errfile) == 2);
+  BOOST_TEST(run(good + " --spd --spp 4", &err, errfile) == 2);
+  BOOST_TEST(d.entries() == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(render_writes_png_and_stats) {
+  TempDir d;
+  const fs::path png = d.path / "t.png", json = d.path / "t.json";
+  const std::string args = tb::spd_dir() + "/tetra-s2.nff --resolution 16x12 --out " + png.string() +
+                           " --stats " + json.string() + " --precision double --threads 2";
+  BOOST_TEST(run(args + " > /dev/null") == 0);
+  int w = 0, h = 0;
+  const auto rgb = transray::render::read_png(png.string(), w, h);
+  BOOST_TEST(w == 16);
+  BOOST_TEST(h == 12);
+  BOOST_TEST(rgb.size() == 16u * 12u * 3u);
+  std::ifstream is(json);
+  const nlohmann::json j = nlohmann::json::parse(is);
+  BOOST_TEST(j["rays"]["eye"].get<int>() == 16 * 12);
+  for (const char* k : {"eye_hits", "shadow", "shadow_blocked", "reflected", "reflected_hits", "refracted",
+                        "refracted_hits"})
+    BOOST_TEST(j["rays"].contains(k));
+  for (const char* k : {"intersection_tests", "preprocess_seconds", "trace_seconds", "effects", "grid",
+                        "primitives", "ops", "precision", "threads"})
+    BOOST_TEST(j.contains(k));
+  BOOST_TEST(j["precision"].get<std::string>() == "double");
+  BOOST_TEST(j["effects"]["refraction"].get<bool>() == false);
+  BOOST_TEST(j["effects"]["supersampling"].get<bool>() == false);
+  BOOST_TEST(j["ops"]["fp_mul"].get<std::uint64_t>() > 0u);
+  BOOST_TEST(d.entries() == 2u);  // no temporary files left behind
+}
+
+BOOST_AUTO_TEST_CASE(unwritable_output_exits_1_without_leftovers) {
+  TempDir d;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err3_" + std::to_string(::getpid()));
+  std::string err;
+  const int rc = run(tb::spd_dir() + "/tetra-s2.nff --resolution 8x8 --out " + (d.path / "no/such/dir/o.png").string(),
+                     &err, errfile);
+  BOOST_TEST(rc == 1);
+  BOOST_TEST(err.find("o.png") != std::string::npos);
+  BOOST_TEST(d.entries() == 0u);
+}
