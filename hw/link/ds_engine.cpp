@@ -160,18 +160,80 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
 }
 
 void ds_engine::prepare_input(std::uint64_t t) {
-  step_output sink;
-  for (std::uint64_t n = next_time(); n <= t; n = next_time()) process(n, sink);
+  run_engine(*this, t + 1, true, [](std::uint64_t, const step_output&) {});
+}
+
+void ds_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
+  const std::uint64_t null_ps = null_bits * tm_.bit_ps;
+  for (const auto& s : d_) {
+    k.push_back(static_cast<std::int64_t>(s.credit));
+    k.push_back(static_cast<std::int64_t>(s.promised));
+    k.push_back(static_cast<std::int64_t>(s.fct_queued));
+    k.push_back(static_cast<std::int64_t>(s.arrived - s.consumed));
+    k.push_back(s.stalled);
+    k.push_back(s.started < s.submitted);
+    k.push_back(s.requested > s.bytes_consumed);
+    k.push_back(static_cast<std::int64_t>(s.arrive_q.size()));
+    for (const auto& a : s.arrive_q) {
+      k.push_back(rel_time(a.t, now, false));
+      k.push_back(a.eop);
+    }
+    k.push_back(static_cast<std::int64_t>(s.fct_arrive_q.size()));
+    for (auto x : s.fct_arrive_q) k.push_back(rel_time(x, now, false));
+    k.push_back(static_cast<std::int64_t>(s.send_done_q.size()));
+    for (const auto& c : s.send_done_q) k.push_back(rel_time(c.t, now, false));
+  }
+  for (unsigned w = 0; w < 2; ++w) {
+    k.push_back(rel_time(decision_[w], now, false));
+    k.push_back(rel_time(busy_until_[w], now, true));
+    k.push_back(decision_[w] == never ? static_cast<std::int64_t>((now - idle_since_[w]) % null_ps)
+                                      : -1);
+  }
+}
+
+void ds_engine::skip_counters(std::vector<std::uint64_t>& c) const {
+  for (const auto& s : d_) {
+    c.insert(c.end(), {s.started, s.arrived, s.consumed, s.bytes_consumed, s.st.bytes,
+                       s.st.busy_ps, s.st.data_chars, s.st.fcts, s.st.eops,
+                       s.st.credit_stalls, s.st.last_delivery_ps});
+  }
+}
+
+void ds_engine::skip_distances(std::vector<std::uint64_t>& d) const {
+  for (const auto& s : d_) {
+    d.push_back(s.submitted - s.started);
+    d.push_back(s.eop_tx.empty() ? never : s.eop_tx.front() - s.started);
+    d.push_back(s.eop_rx.empty() ? never : s.eop_rx.front() - s.consumed);
+    d.push_back(s.sends.empty() ? never : s.sends.front().end_pos - s.started);
+    d.push_back(s.requested - std::min(s.requested, s.bytes_consumed));
+    d.push_back(s.recvs.empty() ? never : s.recvs.front().end_pos - s.bytes_consumed);
+  }
+}
+
+void ds_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per,
+                           std::uint64_t dt) {
+  std::size_t i = 0;
+  const std::uint64_t by = m * dt;
+  for (auto& s : d_) {
+    for (std::uint64_t* f : {&s.started, &s.arrived, &s.consumed, &s.bytes_consumed,
+                             &s.st.bytes, &s.st.busy_ps, &s.st.data_chars, &s.st.fcts,
+                             &s.st.eops, &s.st.credit_stalls, &s.st.last_delivery_ps})
+      *f += m * per[i++];
+    for (auto& r : s.sends) shift_time(r.t_issue, by);
+    for (auto& r : s.recvs) shift_time(r.t_issue, by);
+    for (auto& c : s.send_done_q) shift_time(c.t, by);
+    for (auto& x : s.fct_arrive_q) shift_time(x, by);
+    for (auto& a : s.arrive_q) shift_time(a.t, by);
+  }
+  for (unsigned w = 0; w < 2; ++w) {
+    shift_time(busy_until_[w], by);
+    shift_time(decision_[w], by);
+    shift_time(idle_since_[w], by);
+  }
 }
 
 void ds_engine::advance_before(std::uint64_t t) {
-  step_output sink;
-  for (std::uint64_t n = next_time(); n < t; n = next_time()) {
-    sink.done.clear();
-    sink.buffered.clear();
-    sink.wire_started.clear();
-    process(n, sink);
-  }
+  run_engine(*this, t, true, [](std::uint64_t, const step_output&) {});
 }
 
 std::size_t ds_engine::available(unsigned end) const {

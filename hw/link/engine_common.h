@@ -33,3 +33,105 @@ struct step_output {
 };
 
 }  // namespace transray::hw::link
+
+#include <unordered_map>
+
+namespace transray::hw::link {
+
+// Jumping whole periods of a steady transfer, exactly.
+//
+// An engine's state splits into a small "window" (what is in flight, credit, buffer
+// fill, times relative to now: skip_key) and monotonic counters (skip_counters).  Its
+// behaviour depends on how far the counters are from the next boundary (end of a send,
+// end of a receive, an EOP, the end of the submitted data: skip_distances) only when
+// that distance is small (below E::skip_margin).  So if the window repeats after dt ps,
+// the engine is periodic until a distance gets near its boundary, and m periods can be
+// applied at once (counters += m * per-period change, every time += m * dt) with the same
+// result as processing them one by one.  This makes the message fidelity O(1)-ish per
+// transfer however long it is.
+template <class E>
+class cycle_skipper {
+ public:
+  static constexpr std::size_t warmup = 64, max_snapshots = 4096;
+
+  // Call after e.process(t); never jumps to or past `limit`.
+  void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
+    if (++steps_ <= warmup) return;
+    key_.clear();
+    e.skip_key(key_, t);
+    auto it = seen_.find(key_);
+    snap cur;
+    cur.t = t;
+    e.skip_counters(cur.c);
+    e.skip_distances(cur.d);
+    if (it == seen_.end()) {
+      if (seen_.size() >= max_snapshots) seen_.clear();
+      seen_.emplace(key_, std::move(cur));
+      return;
+    }
+    const snap& a = it->second;
+    const std::uint64_t dt = t - a.t;
+    std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - t) / dt);
+    for (std::size_t i = 0; i < cur.d.size() && m > 0; ++i) {
+      if (cur.d[i] > a.d[i]) m = 0;  // a boundary was crossed inside the period
+      const std::uint64_t per = a.d[i] - cur.d[i];
+      if (per == 0) continue;
+      m = std::min(m, cur.d[i] > E::skip_margin ? (cur.d[i] - E::skip_margin) / per : 0);
+    }
+    if (m == 0 || m == never) {
+      it->second = std::move(cur);
+      return;
+    }
+    std::vector<std::uint64_t> per_c(cur.c.size());
+    for (std::size_t i = 0; i < cur.c.size(); ++i) per_c[i] = cur.c[i] - a.c[i];
+    e.skip_apply(m, per_c, dt);
+    skipped_periods_ += m;
+    seen_.clear();
+  }
+  std::uint64_t skipped_periods() const { return skipped_periods_; }
+
+ private:
+  struct vec_hash {
+    std::size_t operator()(const std::vector<std::int64_t>& v) const {
+      std::uint64_t h = 1469598103934665603ull;
+      for (auto x : v) h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
+  };
+  struct snap {
+    std::uint64_t t = 0;
+    std::vector<std::uint64_t> c, d;
+  };
+  std::size_t steps_ = 0;
+  std::uint64_t skipped_periods_ = 0;
+  std::vector<std::int64_t> key_;
+  std::unordered_map<std::vector<std::int64_t>, snap, vec_hash> seen_;
+};
+
+// Process every event before `limit`, calling on_step(t, out) after each instant and
+// jumping steady periods when `skip` is set.
+template <class E, class F>
+void run_engine(E& e, std::uint64_t limit, bool skip, F&& on_step) {
+  cycle_skipper<E> sk;
+  step_output o;
+  for (std::uint64_t t = e.next_time(); t < limit; t = e.next_time()) {
+    o.done.clear();
+    o.buffered.clear();
+    o.wire_started.clear();
+    e.process(t, o);
+    on_step(t, o);
+    if (skip) sk.after_step(e, t, limit);
+  }
+}
+
+// Helpers for skip_key: a time relative to now (never -> -1; past clamped to 0 if asked).
+inline std::int64_t rel_time(std::uint64_t x, std::uint64_t now, bool clamp_past) {
+  if (x == never) return -1;
+  if (x < now) return clamp_past ? 0 : -2 - static_cast<std::int64_t>(now - x);
+  return static_cast<std::int64_t>(x - now);
+}
+inline void shift_time(std::uint64_t& x, std::uint64_t by) {
+  if (x != never) x += by;
+}
+
+}  // namespace transray::hw::link

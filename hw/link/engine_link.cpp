@@ -158,15 +158,10 @@ void engine_link<Engine>::forecast() {
   Engine f = main_;
   std::unordered_map<std::uint64_t, std::uint64_t> when;
   std::uint64_t first_buffered[2] = {never, never};
-  step_output o;
-  for (std::uint64_t t = f.next_time(); t != never; t = f.next_time()) {
-    o.done.clear();
-    o.buffered.clear();
-    o.wire_started.clear();
-    f.process(t, o);
+  run_engine(f, never, true, [&](std::uint64_t t, const step_output& o) {
     for (const auto& c : o.done) when.emplace(c.id, c.t);
     for (unsigned e : o.buffered) first_buffered[e] = std::min(first_buffered[e], t);
-  }
+  });
   for (auto& [id, w] : waiters_) {
     if (w->done) continue;
     w->ev.cancel();

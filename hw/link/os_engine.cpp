@@ -147,13 +147,70 @@ void os_engine::process(std::uint64_t t, step_output& out) {
 }
 
 void os_engine::advance_before(std::uint64_t t) {
-  step_output sink;
-  for (std::uint64_t n = next_time(); n < t; n = next_time()) {
-    sink.done.clear();
-    sink.buffered.clear();
-    sink.wire_started.clear();
-    process(n, sink);
+  run_engine(*this, t, true, [](std::uint64_t, const step_output&) {});
+}
+
+void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
+  for (const auto& s : d_) {
+    k.push_back(static_cast<std::int64_t>(s.started - s.acked));
+    k.push_back(s.awaiting_ack);
+    k.push_back(s.started < s.submitted);
+    k.push_back(s.requested > s.consumed);
+    k.push_back(s.requested > s.acks_sent);
+    k.push_back(rel_time(s.next_data_ok, now, true));
+    k.push_back(rel_time(s.avail_since, now, true));
+    k.push_back(rel_time(s.ack_arrival, now, false));
+    k.push_back(static_cast<std::int64_t>(s.seen_q.size()));
+    for (auto x : s.seen_q) k.push_back(rel_time(x, now, false));
+    k.push_back(static_cast<std::int64_t>(s.arrive_q.size()));
+    for (auto x : s.arrive_q) k.push_back(rel_time(x, now, false));
+    k.push_back(static_cast<std::int64_t>(s.arrived - s.consumed));
+    k.push_back(static_cast<std::int64_t>(s.seen - s.acks_sent));
+    k.push_back(static_cast<std::int64_t>(s.acks_sent) - static_cast<std::int64_t>(s.consumed));
+    k.push_back(rel_time(s.t_seen, now, false));
+    k.push_back(rel_time(s.ack_ready_at, now, false));
   }
+  for (auto b : busy_until_) k.push_back(rel_time(b, now, true));
+}
+
+void os_engine::skip_counters(std::vector<std::uint64_t>& c) const {
+  for (const auto& s : d_) {
+    c.insert(c.end(), {s.started, s.acked, s.arrived, s.consumed, s.seen, s.acks_sent,
+                       s.st.bytes, s.st.busy_ps, s.st.data_chars, s.st.acks,
+                       s.st.last_delivery_ps});
+  }
+}
+
+void os_engine::skip_distances(std::vector<std::uint64_t>& d) const {
+  for (const auto& s : d_) {
+    d.push_back(s.submitted - s.started);
+    d.push_back(s.sends.empty() ? never : s.sends.front().end_pos - s.acked);
+    d.push_back(s.requested - std::min(s.requested, s.consumed));
+    d.push_back(s.requested - std::min(s.requested, s.acks_sent));
+    d.push_back(s.recvs.empty() ? never : s.recvs.front().end_pos - s.consumed);
+  }
+}
+
+void os_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per,
+                           std::uint64_t dt) {
+  std::size_t i = 0;
+  const std::uint64_t by = m * dt;
+  for (auto& s : d_) {
+    for (std::uint64_t* f : {&s.started, &s.acked, &s.arrived, &s.consumed, &s.seen,
+                             &s.acks_sent, &s.st.bytes, &s.st.busy_ps, &s.st.data_chars,
+                             &s.st.acks, &s.st.last_delivery_ps})
+      *f += m * per[i++];
+    shift_time(s.next_data_ok, by);
+    shift_time(s.avail_since, by);
+    shift_time(s.ack_arrival, by);
+    for (auto& x : s.seen_q) shift_time(x, by);
+    for (auto& x : s.arrive_q) shift_time(x, by);
+    shift_time(s.t_seen, by);
+    shift_time(s.ack_ready_at, by);
+    for (auto& r : s.sends) shift_time(r.t_issue, by);
+    for (auto& r : s.recvs) shift_time(r.t_issue, by);
+  }
+  for (auto& b : busy_until_) shift_time(b, by);
 }
 
 std::size_t os_engine::available(unsigned end) const {

@@ -33,6 +33,13 @@ class os_engine {
   void prepare_input(std::uint64_t t) { advance_before(t); }
 
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
+
+  // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
+  static constexpr std::uint64_t skip_margin = 8;
+  void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
+  void skip_counters(std::vector<std::uint64_t>& c) const;
+  void skip_distances(std::vector<std::uint64_t>& d) const;
+  void skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per, std::uint64_t dt);
   direction_stats stats(unsigned dir) const { return d_[dir].st; }
   std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
 

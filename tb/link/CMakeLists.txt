@@ -1,0 +1,15 @@
+# Link testbenches: one executable per bench, every case its own ctest entry.
+transray_sc_bench(NAME link_throughput_test SOURCES link_throughput_test.cpp
+  LIBS transray_hw_link
+  CASES os_uni_10 os_uni_20 os_bidir_10 os_bidir_20 ds_uni_credit ds_bidir_credit
+        ds_small_buffer_stalls)
+transray_sc_bench(NAME link_fault_test SOURCES link_fault_test.cpp
+  LIBS transray_hw_link
+  CASES ds_credit_exhaustion_message ds_credit_exhaustion_character ds_credit_exhaustion_bit
+        ds_parity_error_detected ds_parity_error_in_data ds_disconnect_detected
+        ds_idle_no_disconnect os_framing_error_detected fault_injection_needs_bit_level)
+transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
+  LIBS transray_hw_link
+  CASES os_1_byte os_7_bytes_hops2 os_1000_bytes os_both_ways_hops0 os_both_ways_hops2_chunks
+        ds_1_byte ds_7_bytes_hops2 ds_1000_bytes ds_both_ways_hops0 ds_both_ways_hops2_chunks
+        ds_inexact_bit_period ds_long_both_ways os_long_both_ways)

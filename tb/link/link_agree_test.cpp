@@ -1,0 +1,98 @@
+// The three fidelities agree exactly on completion times.  SystemC elaborates once per
+// process, so each case runs the same scenario in three child processes (this executable,
+// case `child`, scenario in TRANSRAY_LINK_SCENARIO) and compares what they report.
+#include <boost/test/unit_test.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "link_scenario.h"
+
+using namespace transray::hw::link;
+
+namespace {
+
+// "proto rate bytes chunk bidir hops fidelity"
+std::string spec(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
+                 bool bidir, unsigned hops, const char* fid) {
+  std::ostringstream o;
+  o << proto << ' ' << rate << ' ' << bytes << ' ' << chunk << ' ' << bidir << ' ' << hops << ' '
+    << fid;
+  return o.str();
+}
+
+std::string run_child(const std::string& scenario) {
+  const std::string cmd = "TRANSRAY_LINK_SCENARIO='" + scenario +
+                          "' /proc/self/exe --run_test=child --log_level=nothing 2>&1";
+  // popen runs /bin/sh, where /proc/self/exe is the shell: resolve our own path first.
+  char self[4096];
+  const auto n = readlink("/proc/self/exe", self, sizeof self - 1);
+  BOOST_REQUIRE(n > 0);
+  self[n] = 0;
+  const std::string real = "TRANSRAY_LINK_SCENARIO='" + scenario + "' '" + self +
+                           "' --run_test=child --log_level=nothing 2>&1";
+  std::FILE* f = popen(real.c_str(), "r");
+  BOOST_REQUIRE(f);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int rc = pclose(f);
+  BOOST_TEST(rc == 0, "child failed: " << scenario << "\n" << out);
+  const auto pos = out.find("RESULT ");
+  BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << scenario << "\n" << out);
+  return out.substr(pos, out.find('\n', pos) - pos);
+  (void)cmd;
+}
+
+void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
+           bool bidir, unsigned hops) {
+  const std::string m = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "message"));
+  const std::string c = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "character"));
+  const std::string b = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "bit"));
+  BOOST_TEST_MESSAGE(proto << ' ' << bytes << (bidir ? " both ways" : " one way") << " hops "
+                           << hops << ": " << m);
+  BOOST_TEST(m == c);
+  BOOST_TEST(m == b);
+  BOOST_TEST(m.find(" ok") != std::string::npos);
+}
+
+}  // namespace
+
+// Child: run the scenario named in the environment and print its completion times.
+BOOST_AUTO_TEST_CASE(child) {
+  const char* env = std::getenv("TRANSRAY_LINK_SCENARIO");
+  if (!env) return;  // only meaningful when started by a case below
+  std::istringstream in(env);
+  std::string proto, fid;
+  transray::tb::link_scenario s;
+  unsigned bidir = 0;
+  in >> proto >> s.p.rate_bps >> s.bytes >> s.chunk >> bidir >> s.p.hops >> fid;
+  BOOST_REQUIRE(parse_protocol(proto, s.p.proto));
+  BOOST_REQUIRE(parse_fidelity(fid, s.p.level));
+  s.bidir = bidir != 0;
+  const auto r = transray::tb::run_link_scenario(s);
+  std::printf("RESULT send %llu %llu recv %llu %llu bytes %llu %llu %s\n",
+              (unsigned long long)r.send_done[0], (unsigned long long)r.send_done[1],
+              (unsigned long long)r.recv_done[0], (unsigned long long)r.recv_done[1],
+              (unsigned long long)r.stats[0].bytes, (unsigned long long)r.stats[1].bytes,
+              r.verified ? "ok" : "CORRUPT");
+  std::fflush(stdout);
+}
+
+BOOST_AUTO_TEST_CASE(os_1_byte) { agree("os", 20'000'000, 1, 0, false, 0); }
+BOOST_AUTO_TEST_CASE(os_7_bytes_hops2) { agree("os", 10'000'000, 7, 0, false, 2); }
+BOOST_AUTO_TEST_CASE(os_1000_bytes) { agree("os", 20'000'000, 1000, 0, false, 0); }
+BOOST_AUTO_TEST_CASE(os_both_ways_hops0) { agree("os", 20'000'000, 1000, 0, true, 0); }
+BOOST_AUTO_TEST_CASE(os_both_ways_hops2_chunks) { agree("os", 5'000'000, 999, 7, true, 2); }
+BOOST_AUTO_TEST_CASE(ds_1_byte) { agree("ds", 100'000'000, 1, 0, false, 0); }
+BOOST_AUTO_TEST_CASE(ds_7_bytes_hops2) { agree("ds", 200'000'000, 7, 0, false, 2); }
+BOOST_AUTO_TEST_CASE(ds_1000_bytes) { agree("ds", 100'000'000, 1000, 0, false, 0); }
+BOOST_AUTO_TEST_CASE(ds_both_ways_hops0) { agree("ds", 100'000'000, 1000, 0, true, 0); }
+BOOST_AUTO_TEST_CASE(ds_both_ways_hops2_chunks) { agree("ds", 10'000'000, 999, 13, true, 2); }
+// 30 Mbit/s: the bit period (33 333.3 ps) is rounded to 33 333 ps in every fidelity
+BOOST_AUTO_TEST_CASE(ds_inexact_bit_period) { agree("ds", 30'000'000, 4001, 1500, true, 1); }
+// long enough for the message level to jump steady periods (cycle_skipper)
+BOOST_AUTO_TEST_CASE(ds_long_both_ways) { agree("ds", 100'000'000, 30000, 0, true, 1); }
+BOOST_AUTO_TEST_CASE(os_long_both_ways) { agree("os", 20'000'000, 20000, 0, true, 1); }

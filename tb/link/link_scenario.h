@@ -1,0 +1,84 @@
+#pragma once
+// A transfer scenario on one link (one or both directions, optional chunking), run in
+// the current SystemC elaboration.  Shared by the link testbenches.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "link/link_if.h"
+
+namespace transray::tb {
+
+struct link_scenario {
+  hw::link::link_params p;
+  std::uint64_t bytes = 1;
+  std::uint64_t chunk = 0;  // 0: one call for everything
+  bool bidir = false;
+};
+
+struct link_result {
+  std::uint64_t send_done[2] = {0, 0}, recv_done[2] = {0, 0};
+  bool verified = true;
+  hw::link::direction_stats stats[2];
+};
+
+class scenario_top : public sc_core::sc_module {
+ public:
+  scenario_top(const sc_core::sc_module_name& nm, const link_scenario& s)
+      : sc_core::sc_module(nm), s_(s) {
+    link = hw::link::make_link("link0", s.p);
+    if (s_.chunk == 0) s_.chunk = s_.bytes;
+    const unsigned dirs = s.bidir ? 2 : 1;
+    for (unsigned d = 0; d < dirs; ++d) {
+      payload_[d].resize(s.bytes);
+      std::uint32_t x = 0xC0FFEEu * (d + 1);
+      for (auto& b : payload_[d]) {
+        x = x * 1664525u + 1013904223u;
+        b = static_cast<std::uint8_t>(x >> 24);
+      }
+      got_[d].assign(s.bytes, 0);
+      sc_core::sc_spawn([this, d] { sender(d); }, sc_core::sc_gen_unique_name("sender"));
+      sc_core::sc_spawn([this, d] { receiver(d); }, sc_core::sc_gen_unique_name("receiver"));
+    }
+    pending_ = 2 * dirs;
+  }
+  link_result result;
+  std::unique_ptr<hw::link::link_if> link;
+
+ private:
+  void sender(unsigned d) {
+    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk)
+      link->end(d).send(payload_[d].data() + off, std::min(s_.chunk, s_.bytes - off));
+    result.send_done[d] = sc_core::sc_time_stamp().value();
+    done();
+  }
+  void receiver(unsigned d) {
+    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk)
+      link->end(1 - d).receive(got_[d].data() + off, std::min(s_.chunk, s_.bytes - off));
+    result.recv_done[d] = sc_core::sc_time_stamp().value();
+    result.verified = result.verified && got_[d] == payload_[d];
+    done();
+  }
+  void done() {
+    if (--pending_ > 0) return;
+    for (unsigned d = 0; d < 2; ++d) result.stats[d] = link->stats(d);
+    sc_core::sc_stop();
+  }
+  link_scenario s_;
+  std::vector<std::uint8_t> payload_[2], got_[2];
+  int pending_ = 0;
+};
+
+// Elaborate, run to the end of the transfer, return what happened.
+inline link_result run_link_scenario(const link_scenario& s) {
+  sc_core::sc_report_handler::set_actions(sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+  auto top = std::make_unique<scenario_top>("top", s);
+  sc_core::sc_start();
+  return top->result;
+}
+
+}  // namespace transray::tb
