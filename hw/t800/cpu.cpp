@@ -33,7 +33,7 @@ class Cpu::Face final : public runtime::Processor {
   explicit Face(Cpu& c) : c_(c) {}
   const std::string& name() const override { return c_.pname_; }
   void spawn(Priority p, std::string name, runtime::ProcessBody body) override {
-    c_.spawn(p, std::move(name), std::move(body));
+    c_.spawn(p, std::move(name), std::move(body), true);
   }
   runtime::Channel& make_channel(std::string name) override { return c_.make_channel(std::move(name)); }
   runtime::Channel& link_out(int l) override { return c_.link(l, true); }
@@ -137,6 +137,10 @@ void Cpu::end_segment() {
 }
 
 void Cpu::start(Process* next, bool resumed, std::uint32_t sw) {
+  if (resumed && rewind_debt_) {  // the interrupted process had run ahead this far
+    local_ps_ += rewind_debt_;
+    rewind_debt_ = 0;
+  }
   current_ = next;
   seg_start_ps_ = local_ps_;
   local_ps_ += sw * cycle_ps_;
@@ -228,10 +232,36 @@ void Cpu::schedule_point() {
   }
 }
 
+bool Cpu::fresh_high() const {
+  for (const auto& f : fresh_)
+    if (f.first->prio == Priority::high && f.first->wait == Wait::none) return true;
+  return false;
+}
+
 void Cpu::sync() {
-  const std::uint64_t now = now_sc_ps();
-  qk_.set(ps(local_ps_ > now ? local_ps_ - now : 0));
-  qk_.sync();  // wait(local offset), then the next sync point
+  const bool rewind = params_.rewind_preemption && current_ && current_->prio == Priority::low && !rewind_debt_;
+  if (!rewind) {
+    const std::uint64_t now = now_sc_ps();
+    qk_.set(ps(local_ps_ > now ? local_ps_ - now : 0));
+    qk_.sync();  // wait(local offset), then the next sync point
+    next_sync_ps_ = qk_.next_sync_ps();
+    return;
+  }
+  // Wait out the offset, but wake for external events: if one readies a high process
+  // before the CPU's local time, wind the clock back to that instant (the low work
+  // charged beyond it is a debt paid when the low process resumes).
+  for (;;) {
+    const std::uint64_t now = now_sc_ps();
+    if (local_ps_ <= now) break;
+    wait(ps(local_ps_ - now), wakeup_ev_);
+    const std::uint64_t t = now_sc_ps();
+    if (t < local_ps_ && fresh_high()) {
+      rewind_debt_ = local_ps_ - t;
+      local_ps_ = t;
+      break;
+    }
+  }
+  qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();
 }
 
@@ -308,7 +338,7 @@ void Cpu::link_data_arrived(int link) {
 
 // ---- processes, channels, memory -------------------------------------------------------
 
-Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body) {
+Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body, bool external) {
   procs_.push_back(std::make_unique<Process>(*this, next_id_++, p, std::move(name), std::move(body)));
   Process* raw = procs_.back().get();
   sc_spawn_options o;
@@ -316,7 +346,10 @@ Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body) {
   sc_spawn([raw] { raw->thread_main(); }, sc_gen_unique_name("proc"), &o);
   ++st_.processes_spawned;
   make_ready(raw);
-  if (sc_start_of_simulation_invoked()) wakeup_ev_.notify(SC_ZERO_TIME);  // also when paused
+  if (sc_start_of_simulation_invoked()) {  // also when paused
+    if (external) fresh_.push_back({raw, now_sc_ps()});
+    wakeup_ev_.notify(SC_ZERO_TIME);
+  }
   return raw;
 }
 

@@ -151,7 +151,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   void block(Process* self, Wait w, const runtime::Channel* ch);
   void finish(Process* self, std::exception_ptr error);
   void add_timer(Process* p, std::uint64_t deadline_ps);
-  Process* spawn(runtime::Priority p, std::string name, runtime::ProcessBody body);
+  Process* spawn(runtime::Priority p, std::string name, runtime::ProcessBody body, bool external = false);
   SoftChannel& make_channel(std::string name);
   LinkChannel& link(int l, bool out);
   void link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, bool out);
@@ -218,6 +218,10 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   // Processes readied by a link engine since the CPU last looked, with the time.
   std::vector<std::pair<Process*, std::uint64_t>> fresh_;
   void note_fresh();
+  bool fresh_high() const;
+  // Low work already charged beyond the instant the clock was wound back to; added
+  // when the interrupted process resumes.
+  std::uint64_t rewind_debt_ = 0;
   std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
   std::uint64_t next_id_ = 0;
 

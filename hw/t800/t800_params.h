@@ -38,6 +38,12 @@ struct Params {
   // completions, ALT wake-ups from links) are seen at the next sync point, so a
   // pre-emption caused by one is late by at most one quantum.
   std::uint64_t quantum_ps = 100'000'000;  // 100 us
+  // Exact pre-emption by external events: a sync wait is cut short when a link
+  // completion (or an outside spawn) readies a high process while a low one runs; the
+  // CPU clock is wound back to that instant for the high process, and the low process
+  // resumes later by the time it had already run ahead (docs/t800.md §5).  false: the
+  // plain quantum behaviour (pre-emption noticed at the next sync point).
+  bool rewind_preemption = true;
 
   // Cycle table.  single_length / double_length: prices at each precision.
   OpPrices single_length{};

@@ -338,17 +338,21 @@ BOOST_AUTO_TEST_CASE(calibration_mix) {
   BOOST_TEST(c_db > c_sn);
 }
 
-// The same workload on T800s that differ only in their quantum: the order of events is
-// identical; a pre-emption caused from outside the CPU (a process started by another
-// SystemC thread) is late by at most one quantum.
+// The same workload on T800s that differ only in their quantum, with and without
+// rewind_preemption.  A pre-emption caused from outside the CPU (a high process started
+// by another SystemC thread) is exact with rewind (the clock is wound back to the
+// event) and at most one quantum late without; the order of events within the
+// pre-empted CPU moves by at most one quantum's worth of its work.
 BOOST_AUTO_TEST_CASE(quantum_effect) {
   const std::uint64_t quanta[] = {0, 1 * us, 10 * us, 100 * us, 1000 * us};
-  constexpr int n = 5;
+  constexpr int nq = 5, n = 2 * nq;  // [0, nq): plain quantum; [nq, n): rewind
   std::vector<std::unique_ptr<T800>> ws;
   std::vector<std::vector<std::string>> logs(n);
   std::vector<std::uint64_t> h_start(n), l_end(n);
   for (int k = 0; k < n; ++k) {
-    ws.push_back(std::make_unique<T800>(("w" + std::to_string(k)).c_str(), quiet(quanta[k])));
+    Params p = quiet(quanta[k % nq]);
+    p.rewind_preemption = k >= nq;
+    ws.push_back(std::make_unique<T800>(("w" + std::to_string(k)).c_str(), p));
     ws[k]->processor().spawn(Priority::low, "l", [&, k](Context& c) {
       for (int i = 0; i < 300; ++i) {
         c.charge_cycles(200);
@@ -374,27 +378,31 @@ BOOST_AUTO_TEST_CASE(quantum_effect) {
       });
   });
   sc_core::sc_start();
+  const std::uint64_t preempt = ws[0]->params().preempt_cycles * cyc;
   for (int k = 0; k < n; ++k) {
     BOOST_TEST(logs[k].size() == 301u);
-    std::printf("quantum %7.1f us: h started %.3f us after the event, l ended at %.3f us\n", quanta[k] / 1e6,
-                (h_start[k] - t_ext) / 1e6, l_end[k] / 1e6);
-    BOOST_TEST(h_start[k] >= t_ext);
-    // Seen at the first chunk end at or after the quantum boundary (quantum 0: after
-    // the event), plus the pre-emption.
-    const std::uint64_t q = quanta[k];
-    const std::uint64_t boundary = q ? (t_ext / q + 1) * q : t_ext;
-    BOOST_TEST(h_start[k] <= boundary + (200 + ws[k]->params().preempt_cycles) * cyc);
-  }
-  // Same logical order whenever the event falls inside the same chunk of work; across
-  // quanta the interleaving point moves by at most q / (200 cycles) chunks.
-  for (int k = 1; k < n; ++k) {
-    const auto pos0 = std::find(logs[0].begin(), logs[0].end(), "h") - logs[0].begin();
-    const auto posk = std::find(logs[k].begin(), logs[k].end(), "h") - logs[k].begin();
-    const long max_shift = static_cast<long>(quanta[k] / (200 * cyc)) + 1;
-    BOOST_TEST(posk >= pos0);
-    BOOST_TEST(posk - pos0 <= max_shift);
+    const std::uint64_t q = quanta[k % nq];
+    std::printf("quantum %7.1f us, rewind %d: h started %.3f us after the event, l ended at %.3f us\n", q / 1e6,
+                k >= nq, (h_start[k] - t_ext) / 1e6, l_end[k] / 1e6);
+    if (k >= nq) {
+      BOOST_TEST(h_start[k] == t_ext + preempt);  // exact
+    } else {
+      // Seen at the first chunk end at or after the quantum boundary (quantum 0: after
+      // the event), plus the pre-emption.
+      const std::uint64_t boundary = q ? (t_ext / q + 1) * q : t_ext;
+      BOOST_TEST(h_start[k] >= t_ext + preempt);
+      BOOST_TEST(h_start[k] <= boundary + 200 * cyc + preempt);
+    }
     // Total work is the same, so the low process ends at the same time.
     BOOST_TEST(l_end[k] == l_end[0]);
+  }
+  // The interleaving point in the log moves by at most a quantum of chunks.
+  const auto pos0 = std::find(logs[0].begin(), logs[0].end(), "h") - logs[0].begin();
+  for (int k = 1; k < n; ++k) {
+    const auto posk = std::find(logs[k].begin(), logs[k].end(), "h") - logs[k].begin();
+    const long max_shift = static_cast<long>(quanta[k % nq] / (200 * cyc)) + 1;
+    BOOST_TEST(posk >= pos0);
+    BOOST_TEST(posk - pos0 <= max_shift);
   }
 }
 

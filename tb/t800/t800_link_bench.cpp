@@ -145,52 +145,68 @@ BOOST_AUTO_TEST_CASE(hard_channel_all_fidelities) {
 
 // The DMA runs concurrently with the CPU: a CPU-bound low process on the sender is not
 // slowed by the transfer, and the high-priority outputter pre-empts it when the
-// transfer completes, at most one quantum late.
+// transfer completes: exactly with rewind_preemption, at most one quantum late without
+// (and the lateness is reported).
 BOOST_AUTO_TEST_CASE(link_dma_concurrent_with_cpu) {
   constexpr std::size_t n = 2000;
-  auto lk = link::make_link("lk", os20());
-  T800 w0("w0", with_quantum(20 * us)), w1("w1", with_quantum(20 * us));
-  w0.bind_link(0, lk->end(0));
-  w1.bind_link(0, lk->end(1));
-  const Params& P = w0.params();
   const std::vector<std::uint8_t> src = pattern(n);
-  std::vector<std::uint8_t> dst(n);
-  std::uint64_t out_done = 0, in_engine_done = 0, work_done = 0;
-  w0.processor().spawn(Priority::high, "tx", [&](Context& c) {
-    c.out(c.link_out(0), src.data(), n);
-    out_done = c.now_ps();
-  });
-  w0.processor().spawn(Priority::low, "work", [&](Context& c) {
-    for (int i = 0; i < 10000; ++i) c.charge_cycles(100);  // 50 ms of work
-    work_done = c.now_ps();
-  });
-  w1.processor().spawn(Priority::low, "rx", [&](Context& c) {
-    c.in(c.link_in(0), dst.data(), n);
-    in_engine_done = c.now_ps() - P.switch_cycles * cyc;
-  });
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::uint64_t out_done[2] = {}, in_engine_done[2] = {}, work_done[2] = {};
+  std::vector<std::vector<std::uint8_t>> dst(2, std::vector<std::uint8_t>(n));
+  for (int r = 0; r < 2; ++r) {
+    Params p = with_quantum(20 * us);
+    p.rewind_preemption = r == 1;
+    links.push_back(link::make_link("lk" + std::to_string(r), os20()));
+    ws.push_back(std::make_unique<T800>(("a" + std::to_string(r)).c_str(), p));
+    ws.push_back(std::make_unique<T800>(("b" + std::to_string(r)).c_str(), p));
+    T800& w0 = *ws[2 * r];
+    T800& w1 = *ws[2 * r + 1];
+    w0.bind_link(0, links[r]->end(0));
+    w1.bind_link(0, links[r]->end(1));
+    w0.processor().spawn(Priority::high, "tx", [&, r](Context& c) {
+      c.out(c.link_out(0), src.data(), n);
+      out_done[r] = c.now_ps();
+    });
+    w0.processor().spawn(Priority::low, "work", [&, r](Context& c) {
+      for (int i = 0; i < 10000; ++i) c.charge_cycles(100);  // 50 ms of work
+      work_done[r] = c.now_ps();
+    });
+    w1.processor().spawn(Priority::low, "rx", [&, r, sw = p.switch_cycles](Context& c) {
+      c.in(c.link_in(0), dst[r].data(), n);
+      in_engine_done[r] = c.now_ps() - sw * cyc;
+    });
+  }
   sc_core::sc_start();
-  BOOST_TEST(dst == src);
-  const auto s0 = w0.stats();
-  const std::uint64_t send_done = s0.link_busy_out_ps[0] + (P.switch_cycles + P.link_cycles) * cyc;
-  // The outputter resumes at the first quantum boundary at or after the completion
-  // (seen at the end of a 100-cycle chunk), plus the pre-emption.
-  BOOST_TEST(out_done >= send_done);
-  BOOST_TEST(out_done <= send_done + 20 * us + (100 + P.preempt_cycles) * cyc);
-  BOOST_TEST(s0.preemptions == 1u);
-  // The lateness is measured and exposed: completion to the sync that noticed it.
-  BOOST_TEST(s0.late_preemptions == 1u);
-  BOOST_TEST(s0.late_preemption_max_ps > 0u);
-  BOOST_TEST(s0.late_preemption_max_ps <= 20 * us + 100 * cyc);
-  BOOST_TEST(out_done == send_done + s0.late_preemption_max_ps + P.preempt_cycles * cyc);
-  // The work took its 1e6 cycles plus the switches and one pre-emption: no DMA stall.
-  const std::uint64_t overhead = P.switch_cycles + P.link_cycles + P.switch_cycles + P.preempt_cycles + P.resume_cycles;
-  BOOST_TEST(work_done == (1'000'000 + overhead) * cyc);
-  // OS-link: the sender completes on the last ack, which the receiver starts 5.5 bit
-  // times into the byte; the receiver completes when the byte has fully arrived.
+  const Params& P = ws[0]->params();
   const std::uint64_t bit = 50'000;  // ps at 20 Mbit/s
-  BOOST_TEST(in_engine_done + 11 * bit >= send_done);
-  BOOST_TEST(in_engine_done <= send_done + 11 * bit);
-  std::printf("transfer done %.3f us; outputter resumed %.3f us (quantum 20 us)\n", send_done / 1e6, out_done / 1e6);
+  for (int r = 0; r < 2; ++r) {
+    BOOST_TEST(dst[r] == src);
+    const auto s0 = ws[2 * r]->stats();
+    const std::uint64_t send_done = s0.link_busy_out_ps[0] + (P.switch_cycles + P.link_cycles) * cyc;
+    BOOST_TEST(s0.preemptions == 1u);
+    if (r == 1) {
+      BOOST_TEST(out_done[r] == send_done + P.preempt_cycles * cyc);  // exact
+      BOOST_TEST(s0.late_preemptions == 0u);
+    } else {
+      // Noticed at the first quantum boundary at or after completion (at the end of a
+      // 100-cycle chunk); the lateness is measured and exposed.
+      BOOST_TEST(s0.late_preemptions == 1u);
+      BOOST_TEST(s0.late_preemption_max_ps > 0u);
+      BOOST_TEST(s0.late_preemption_max_ps <= 20 * us + 100 * cyc);
+      BOOST_TEST(out_done[r] == send_done + s0.late_preemption_max_ps + P.preempt_cycles * cyc);
+    }
+    // The work took its 1e6 cycles plus the switches and one pre-emption: no DMA stall.
+    const std::uint64_t overhead =
+        P.switch_cycles + P.link_cycles + P.switch_cycles + P.preempt_cycles + P.resume_cycles;
+    BOOST_TEST(work_done[r] == (1'000'000 + overhead) * cyc);
+    // OS-link: the sender completes on the last ack, which the receiver starts 5.5 bit
+    // times into the byte; the receiver completes when the byte has fully arrived.
+    BOOST_TEST(in_engine_done[r] + 11 * bit >= send_done);
+    BOOST_TEST(in_engine_done[r] <= send_done + 11 * bit);
+    std::printf("rewind %d: transfer done %.3f us; outputter resumed %.3f us (quantum 20 us)\n", r, send_done / 1e6,
+                out_done[r] / 1e6);
+  }
 }
 
 // ALT over a link input and a timeout: times out first, then selects the link when the
@@ -228,19 +244,22 @@ BOOST_AUTO_TEST_CASE(alt_on_link) {
 }
 
 // Ping-pong between two processors whose receivers are busy with low-priority work:
-// the same values in the same order for every quantum; each round trip is late by at
-// most the two processors' quanta.
+// the same values in the same order for every quantum.  With rewind_preemption every
+// quantum gives the same times; without, each round trip is late by at most the two
+// processors' quanta.
 BOOST_AUTO_TEST_CASE(quantum_effect_over_links) {
   const std::uint64_t quanta[] = {1 * us, 10 * us, 100 * us, 1000 * us};
-  constexpr int k = 4, rounds = 20;
+  constexpr int nq = 4, k = 2 * nq, rounds = 20;  // [0, nq): plain; [nq, k): rewind
   std::vector<std::unique_ptr<link::link_if>> links;
   std::vector<std::unique_ptr<T800>> ws;
   std::vector<std::vector<std::uint32_t>> seen(k);
   std::vector<std::uint64_t> end_time(k);
   for (int j = 0; j < k; ++j) {
+    Params p = with_quantum(quanta[j % nq]);
+    p.rewind_preemption = j >= nq;
     links.push_back(link::make_link("lk" + std::to_string(j), os20()));
-    ws.push_back(std::make_unique<T800>(("a" + std::to_string(j)).c_str(), with_quantum(quanta[j])));
-    ws.push_back(std::make_unique<T800>(("b" + std::to_string(j)).c_str(), with_quantum(quanta[j])));
+    ws.push_back(std::make_unique<T800>(("a" + std::to_string(j)).c_str(), p));
+    ws.push_back(std::make_unique<T800>(("b" + std::to_string(j)).c_str(), p));
     T800& a = *ws[2 * j];
     T800& b = *ws[2 * j + 1];
     a.bind_link(0, links[j]->end(0));
@@ -269,20 +288,23 @@ BOOST_AUTO_TEST_CASE(quantum_effect_over_links) {
       });
   }
   sc_core::sc_start();
+  BOOST_TEST(seen[0].size() == static_cast<std::size_t>(rounds));
   for (int j = 0; j < k; ++j) {
     BOOST_TEST(seen[j] == seen[0]);
     const auto sa = ws[2 * j]->stats(), sb = ws[2 * j + 1]->stats();
-    std::printf("  late pre-emptions %llu + %llu, max %.3f us\n",
-                static_cast<unsigned long long>(sa.late_preemptions), static_cast<unsigned long long>(sb.late_preemptions),
-                std::max(sa.late_preemption_max_ps, sb.late_preemption_max_ps) / 1e6);
-    BOOST_TEST(std::max(sa.late_preemption_max_ps, sb.late_preemption_max_ps) <= quanta[j] + 50 * cyc);
-    std::printf("quantum %7.1f us: %d round trips end at %.3f us\n", quanta[j] / 1e6, rounds, end_time[j] / 1e6);
-  }
-  BOOST_TEST(seen[0].size() == static_cast<std::size_t>(rounds));
-  for (int j = 1; j < k; ++j) {
-    BOOST_TEST(end_time[j] >= end_time[0]);
-    // Per round: two wake-ups (pong's in, ping's in) each late by up to one quantum.
-    BOOST_TEST(end_time[j] <= end_time[0] + rounds * 2 * (quanta[j] + 50 * cyc + 100 * cyc));
+    const std::uint64_t late = std::max(sa.late_preemption_max_ps, sb.late_preemption_max_ps);
+    std::printf("quantum %7.1f us, rewind %d: %d round trips end at %.3f us; late pre-emptions %llu, max %.3f us\n",
+                quanta[j % nq] / 1e6, j >= nq, rounds, end_time[j] / 1e6,
+                static_cast<unsigned long long>(sa.late_preemptions + sb.late_preemptions), late / 1e6);
+    if (j >= nq) {
+      BOOST_TEST(end_time[j] == end_time[nq]);
+      BOOST_TEST(late == 0u);
+    } else {
+      BOOST_TEST(late <= quanta[j] + 50 * cyc);
+      // Per round: two wake-ups (pong's in, ping's in) each late by up to one quantum.
+      BOOST_TEST(end_time[j] >= end_time[nq]);
+      BOOST_TEST(end_time[j] <= end_time[nq] + rounds * 2 * (quanta[j] + 50 * cyc + 100 * cyc));
+    }
   }
 }
 
