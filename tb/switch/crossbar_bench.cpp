@@ -681,3 +681,26 @@ static void per_ray_load(double mean_interval_s, double run_s) {
 BOOST_AUTO_TEST_CASE(per_ray_load_10ms) { per_ray_load(10e-3, 0.2); }
 BOOST_AUTO_TEST_CASE(per_ray_load_100us) { per_ray_load(100e-6, 0.01); }
 BOOST_AUTO_TEST_CASE(per_ray_load_1ms) { per_ray_load(1e-3, 0.05); }
+
+// The configuration link at character and bit fidelity gives the same latencies as at
+// message level (the switch's server only sees bytes).
+static void config_fidelity_case(link::fidelity f) {
+  xbar::crossbar_params p;
+  p.ports = 8;
+  p.config_link.level = f;
+  xbar::crossbar x("xbar", p);
+  sc_time connected, enquired;
+  int reply = -2;
+  sc_core::sc_spawn([&] {
+    x.link_pair(0, 2, 5);
+    connected = now();
+    reply = x.enquire(0, 5);
+    enquired = now() - connected;
+  });
+  sc_core::sc_start();
+  BOOST_CHECK(connected == sc_time(3.6, SC_US));
+  BOOST_CHECK(enquired == sc_time(3.55, SC_US));
+  BOOST_CHECK_EQUAL(reply, 2);
+}
+BOOST_AUTO_TEST_CASE(config_link_character) { config_fidelity_case(link::fidelity::character); }
+BOOST_AUTO_TEST_CASE(config_link_bit) { config_fidelity_case(link::fidelity::bit); }
