@@ -4,8 +4,12 @@
 
 namespace transray::hw::display {
 
-xbar::crossbar_params display_switch::sized(xbar::crossbar_params p, int ports) {
-  p.ports = ports;
+xbar::crossbar_params display_switch::sized(xbar::crossbar_params p, int needed,
+                                            const char* name) {
+  if (p.ports < needed)
+    throw std::invalid_argument(std::string(name) + ": a " + std::to_string(p.ports) +
+                                "-port switch cannot hold the display links and workers (" +
+                                std::to_string(needed) + " ports needed)");
   return p;
 }
 
@@ -22,7 +26,7 @@ display_switch::display_switch(sc_core::sc_module_name name, int workers,
     : sc_core::sc_module(name),
       workers_(checked_workers(workers, params.display_links, this->name())),
       params_(params),
-      xbar_("xbar", sized(params_.xbar, params_.display_links + workers)),
+      xbar_("xbar", sized(params_.xbar, params_.display_links + workers, this->name())),
       // One routed link per display link: only display<->worker paths are ever made.
       fabric_("fabric", {&xbar_}, {params_.link, {static_cast<unsigned>(params_.display_links)}}),
       selected_(params_.display_links, -1) {

@@ -4,6 +4,7 @@
 // a basic module is connected to this switch as well").  A crossbar instance with the
 // display transputer's two links on ports 0 and 1 and worker w's free link on port 2 + w,
 // plus the fabric that joins a display link to the selected worker through it (one hop).
+// Ports beyond display_links + workers stay unused.
 // The display transputer programs it through the crossbar's configuration link, which
 // the C++ helper select() drives (arbitrated; requester 0 is the display transputer).
 #include <memory>
@@ -20,7 +21,7 @@ namespace transray::hw::display {
 
 struct display_switch_params {
   int display_links = 2;        // seed: two of the display transputer's four links
-  xbar::crossbar_params xbar;   // `ports` is set to display_links + workers
+  xbar::crossbar_params xbar;   // ports (default 72) must be >= display_links + workers
   link::link_params link;       // the data links (display <-> worker), hops set by the fabric
 };
 
@@ -46,7 +47,7 @@ class display_switch : public sc_core::sc_module {
   xbar::fabric& fabric() { return fabric_; }
 
  private:
-  static xbar::crossbar_params sized(xbar::crossbar_params p, int ports);
+  static xbar::crossbar_params sized(xbar::crossbar_params p, int needed, const char* name);
 
   int workers_;
   display_switch_params params_;

@@ -137,7 +137,8 @@ BOOST_AUTO_TEST_CASE(display_switch_select) {
   display::display_switch_params p;
   p.link.rate_bps = 20'000'000;
   display::display_switch ds("display_switch", 6, p);
-  BOOST_CHECK_EQUAL(ds.crossbar().ports(), 8);
+  BOOST_CHECK_EQUAL(ds.crossbar().ports(), 72);  // the default size; 64 ports spare
+  BOOST_CHECK_THROW(display::display_switch("too_many", 71, p), std::invalid_argument);
   BOOST_CHECK_THROW(ds.worker_end(6), std::out_of_range);
   BOOST_CHECK_THROW(ds.display_end(2), std::out_of_range);
   std::uint8_t got3 = 0, got5 = 0;
