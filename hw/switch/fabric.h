@@ -113,7 +113,6 @@ class fabric : public sc_core::sc_module {
   int walk(int a, unsigned& hops) const;
   void unmap(int a);
   void map_pair(int a, int b, unsigned hops);
-  void release_if_idle(int link_index);
   void relay(int a);  // spawned method: forwards the mapped end's data_arrived_event
   void pump(int link_index, unsigned end);    // spawned thread: receives for the end's owner
   void sender(int link_index, unsigned end);  // spawned thread: sends for the end's users
