@@ -2,6 +2,7 @@
 // object on stdout.  Each run is its own SystemC elaboration.
 #define SC_INCLUDE_DYNAMIC_PROCESSES  // sc_spawn
 #include <chrono>
+#include <ctime>
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -130,8 +131,10 @@ int run_bench_link(int argc, char** argv) {
   // stdout carries the JSON object only: silence the kernel's "stopped by user" info.
   sc_core::sc_report_handler::set_actions(sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
   const auto h0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   sc_core::sc_start();
   const double host = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   vcd_s.reset();  // close the VCD before reporting
 
   const auto& lt = top->link->timing();
@@ -178,6 +181,7 @@ int run_bench_link(int argc, char** argv) {
   j["simulated_ps"] = last;
   j["payload_MBps"] = bytes / (last * 1e-12) / 1e6;
   j["host_seconds"] = host;
+  j["host_cpu_seconds"] = cpu;  // process CPU time: steadier than wall time on a busy host
   j["bit_ps"] = lt.bit_ps;
   j["bit_ps_exact"] = lt.bit_ps_exact;
   j["events"] = events;
@@ -188,6 +192,7 @@ int run_bench_link(int argc, char** argv) {
   if (p.level == fidelity::bit) {
     j["wire_bits"] = wire_bits;
     j["wire_bits_per_host_second"] = host > 0 ? wire_bits / host : 0.0;
+    j["wire_bits_per_cpu_second"] = cpu > 0 ? wire_bits / cpu : 0.0;
   }
   std::cout << j.dump() << "\n";
   return ok ? 0 : 1;

@@ -41,15 +41,6 @@ ds_bit_link::ds_bit_link(const sc_core::sc_module_name& nm, const link_params& p
       dr_[w] = far_[w][0].get();
       sr_[w] = far_[w][1].get();
     }
-    sc_core::sc_spawn_options tx_opt;
-    tx_opt.spawn_method();
-    sc_core::sc_spawn([this, w] { tx_method(w); }, sc_core::sc_gen_unique_name("tx"), &tx_opt);
-    sc_core::sc_spawn_options rx_opt;
-    rx_opt.spawn_method();
-    rx_opt.dont_initialize();
-    rx_opt.set_sensitivity(&dr_[w]->value_changed_event());
-    rx_opt.set_sensitivity(&sr_[w]->value_changed_event());
-    sc_core::sc_spawn([this, w] { rx_method(w); }, sc_core::sc_gen_unique_name("rx"), &rx_opt);
     sc_core::sc_spawn_options wd_opt;
     wd_opt.spawn_method();
     sc_core::sc_spawn([this, w] { watchdog(w); }, sc_core::sc_gen_unique_name("wd"), &wd_opt);
@@ -64,9 +55,38 @@ ds_bit_link::ds_bit_link(const sc_core::sc_module_name& nm, const link_params& p
       ts.add(*busy_[w], base + ".busy" + sfx);
     }
   }
+  // Both transmitters run on the same bit grid (same rate, aligned at t = 0, characters
+  // are whole bits), so one method drives both wires and one method receives both: half
+  // the kernel activations of a process per wire end, same behaviour.
+  sc_core::sc_spawn_options tx_opt;
+  tx_opt.spawn_method();
+  sc_core::sc_spawn([this] { tx_all(); }, sc_core::sc_gen_unique_name("tx"), &tx_opt);
+  sc_core::sc_spawn_options rx_opt;
+  rx_opt.spawn_method();
+  rx_opt.dont_initialize();
+  for (unsigned w = 0; w < 2; ++w) {
+    rx_opt.set_sensitivity(&dr_[w]->value_changed_event());
+    rx_opt.set_sensitivity(&sr_[w]->value_changed_event());
+  }
+  sc_core::sc_spawn([this] { rx_all(); }, sc_core::sc_gen_unique_name("rx"), &rx_opt);
 }
 
 ds_bit_link::~ds_bit_link() = default;
+
+// kernel_events: the shared transmit method's activations are counted on wire 0, the
+// shared receive method's on wire 1.
+void ds_bit_link::tx_all() {
+  ++d_[0].st.kernel_events;
+  const bool a = tx_wire(0);
+  const bool b = tx_wire(1);
+  if (a || b) next_trigger(bit_time_);
+}
+
+void ds_bit_link::rx_all() {
+  ++d_[1].st.kernel_events;
+  rx_wire(0);
+  rx_wire(1);
+}
 
 void ds_bit_link::inject_parity_error(unsigned dir, std::uint64_t char_index) {
   d_[dir & 1u].inject_at = char_index;
@@ -87,12 +107,12 @@ void ds_bit_link::put_char(dir_state& s, bool flag, unsigned payload, int payloa
   s.prev_parity = parity_of(payload);
 }
 
-void ds_bit_link::tx_method(unsigned w) {
+// One bit time of wire w; false once the wire has been cut.
+bool ds_bit_link::tx_wire(unsigned w) {
   auto& s = d_[w];
   auto& rev = d_[1 - w];
-  ++s.st.kernel_events;
   const std::uint64_t now = now_ps();
-  if (now >= s.cut_at) return;  // no next trigger: the wire goes quiet
+  if (now >= s.cut_at) return false;  // the wire goes quiet
   if (s.idx < s.len) {
     const bool b = (s.bits >> s.idx) & 1u;
     ++s.idx;
@@ -104,8 +124,7 @@ void ds_bit_link::tx_method(unsigned w) {
       sw_[w]->write(s.s);
     }
     ++s.st.wire_bits;
-    next_trigger(bit_time_);
-    return;
+    return true;
   }
   // Character boundary: the last character has left.
   while (!s.sends.empty() && s.sends.front().end_pos <= s.started) {
@@ -164,8 +183,7 @@ void ds_bit_link::tx_method(unsigned w) {
     s.busy = true;
     busy_[w]->write(true);
   }
-  tx_method(w);  // first bit now (counts as this activation)
-  --s.st.kernel_events;
+  return tx_wire(w);  // first bit now (same activation)
 }
 
 void ds_bit_link::error(unsigned w, const char* what) {
@@ -174,9 +192,8 @@ void ds_bit_link::error(unsigned w, const char* what) {
 }
 
 // Receiver of wire w (at end 1-w).
-void ds_bit_link::rx_method(unsigned w) {
+void ds_bit_link::rx_wire(unsigned w) {
   auto& s = d_[w];
-  ++s.st.kernel_events;
   const bool nd = dr_[w]->read(), ns = sr_[w]->read();
   const bool cd = nd != s.rd, cs = ns != s.rs;
   if (!cd && !cs) return;

@@ -1,6 +1,6 @@
 #pragma once
 // DS-link at bit fidelity: D and S sc_signal<bool> wires per direction.  Each end has a
-// transmitter (a method, one activation per bit) that sends, at each character boundary,
+// transmitter (one activation per bit time; both ends share one method) that sends, at each character boundary,
 // an FCT it owes, else an N-char it has credit for, else a NULL; it computes odd parity
 // over the previous character's data/control bits plus this P and F, and strobes S when
 // D does not change.  The receiver (a method on D and S) recovers the clock from D xor S
@@ -78,8 +78,10 @@ class ds_bit_link : public sc_core::sc_module, public link_if {
     direction_stats st;
   };
 
-  void tx_method(unsigned w);
-  void rx_method(unsigned w);
+  void tx_all();
+  void rx_all();
+  bool tx_wire(unsigned w);
+  void rx_wire(unsigned w);
   void watchdog(unsigned w);
   void put_char(dir_state& s, bool flag, unsigned payload, int payload_bits);
   void n_char(unsigned d, int c);
