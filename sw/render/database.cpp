@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "accel/overlap.h"
 #include "render/settings.h"
 #include "rt/bounds.h"
 #include "rt/triangulate.h"
@@ -161,10 +162,15 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
       }
     for (std::uint32_t g : db.globals) bounds[g] = {rest.lo, rest.lo};
   }
-  const accel::CellFilter<R> filter = [&is_global](std::uint32_t prim, const rt::Bounds3<R>&) {
-    return !is_global[prim];
+  // Cells get a primitive only if it really crosses them (accel/overlap.h: spheres and
+  // triangles; cones by their box), and never a global one.
+  const accel::CellFilter<R> filter = [&db, &is_global](std::uint32_t prim, const rt::Bounds3<R>& cell) {
+    if (is_global[prim]) return false;
+    if (prim < db.sphere_end) return accel::sphere_overlaps_box(db.spheres[prim], cell);
+    if (prim < db.triangle_end) return accel::triangle_overlaps_box(db.triangles[prim - db.sphere_end], cell);
+    return true;
   };
-  db.grid = accel::build_grid<R>(bounds, options.grid, db.globals.empty() ? accel::CellFilter<R>{} : filter);
+  db.grid = accel::build_grid<R>(bounds, options.grid, filter);
   R extent = 0;
   auto grow = [&extent](const rt::Vec3<R>& v) {
     for (int a = 0; a < 3; ++a) extent = std::max(extent, std::fabs(v[a]));

@@ -32,6 +32,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "accel/dda.h"
 #include "accel/mailbox.h"
@@ -78,6 +79,15 @@ struct KernelParams {
 };
 
 namespace detail {
+
+// A sink may declare `static constexpr bool immediate = true` and a member
+// `accel::Mailbox* mailbox`: launch then processes a new ray at once (recursively, with
+// the DDA setup it already has) instead of calling spawn().  Same results, same
+// counters: only the order of independent rays changes.
+template <class S, class = void>
+struct is_immediate : std::false_type {};
+template <class S>
+struct is_immediate<S, std::void_t<decltype(S::immediate)>> : std::bool_constant<S::immediate> {};
 
 template <class R>
 struct Hit {
@@ -169,6 +179,10 @@ template <class R, class Fx, class Sink>
 void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R>& m,
            const detail::Hit<R>& h, Sink& sink, RayStats& st);
 
+template <class R, class Fx, class Sink>
+void process_from(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
+                  const accel::DdaSetup<R>& setup, accel::Mailbox& mb, Sink& sink, RayStats& st);
+
 // A new ray: count it, test the global primitives, enter the grid, hand it to the sink
 // (or finish it here if it misses the grid box).  m.origin, direction, weight, t_max,
 // slot, kind, depth must be set.
@@ -216,16 +230,27 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
       finish_miss(db, m, sink, st);
     return;
   }
-  sink.spawn(m);
+  if constexpr (detail::is_immediate<Sink>::value)
+    process_from<R, Fx>(db, params, m, setup, *sink.mailbox, sink, st);
+  else
+    sink.spawn(m);
 }
 
 // Walks m from its current cell.  See the file comment.
 template <class R, class Fx, class Sink>
 inline void process(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
                     accel::Mailbox& mb, Sink& sink, RayStats& st) {
-  const rt::Ray<R> ray{m.origin, m.direction};
   accel::DdaSetup<R> setup;
-  accel::dda_resume(db.grid, ray, m.t_max, setup);
+  accel::dda_resume(db.grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, setup);
+  process_from<R, Fx>(db, params, m, setup, mb, sink, st);
+}
+
+// process() with the DDA setup of this very ray already computed (dda_setup is a pure
+// function of the ray, its t_max and the grid).
+template <class R, class Fx, class Sink>
+void process_from(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
+                  const accel::DdaSetup<R>& setup, accel::Mailbox& mb, Sink& sink, RayStats& st) {
+  const rt::Ray<R> ray{m.origin, m.direction};
   const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
   ++st.prepared;
   ++st.processed;

@@ -19,8 +19,10 @@ namespace transray::render::detail {
 template <class R>
 struct NativeSink {
   static constexpr bool all_local = true;
+  static constexpr bool immediate = true;  // launch processes new rays at once (kernel.h)
   std::vector<RayMessage<R>>* stack;
   Film* film;
+  accel::Mailbox* mailbox;
   bool local(std::int32_t) const { return true; }
   void forward(const RayMessage<R>&) {}
   void spawn(const RayMessage<R>& m) { stack->push_back(m); }
@@ -51,7 +53,7 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
     accel::Mailbox mb(db.prim_count);
     std::vector<RayMessage<R>> stack;
     stack.reserve(256);
-    NativeSink<R> sink{&stack, &film};
+    NativeSink<R> sink{&stack, &film, &mb};
     for (;;) {
       const std::uint32_t tile = next_tile.fetch_add(1, std::memory_order_relaxed);
       if (tile >= tiles) break;
