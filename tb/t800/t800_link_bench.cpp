@@ -14,6 +14,7 @@
 #include <systemc>
 
 #include "link/link_if.h"
+#include "runtime/native_machine.h"
 #include "t800/t800.h"
 
 using namespace transray;
@@ -322,4 +323,97 @@ BOOST_AUTO_TEST_CASE(unbound_link_is_an_error) {
   BOOST_CHECK_EXCEPTION(w0.rethrow_failure(), runtime::RuntimeError, [](const runtime::RuntimeError& e) {
     return std::string(e.what()) == "w0.tx: 'w0.link2.out': link 2 is not bound";
   });
+}
+
+namespace {
+// One program, two runtimes: source on p0 -> link -> worker on p1 (a high-priority
+// receiver feeding a low-priority worker through a soft channel, ALT with a timer
+// heartbeat) -> link -> sink on p2.  Deterministic, so both runs give the same output.
+struct Program {
+  std::vector<std::uint64_t> out;
+  int beats = 0;
+  void start(runtime::Processor& p0, runtime::Processor& p1, runtime::Processor& p2) {
+    constexpr int n = 200;
+    p0.spawn(Priority::low, "source", [](Context& c) {
+      for (std::uint64_t i = 1; i <= n; ++i) {
+        rt::OpCounts ops;
+        ops[rt::Op::int_alu] = 10;
+        c.charge(ops);
+        c.out(c.link_out(1), i);
+        if (i % 50 == 0) c.wait_until(c.timer() + 2000);  // a pause: heartbeats happen
+      }
+      c.out(c.link_out(1), std::uint64_t{0});
+    });
+    runtime::Channel& work = p1.make_channel("work");
+    p1.spawn(Priority::high, "rx", [&work](Context& c) {
+      for (;;) {
+        std::uint64_t v;
+        c.in(c.link_in(0), v);
+        c.out(work, v);
+        if (!v) break;
+      }
+    });
+    p1.spawn(Priority::low, "worker", [this, &work](Context& c) {
+      runtime::Ticks next = c.timer() + 10;
+      for (;;) {
+        const std::size_t i = c.alt({Guard::input(work), Guard::timeout(next)});
+        if (i == 1) {  // heartbeat: counted, but does not change the data
+          ++beats;
+          next += 10;
+          continue;
+        }
+        std::uint64_t v;
+        c.in(work, v);
+        rt::OpCounts ops;
+        ops[rt::Op::fp_mul] = 3;
+        c.charge(ops);
+        const std::uint64_t r = v ? v * v + 1 : 0;
+        c.out(c.link_out(2), r);
+        if (!v) break;
+      }
+    });
+    p2.spawn(Priority::low, "sink", [this](Context& c) {
+      for (;;) {
+        std::uint64_t v;
+        c.in(c.link_in(3), v);
+        if (!v) break;
+        out.push_back(v);
+      }
+    });
+  }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(same_results_as_native) {
+  Program native_run, t800_run;
+  {
+    runtime::NativeMachine m;
+    runtime::Processor& p0 = m.add_processor("p0");
+    runtime::Processor& p1 = m.add_processor("p1");
+    runtime::Processor& p2 = m.add_processor("p2");
+    m.connect(p0, 1, p1, 0);
+    m.connect(p1, 2, p2, 3);
+    native_run.start(p0, p1, p2);
+    BOOST_TEST(m.run().finished);
+  }
+  auto l01 = link::make_link("l01", os20());
+  auto l12 = link::make_link("l12", os20());
+  T800 p0("p0"), p1("p1"), p2("p2");
+  p0.bind_link(1, l01->end(0));
+  p1.bind_link(0, l01->end(1));
+  p1.bind_link(2, l12->end(0));
+  p2.bind_link(3, l12->end(1));
+  t800_run.start(p0.processor(), p1.processor(), p2.processor());
+  sc_core::sc_start();
+  for (T800* w : {&p0, &p1, &p2}) {
+    w->rethrow_failure();
+    BOOST_TEST(w->unfinished().empty());
+  }
+  BOOST_TEST(native_run.out.size() == 200u);
+  BOOST_TEST(t800_run.out == native_run.out);
+  BOOST_TEST(p1.stats().ops[rt::Op::fp_mul] == 3u * 201u);
+  BOOST_TEST(t800_run.beats > 0);
+  BOOST_TEST(native_run.beats > 0);
+  std::printf("T800 run: %.3f ms simulated, %d heartbeats (native: %d, logical time)\n",
+              sc_core::sc_time_stamp().to_seconds() * 1e3, t800_run.beats, native_run.beats);
 }
