@@ -256,8 +256,10 @@ void Cpu::sync() {
     wait(ps(local_ps_ - now), wakeup_ev_);
     const std::uint64_t t = now_sc_ps();
     if (t < local_ps_ && fresh_high()) {
+      end_segment();  // the low process did run up to local_ps_: credit it now
       rewind_debt_ = local_ps_ - t;
       local_ps_ = t;
+      seg_start_ps_ = t;
       break;
     }
   }

@@ -197,6 +197,9 @@ BOOST_AUTO_TEST_CASE(link_dma_concurrent_with_cpu) {
       BOOST_TEST(s0.late_preemption_max_ps <= 20 * us + 100 * cyc);
       BOOST_TEST(out_done[r] == send_done + s0.late_preemption_max_ps + P.preempt_cycles * cyc);
     }
+    // Every ps of the CPU's timeline is busy or idle, exactly once (also across a rewind).
+    BOOST_TEST(s0.busy_ps + s0.idle_ps == ws[2 * r]->local_time_ps());
+    BOOST_TEST(s0.busy_ps == s0.high_ps + s0.low_ps);
     // The work took its 1e6 cycles plus the switches and one pre-emption: no DMA stall.
     const std::uint64_t overhead =
         P.switch_cycles + P.link_cycles + P.switch_cycles + P.preempt_cycles + P.resume_cycles;
