@@ -395,6 +395,11 @@ BOOST_AUTO_TEST_CASE(quantum_effect) {
     }
     // Total work is the same, so the low process ends at the same time.
     BOOST_TEST(l_end[k] == l_end[0]);
+    const auto st = ws[k]->stats();
+    BOOST_TEST(st.busy_ps + st.idle_ps == ws[k]->local_time_ps());
+    // Switch costs count to the process switched to: low gets idle->l and the resume.
+    BOOST_TEST(st.high_ps == 100 * cyc + preempt);
+    BOOST_TEST(st.low_ps == l_end[k] - 100 * cyc - preempt);
   }
   // The interleaving point in the log moves by at most a quantum of chunks.
   const auto pos0 = std::find(logs[0].begin(), logs[0].end(), "h") - logs[0].begin();
