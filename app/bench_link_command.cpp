@@ -2,6 +2,7 @@
 // object on stdout.  Each run is its own SystemC elaboration.
 #define SC_INCLUDE_DYNAMIC_PROCESSES  // sc_spawn
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <cstdint>
 #include <iostream>
@@ -74,12 +75,13 @@ int run_bench_link(int argc, char** argv) {
   CLI::App app{"Simulate one link transfer and print one JSON object with its timing.",
                "transray bench-link"};
   std::string proto_s = "os", fid_s = "message", vcd, trace_pat;
+  double rate_d = 0;
   std::uint64_t rate = 0, bytes = 0, chunk = 0;
   unsigned hops = 0;
   bool bidir = false, no_eop = false;
   link_params p;
   app.add_option("--protocol", proto_s, "os | ds")->check(CLI::IsMember({"os", "ds"}));
-  app.add_option("--rate", rate, "bit rate in bit/s (OS 5e6/10e6/20e6, DS 10e6..200e6)")
+  app.add_option("--rate", rate_d, "bit rate in bit/s (OS 5e6/10e6/20e6, DS 10e6..200e6)")
       ->required();
   app.add_option("--bytes", bytes, "payload bytes per direction")->required();
   app.add_flag("--bidirectional", bidir, "the same transfer in both directions at once");
@@ -104,6 +106,11 @@ int run_bench_link(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  if (!(rate_d >= 1 && rate_d <= 1e12) || rate_d != static_cast<double>(static_cast<std::uint64_t>(rate_d))) {
+    std::cerr << "transray bench-link: --rate: expected a whole number of bit/s\n";
+    return 2;
+  }
+  rate = static_cast<std::uint64_t>(rate_d);
   if (bytes == 0) {
     std::cerr << "transray bench-link: --bytes: expected a positive number of bytes\n";
     return 2;
@@ -121,12 +128,15 @@ int run_bench_link(int argc, char** argv) {
     derive_timing(p);  // parameter errors are bad input (exit 2), before any file is made
     vcd_s = std::make_unique<transray::hw::trace::vcd_session>(vcd, trace_pat);
     top = std::make_unique<bench_top>("top", p, bytes, chunk, bidir);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "transray bench-link: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
+    // bad parameters or an unwritable --vcd path: bad input, and no half-made VCD left
     std::cerr << "transray bench-link: " << e.what() << "\n";
-    return 1;
+    if (vcd_s && vcd_s->active()) {
+      const std::string f = transray::hw::trace::trace_service::instance().file();
+      vcd_s.reset();
+      std::remove(f.c_str());
+    }
+    return 2;
   }
   // stdout carries the JSON object only: silence the kernel's "stopped by user" info.
   sc_core::sc_report_handler::set_actions(sc_core::SC_INFO, sc_core::SC_DO_NOTHING);

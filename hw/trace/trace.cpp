@@ -63,6 +63,10 @@ void trace_service::open(const std::string& file, const std::string& patterns) {
   }
   tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
   if (!tf_) throw std::runtime_error("--vcd: cannot create '" + full + "'");
+  // SystemC announces the time unit as an info report on stdout; stdout belongs to the
+  // commands (JSON), so that one message is silenced.
+  sc_core::sc_report_handler::set_actions("tracing timescale unit set", sc_core::SC_INFO,
+                                          sc_core::SC_DO_NOTHING);
   tf_->set_time_unit(1, sc_core::SC_PS);
   file_ = full;
   patterns_ = std::move(pats);
