@@ -26,6 +26,7 @@
 // lowest axis (x before y before z).  A point exactly on a cell face belongs to the cell
 // the ray moves into along that axis (the upper cell when the direction component is 0).
 // Both rules depend only on the ray and the canonical face table, never on the processor.
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -73,8 +74,11 @@ inline int argmin3(const R t[3]) {
 template <class R>
 inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
   for (int a = 0; a < 3; ++a) {
-    const R d = ray.direction[a];
+    R d = ray.direction[a];
     s.origin[a] = ray.origin[a];
+    // A component so small that 1/d overflows moves the ray by nothing over any finite
+    // t: treat it as zero (otherwise (plane - o) * inf could be 0 * inf = NaN).
+    if (d != R(0) && !(std::fabs(R(1) / d) <= std::numeric_limits<R>::max())) d = d != d ? d : R(0);
     if (d > R(0)) {
       s.step[a] = 1; s.face[a] = 1; s.stop[a] = g.cells.res[a];
       s.inv_dir[a] = R(1) / d;

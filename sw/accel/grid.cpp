@@ -129,8 +129,10 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
   for (int a = 0; a < 3; ++a) extent[a] = static_cast<double>(g.box.hi[a]) - static_cast<double>(g.box.lo[a]);
   std::array<int32_t, 3> res = woo_resolution(extent, n, options), sub;
   for (int a = 0; a < 3; ++a) {
+    // Nearest multiple of the division (at least one block): rounding always up would
+    // nearly double the cells of a small grid.
     sub[a] = std::min(std::max<int32_t>(1, options.subregions[a]), res[a]);
-    res[a] = (res[a] + sub[a] - 1) / sub[a] * sub[a];
+    res[a] = std::max<int32_t>(1, (res[a] + sub[a] / 2) / sub[a]) * sub[a];
   }
   {
     const R keep_pad = g.pad;

@@ -21,7 +21,7 @@ struct GridOptions {
   int32_t max_axis_cells = 256;    // per-axis clamp (before rounding to sub-regions)
   int64_t max_cells = int64_t{1} << 22;
   // Requested sub-region division per axis; an axis with fewer cells gets one sub-region
-  // per cell.  Each axis's cell count is rounded up to a multiple of its division.
+  // per cell.  Each axis's cell count is rounded to the nearest multiple of its division.
   std::array<int32_t, 3> subregions{8, 8, 8};
 };
 

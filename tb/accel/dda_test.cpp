@@ -296,6 +296,19 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(origins_on_boundary_and_near_misses, R, reals) {
   BOOST_CHECK(v[0].cell == (C3{0, 0, 7}));
 }
 
+BOOST_AUTO_TEST_CASE_TEMPLATE(subnormal_components_act_as_zero, R, reals) {
+  const Grid<R> g = cube8<R>();
+  const R tiny = std::numeric_limits<R>::denorm_min();  // 1/tiny overflows
+  // On the x = 3 face with a tiny negative x component: no NaN, stays in column 3.
+  const auto v = walk(g, ray<R>(3, 4, -1, -tiny, 0, 1), std::numeric_limits<R>::infinity());
+  BOOST_REQUIRE_EQUAL(v.size(), 8u);
+  for (int k = 0; k < 8; ++k) BOOST_CHECK(v[k].cell == (C3{3, 4, k}));
+  // Only tiny components: rejected like a zero direction.
+  bool hit = true;
+  walk(g, ray<R>(3, 4, 4, tiny, -tiny, tiny), std::numeric_limits<R>::infinity(), &hit);
+  BOOST_CHECK(!hit);
+}
+
 BOOST_AUTO_TEST_CASE_TEMPLATE(t_max_stops_inside, R, reals) {
   const Grid<R> g = cube8<R>();
   auto v = walk(g, ray<R>(-1, 2.5, 2.5, 1, 0, 0), R(3.5));
