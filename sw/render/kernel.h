@@ -259,27 +259,52 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   mb.next();
   ++st.subregion_entries;
   const bool shadow = m.kind == RayKind::shadow;
+  // The walk is accel::dda_step unrolled into registers (the very same arithmetic: the
+  // argmin with its tie rule, the end tests, the crossing from the face table), with the
+  // sub-region boundary found by a per-axis countdown of cells to the block edge
+  // instead of two table loads per step.  m.dda is written back only when the ray is
+  // handed on.
+  const accel::CellTable& ct = db.grid.cells;
+  std::int32_t cell[3] = {m.dda.cell[0], m.dda.cell[1], m.dda.cell[2]};
+  std::int32_t linear = m.dda.linear;
+  R tn[3] = {m.dda.t_next[0], m.dda.t_next[1], m.dda.t_next[2]};
+  std::int32_t left[3];
+  for (int a = 0; a < 3; ++a) {
+    const std::int32_t blk = ct.block[a], sc = setup.sub[a][cell[a]];
+    left[a] = setup.step[a] > 0 ? (sc + 1) * blk - cell[a] : cell[a] - sc * blk + 1;
+  }
   for (;;) {
     ++st.cells_visited;
     if (shadow) {
-      if (detail::test_cell<true>(db, pr, m.dda.linear, mb, best, st)) {
+      if (detail::test_cell<true>(db, pr, linear, mb, best, st)) {
         ++st.shadow_blocked;
         return;
       }
     } else {
       const R before = best.t;
-      detail::test_cell<false>(db, pr, m.dda.linear, mb, best, st);
+      detail::test_cell<false>(db, pr, linear, mb, best, st);
       if (best.t != before) found = true;
-      if (found && best.t <= accel::dda_exit(m.dda)) break;
     }
-    const accel::DdaStep k = accel::dda_step(db.grid, setup, m.dda);
-    if (k == accel::DdaStep::end) break;
-    if (k == accel::DdaStep::new_subregion) {
-      // Allocation-independent: the same reset and the same dropped candidate whether or
-      // not the next sub-region is on this processor (a forwarded ray gets both from
+    const int a = accel::detail::argmin3(tn);
+    if (found && best.t <= tn[a]) break;  // the hit lies in this cell (t <= its exit)
+    if (tn[a] > setup.t_max) break;       // t_max inside this cell
+    const std::int32_t c = cell[a] + setup.step[a];
+    if (c == setup.stop[a]) break;        // left the grid
+    cell[a] = c;
+    linear += setup.dlinear[a];
+    tn[a] = accel::detail::plane_t(setup.crossing[a][c], setup.origin[a], setup.inv_dir[a]);
+    if (--left[a] == 0) {
+      left[a] = ct.block[a];
+      // A new sub-region.  Allocation-independent: the same reset and the same dropped
+      // candidate whether or not it is on this processor (a forwarded ray gets both from
       // process() on the receiving side).
       if constexpr (!Sink::all_local) {
-        if (!sink.local(db.grid.cells.subregion_of(m.dda.cell))) {
+        if (!sink.local(ct.subregion_of(cell))) {
+          for (int k = 0; k < 3; ++k) {
+            m.dda.cell[k] = cell[k];
+            m.dda.t_next[k] = tn[k];
+          }
+          m.dda.linear = linear;
           sink.forward(m);
           return;
         }
