@@ -231,7 +231,7 @@ RegionMap::RegionMap(const CellTable& cells, const Torus& torus, const RegionOpt
     for (int32_t p : r.owners) {
       proc_regions_[p].push_back(rid);
       proc_subs_[p].insert(proc_subs_[p].end(), subs.begin(), subs.end());
-      proc_prims_[p] = merge_sorted(proc_prims_[p], b.prims);
+      proc_prims_[p].insert(proc_prims_[p].end(), b.prims.begin(), b.prims.end());
       proc_index_bytes_[p] += bytes;
       for (int32_t s : subs) proc_sub_bits_[p][s >> 6] |= uint64_t{1} << (s & 63);
     }
@@ -240,6 +240,10 @@ RegionMap::RegionMap(const CellTable& cells, const Torus& torus, const RegionOpt
   for (int32_t s = 0; s < S; ++s)
     if (region_of_[s] < 0) throw std::logic_error("RegionMap: sub-region " + std::to_string(s) + " has no region");
   for (auto& v : proc_subs_) std::sort(v.begin(), v.end());
+  for (auto& v : proc_prims_) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
 }
 
 bool RegionMap::owns(int32_t processor, int32_t subregion) const {

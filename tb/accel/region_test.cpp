@@ -2,6 +2,9 @@
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <iostream>
 #include <numeric>
 #include <random>
@@ -9,7 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "accel/dda.h"
 #include "accel/grid.h"
+#include "accel/mailbox.h"
 #include "accel/region_map.h"
 
 using namespace transray;
@@ -249,4 +254,147 @@ BOOST_AUTO_TEST_CASE(adaptive_merges_sparse_space_and_replicates) {
               << t.subregion_count() << " sub-regions; largest restricted database " << max_db
               << " primitives (uniform " << max_uni << ")\n";
   }
+}
+
+// The machine's walk, simulated: each processor tests only primitives of its restricted
+// database, with its own mailbox, and forwards (ray, DDA state) at a foreign sub-region.
+// The number of tests and the hit equal those of one uninterrupted native walk, for any
+// torus and both region modes.
+namespace {
+
+struct Walk {
+  uint64_t tests = 0;
+  double t = std::numeric_limits<double>::infinity();
+  int32_t prim = -1;
+  int handovers = 0;
+};
+
+bool hit_sphere(const rt::Bounds3<double>& b, const rt::Ray<double>& r, double& t) {
+  // The primitive is the sphere inscribed in its (cubic-ish) bounds.
+  double c[3], rad = 0.5 * (b.hi[0] - b.lo[0]);
+  for (int a = 0; a < 3; ++a) c[a] = 0.5 * (b.lo[a] + b.hi[a]);
+  double oc[3], bq = 0, cq = 0, aq = 0;
+  for (int a = 0; a < 3; ++a) {
+    oc[a] = r.origin[a] - c[a];
+    aq += r.direction[a] * r.direction[a];
+    bq += oc[a] * r.direction[a];
+    cq += oc[a] * oc[a];
+  }
+  cq -= rad * rad;
+  const double disc = bq * bq - aq * cq;
+  if (disc < 0) return false;
+  const double s = std::sqrt(disc);
+  double t0 = (-bq - s) / aq, t1 = (-bq + s) / aq;
+  t = t0 > 0 ? t0 : t1;
+  return t > 0;
+}
+
+template <class Owner>
+Walk walk_machine(const accel::Grid<double>& g, const std::vector<rt::Bounds3<double>>& prims, const rt::Ray<double>& r,
+                  std::vector<accel::Mailbox>& boxes, const Owner& owner_of, const RegionMap* map) {
+  Walk w;
+  accel::DdaSetup<double> s;
+  accel::DdaState<double> st;
+  double te;
+  if (!accel::dda_begin(g, r, std::numeric_limits<double>::infinity(), s, st, te)) return w;
+  int32_t proc = owner_of(g.cells.subregion_of(st.cell), 0);
+  boxes[proc].next();
+  double best = std::numeric_limits<double>::infinity();
+  int32_t best_p = -1;
+  for (;;) {
+    for (const uint32_t* it = g.cells.cell_begin(st.linear); it != g.cells.cell_end(st.linear); ++it) {
+      if (map) BOOST_REQUIRE(std::binary_search(map->primitives_of(proc).begin(), map->primitives_of(proc).end(), *it));
+      if (!boxes[proc].first_visit(*it)) continue;
+      ++w.tests;
+      double t;
+      if (hit_sphere(prims[*it], r, t) && t < best) {
+        best = t;
+        best_p = static_cast<int32_t>(*it);
+      }
+    }
+    if (best <= accel::dda_exit(st)) break;
+    const accel::DdaStep k = accel::dda_step(g, s, st);
+    if (k == accel::DdaStep::end) break;
+    if (k == accel::DdaStep::new_subregion) {
+      const int32_t sub = g.cells.subregion_of(st.cell);
+      const int32_t next = owner_of(sub, proc);
+      if (next != proc) {  // hand over: the state travels, the setup is recomputed
+        accel::DdaState<double> msg;
+        std::memcpy(&msg, &st, sizeof st);
+        proc = next;
+        accel::dda_resume(g, r, std::numeric_limits<double>::infinity(), s);
+        st = msg;
+        ++w.handovers;
+      }
+      boxes[proc].next();
+      best = std::numeric_limits<double>::infinity();  // a hit counts only inside its sub-region
+      best_p = -1;
+    }
+  }
+  w.t = best;
+  w.prim = best_p;
+  return w;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(intersection_tests_do_not_depend_on_allocation) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<rt::Bounds3<double>> prims;
+  for (int i = 0; i < 1500; ++i) {
+    const double r = 0.05 + 0.6 * u(rng) * u(rng);
+    rt::Bounds3<double> b;
+    for (int a = 0; a < 3; ++a) {
+      const double c = u(rng) * 10;
+      b.lo[a] = c - r;
+      b.hi[a] = c + r;
+    }
+    prims.push_back(b);
+  }
+  const accel::Grid<double> g = accel::build_grid(prims);
+  std::vector<rt::Ray<double>> rays;
+  for (int i = 0; i < 300; ++i) {
+    rt::Ray<double> r;
+    for (int a = 0; a < 3; ++a) {
+      r.origin[a] = -2 + 14 * u(rng);
+      r.direction[a] = u(rng) - 0.5;
+    }
+    if (i % 10 == 0) { r.origin[1] = g.planes[1][g.cells.block[1] * 3]; r.direction[1] = 0; }  // on a sub-region face
+    rays.push_back(r);
+  }
+  std::vector<accel::Mailbox> one(1, accel::Mailbox(prims.size()));
+  std::vector<Walk> native;
+  for (const auto& r : rays) {
+    native.push_back(walk_machine(g, prims, r, one, [](int32_t, int32_t) { return 0; }, nullptr));
+    // The walk finds the nearest hit of all (brute force over every primitive).
+    double bt = std::numeric_limits<double>::infinity();
+    int32_t bp = -1;
+    for (std::size_t p = 0; p < prims.size(); ++p) {
+      double t;
+      if (hit_sphere(prims[p], r, t) && t < bt) { bt = t; bp = static_cast<int32_t>(p); }
+    }
+    BOOST_REQUIRE_EQUAL(native.back().prim, bp);
+  }
+  int handovers = 0, hits = 0;
+  for (const Torus tor : {Torus{2, 2}, Torus{4, 4}, Torus{3, 5}, Torus{8, 8}}) {
+    for (const RegionMode mode : {RegionMode::uniform, RegionMode::adaptive}) {
+      RegionOptions o;
+      o.mode = mode;
+      const RegionMap m(g.cells, tor, o);
+      std::vector<accel::Mailbox> boxes(tor.size(), accel::Mailbox(prims.size()));
+      for (std::size_t i = 0; i < rays.size(); ++i) {
+        const Walk w = walk_machine(g, prims, rays[i], boxes,
+                                    [&m](int32_t sub, int32_t from) { return m.nearest_owner(sub, from); }, &m);
+        BOOST_REQUIRE_EQUAL(w.tests, native[i].tests);
+        BOOST_REQUIRE_EQUAL(w.prim, native[i].prim);
+        BOOST_REQUIRE(w.t == native[i].t || (std::isinf(w.t) && std::isinf(native[i].t)));
+        handovers += w.handovers;
+        hits += w.prim >= 0;
+      }
+    }
+  }
+  BOOST_TEST_MESSAGE(handovers << " hand-overs, " << hits << " hits");
+  BOOST_CHECK(handovers > 100);
+  BOOST_CHECK(hits > 100);
 }
