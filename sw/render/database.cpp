@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -27,6 +28,24 @@ bool finite(const rt::Vec3<R>& v) {
 rt::dvec3 unit(const rt::dvec3& v) {
   const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
   return l > 0 ? v / l : v;
+}
+
+// Conservative cone/cell test: the cone lies inside the capsule around its axis segment
+// with its larger radius, and the cell inside the sphere around its centre through its
+// corners; reject only when that sphere and that capsule are certainly apart (in double,
+// with a relative slack far above the rounding of these few operations).
+template <class R>
+bool cone_may_overlap_box(const rt::Cone<R>& c, const rt::Bounds3<R>& box) {
+  rt::dvec3 lo(box.lo), hi(box.hi);
+  const rt::dvec3 centre = 0.5 * (lo + hi);
+  const double half_diag = 0.5 * glm::length(hi - lo);
+  const rt::dvec3 b(c.base), axis(c.axis);
+  const double len = c.length;
+  const double h = std::clamp(glm::dot(centre - b, axis), 0.0, len);
+  const double dist = glm::length(centre - (b + h * axis));
+  const double r = std::max<double>(c.base_radius, c.apex_radius);
+  const double slack = 1e-6 * (r + half_diag + len + glm::length(centre) + glm::length(b));
+  return dist <= r + half_diag + slack;
 }
 
 // Largest extent of a box.
@@ -168,7 +187,7 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
     if (is_global[prim]) return false;
     if (prim < db.sphere_end) return accel::sphere_overlaps_box(db.spheres[prim], cell);
     if (prim < db.triangle_end) return accel::triangle_overlaps_box(db.triangles[prim - db.sphere_end], cell);
-    return true;
+    return cone_may_overlap_box(db.cones[prim - db.triangle_end], cell);
   };
   db.grid = accel::build_grid<R>(bounds, options.grid, filter);
   R extent = 0;
