@@ -15,13 +15,11 @@ LinkEngine::LinkEngine(sc_module_name name, int index, LinkEngineClient& client)
 
 void LinkEngine::bind(link::link_end_if& end) { end_ = &end; }
 
-bool LinkEngine::input_pending() const { return end_ && !in_job_.pending && end_->available() > 0; }
+// Tracked from data_arrived_event rather than asking available() on every ALT: the
+// link model may have to forecast to answer it.
+bool LinkEngine::input_pending() const { return end_ && !in_job_.pending && pending_; }
 
-void LinkEngine::arm(bool on) {
-  if (armed_ == on) return;
-  armed_ = on;
-  arm_ev_.notify();
-}
+void LinkEngine::arm(bool on) { armed_ = on; }
 
 // Never waits: records the job and wakes the engine at the CPU's local time.
 void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
@@ -41,6 +39,7 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   j.n = trans.get_data_length();
   j.process = tag ? tag->process : nullptr;
   j.pending = true;
+  if (!out) pending_ = false;  // the receive takes what has arrived
   (out ? out_ev_ : in_ev_).notify(delay);
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
 }
@@ -67,20 +66,20 @@ void LinkEngine::in_thread() {
     ++counters_.messages_in;
     counters_.bytes_in += in_job_.n;
     in_job_.pending = false;
+    pending_ = end_->available() > 0;  // bytes of the next message already buffered
     client_.link_done(index_, false, in_job_.process, in_job_.n);
   }
 }
 
 void LinkEngine::watch_thread() {
+  if (!end_) return;  // never bound: nothing arrives
   for (;;) {
-    wait(arm_ev_);
-    while (armed_ && end_) {
-      if (!in_job_.pending && end_->available() > 0) {
-        armed_ = false;
-        client_.link_data_arrived(index_);
-        break;
-      }
-      wait(end_->data_arrived_event() | arm_ev_);
+    wait(end_->data_arrived_event());
+    if (in_job_.pending) continue;  // a receive is posted and will take it
+    pending_ = true;
+    if (armed_) {
+      armed_ = false;
+      client_.link_data_arrived(index_);
     }
   }
 }

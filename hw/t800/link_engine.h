@@ -66,8 +66,9 @@ class LinkEngine : public sc_core::sc_module {
   LinkEngineClient& client_;
   link::link_end_if* end_ = nullptr;
   Job out_job_, in_job_;
-  sc_core::sc_event out_ev_, in_ev_, arm_ev_;
+  sc_core::sc_event out_ev_, in_ev_;
   bool armed_ = false;
+  bool pending_ = false;  // a byte is held at the link with no in() posted
   Counters counters_;
 };
 

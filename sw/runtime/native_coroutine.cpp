@@ -4,11 +4,53 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#if defined(__x86_64__)
+// void transray_runtime_switch(void** save_sp, void* load_sp): push the callee-saved
+// state on the current stack, save rsp, load the other stack, pop its state, return
+// into it.  Frame (from the saved sp up): x87 CW, MXCSR, r15, r14, r13, r12, rbx, rbp, rip.
+extern "C" void transray_runtime_switch(void** save_sp, void* load_sp);
+asm(R"(
+  .text
+  .globl transray_runtime_switch
+  .type transray_runtime_switch, @function
+transray_runtime_switch:
+  pushq %rbp
+  pushq %rbx
+  pushq %r12
+  pushq %r13
+  pushq %r14
+  pushq %r15
+  subq $16, %rsp
+  stmxcsr 8(%rsp)
+  fnstcw (%rsp)
+  movq %rsp, (%rdi)
+  movq %rsi, %rsp
+  fldcw (%rsp)
+  ldmxcsr 8(%rsp)
+  addq $16, %rsp
+  popq %r15
+  popq %r14
+  popq %r13
+  popq %r12
+  popq %rbx
+  popq %rbp
+  ret
+  .size transray_runtime_switch, .-transray_runtime_switch
+  .section .note.GNU-stack,"",@progbits
+  .text
+)");
+#endif
+
 namespace transray::runtime {
+
+namespace {
+thread_local NativeCoroutine* starting = nullptr;  // handed to entry() on first switch
+}
 
 NativeCoroutine::NativeCoroutine(std::size_t stack_bytes, std::function<void()> body)
     : body_(std::move(body)) {
@@ -23,23 +65,41 @@ NativeCoroutine::NativeCoroutine(std::size_t stack_bytes, std::function<void()> 
                              "-byte process stack");
   }
   mprotect(map_, page, PROT_NONE);
+  char* top = static_cast<char*>(map_) + map_bytes_;
+#if defined(__x86_64__)
+  // Initial frame for transray_runtime_switch: default x87 CW and MXCSR, zero
+  // registers, return address entry().  sp % 16 == 0 so that entry() starts with
+  // rsp % 16 == 8, as after a call.
+  auto* frame = reinterpret_cast<std::uint64_t*>(top - 96);
+  std::memset(frame, 0, 96);
+  frame[0] = 0x037F;  // x87 control word (low 16 bits)
+  frame[1] = 0x1F80;  // MXCSR (low 32 bits)
+  frame[8] = reinterpret_cast<std::uint64_t>(&NativeCoroutine::entry);
+  sp_ = frame;
+#else
   if (getcontext(&self_) != 0) throw std::runtime_error("native runtime: getcontext failed");
   self_.uc_stack.ss_sp = static_cast<char*>(map_) + page;
   self_.uc_stack.ss_size = usable;
-  self_.uc_link = nullptr;  // the body never returns through uc_link (see run_body)
+  self_.uc_link = nullptr;
   const auto p = reinterpret_cast<std::uintptr_t>(this);
   makecontext(&self_, reinterpret_cast<void (*)()>(&NativeCoroutine::trampoline), 2,
               static_cast<unsigned>(p & 0xffffffffu), static_cast<unsigned>(p >> 32));
+  (void)top;
+#endif
 }
 
 NativeCoroutine::~NativeCoroutine() {
   if (map_) munmap(map_, map_bytes_);
 }
 
+void NativeCoroutine::entry() { starting->run_body(); }
+
+#if !defined(__x86_64__)
 void NativeCoroutine::trampoline(unsigned lo, unsigned hi) {
   const auto p = (static_cast<std::uintptr_t>(hi) << 32) | lo;
   reinterpret_cast<NativeCoroutine*>(p)->run_body();
 }
+#endif
 
 void NativeCoroutine::run_body() {
   try {
@@ -49,15 +109,31 @@ void NativeCoroutine::run_body() {
   }
   body_ = nullptr;  // release captures while we still have a stack to run on
   finished_ = true;
+#if defined(__x86_64__)
+  void* dead = nullptr;
+  transray_runtime_switch(&dead, caller_sp_);  // never comes back
+#else
   setcontext(&caller_);
+#endif
 }
 
 void NativeCoroutine::resume() {
   if (finished_) return;
   started_ = true;
+#if defined(__x86_64__)
+  starting = this;
+  transray_runtime_switch(&caller_sp_, sp_);
+#else
   swapcontext(&caller_, &self_);
+#endif
 }
 
-void NativeCoroutine::suspend() { swapcontext(&self_, &caller_); }
+void NativeCoroutine::suspend() {
+#if defined(__x86_64__)
+  transray_runtime_switch(&sp_, caller_sp_);
+#else
+  swapcontext(&self_, &caller_);
+#endif
+}
 
 }  // namespace transray::runtime

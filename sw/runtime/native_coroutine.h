@@ -1,12 +1,17 @@
 #pragma once
-// A stackful coroutine on ucontext, for the native runtime's cooperative scheduler:
-// each firmware process gets its own stack and runs until it blocks.  The stack is an
-// anonymous mapping with a guard page, so an overflow faults instead of corrupting.
+// A stackful coroutine for the native runtime's cooperative scheduler: each firmware
+// process gets its own stack and runs until it blocks.  The stack is an anonymous
+// mapping with a guard page, so an overflow faults instead of corrupting.
+// On x86-64 the switch is a few instructions (callee-saved registers, MXCSR and the x87
+// control word) with no system call; swapcontext's signal-mask syscalls made each switch
+// cost microseconds in sandboxed containers.  Elsewhere it falls back to ucontext.
 #include <cstddef>
 #include <exception>
 #include <functional>
 #include <utility>
+#if !defined(__x86_64__)
 #include <ucontext.h>
+#endif
 
 namespace transray::runtime {
 
@@ -28,11 +33,17 @@ class NativeCoroutine {
   std::exception_ptr take_error() { return std::exchange(error_, nullptr); }
 
  private:
-  static void trampoline(unsigned lo, unsigned hi);
+  static void entry();
   void run_body();
 
+#if defined(__x86_64__)
+  void* sp_ = nullptr;         // the coroutine's saved stack pointer
+  void* caller_sp_ = nullptr;  // the resumer's saved stack pointer
+#else
+  static void trampoline(unsigned lo, unsigned hi);
   ucontext_t self_{};
   ucontext_t caller_{};
+#endif
   void* map_ = nullptr;
   std::size_t map_bytes_ = 0;
   std::function<void()> body_;

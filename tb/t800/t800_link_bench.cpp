@@ -2,8 +2,11 @@
 // concurrency with the CPU, ALT on a link, and the quantum's effect across processors.
 #include <boost/test/unit_test.hpp>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <algorithm>
 #include <functional>
 #include <memory>
@@ -14,6 +17,7 @@
 #include <systemc>
 
 #include "link/link_if.h"
+#include "rt/kernel_costs.h"
 #include "runtime/native_machine.h"
 #include "t800/t800.h"
 
@@ -419,4 +423,114 @@ BOOST_AUTO_TEST_CASE(same_results_as_native) {
   BOOST_TEST(native_run.beats > 0);
   std::printf("T800 run: %.3f ms simulated, %d heartbeats (native: %d, logical time)\n",
               sc_core::sc_time_stamp().to_seconds() * 1e3, t800_run.beats, native_run.beats);
+}
+
+namespace {
+// A ring of processors passing work items: a high-priority receiver hands each item to
+// a low-priority worker (charges 20 sphere tests), which sends it on to the next
+// processor.  Same program natively and on T800s: the host-time ratio is the model's
+// overhead for a message-and-charge workload.
+struct Ring {
+  long delivered = 0;
+  struct Item {
+    std::uint64_t v[8];
+  };
+  void start(std::vector<runtime::Processor*>& ps, int items_per_node, int hops) {
+    const int n = static_cast<int>(ps.size());
+    const long through = static_cast<long>(items_per_node) * (hops - 1);  // items arriving here
+    for (int i = 0; i < n; ++i) {
+      runtime::Processor& p = *ps[i];
+      runtime::Channel& req = p.make_channel("req");
+      runtime::Channel& give = p.make_channel("give");
+      // High-priority buffer: always accepts from the link (so the ring cannot lock up)
+      // and gives the worker an item when it asks.
+      p.spawn(Priority::high, "rx", [&req, &give, through](Context& c) {
+        std::deque<Item> q;
+        long received = 0, given = 0;
+        while (given < through) {
+          const std::size_t k =
+              c.alt({Guard::input(c.link_in(0), received < through), Guard::input(req, !q.empty())});
+          if (k == 0) {
+            Item it;
+            c.in(c.link_in(0), it);
+            q.push_back(it);
+            ++received;
+          } else {
+            char b;
+            c.in(req, &b, 1);
+            c.out(give, q.front());
+            q.pop_front();
+            ++given;
+          }
+        }
+      });
+      p.spawn(Priority::low, "worker", [this, &req, &give, items_per_node, hops, through, i](Context& c) {
+        long injected = 0, taken = 0;
+        while (injected < items_per_node || taken < through) {
+          Item it{};
+          if (injected < items_per_node) {
+            it.v[0] = static_cast<std::uint64_t>(i);
+            ++injected;
+          } else {
+            const char b = 1;
+            c.out(req, &b, 1);
+            c.in(give, it);
+            ++taken;
+          }
+          c.charge(rt::cost::sphere_miss * 20);
+          if (++it.v[1] == static_cast<std::uint64_t>(hops)) {
+            ++delivered;
+            continue;
+          }
+          c.out(c.link_out(1), it);
+        }
+      });
+    }
+  }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(machine_host_speed) {
+  const char* small = std::getenv("T800_RING_SMALL");
+  const int n = small ? 16 : 64, items = small ? 10 : 20, hops = small ? 16 : 64;
+  double t_native = 0, t_model = 0;
+  long native_delivered = 0;
+  {
+    runtime::NativeMachine m(runtime::NativeOptions{256 << 10});
+    std::vector<runtime::Processor*> ps;
+    for (int i = 0; i < n; ++i) ps.push_back(&m.add_processor("n" + std::to_string(i)));
+    for (int i = 0; i < n; ++i) m.connect(*ps[i], 1, *ps[(i + 1) % n], 0);
+    Ring ring;
+    ring.start(ps, items, hops);
+    const auto h0 = std::chrono::steady_clock::now();
+    BOOST_TEST(m.run().finished);
+    t_native = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+    native_delivered = ring.delivered;
+  }
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  Params p = with_quantum(100 * us);
+  p.stack_bytes = 256 << 10;
+  for (int i = 0; i < n; ++i) ws.push_back(std::make_unique<T800>(("w" + std::to_string(i)).c_str(), p));
+  for (int i = 0; i < n; ++i) {
+    links.push_back(link::make_link("l" + std::to_string(i), os20()));
+    ws[i]->bind_link(1, links[i]->end(0));
+    ws[(i + 1) % n]->bind_link(0, links[i]->end(1));
+  }
+  std::vector<runtime::Processor*> ps;
+  for (auto& w : ws) ps.push_back(&w->processor());
+  Ring ring;
+  ring.start(ps, items, hops);
+  const auto h0 = std::chrono::steady_clock::now();
+  sc_core::sc_start();
+  t_model = std::chrono::duration<double>(std::chrono::steady_clock::now() - h0).count();
+  for (auto& w : ws) w->rethrow_failure();
+  BOOST_TEST(ring.delivered == static_cast<long>(n) * items);
+  BOOST_TEST(native_delivered == ring.delivered);
+  double busy = 0;
+  for (auto& w : ws) busy += w->stats().busy_ps / 1e12;
+  const double sim = sc_core::sc_time_stamp().to_seconds();
+  std::printf("%d processors, %ld messages of 64 bytes: native %.3f s host, T800 model %.3f s host (x%.1f); "
+              "simulated %.3f s, mean CPU utilisation %.0f %%\n",
+              n, static_cast<long>(n) * items * hops, t_native, t_model, t_model / t_native, sim, 100 * busy / (n * sim));
 }
