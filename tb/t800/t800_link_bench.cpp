@@ -491,8 +491,9 @@ struct Ring {
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(machine_host_speed) {
-  const char* small = std::getenv("T800_RING_SMALL");
-  const int n = small ? 16 : 64, items = small ? 10 : 20, hops = small ? 16 : 64;
+  // Small by default (a test must take seconds); T800_RING_FULL=1 for the 64-node figure.
+  const bool full = std::getenv("T800_RING_FULL") != nullptr;
+  const int n = full ? 64 : 16, items = full ? 20 : 10, hops = full ? 64 : 16;
   double t_native = 0, t_model = 0;
   long native_delivered = 0;
   {
