@@ -167,7 +167,8 @@ void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const 
     k.push_back(static_cast<std::int64_t>(s.arrived - s.consumed));
     k.push_back(static_cast<std::int64_t>(s.seen - s.acks_sent));
     k.push_back(static_cast<std::int64_t>(s.acks_sent) - static_cast<std::int64_t>(s.consumed));
-    k.push_back(rel_time(s.t_seen, now, false));
+    // t_seen only matters through t_seen + ack delay, and not at all once that is past
+    k.push_back(s.t_seen == never ? -1 : rel_time(s.t_seen + tm_.ack_delay_ps, now, true));
     k.push_back(rel_time(s.ack_ready_at, now, false));
   }
   for (auto b : busy_until_) k.push_back(rel_time(b, now, true));

@@ -12,4 +12,5 @@ transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
   LIBS transray_hw_link
   CASES os_1_byte os_7_bytes_hops2 os_1000_bytes os_both_ways_hops0 os_both_ways_hops2_chunks
         ds_1_byte ds_7_bytes_hops2 ds_1000_bytes ds_both_ways_hops0 ds_both_ways_hops2_chunks
-        ds_inexact_bit_period ds_long_both_ways os_long_both_ways)
+        ds_inexact_bit_period ds_long_both_ways os_long_both_ways ds_late_receivers
+        os_late_receivers)

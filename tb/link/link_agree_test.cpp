@@ -14,18 +14,16 @@ using namespace transray::hw::link;
 
 namespace {
 
-// "proto rate bytes chunk bidir hops fidelity"
+// "proto rate bytes chunk bidir hops fidelity recv_delay_ps"
 std::string spec(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
-                 bool bidir, unsigned hops, const char* fid) {
+                 bool bidir, unsigned hops, const char* fid, std::uint64_t recv_delay) {
   std::ostringstream o;
   o << proto << ' ' << rate << ' ' << bytes << ' ' << chunk << ' ' << bidir << ' ' << hops << ' '
-    << fid;
+    << fid << ' ' << recv_delay;
   return o.str();
 }
 
 std::string run_child(const std::string& scenario) {
-  const std::string cmd = "TRANSRAY_LINK_SCENARIO='" + scenario +
-                          "' /proc/self/exe --run_test=child --log_level=nothing 2>&1";
   // popen runs /bin/sh, where /proc/self/exe is the shell: resolve our own path first.
   char self[4096];
   const auto n = readlink("/proc/self/exe", self, sizeof self - 1);
@@ -43,14 +41,14 @@ std::string run_child(const std::string& scenario) {
   const auto pos = out.find("RESULT ");
   BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << scenario << "\n" << out);
   return out.substr(pos, out.find('\n', pos) - pos);
-  (void)cmd;
 }
 
 void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
-           bool bidir, unsigned hops) {
-  const std::string m = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "message"));
-  const std::string c = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "character"));
-  const std::string b = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "bit"));
+           bool bidir, unsigned hops, std::uint64_t recv_delay = 0) {
+  const std::string m = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "message", recv_delay));
+  const std::string c =
+      run_child(spec(proto, rate, bytes, chunk, bidir, hops, "character", recv_delay));
+  const std::string b = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "bit", recv_delay));
   BOOST_TEST_MESSAGE(proto << ' ' << bytes << (bidir ? " both ways" : " one way") << " hops "
                            << hops << ": " << m);
   BOOST_TEST(m == c);
@@ -68,7 +66,7 @@ BOOST_AUTO_TEST_CASE(child) {
   std::string proto, fid;
   transray::tb::link_scenario s;
   unsigned bidir = 0;
-  in >> proto >> s.p.rate_bps >> s.bytes >> s.chunk >> bidir >> s.p.hops >> fid;
+  in >> proto >> s.p.rate_bps >> s.bytes >> s.chunk >> bidir >> s.p.hops >> fid >> s.recv_delay_ps;
   BOOST_REQUIRE(parse_protocol(proto, s.p.proto));
   BOOST_REQUIRE(parse_fidelity(fid, s.p.level));
   s.bidir = bidir != 0;
@@ -96,3 +94,7 @@ BOOST_AUTO_TEST_CASE(ds_inexact_bit_period) { agree("ds", 30'000'000, 4001, 1500
 // long enough for the message level to jump steady periods (cycle_skipper)
 BOOST_AUTO_TEST_CASE(ds_long_both_ways) { agree("ds", 100'000'000, 30000, 0, true, 1); }
 BOOST_AUTO_TEST_CASE(os_long_both_ways) { agree("os", 20'000'000, 20000, 0, true, 1); }
+// receivers start late (end 1 after 100 us, end 0 after 200 us): one direction stands
+// still while the other runs, buffers and credit fill up first
+BOOST_AUTO_TEST_CASE(ds_late_receivers) { agree("ds", 100'000'000, 30000, 0, true, 0, 100'000'000); }
+BOOST_AUTO_TEST_CASE(os_late_receivers) { agree("os", 10'000'000, 5000, 700, true, 2, 100'000'000); }

@@ -18,6 +18,7 @@ struct link_scenario {
   std::uint64_t bytes = 1;
   std::uint64_t chunk = 0;  // 0: one call for everything
   bool bidir = false;
+  std::uint64_t recv_delay_ps = 0;  // receivers start this late (buffers fill, credit stalls)
 };
 
 struct link_result {
@@ -57,6 +58,7 @@ class scenario_top : public sc_core::sc_module {
     done();
   }
   void receiver(unsigned d) {
+    if (s_.recv_delay_ps) sc_core::wait(sc_core::sc_time::from_value(s_.recv_delay_ps * (d + 1)));
     for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk)
       link->end(1 - d).receive(got_[d].data() + off, std::min(s_.chunk, s_.bytes - off));
     result.recv_done[d] = sc_core::sc_time_stamp().value();
