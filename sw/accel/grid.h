@@ -17,7 +17,7 @@ namespace transray::accel {
 
 struct GridOptions {
   // Woo's heuristic: about density * N cells in all, cubes scaled to the box aspect.
-  double density = 8.0;
+  double density = 3.0;  // measured on the SPD scenes: 3 beats 5 and 8 (docs/accel.md)
   int32_t max_axis_cells = 256;    // per-axis clamp (before rounding to sub-regions)
   int64_t max_cells = int64_t{1} << 22;
   // Requested sub-region division per axis; an axis with fewer cells gets one sub-region
