@@ -95,6 +95,14 @@ std::vector<std::uint32_t> select_globals(const std::vector<rt::Bounds3<R>>& bou
 }
 }  // namespace
 
+PreprocessOptions preprocess_options(const RenderSettings& settings) {
+  PreprocessOptions po;
+  if (settings.grid_density > 0) po.grid.density = settings.grid_density;
+  if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
+  po.globals = !settings.grid_no_globals;
+  return po;
+}
+
 template <class R>
 Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& options) {
   Database<R> db;

@@ -15,6 +15,7 @@
 
 #include "accel/grid.h"
 #include "render/camera.h"
+#include "render/settings.h"
 #include "rt/shapes.h"
 #include "rt/spawn.h"
 #include "rt/vec.h"
@@ -70,10 +71,17 @@ struct Database {
 };
 
 struct PreprocessOptions {
+  // Density 12 cells per primitive (accel's default is 8): measured over the SPD scenes
+  // with instruction counts, it trades cell steps for intersection tests best overall.
+  PreprocessOptions() { grid.density = 12; }
   accel::GridOptions grid;
   bool globals = true;  // false: every primitive goes into the grid
   double light_intensity = -1;  // < 0: light_intensity(L) (settings.h)
 };
+
+// The options a resolved RenderSettings asks for (--grid-density, --grid-max-axis,
+// --no-globals): every driver must build its database with these.
+PreprocessOptions preprocess_options(const RenderSettings& settings);
 
 // Builds the database (and the grid over it).  Polygons with zero area produce no
 // triangles.  Throws std::invalid_argument for a primitive that cannot be represented

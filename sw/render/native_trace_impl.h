@@ -117,11 +117,7 @@ void render_native_typed(const scene::Scene& scene, const RenderSettings& settin
                          RenderReport& report) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  PreprocessOptions po;
-  if (settings.grid_density > 0) po.grid.density = settings.grid_density;
-  if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
-  po.globals = !settings.grid_no_globals;
-  const Database<R> db = preprocess<R>(scene, po);
+  const Database<R> db = preprocess<R>(scene, preprocess_options(settings));
   const auto t1 = clock::now();
   timespec c1{}, c2{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
