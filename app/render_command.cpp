@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "platform/render_machine.h"
 #include "render/native_renderer.h"
 #include "render/output.h"
 #include "render/settings.h"
@@ -20,6 +21,8 @@ int run_render(int argc, char** argv) {
   CLI::App app{"Render an NFF scene (native reference renderer)", argv[0]};
   render::RenderSettings settings;
   render::add_render_options(app, settings);
+  hw::platform::MachineOptions machine;  // --arch and its overrides (hw/platform)
+  hw::platform::add_machine_options(app, machine);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -37,6 +40,7 @@ int run_render(int argc, char** argv) {
     std::cerr << "transray render: " << settings.scene_path << ": " << e.what() << "\n";
     return 2;
   }
+  if (!machine.arch.empty() && !settings.native) return hw::platform::render_on_machine(sc, settings, machine);
   render::RenderResult result{render::Film(render::FilmLayout{}), {}};
   try {
     result = render::render_native(sc, settings);

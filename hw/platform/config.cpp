@@ -259,6 +259,7 @@ const std::vector<Field>& fields() {
       real_field("lbu.disparity", TR_ACC(lbu.disparity)),
       int_field("lbu.min_load", TR_ACC(lbu.min_load)),
       int_field("lbu.max_transfer_rays", TR_ACC(lbu.max_transfer_rays)),
+      bool_field("display.enabled", TR_ACC(display.enabled)),
       int_field("display.switch_ports", TR_ACC(display.switch_ports)),
       int_field("display.links", TR_ACC(display.links)),
       duration_field("display.poll_seconds", TR_ACC(display.poll_seconds)),
@@ -546,7 +547,12 @@ void validate(const Config& c) {
     refuse(c, "display.links",
            "the display transputer has 4 links: 1 to the frame buffer, 1 to program the display switch, "
            "so 1 or 2 on the switch; got " + std::to_string(c.display.links));
-  if (c.display.switch_ports < c.workers() + c.display.links)
+  if (c.display.enabled && c.display.links + c.workers() > 255)
+    refuse(c, "display.enabled",
+           "the display switch is C004-like (at most 255 ports): " + std::to_string(c.workers()) +
+               " workers and " + std::to_string(c.display.links) +
+               " display links do not fit; set display.enabled=false for this size");
+  if (c.display.enabled && c.display.switch_ports < c.workers() + c.display.links)
     refuse(c, "display.switch_ports",
            std::to_string(c.display.switch_ports) + " ports cannot connect " + std::to_string(c.workers()) +
                " workers and " + std::to_string(c.display.links) + " display links");

@@ -78,6 +78,7 @@ struct LbuConfig {
 };
 
 struct DisplayConfig {
+  bool enabled = true;          // false: no display transputer (the host collects the image)
   int switch_ports = 72;        // display switch: one free link of every worker + display's
   int links = 2;                // display transputer links on the display switch
   double poll_seconds = 5e-3;   // between two sweeps over the workers

@@ -28,15 +28,18 @@ inline int ceil_log2(std::uint32_t n) {
 }
 
 // Split a terminating ray's credit 2^-exp among n children: child_exp for each child,
-// and the returned remainder m_back * 2^-back_exp.
+// and the returned remainder m_back * 2^-back_exp.  With `report` (the ray has a
+// contribution to deliver) the remainder is never zero: the report itself holds credit,
+// so the slot cannot be complete before the contribution has arrived, even when the
+// children's reports overtake it.
 struct CreditSplit {
   int child_exp = 0;
   std::uint32_t m_back = 0;
   int back_exp = 0;
 };
-inline CreditSplit split_credit(int exp, std::uint32_t n) {
+inline CreditSplit split_credit(int exp, std::uint32_t n, bool report = false) {
   if (n == 0) return {exp, 1, exp};
-  const int k = ceil_log2(n);
+  const int k = ceil_log2(n + (report ? 1u : 0u));
   const int e = exp + k;
   if (e > credit_bits) throw std::runtime_error("ray tree too deep for exact credit accounting");
   return {e, (std::uint32_t{1} << k) - n, e};

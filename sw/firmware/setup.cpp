@@ -15,14 +15,6 @@ int effects_key(const scene::Effects& e, bool has_lights) {
   return (sh ? 8 : 0) | (hl ? 4 : 0) | (e.reflection ? 2 : 0) | (e.refraction ? 1 : 0);
 }
 
-render::PreprocessOptions preprocess_options(const render::RenderSettings& settings) {
-  // As render_native_typed (render/native_trace_impl.h).
-  render::PreprocessOptions po;
-  if (settings.grid_density > 0) po.grid.density = settings.grid_density;
-  if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
-  return po;
-}
-
 namespace {
 template <class T>
 void poison(T& v) {
@@ -108,7 +100,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   s.strategy = strategy;
   s.rows = rows;
   s.cols = cols;
-  auto full = std::make_shared<render::Database<R>>(render::preprocess<R>(scene, preprocess_options(settings)));
+  auto full = std::make_shared<render::Database<R>>(render::preprocess<R>(scene, render::preprocess_options(settings)));
   s.full = full;
   const render::FilmLayout layout = render::film_layout(settings);
   s.camera = render::CameraFrame::from_scene(scene.camera, layout.width, layout.height);

@@ -53,9 +53,6 @@ template <class R>
 SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings& settings,
                          Strategy strategy, int rows, int cols, const SetupOptions& options = {});
 
-// The preprocessing options render_native uses for `settings`.
-render::PreprocessOptions preprocess_options(const render::RenderSettings& settings);
-
 // Worker `w`'s restricted database: the primitives of its regions and the global ones
 // (replicated everywhere), the cell index of its own sub-regions only (other cells
 // empty).  Primitive numbers stay global (a ray message names the global primitive it

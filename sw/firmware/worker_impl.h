@@ -111,6 +111,7 @@ void apply_report(WorkerState<R>& s, const ReportBody& r) {
   s.film[i] += r.rgb;
   s.got[i] += credit_units(r.credit_m, r.credit_exp);
   ++s.stats->reports_applied;
+  if (r.credit_m == 0) throw runtime::RuntimeError(s.spec.name + ": a report without credit");
   if (s.got[i] == s.target) {
     --s.unfinished;
     SlotValue v{r.slot, 0, s.film[i]};
@@ -291,7 +292,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
         if (sink.any_rgb) throw runtime::RuntimeError("eye launch contributed and entered the grid");
       } else {
         if (processed) ++s.stats->terminated;
-        const CreditSplit cs = split_credit(parent.credit_exp, static_cast<std::uint32_t>(sink.children.size()));
+        const CreditSplit cs = split_credit(parent.credit_exp, static_cast<std::uint32_t>(sink.children.size()), sink.any_rgb);
         for (const auto& c : sink.children) {
           RayBody<R> b;
           b.msg = c;

@@ -94,5 +94,12 @@ BOOST_AUTO_TEST_CASE(credit_splits_are_exact) {
     for (std::uint32_t i = 0; i < n; ++i) sum += credit_units(1, s.child_exp);
     BOOST_TEST((sum == credit_units(1, 3)));
   }
+  for (std::uint32_t n = 1; n < 40; ++n) {
+    const CreditSplit s = split_credit(5, n, true);  // a report always keeps a share
+    BOOST_TEST(s.m_back >= 1u);
+    CreditSum sum = credit_units(s.m_back, s.back_exp);
+    for (std::uint32_t i = 0; i < n; ++i) sum += credit_units(1, s.child_exp);
+    BOOST_TEST((sum == credit_units(1, 5)));
+  }
   BOOST_CHECK_THROW(split_credit(credit_bits, 3), std::runtime_error);
 }

@@ -177,7 +177,7 @@ BOOST_AUTO_TEST_CASE(link_budget_two_routers_fit_any_torus) {
   for (auto g : {"1x1", "1x2", "2x2", "3x3", "8x8", "16x16"}) {
     BOOST_TEST_CONTEXT(g) {
       Config c = load_machine(configs() + "supernode64.json",
-                              {{"--grid", g}, {"--set", "crossbar.ports=256"}, {"--set", "display.switch_ports=258"}});
+                              {{"--grid", g}, {"--set", "crossbar.ports=256"}, {"--set", "display.enabled=false"}});
       for (auto& t : node_wiring(c)) BOOST_TEST(t.links.size() <= 4u);
     }
   }

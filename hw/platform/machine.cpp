@@ -1,0 +1,384 @@
+#include "platform/machine.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "ctrlbus/bus_master.h"
+#include "ctrlbus/control_bus.h"
+#include "ctrlbus/worker_target.h"
+#include "display/display_switch.h"
+#include "firmware/wiring.h"
+#include "link/link_if.h"
+#include "render/native_renderer.h"
+#include "t800/t800.h"
+#include "trace/trace.h"
+
+namespace transray::hw::platform {
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+// Worker side of the control bus: its register target, accessed from the worker's CPU.
+class HwRegisters : public fw::ControlRegisters {
+ public:
+  explicit HwRegisters(ctrlbus::worker_target* t) : t_(t) {}
+  void publish_load(runtime::Context& ctx, std::uint32_t v) override {
+    ctx.charge_cycles(4);  // a store to the register
+    t_->publish_load(v);
+  }
+  bool take_command(runtime::Context& ctx, std::uint32_t& word) override {
+    ctx.charge_cycles(4);
+    ctrlbus::command c;
+    if (!t_->try_take_command(c)) return false;
+    word = c.encode();
+    return true;
+  }
+
+ private:
+  ctrlbus::worker_target* t_;
+};
+
+// Master side: one transaction per access on the control bus.  The master is the bus's
+// only initiator, so a transaction takes arbitration + one word, charged to the master
+// CPU (which waits for it); the register access itself goes through the target's TLM
+// socket (response status checked).
+class HwBus : public fw::ControlBus {
+ public:
+  HwBus(std::vector<ctrlbus::worker_target*> t, std::uint64_t cycles) : t_(std::move(t)), cycles_(cycles) {}
+  int workers() const override { return static_cast<int>(t_.size()); }
+  std::uint32_t read_load(runtime::Context& ctx, int w) override {
+    ctx.charge_cycles(cycles_);
+    ++transactions;
+    return access(w, tlm::TLM_READ_COMMAND, ctrlbus::reg_load, 0);
+  }
+  void write_command(runtime::Context& ctx, int w, std::uint32_t word) override {
+    ctx.charge_cycles(cycles_);
+    ++transactions;
+    access(w, tlm::TLM_WRITE_COMMAND, ctrlbus::reg_command, word);
+  }
+  std::uint64_t transactions = 0;
+
+ private:
+  std::uint32_t access(int w, tlm::tlm_command cmd, std::uint32_t reg, std::uint32_t value) {
+    tlm::tlm_generic_payload gp;
+    gp.set_command(cmd);
+    gp.set_address(reg);
+    gp.set_data_ptr(reinterpret_cast<unsigned char*>(&value));
+    gp.set_data_length(4);
+    gp.set_streaming_width(4);
+    gp.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+    sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
+    t_[static_cast<std::size_t>(w)]->in.get_base_export()->b_transport(gp, delay);
+    if (gp.get_response_status() != tlm::TLM_OK_RESPONSE)
+      throw runtime::RuntimeError("control bus: worker " + std::to_string(w) + " refused " +
+                                  gp.get_response_string());
+    return value;
+  }
+  std::vector<ctrlbus::worker_target*> t_;
+  std::uint64_t cycles_;
+};
+
+link::link_params link_params_of(const Config& c) {
+  link::link_params p;
+  p.proto = c.link.protocol == LinkProtocol::ds ? link::protocol::ds : link::protocol::os;
+  p.level = c.link.fidelity == Fidelity::bit ? link::fidelity::bit
+            : c.link.fidelity == Fidelity::character ? link::fidelity::character
+                                                     : link::fidelity::message;
+  p.rate_bps = static_cast<std::uint64_t>(std::llround(c.link.rate));
+  p.os_ack_delay_bits = c.link.os_ack_delay_bits;
+  p.os_gap_bits = c.link.os_gap_bits;
+  p.hop_delay_bits = c.crossbar.hop_delay_bits;
+  return p;
+}
+
+t800::Params t800_params_of(const Config& c) {
+  t800::Params p;
+  p.clock_mhz = static_cast<std::uint32_t>(std::llround(c.t800.clock_hz / 1e6));
+  p.cycle_ps = static_cast<std::uint64_t>(std::llround(1e12 / c.t800.clock_hz));
+  p.quantum_ps = static_cast<std::uint64_t>(std::llround(c.quantum * 1e12));
+  if (p.quantum_ps == 0) p.quantum_ps = 1;
+  p.wait_states = static_cast<std::uint32_t>(c.t800.wait_states);
+  p.on_chip_bytes = c.t800.onchip_bytes;
+  p.external_bytes = c.t800.external_memory_bytes;
+  return p;
+}
+
+struct Built {
+  std::vector<std::vector<t800::T800*>> node;
+  t800::T800* master = nullptr;
+  t800::T800* display = nullptr;
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::string> link_names;
+  std::vector<ctrlbus::worker_target*> targets;
+  display::display_switch* dswitch = nullptr;
+};
+
+template <class R>
+MachineReport run_typed(const Config& config, const scene::Scene& scene, const render::RenderSettings& settings,
+                        const RunOptions& options) {
+  const auto t0 = clock_type::now();
+  MachineReport rep;
+  const fw::Strategy strategy = config.strategy == Strategy::farm ? fw::Strategy::farm : fw::Strategy::distributed;
+  fw::SetupOptions so;
+  so.regions.mode = config.subdivision == Subdivision::adaptive ? accel::RegionMode::adaptive : accel::RegionMode::uniform;
+  so.regions.block = {config.regions.block, config.regions.block, config.regions.block};
+  so.regions.adaptive_max_primitives = static_cast<std::uint32_t>(config.regions.adaptive_max_primitives);
+  // The set-up (kept alive until the process ends: the firmware holds pointers into it).
+  auto* setup = new fw::SceneSetup<R>(fw::make_setup<R>(scene, settings, strategy, config.grid.rows,
+                                                        config.grid.cols, so));
+  check_databases_fit(config, setup->db_bytes);
+
+  // ---- elaboration (modules live until the process ends) ----
+  Built b;
+  const int rows = config.grid.rows, cols = config.grid.cols, nodes = rows * cols;
+  const t800::Params tp = t800_params_of(config);
+  const link::link_params lp = link_params_of(config);
+  const auto ports = fw::node_ports(rows, cols, config.routers_per_worker);
+  b.node.resize(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n)
+    for (std::size_t t = 0; t < ports.size(); ++t) {
+      const std::string nm = "n" + std::to_string(n / cols) + "_" + std::to_string(n % cols) +
+                             (t == 0 ? "_w" : ports[t].role == fw::Role::column_router ? "_ry" : "_rx");
+      b.node[static_cast<std::size_t>(n)].push_back(new t800::T800(nm.c_str(), tp));
+    }
+  for (const fw::GridLink& g : fw::grid_links(rows, cols, config.routers_per_worker)) {
+    const std::string nm = "link_" + std::to_string(g.node_a) + "_" + std::to_string(g.t_a) + "_" +
+                           std::to_string(g.link_a) + "_" + std::to_string(g.node_b) + "_" +
+                           std::to_string(g.t_b) + "_" + std::to_string(g.link_b);
+    b.links.push_back(link::make_link(nm, lp));
+    b.link_names.push_back(nm);
+    b.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)]->bind_link(g.link_a, b.links.back()->end(0));
+    b.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)]->bind_link(g.link_b, b.links.back()->end(1));
+  }
+  b.master = new t800::T800("master", tp);
+  // The control bus with its master-side initiator and a target on every worker.  The
+  // master firmware's accesses are charged at the bus's transfer time and reach the
+  // targets through their sockets (docs/machine.md "Control bus").
+  auto* cbus = new ctrlbus::control_bus("ctrlbus");
+  auto* cmaster = new ctrlbus::bus_master("ctrlbus_master");
+  cmaster->out.bind(cbus->in);
+  for (int w = 0; w < nodes; ++w) {
+    b.targets.push_back(new ctrlbus::worker_target(("ctl" + std::to_string(w)).c_str(), static_cast<std::uint32_t>(w)));
+    cbus->out.bind(b.targets.back()->in);
+  }
+  const std::uint64_t bus_cycles = static_cast<std::uint64_t>(
+      std::ceil((config.ctrlbus.arbitration_seconds + config.ctrlbus.word_seconds) * 1e12 / static_cast<double>(t800::cycle_ps(tp))));
+  auto* bus = new HwBus(b.targets, bus_cycles);
+  std::vector<HwRegisters*> regs;
+  for (auto* t : b.targets) regs.push_back(new HwRegisters(t));
+
+  fw::Deployment d;
+  const bool with_display = config.display.enabled;
+  if (with_display) {
+    display::display_switch_params dp;
+    dp.display_links = config.display.links;
+    dp.link = lp;
+    dp.xbar.hop_delay_bits = config.crossbar.hop_delay_bits;
+    // The switch's configuration link is an OS-link (C004: 10 or 20 Mbit/s).
+    if (lp.proto == link::protocol::os) dp.xbar.config_link = lp;
+    b.dswitch = new display::display_switch("display_switch", nodes, dp);
+    b.display = new t800::T800("display", tp);
+    for (int k = 0; k < config.display.links; ++k) b.display->bind_link(k, b.dswitch->display_end(k));
+    b.display->bind_link(2, b.dswitch->crossbar().config_end());
+    const int dl = fw::link_of(ports[0], fw::Port::display_switch);
+    for (int w = 0; w < nodes; ++w) b.node[static_cast<std::size_t>(w)][0]->bind_link(dl, b.dswitch->worker_end(w));
+    d.display = &b.display->processor();
+    d.display_config_link = 2;
+    d.display_data_link = 0;
+    d.display_port = 0;
+    for (int w = 0; w < nodes; ++w) d.worker_display_port.push_back(display::display_switch::worker_port(config.display.links, w));
+  }
+  d.node.resize(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n)
+    for (auto* t : b.node[static_cast<std::size_t>(n)]) d.node[static_cast<std::size_t>(n)].push_back(&t->processor());
+  d.master = &b.master->processor();
+  d.bus = bus;
+  for (auto* r : regs) d.registers.push_back(r);
+  fw::MachineParams mp;
+  mp.rows = rows;
+  mp.cols = cols;
+  mp.routers = config.routers_per_worker;
+  mp.buffers_per_class = config.router.buffers_per_class;
+  mp.eye_threshold = config.worker.eye_threshold;
+  mp.worker_poll_seconds = config.worker.poll_seconds;
+  mp.master_poll_seconds = strategy == fw::Strategy::farm ? config.worker.poll_seconds * 4 : config.lbu.poll_seconds;
+  mp.chunk_slots = static_cast<std::uint32_t>(config.farm.chunk_pixels);
+  mp.display_poll_seconds = config.display.poll_seconds;
+  fw::deploy(*setup, mp, d, rep.run);
+
+  // ---- run ----
+  trace::trace_service& ts = trace::trace_service::instance();
+  if (!options.vcd_file.empty()) ts.open(options.vcd_file, options.trace_patterns.empty() ? "*" : options.trace_patterns);
+  const auto t1 = clock_type::now();
+  rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
+  const std::uint32_t slots = setup->layout.slot_count();
+  bool done = false;
+  sc_core::sc_spawn(
+      [&]() {
+        const sc_core::sc_time step(100, sc_core::SC_US);
+        auto last = clock_type::now();
+        for (;;) {
+          sc_core::wait(step);
+          const bool ok = rep.run.master.finished && (!with_display || rep.run.display.finished);
+          if (options.progress && (ok || clock_type::now() - last > std::chrono::milliseconds(200))) {
+            last = clock_type::now();
+            std::uint64_t fin = 0;
+            for (const auto& w : rep.run.workers) fin += w.finished_slots;
+            const int width = 30;
+            const int filled = slots ? static_cast<int>(width * fin / slots) : width;
+            std::fprintf(stderr, "\r[%s%s] %9.3f ms simulated, %llu/%u pixels", std::string(filled, '#').c_str(),
+                         std::string(width - filled, ' ').c_str(), sc_core::sc_time_stamp().to_seconds() * 1e3,
+                         static_cast<unsigned long long>(fin), slots);
+            std::fflush(stderr);
+          }
+          if (ok) {
+            done = true;
+            sc_core::sc_stop();
+            return;
+          }
+        }
+      },
+      "monitor");
+  // sc_stop's "simulation stopped by user" note would land on stdout.
+  sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+  sc_core::sc_start(sc_core::sc_time(options.time_limit_seconds, sc_core::SC_SEC));
+  if (options.progress) std::fprintf(stderr, "\n");
+  ts.close();
+  rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();
+  rep.simulated_ps = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
+  for (auto& nd : b.node)
+    for (auto* t : nd) t->rethrow_failure();
+  b.master->rethrow_failure();
+  if (b.display) b.display->rethrow_failure();
+  rep.finished = done;
+  if (!done) {
+    for (auto& nd : b.node)
+      for (auto* t : nd)
+        for (auto& u : t->unfinished()) rep.unfinished.push_back(u);
+    for (auto& u : b.master->unfinished()) rep.unfinished.push_back(u);
+  }
+
+  // ---- report ----
+  rep.worker_film = fw::collect_film(setup->layout, rep.run);
+  if (with_display) {
+    rep.film = render::Film(setup->layout);
+    for (std::uint32_t s = 0; s < slots && s < rep.run.display.frame.size(); ++s) rep.film.add(s, rep.run.display.frame[s]);
+  } else {
+    rep.film = rep.worker_film;
+  }
+  rep.rays = fw::total_rays(rep.run);
+  rep.rays.intersection_tests = rep.rays.sphere_tests + rep.rays.triangle_tests + rep.rays.cone_tests;
+  for (int n = 0; n < nodes; ++n) {
+    auto& nd = b.node[static_cast<std::size_t>(n)];
+    rep.worker_cpu.push_back(nd[0]->stats());
+    std::uint64_t trace_ps = 0, route_ps = 0;
+    for (const auto& pt : nd[0]->process_times()) {
+      const bool tracing = pt.name.size() >= 8 && (pt.name.find(".compute") != std::string::npos ||
+                                                   pt.name.find(".farm") != std::string::npos);
+      (tracing ? trace_ps : route_ps) += pt.busy_ps;
+    }
+    for (std::size_t t = 1; t < nd.size(); ++t) {
+      rep.router_cpu.push_back(nd[t]->stats());
+      route_ps += rep.router_cpu.back().busy_ps;
+    }
+    rep.worker_trace_ps.push_back(trace_ps);
+    rep.worker_route_ps.push_back(route_ps);
+  }
+  for (std::size_t i = 0; i < b.links.size(); ++i) {
+    LinkReport lr;
+    lr.name = b.link_names[i];
+    for (unsigned dir = 0; dir < 2; ++dir) {
+      const link::direction_stats st = b.links[i]->stats(dir);
+      lr.bytes[dir] = st.bytes;
+      lr.busy_ps[dir] = st.busy_ps;
+    }
+    rep.links.push_back(lr);
+  }
+  if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
+  return rep;
+}
+
+}  // namespace
+
+MachineReport run_machine(const Config& config, const scene::Scene& scene, const render::RenderSettings& settings,
+                          const RunOptions& options) {
+  if (settings.precision == render::Precision::double_) return run_typed<double>(config, scene, settings, options);
+  return run_typed<float>(config, scene, settings, options);
+}
+
+nlohmann::json machine_stats_json(const Config& config, const render::RenderSettings& settings,
+                                  const MachineReport& r, const nlohmann::json& native_keys) {
+  using nlohmann::json;
+  (void)settings;
+  json j = native_keys;
+  const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
+  j["machine"] = to_json(config);
+  j["simulated_seconds"] = sim;
+  j["host_seconds"] = r.host_seconds;
+  j["setup_seconds"] = r.setup_seconds;
+  json workers = json::array();
+  double charged = 0;
+  std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
+  for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
+    const fw::WorkerStats& ws = r.run.workers[w];
+    const runtime::ProcessorStats& cpu = r.worker_cpu[w];
+    const double busy = static_cast<double>(r.worker_trace_ps[w]) * 1e-12;
+    charged += busy;
+    workers.push_back({{"id", w},
+                       {"busy_seconds", busy},
+                       {"route_seconds", static_cast<double>(r.worker_route_ps[w]) * 1e-12},
+                       {"idle_seconds", static_cast<double>(cpu.idle_ps) * 1e-12},
+                       {"rays_processed", ws.rays_processed},
+                       {"eye_rays", ws.eye_launched},
+                       {"forwarded", ws.forwarded},
+                       {"frames_sent", ws.frames_sent},
+                       {"frames_received", ws.frames_received},
+                       {"reports_sent", ws.reports_sent},
+                       {"max_queue", ws.max_queue},
+                       {"owned_slots", ws.owned_slots},
+                       {"chunks", ws.chunks},
+                       {"db_bytes", ws.db_bytes},
+                       {"memory_peak_bytes", 0}});
+    spawned += ws.spawned;
+    terminated += ws.terminated;
+    frames += ws.frames_sent;
+    forwarded += ws.forwarded;
+    reports += ws.reports_sent;
+  }
+  j["workers"] = workers;
+  const int nw = static_cast<int>(r.run.workers.size());
+  j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
+  j["charged_work_seconds"] = charged;
+  std::uint64_t link_bytes = 0;
+  double busiest = 0;
+  std::string busiest_name;
+  for (const LinkReport& l : r.links) {
+    link_bytes += l.bytes[0] + l.bytes[1];
+    for (int d = 0; d < 2; ++d) {
+      const double u = sim > 0 ? static_cast<double>(l.busy_ps[d]) * 1e-12 / sim : 0;
+      if (u > busiest) busiest = u, busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
+    }
+  }
+  j["links"] = {{"count", r.links.size()},
+                {"bytes", link_bytes},
+                {"busiest", busiest_name},
+                {"busiest_utilisation", busiest}};
+  j["messages"] = {{"ray_and_report_frames", frames},
+                   {"forwarded_rays", forwarded},
+                   {"reports", reports},
+                   {"control_bus_sweeps", r.run.master.sweeps},
+                   {"display_polls", r.run.display.polls},
+                   {"display_switch_commands", r.display_switch_commands}};
+  j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
+  j["frame_finished"] = r.finished;
+  return j;
+}
+
+}  // namespace transray::hw::platform

@@ -1,0 +1,68 @@
+#pragma once
+// The platform builder: a whole machine from a validated Config (docs/machine.md).
+//   nodes    rows x cols workers, each with routers_per_worker router T800s, wired by
+//            firmware/wiring.h; every network link a hw/link model with the config's
+//            protocol, rate and fidelity;
+//   LBU      the master T800, a crossbar (hw/switch) on one link of every worker, its
+//            configuration link on the master, and the control bus registers (hw/ctrlbus
+//            worker targets) the master reads and writes;
+//   display  the display T800 and the display switch (hw/display) on every worker's free
+//            link, its configuration link on the display transputer.
+// The firmware (sw/firmware) is loaded onto the processors and the simulation runs until
+// the master has seen the frame finished and the display has every slot.
+//
+// SystemC elaborates once per process: build one Machine per process.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+#include <systemc>
+
+#include "firmware/deploy.h"
+#include "platform/config.h"
+#include "render/film.h"
+#include "render/settings.h"
+#include "scene/scene.h"
+
+namespace transray::hw::platform {
+
+struct RunOptions {
+  std::string vcd_file, trace_patterns;  // --vcd / --trace
+  bool progress = false;                 // progress bar on stderr
+  double time_limit_seconds = 3600;      // simulated-time safety limit
+};
+
+struct LinkReport {
+  std::string name;
+  std::uint64_t bytes[2]{};    // per direction
+  std::uint64_t busy_ps[2]{};
+};
+
+struct MachineReport {
+  render::Film film{render::FilmLayout{}};   // from the display's frame buffer
+  render::Film worker_film{render::FilmLayout{}};  // from the workers (cross-check)
+  render::RayStats rays;
+  fw::MachineRun run;
+  std::vector<runtime::ProcessorStats> worker_cpu;
+  std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
+  std::vector<runtime::ProcessorStats> router_cpu;
+  std::vector<LinkReport> links;
+  std::uint64_t simulated_ps = 0;
+  double host_seconds = 0, setup_seconds = 0;
+  bool finished = false;
+  std::vector<std::string> unfinished;  // processes still waiting when it stopped
+  std::uint64_t display_switch_commands = 0;
+};
+
+// Builds, runs and reports.  Throws ConfigError when the databases do not fit the
+// workers' memory (before any simulation), std::runtime_error when the run fails.
+MachineReport run_machine(const Config& config, const scene::Scene& scene,
+                          const render::RenderSettings& settings, const RunOptions& options);
+
+// The stats document: render::stats_json's keys plus the machine's.
+nlohmann::json machine_stats_json(const Config& config, const render::RenderSettings& settings,
+                                  const MachineReport& report, const nlohmann::json& native_keys);
+
+}  // namespace transray::hw::platform

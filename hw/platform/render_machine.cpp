@@ -1,0 +1,118 @@
+#include "platform/render_machine.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "platform/machine.h"
+#include "render/native_renderer.h"
+#include "render/output.h"
+
+namespace transray::hw::platform {
+
+void add_machine_options(CLI::App& app, MachineOptions& m) {
+  app.add_option("--arch", m.arch, "render on the simulated machine described by this JSON file");
+  // trigger_on_parse keeps the overrides in command-line order (later ones win).
+  struct Spec {
+    const char* name;
+    const char* help;
+  };
+  const Spec specs[] = {
+      {"--set", "KEY=VALUE: set any machine field (e.g. --set link.rate=10e6)"},
+      {"--grid", "ROWSxCOLS: grid of workers"},
+      {"--strategy", "distributed|farm"},
+      {"--routers", "router transputers per worker (0, 1, 2)"},
+      {"--link", "os|ds: link protocol"},
+      {"--link-rate", "link bit rate, bits per second"},
+      {"--fidelity", "message|character|bit: link model fidelity"},
+  };
+  for (const Spec& s : specs) {
+    const std::string name = s.name;
+    app.add_option_function<std::vector<std::string>>(
+           name,
+           [&m, name](const std::vector<std::string>& values) {
+             for (const auto& v : values) m.overrides.push_back({name, v});
+           },
+           s.help)
+        ->trigger_on_parse()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  }
+  app.add_option("--vcd", m.vcd_file, "write a VCD waveform of the signals chosen by --trace");
+  app.add_option("--trace", m.trace_patterns, "comma-separated glob patterns of hierarchical signal names");
+  app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+}
+
+int render_on_machine(const scene::Scene& scene, const render::RenderSettings& settings, const MachineOptions& m) {
+  Config config;
+  try {
+    config = load_machine(m.arch, m.overrides);
+  } catch (const ConfigError& e) {
+    std::cerr << "transray render: " << e.what() << "\n";
+    return 2;
+  }
+  if (!m.trace_patterns.empty() && m.vcd_file.empty()) {
+    std::cerr << "transray render: --trace needs --vcd FILE\n";
+    return 2;
+  }
+  RunOptions ro;
+  ro.vcd_file = m.vcd_file;
+  ro.trace_patterns = m.trace_patterns;
+  ro.progress = m.progress == "on" || (m.progress == "auto" && isatty(2));
+  MachineReport rep;
+  try {
+    rep = run_machine(config, scene, settings, ro);
+  } catch (const ConfigError& e) {
+    std::cerr << "transray render: " << settings.scene_path << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "transray render: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "transray render: the simulated machine failed: " << e.what() << "\n";
+    return 1;
+  }
+  if (!rep.finished) {
+    std::cerr << "transray render: the simulated machine did not finish the frame";
+    for (std::size_t i = 0; i < rep.unfinished.size() && i < 8; ++i) std::cerr << "\n  " << rep.unfinished[i];
+    std::cerr << "\n";
+    return 1;
+  }
+  render::RenderReport nr;
+  nr.layout = rep.film.layout();
+  nr.stats = rep.rays;
+  nr.effects = scene::analyse_effects(scene);
+  nr.supersampling = nr.layout.spp > 1;
+  nr.scene_polygons = scene.polygons.size();
+  nr.lights = scene.lights.size();
+  nr.preprocess_seconds = rep.setup_seconds;
+  nr.trace_seconds = rep.host_seconds - rep.setup_seconds;
+  try {
+    const auto& l = rep.film.layout();
+    render::write_png(settings.out_path, l.width, l.height, rep.film.resolve_rgb8());
+    if (!settings.stats_path.empty())
+      render::write_json(settings.stats_path,
+                         machine_stats_json(config, settings, rep, render::stats_json(settings, nr)));
+  } catch (const std::exception& e) {
+    std::cerr << "transray render: " << e.what() << "\n";
+    return 1;
+  }
+  const double sim = static_cast<double>(rep.simulated_ps) * 1e-12;
+  double charged = 0;
+  for (auto ps : rep.worker_trace_ps) charged += static_cast<double>(ps) * 1e-12;
+  const double eff = sim > 0 ? charged / (config.workers() * sim) : 0;
+  std::printf("%s on %s (%dx%d %s, %s links %.0f Mbit/s %s): %llu rays, simulated %.6f s, "
+              "parallel efficiency %.3f, host %.2f s -> %s%s%s\n",
+              settings.scene_path.c_str(), config.name.c_str(), config.grid.rows, config.grid.cols,
+              to_string(config.strategy), to_string(config.link.protocol), config.link.rate / 1e6,
+              to_string(config.link.fidelity), static_cast<unsigned long long>(rep.rays.total_rays()), sim, eff,
+              rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
+              settings.stats_path.c_str());
+  return 0;
+}
+
+}  // namespace transray::hw::platform

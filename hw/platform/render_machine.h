@@ -1,0 +1,31 @@
+#pragma once
+// `transray render SCENE --arch CONFIG [overrides]`: the simulated machine behind the
+// render command.  app/render_command.cpp adds these options next to the renderer's and
+// hands over when --arch is given (and --native is not).
+#include <string>
+#include <vector>
+
+#include "platform/config.h"
+#include "render/settings.h"
+#include "scene/scene.h"
+
+namespace CLI {
+class App;
+}
+
+namespace transray::hw::platform {
+
+struct MachineOptions {
+  std::string arch;                 // --arch FILE
+  std::vector<Override> overrides;  // --set and the shorthands, in command-line order
+  std::string vcd_file, trace_patterns;
+  std::string progress = "auto";    // --progress auto|on|off
+};
+
+void add_machine_options(CLI::App& app, MachineOptions& m);
+
+// Loads and validates the machine (refusals: message on stderr, return 2), renders,
+// writes the PNG and the stats (1 if they cannot be written), prints a summary line.
+int render_on_machine(const scene::Scene& scene, const render::RenderSettings& settings, const MachineOptions& m);
+
+}  // namespace transray::hw::platform

@@ -1,0 +1,102 @@
+// The simulated machine against the native renderer: image to the last bit, ray
+// statistics equal, conservation exact, for grid sizes, both strategies, the three link
+// fidelities, both link protocols, routers per node, boundary and eye-inside scenes.
+// One machine per case (SystemC elaborates once per process).
+#include <boost/test/unit_test.hpp>
+
+#include "common/source_dir.h"
+#include "platform/config.h"
+#include "platform/machine.h"
+#include "render/native_renderer.h"
+#include "scene/nff_reader.h"
+
+using namespace transray;
+using namespace transray::hw::platform;
+
+namespace {
+
+const char* eye_inside_nff = R"(v
+from 0 0 0
+at 0 0 -1
+up 0 1 0
+angle 70
+hither 0.01
+resolution 16 16
+b 0.1 0.2 0.3
+l 0.3 0.8 0.2
+f 1 0.5 0.2 0.7 0.3 12 0 1
+s 0 0 -2 0.6
+s 0 0 2 0.6
+s 2 0.3 0 0.5
+s -2 -0.4 0.2 0.5
+s 0.5 1.5 -1 0.4
+)";
+
+void run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
+              render::Precision prec = render::Precision::single_, bool inline_scene = false) {
+  scene::Scene sc = inline_scene ? scene::read_nff_string(eye_inside_nff, "eye_inside.nff")
+                                 : scene::read_nff_file(scene_path);
+  render::RenderSettings s;
+  s.scene_path = inline_scene ? "eye_inside.nff" : scene_path;
+  s.width = s.height = res;
+  s.resolution_given = true;
+  s.precision = prec;
+  render::resolve(s, sc);
+  const render::RenderResult native = render::render_native(sc, s);
+  const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
+  const MachineReport rep = run_machine(config, sc, s, RunOptions{});
+  BOOST_REQUIRE(rep.finished);
+  const auto& a = rep.film.slots();
+  const auto& b = native.film.slots();
+  BOOST_REQUIRE_EQUAL(a.size(), b.size());
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) wrong += !(a[i] == b[i]);
+  BOOST_TEST(wrong == 0u);
+  BOOST_TEST((rep.film.resolve_rgb8() == native.film.resolve_rgb8()));
+  // The display's frame buffer and the workers' own copies agree.
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == rep.worker_film.slots()[i]);
+  BOOST_TEST(differ == 0u);
+  const render::RayStats& n = native.report.stats;
+  BOOST_TEST(rep.rays.eye == n.eye);
+  BOOST_TEST(rep.rays.eye_hits == n.eye_hits);
+  BOOST_TEST(rep.rays.shadow == n.shadow);
+  BOOST_TEST(rep.rays.shadow_blocked == n.shadow_blocked);
+  BOOST_TEST(rep.rays.reflected == n.reflected);
+  BOOST_TEST(rep.rays.reflected_hits == n.reflected_hits);
+  BOOST_TEST(rep.rays.refracted == n.refracted);
+  BOOST_TEST(rep.rays.refracted_hits == n.refracted_hits);
+  BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
+  std::uint64_t spawned = 0, terminated = 0;
+  for (const auto& w : rep.run.workers) {
+    spawned += w.spawned;
+    terminated += w.terminated;
+  }
+  BOOST_TEST(spawned == n.total_rays());
+  BOOST_TEST(spawned == terminated);
+  BOOST_TEST(rep.simulated_ps > 0u);
+  BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, host " << rep.host_seconds << " s");
+}
+
+std::string shipped(const char* n) { return tb::scenes_dir() + "/" + n; }
+std::string spd(const char* n) { return tb::spd_dir() + "/" + n; }
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(distributed_1x1) { run_case(shipped("flake1.nff"), 16, {{"--grid", "1x1"}}); }
+BOOST_AUTO_TEST_CASE(distributed_2x2) { run_case(shipped("flake1.nff"), 16, {}); }
+BOOST_AUTO_TEST_CASE(distributed_4x4) { run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}}); }
+BOOST_AUTO_TEST_CASE(distributed_8x8) { run_case(spd("balls-s1.nff"), 12, {{"--grid", "8x8"}}); }
+BOOST_AUTO_TEST_CASE(farm_2x2) { run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}}); }
+BOOST_AUTO_TEST_CASE(farm_4x4) { run_case(shipped("glass.nff"), 16, {{"--strategy", "farm"}, {"--grid", "4x4"}}); }
+BOOST_AUTO_TEST_CASE(boundary_3x3) { run_case(shipped("boundary.nff"), 16, {{"--grid", "3x3"}}); }
+BOOST_AUTO_TEST_CASE(boundary_double_4x4) {
+  run_case(shipped("boundary.nff"), 12, {{"--grid", "4x4"}}, render::Precision::double_);
+}
+BOOST_AUTO_TEST_CASE(eye_inside_scene_box) { run_case("", 16, {{"--grid", "2x3"}}, render::Precision::single_, true); }
+BOOST_AUTO_TEST_CASE(adaptive_regions) { run_case(spd("balls-s2.nff"), 12, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}); }
+BOOST_AUTO_TEST_CASE(one_router_per_node) { run_case(shipped("flake1.nff"), 12, {{"--routers", "1"}}); }
+BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 12, {{"--routers", "0"}}); }
+BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
+BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
+BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
