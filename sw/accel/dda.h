@@ -173,6 +173,21 @@ inline DdaStep dda_step(const Grid<R>& /*g: tables reached through s*/, const Dd
   return sc[c] != sc[old] ? DdaStep::new_subregion : DdaStep::same_subregion;
 }
 
+// Rebuilds the whole state from the cell alone: every t_next is, at all times, the
+// crossing formula of the current cell, so the result is bit-identical to the state
+// the sender had (a ray message may carry just the three cell coordinates).
+template <class R>
+inline DdaState<R> dda_restore(const Grid<R>& g, const DdaSetup<R>& s, const int32_t cell[3]) {
+  DdaState<R> st;
+  for (int a = 0; a < 3; ++a) {
+    st.cell[a] = cell[a];
+    st.t_next[a] = s.step[a] == 0 ? std::numeric_limits<R>::infinity()
+                                  : detail::plane_t(s.crossing[a][cell[a]], s.origin[a], s.inv_dir[a]);
+  }
+  st.linear = g.cells.linear(st.cell);
+  return st;
+}
+
 // Resumes a copied state on another processor: recompute the setup from the ray message
 // (same ray, same t_max) and continue with dda_step; nothing else is needed.
 template <class R>

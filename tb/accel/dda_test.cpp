@@ -388,6 +388,9 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(resumed_copy_continues_identically, R, reals) {
     std::memcpy(&st2, msg, sizeof st2);
     DdaSetup<R> s2;
     accel::dda_resume(g, r, t_max, s2);
+    // The cell alone is enough: the restored state is the same bits.
+    const DdaState<R> st3 = accel::dda_restore(g, s2, st2.cell);
+    BOOST_REQUIRE(std::memcmp(&st3, &st2, sizeof st3) == 0);
     std::size_t j = k;
     for (;;) {
       BOOST_REQUIRE(j < all.size());
