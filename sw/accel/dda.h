@@ -114,10 +114,10 @@ inline bool dda_begin(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup
   for (int a = 0; a < 3; ++a) {
     const R o = s.origin[a];
     if (!(o == o) || o == inf || o == -inf) return false;
+    if (!(std::fabs(ray.direction[a]) <= std::numeric_limits<R>::max())) return false;  // NaN or inf
     const int32_t n = g.cells.res[a];
     const R lo = g.planes[a][0], hi = g.planes[a][n];
     if (s.step[a] == 0) {
-      if (ray.direction[a] != ray.direction[a]) return false;  // NaN direction
       if (o < lo || o > hi) return false;
       tn[a] = -inf;
       continue;

@@ -289,6 +289,10 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(origins_on_boundary_and_near_misses, R, reals) {
   BOOST_CHECK(!hit);
   walk(g, ray<R>(2, 2, 2, std::numeric_limits<R>::quiet_NaN(), 0, 1), inf, &hit);
   BOOST_CHECK(!hit);
+  walk(g, ray<R>(2, 2, 2, inf, 0, 1), inf, &hit);
+  BOOST_CHECK(!hit);
+  walk(g, ray<R>(2, inf, 2, 1, 0, 1), inf, &hit);
+  BOOST_CHECK(!hit);
   // Grazing exactly along an outer edge is not culled.
   v = walk(g, ray<R>(-1, 0, 8, 1, 0, 0), inf, &hit);
   BOOST_REQUIRE(hit);
