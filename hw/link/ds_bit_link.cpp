@@ -52,7 +52,7 @@ ds_bit_link::ds_bit_link(const sc_core::sc_module_name& nm, const link_params& p
         ts.add(*far_[w][0], base + ".ds.d" + sfx + "_far");
         ts.add(*far_[w][1], base + ".ds.s" + sfx + "_far");
       }
-      ts.add(*busy_[w], base + ".busy" + sfx);
+      busy_traced_ = ts.add(*busy_[w], base + ".busy" + sfx) || busy_traced_;
     }
   }
   // Both transmitters run on the same bit grid (same rate, aligned at t = 0, characters
@@ -135,7 +135,7 @@ bool ds_bit_link::tx_wire(unsigned w) {
   }
   if (s.busy) {
     s.busy = false;
-    busy_[w]->write(false);
+    if (busy_traced_) busy_[w]->write(false);
   }
   s.bits = 0;
   s.len = 0;
@@ -181,7 +181,7 @@ bool ds_bit_link::tx_wire(unsigned w) {
   if (real) {
     s.st.busy_ps += static_cast<std::uint64_t>(s.len) * t_.bit_ps;
     s.busy = true;
-    busy_[w]->write(true);
+    if (busy_traced_) busy_[w]->write(true);
   }
   return tx_wire(w);  // first bit now (same activation)
 }

@@ -104,6 +104,7 @@ class ds_bit_link : public sc_core::sc_module, public link_if {
   sc_core::sc_signal<bool> busy0_{"busy0"}, busy1_{"busy1"};
   sc_core::sc_signal<bool>* busy_[2] = {&busy0_, &busy1_};
   sc_core::sc_event wd_ev_[2], error_ev_[2], arrived_ev_[2];
+  bool busy_traced_ = false;  // the busy signals only exist for the VCD: skip them otherwise
 };
 
 }  // namespace transray::hw::link
