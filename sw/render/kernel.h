@@ -76,6 +76,11 @@ struct Effects {
 
 struct KernelParams {
   int max_depth = 5;  // reflected/refracted rays are spawned only from depth < max_depth
+  // SPD procedure (--spd): a transmitting surface (T > 0) also spawns a reflection ray
+  // (weight Ks, which may be 0), as the SPD's reference tracer does: the published gears
+  // counts (reflected 304643, refracted 207564) are only reached this way.  Needs the
+  // kernel instantiated with Reflect (render_effects() says so).
+  bool glass_reflects = false;
 };
 
 namespace detail {
@@ -408,7 +413,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
   }
   if (m.depth >= params.max_depth) return;
   if constexpr (Fx::reflect) {
-    if (mat.ks > R(0)) {
+    if (mat.ks > R(0) || (params.glass_reflects && mat.t > R(0))) {
       RayMessage<R> r;
       r.origin = rt::offset_ray_origin(P, rt::dot3(mirror, Nf) > R(0) ? Nf : -Nf, sc);
       r.direction = mirror;

@@ -44,11 +44,24 @@ FilmLayout film_layout(const RenderSettings& s) {
   return l;
 }
 
+KernelParams kernel_params(const RenderSettings& s) {
+  KernelParams k;
+  k.max_depth = s.depth;
+  k.glass_reflects = s.spd;
+  return k;
+}
+
+scene::Effects render_effects(const scene::Scene& scene, const RenderSettings& s) {
+  scene::Effects e = scene::analyse_effects(scene);
+  if (s.spd && e.refraction) e.reflection = true;
+  return e;
+}
+
 RenderResult render_native(const scene::Scene& scene, const RenderSettings& settings) {
   RenderResult out{Film(film_layout(settings)), RenderReport{}};
   RenderReport& r = out.report;
   r.layout = out.film.layout();
-  r.effects = scene::analyse_effects(scene);
+  r.effects = render_effects(scene, settings);
   r.supersampling = r.layout.spp > 1;
   r.scene_polygons = scene.polygons.size();
   r.lights = scene.lights.size();

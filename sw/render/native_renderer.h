@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "render/film.h"
+#include "render/kernel.h"
 #include "render/settings.h"
 #include "render/stats.h"
 #include "scene/effects.h"
@@ -41,8 +42,12 @@ struct RenderResult {
 // `settings` must be resolve()d against `scene`.
 RenderResult render_native(const scene::Scene& scene, const RenderSettings& settings);
 
-// The film layout a resolved setting asks for (shared with the simulated machine).
+// What every driver must use for a resolved setting (shared with the simulated machine):
+// the film layout, the kernel parameters, and the effects the kernel is instantiated
+// with (scene::analyse_effects, plus reflection for T > 0 surfaces under --spd).
 FilmLayout film_layout(const RenderSettings& settings);
+KernelParams kernel_params(const RenderSettings& settings);
+scene::Effects render_effects(const scene::Scene& scene, const RenderSettings& settings);
 
 // The stats document (docs/renderer.md lists the keys); drivers add their own keys.
 nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& report);

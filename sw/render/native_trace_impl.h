@@ -37,8 +37,7 @@ template <class R, class Fx>
 void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSettings& settings,
                  Film& film, RayStats& total) {
   const FilmLayout& layout = film.layout();
-  KernelParams params;
-  params.max_depth = settings.depth;
+  const KernelParams params = kernel_params(settings);
   const std::uint32_t sw = layout.slot_width(), sh = layout.slot_height();
   const std::uint32_t tiles_x = (sw + tile_size - 1) / tile_size;
   const std::uint32_t tiles_y = (sh + tile_size - 1) / tile_size;

@@ -245,3 +245,21 @@ BOOST_AUTO_TEST_CASE(no_shadow_ray_when_the_surface_faces_away_from_the_light) {
   BOOST_TEST(r.report.stats.eye_hits > 0u);
   BOOST_TEST(r.report.stats.shadow == 0u);
 }
+
+BOOST_AUTO_TEST_CASE(spd_glass_also_spawns_a_reflection_ray) {
+  // The SPD procedure reflects at every T > 0 hit too (the published gears counts need it);
+  // with Ks = 0 that ray weighs nothing, so the image is unchanged.
+  const std::string nff =
+      "b 0.5 0.5 0.5\nv\nfrom 0 0 0\nat 0 0 -1\nup 0 1 0\nangle 20\nhither 0.01\nresolution 9 9\n"
+      "f 1 1 1 0 0 0 0.9 1.5\np 4\n-9 -9 -3\n9 -9 -3\n9 9 -3\n-9 9 -3\n";
+  auto s = tb::small_settings(8, 8);
+  auto plain = tb::render_text(nff, s);
+  BOOST_TEST(plain.report.stats.reflected == 0u);
+  BOOST_TEST(!plain.report.effects.reflection);
+  s.spd = true;
+  auto spd = tb::render_text(nff, s);
+  BOOST_TEST(spd.report.effects.reflection);
+  BOOST_TEST(spd.report.stats.refracted == 81u);  // 9 x 9 corner rays
+  BOOST_TEST(spd.report.stats.reflected == 81u);
+  BOOST_TEST(tb::pixel(spd, 3, 3, 0) == 0.45, boost::test_tools::tolerance(1e-6));
+}
