@@ -60,7 +60,7 @@ study_links() {
 study_machine() {
   local csv=$1 res=$2; shift 2
   local tmp="$csv.tmp" scene="$TRANSRAY_ROOT/scenes/flake1.nff" arch="$TRANSRAY_ROOT/hw/configs/grid2x2.json"
-  echo "scene,arch,res,fidelity,quantum,simulated_seconds,host_seconds,identical_to_native" > "$tmp"
+  echo "scene,arch,res,fidelity,quantum,simulated_seconds,host_seconds,identical_to_native,charged_work_seconds,parallel_efficiency,priced_native_seconds" > "$tmp"
   rm -f "$csv.failures"
   if ! "$TRANSRAY_BUILD/transray" render --help 2>&1 | grep -q -- '--arch'; then
     echo "  transray render has no --arch yet: machine rows skipped" >&2
@@ -68,15 +68,23 @@ study_machine() {
     return 0
   fi
   local r=$res fid q stats png sim host same
-  local native="$csv.native.png"
+  local native="$csv.native.png" priced work eff
   "$TRANSRAY_BUILD/transray" render "$scene" --native --resolution ${r}x${r} --out "$native" >/dev/null
+  # The same frame priced on one T800 from the native renderer's op counts (float, as
+  # the machine renders by default): the machine's charged work should match it.
+  mkdir -p "$csv.priced"
+  SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1 "$TRANSRAY_BUILD/numerics_study" --out "$csv.priced" --res "$r" --ref-spp 1 \
+    --spps 1 --depths 5 "$scene" 2>/dev/null
+  priced=$(awk -F, '$4 == "float" { print $14 }' "$csv.priced/precision.csv")
+  rm -rf "$csv.priced"
   run_one() {  # fidelity quantum
     stats="$csv.$1.$2.json"; png="$csv.$1.$2.png"
     if SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1 timeout "$STUDY_MACHINE_TIMEOUT" "$TRANSRAY_BUILD/transray" render "$scene" --arch "$arch" \
          --fidelity "$1" --set "quantum=$2" --resolution ${r}x${r} --out "$png" --stats "$stats" >/dev/null 2>"$csv.err"; then
       sim=$(json_num simulated_seconds < "$stats"); host=$(json_num host_seconds < "$stats")
+      work=$(json_num charged_work_seconds < "$stats"); eff=$(json_num parallel_efficiency < "$stats")
       same=no; cmp -s "$png" "$native" && same=yes
-      echo "flake1,grid2x2,${r},$1,$2,$sim,$host,$same" >> "$tmp"
+      echo "flake1,grid2x2,${r},$1,$2,$sim,$host,$same,$work,$eff,$priced" >> "$tmp"
       echo "  machine $1 quantum=$2: simulated $sim s, host $host s, image identical: $same" >&2
     else
       echo "  machine $1 quantum=$2 failed: $(head -c 300 "$csv.err")" >&2
@@ -114,14 +122,14 @@ study_tables() {
   awk -F, 'NR == 1 { next }
     { k = $1; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
       P[k] = $2; R[k] = $3; rays[k, $4] = $7; ps[k, $4] = $8; vis[k, $4] = $9
-      psd[k, $4] = $10; visd[k, $4] = $11; t8[k, $4] = $13; us[k, $4] = $14; host[k, $4] = $15; hus[k, $4] = $16; ref = $17 }
+      psd[k, $4] = $10; visd[k, $4] = $11; spk[k, $4] = $12; t8[k, $4] = $14; us[k, $4] = $15; host[k, $4] = $16; hus[k, $4] = $17; ref = $18 }
     END {
       printf "Resolution %dx%d, depth 5, 1 spp at pixel centres; reference: double, %d jittered spp (seed 1).\n\n", R[order[1]], R[order[1]], ref
-      print "| scene | prims | rays | PSNR float vs ref (dB) | PSNR double vs ref (dB) | PSNR float vs double (dB) | visible float vs double | T800 float (s) | T800 double (s) | double / float | T800 float us/ray | host float (s) | host us/ray |"
-      print "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+      print "| scene | prims | rays | PSNR float vs ref (dB) | PSNR double vs ref (dB) | PSNR float vs double (dB) | visible float vs double | speckles float vs double (off edge / outliers on edges) | T800 float (s) | T800 double (s) | double / float | T800 float us/ray | host float (s) | host us/ray |"
+      print "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
       for (i = 1; i <= n; ++i) { k = order[i]
-        printf "| %s | %s | %s | %.2f | %.2f | %s | %.3f %% | %.3f | %.3f | %.3f | %.1f | %.4f | %.3f |\n", k, P[k], rays[k, "float"],
-          ps[k, "float"], ps[k, "double"], psd[k, "float"], 100 * visd[k, "float"], t8[k, "float"], t8[k, "double"],
+        printf "| %s | %s | %s | %.2f | %.2f | %s | %.3f %% | %s | %.3f | %.3f | %.3f | %.1f | %.4f | %.3f |\n", k, P[k], rays[k, "float"],
+          ps[k, "float"], ps[k, "double"], psd[k, "float"], 100 * visd[k, "float"], spk[k, "float"], t8[k, "float"], t8[k, "double"],
           t8[k, "double"] / t8[k, "float"], us[k, "float"], host[k, "float"], hus[k, "float"] }
     }' "$dir/precision.csv" > "$t/precision"
   # spp and depth sweeps: one row per scene and precision, PSNR / T800 seconds per column.
@@ -161,8 +169,8 @@ study_tables() {
     echo "_Not measured: \`transray render --arch\` (the simulated machine, issue 4) did not exist when the study ran._" > "$t/machine"
   else
     awk -F, 'NR == 1 { next }
-      NR == 2 { print "| scene | machine | resolution | link fidelity | quantum | simulated (s) | host (s) | image = native |"; print "|---|---|---:|---|---:|---:|---:|---|" }
-      { printf "| %s | %s | %sx%s | %s | %s | %.6g | %.4g | %s |\n", $1, $2, $3, $3, $4, $5, $6, $7, $8 }' "$dir/machine.csv" > "$t/machine"
+      NR == 2 { print "| scene | machine | resolution | link fidelity | quantum | simulated (s) | host (s) | image = native | charged work (s) | parallel efficiency | native ops priced on one T800 (s) |"; print "|---|---|---:|---|---:|---:|---:|---|---:|---:|---:|" }
+      { printf "| %s | %s | %sx%s | %s | %s | %.6g | %.4g | %s | %.4g | %.3f | %.4g |\n", $1, $2, $3, $3, $4, $5, $6, $7, $8, $9, $10, $11 }' "$dir/machine.csv" > "$t/machine"
   fi
   for b in meta precision spp depth links machine; do replace_block "$doc" "$b" "$t/$b"; done
   rm -rf "$t"
@@ -173,7 +181,7 @@ study_plots() {
   mkdir -p "$plots"
   local term="set terminal pngcairo size 900,560 font 'sans,10' noenhanced"
   # 1. Cost of precision per scene: T800 seconds, float vs double.
-  awk -F, 'NR > 1 && $4 == "float" { f[$1] = $13; o[++n] = $1 } NR > 1 && $4 == "double" { d[$1] = $13 }
+  awk -F, 'NR > 1 && $4 == "float" { f[$1] = $14; o[++n] = $1 } NR > 1 && $4 == "double" { d[$1] = $14 }
     END { for (i = 1; i <= n; ++i) print o[i], f[o[i]], d[o[i]] }' "$dir/precision.csv" > "$dir/plot_precision.dat"
   gnuplot <<EOF
 $term

@@ -274,6 +274,7 @@ struct Tolerance {
 struct Comparison {
   int differing = 0;   // pixels differing by more than tol.pixel
   int speckles = 0;    // ... where the reference is smooth, or the value is an outlier
+  int off_edge = 0;    // ... of which the reference is smooth (the rest: outliers on edges)
   int max_diff = 0;    // largest channel difference anywhere
   int max_outside = 0; // largest excess over the reference's 3x3 range of a differing pixel
   int edges = 0;       // edge pixels of the reference
@@ -293,7 +294,9 @@ inline Comparison compare(const Image8& a, const Image8& b, const Tolerance& tol
       ++r.differing;
       const int out = outside_neighbourhood(a, b, x, y);
       r.max_outside = std::max(r.max_outside, out);
-      if (!is_edge(a, x, y, tol.edge) || out > tol.outlier) ++r.speckles;
+      const bool smooth = !is_edge(a, x, y, tol.edge);
+      if (smooth || out > tol.outlier) ++r.speckles;
+      if (smooth) ++r.off_edge;
     }
   return r;
 }

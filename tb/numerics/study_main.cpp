@@ -35,6 +35,7 @@
 #include "render/settings.h"
 #include "scene/nff_reader.h"
 #include "t800/t800_params.h"
+#include "numerics_util.h"  // the tests' speckle rule (compare, Tolerance)
 
 using namespace transray;
 
@@ -43,6 +44,7 @@ namespace {
 struct Image {
   std::vector<double> lin;     // linear, clamped to [0, 1]
   std::vector<std::uint8_t> rgb8;
+  int res = 0;
 };
 
 struct Run {
@@ -133,6 +135,7 @@ Run render_run(const scene::Scene& sc, const std::string& path, int res, render:
   run.img.lin = r.film.resolve_linear();
   for (double& v : run.img.lin) v = std::clamp(v, 0.0, 1.0);
   run.img.rgb8 = r.film.resolve_rgb8();
+  run.img.res = res;
   run.report = r.report;
   const runtime::Precision rp =
       p == render::Precision::single_ ? runtime::Precision::single_length : runtime::Precision::double_length;
@@ -163,6 +166,15 @@ double visible_fraction(const Image& a, const Image& b) {
     n += d > visible_steps;
   }
   return static_cast<double>(n) / static_cast<double>(px);
+}
+
+// Float-vs-double pixels that break the tb/numerics rule (numerics_scale_test): a
+// differing pixel where the double image is smooth, or far outside its neighbourhood.
+// "off-edge/outliers-on-edges".
+std::string speckles(const Image& dbl, const Image& flt) {
+  const tb::numerics::Image8 a{dbl.res, dbl.res, dbl.rgb8}, b{flt.res, flt.res, flt.rgb8};
+  const tb::numerics::Comparison c = tb::numerics::compare(a, b);
+  return std::to_string(c.off_edge) + "/" + std::to_string(c.speckles - c.off_edge);
 }
 
 std::string fmt(double v, int prec = 4) {
@@ -222,7 +234,7 @@ extern "C" int sc_main(int argc, char** argv) {  // SystemC calls it (extern "C"
     std::ofstream prec = open_csv(
         f_prec,
         "scene,primitives,res,precision,spp,depth,rays,psnr_vs_ref_db,visible_vs_ref,psnr_vs_double_db,"
-        "visible_vs_double,t800_cycles,t800_seconds,t800_us_per_ray,host_cpu_seconds,host_us_per_ray,ref_spp");
+        "visible_vs_double,speckles_vs_double_off_edge/on_edge,t800_cycles,t800_seconds,t800_us_per_ray,host_cpu_seconds,host_us_per_ray,ref_spp");
     std::ofstream spp = open_csv(f_spp, "scene,precision,spp,rays,psnr_vs_ref_db,visible_vs_ref,t800_seconds,host_cpu_seconds");
     std::ofstream dep = open_csv(f_depth, "scene,precision,depth,rays,psnr_vs_ref_db,visible_vs_ref,t800_seconds,host_cpu_seconds");
     for (std::size_t k = 0; k < scenes.size(); ++k) {
@@ -241,7 +253,7 @@ extern "C" int sc_main(int argc, char** argv) {  // SystemC calls it (extern "C"
         prec << name << "," << sc.primitive_count() << "," << o.res << "," << (pi ? "double" : "float") << ",1,5,"
              << r.report.stats.total_rays() << "," << fmt(psnr(ref.img, r.img)) << ","
              << fmt(visible_fraction(ref.img, r.img)) << "," << fmt(psnr(one[1].img, r.img)) << ","
-             << fmt(visible_fraction(one[1].img, r.img)) << "," << r.cycles << "," << fmt(r.t800_seconds) << ","
+             << fmt(visible_fraction(one[1].img, r.img)) << "," << speckles(one[1].img, r.img) << "," << r.cycles << "," << fmt(r.t800_seconds) << ","
              << fmt(r.t800_seconds / rays * 1e6) << "," << fmt(r.report.trace_cpu_seconds) << ","
              << fmt(r.report.trace_cpu_seconds / rays * 1e6) << "," << o.ref_spp << "\n";
       }
