@@ -78,8 +78,15 @@ void trace_service::open(const std::string& file, const std::string& patterns) {
 
 void trace_service::close() {
   if (tf_) {
+    // Closed before any time was simulated (an early error): SystemC writes nothing and
+    // says so on stdout; stay quiet and leave no empty file behind.
+    const bool empty = !sc_core::sc_start_of_simulation_invoked();
+    sc_core::sc_report_handler::set_actions(
+        "trace file closed before any cycles were traced, file not written", sc_core::SC_WARNING,
+        sc_core::SC_DO_NOTHING);
     sc_core::sc_close_vcd_trace_file(tf_);
     tf_ = nullptr;
+    if (empty) std::remove(file_.c_str());
   }
   for (auto& e : entries_) e.traced = false;
 }
