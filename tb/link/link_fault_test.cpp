@@ -141,3 +141,42 @@ BOOST_AUTO_TEST_CASE(fault_injection_needs_bit_level) {
   BOOST_CHECK_THROW(top.link->inject_parity_error(0, 1), std::logic_error);
   BOOST_CHECK_THROW(top.link->cut_wire(0, ps(1)), std::logic_error);
 }
+
+namespace {
+// A byte sent while nobody receives: data_arrived_event fires when it arrives and
+// available() counts it (for ALT guards on link channels); then receive() takes it.
+void arrival_notice(protocol pr, fidelity f, std::uint64_t expect_ps) {
+  link_params p;
+  p.proto = pr;
+  p.rate_bps = pr == protocol::os ? 20'000'000 : 100'000'000;
+  p.level = f;
+  sc_core::sc_report_handler::set_actions(sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+  probe top("top", p);
+  std::uint64_t seen = 0;
+  std::size_t avail_before = 9, avail_at = 0;
+  std::uint8_t b = 0xa5, got = 0;
+  sc_core::sc_spawn([&] { top.link->end(0).send(&b, 1); });
+  sc_core::sc_spawn([&] {
+    avail_before = top.link->end(1).available();
+    sc_core::wait(top.link->end(1).data_arrived_event());
+    seen = sc_core::sc_time_stamp().value();
+    avail_at = top.link->end(1).available();
+    top.link->end(1).receive(&got, 1);
+    sc_core::sc_stop();
+  });
+  sc_core::sc_start(ps(100'000'000));
+  BOOST_TEST(avail_before == 0u);
+  BOOST_TEST(seen == expect_ps);
+  BOOST_TEST(avail_at == 1u);
+  BOOST_TEST(got == 0xa5);
+}
+// OS: end of the stop bit, 11 bit times of 50 ns; DS: 8 T (first NULL) + 9 T of 10 ns
+constexpr std::uint64_t os_arrival = 11 * 50'000, ds_arrival = 17 * 10'000;
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(os_arrival_notice_message) { arrival_notice(protocol::os, fidelity::message, os_arrival); }
+BOOST_AUTO_TEST_CASE(os_arrival_notice_character) { arrival_notice(protocol::os, fidelity::character, os_arrival); }
+BOOST_AUTO_TEST_CASE(os_arrival_notice_bit) { arrival_notice(protocol::os, fidelity::bit, os_arrival); }
+BOOST_AUTO_TEST_CASE(ds_arrival_notice_message) { arrival_notice(protocol::ds, fidelity::message, ds_arrival); }
+BOOST_AUTO_TEST_CASE(ds_arrival_notice_character) { arrival_notice(protocol::ds, fidelity::character, ds_arrival); }
+BOOST_AUTO_TEST_CASE(ds_arrival_notice_bit) { arrival_notice(protocol::ds, fidelity::bit, ds_arrival); }
