@@ -105,10 +105,10 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   const render::FilmLayout layout = render::film_layout(settings);
   s.camera = render::CameraFrame::from_scene(scene.camera, layout.width, layout.height);
   s.layout = layout;
-  s.kernel.max_depth = settings.depth;
+  s.kernel = render::kernel_params(settings);  // depth and the --spd glass rule, as native
   s.seed = settings.seed;
   s.samples = layout.corners ? 1u : static_cast<std::uint32_t>(layout.spp);
-  s.fx_key = effects_key(scene::analyse_effects(scene), !full->lights.empty());
+  s.fx_key = effects_key(render::render_effects(scene, settings), !full->lights.empty());
   const int workers = rows * cols;
   if (strategy == Strategy::farm) {
     s.db_bytes.assign(static_cast<std::size_t>(workers), database_bytes(*full));
