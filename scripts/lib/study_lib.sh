@@ -201,12 +201,13 @@ EOF
   local scenes_list
   scenes_list=$(awk -F, 'NR > 1 { if (!($1 in s)) { s[$1] = 1; printf "%s ", $1 } }' "$dir/spp.csv")
   sweep_plot() {  # csv out title xlabel-col
-    local csv=$1 out=$2 title=$3 cmd="" sc p
+    local csv=$1 out=$2 title=$3 cmd="" sc p idx=0
     for sc in $scenes_list; do
+      idx=$((idx + 1))  # one colour per scene; float solid, double dashed
       for p in float double; do
         awk -F, -v s="$sc" -v p="$p" 'NR > 1 && $1 == s && $2 == p { print $7, $5, $3 }' "$csv" > "$dir/plot_${sc}_${p}_$(basename "$out" .png).dat"
         local dt=1; [ $p = double ] && dt=2
-        cmd="$cmd '$dir/plot_${sc}_${p}_$(basename "$out" .png).dat' using 1:2 with linespoints dt $dt title '$sc $p',"
+        cmd="$cmd '$dir/plot_${sc}_${p}_$(basename "$out" .png).dat' using 1:2 with linespoints dt $dt lc $idx pt $((dt * 5)) title '$sc $p',"
       done
     done
     gnuplot <<EOF
