@@ -110,6 +110,35 @@ inline rt::Vec3<R> normalised(const rt::Vec3<R>& v) {
   return v * (R(1) / std::sqrt(rt::dot3(v, v)));
 }
 
+// accel::dda_begin, with a shortcut for the common case of a spawned ray whose origin
+// is inside the grid box (finite, non-zero direction, t_max >= 0): then dda_begin's slab
+// test cannot fail and enters at t = 0, so the state is just the located cell and its
+// crossings, computed here exactly as dda_begin computes them.
+template <class R>
+inline bool enter_grid(const accel::Grid<R>& g, const rt::Ray<R>& ray, R t_max, accel::DdaSetup<R>& s,
+                       accel::DdaState<R>& st) {
+  const accel::CellTable& ct = g.cells;
+  bool inside = t_max >= R(0);
+  for (int a = 0; a < 3 && inside; ++a) {
+    const R o = ray.origin[a], d = ray.direction[a];
+    inside = o >= g.planes[a][0] && o <= g.planes[a][ct.res[a]] && d == d;
+  }
+  if (!inside) {
+    R t_enter;
+    return accel::dda_begin(g, ray, t_max, s, st, t_enter);
+  }
+  accel::dda_setup(g, ray, t_max, s);
+  if (s.step[0] == 0 && s.step[1] == 0 && s.step[2] == 0) return false;
+  for (int a = 0; a < 3; ++a) {
+    const std::int32_t c = g.locate(a, s.origin[a], s.step[a] < 0);
+    st.cell[a] = c;
+    st.t_next[a] = s.step[a] == 0 ? std::numeric_limits<R>::infinity()
+                                  : accel::detail::plane_t(g.planes[a][c + s.face[a]], s.origin[a], s.inv_dir[a]);
+  }
+  st.linear = ct.linear(st.cell);
+  return true;
+}
+
 // Tests one primitive.  Any: returns true on any hit (shadow rays); otherwise keeps the
 // strictly nearest in `best` and returns false.
 template <bool Any, class R>
@@ -227,8 +256,7 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
     }
   }
   accel::DdaSetup<R> setup;
-  R t_enter;
-  if (!accel::dda_begin(db.grid, ray, m.t_max, setup, m.dda, t_enter)) {
+  if (!detail::enter_grid(db.grid, ray, m.t_max, setup, m.dda)) {
     if (m.global_prim != no_prim)
       shade<R, Fx>(db, params, m, detail::Hit<R>{m.t_max, m.global_prim, m.global_b1, m.global_b2}, sink, st);
     else
