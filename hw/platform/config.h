@@ -101,7 +101,7 @@ struct RegionsConfig {
 
 struct WorkerConfig {
   int eye_threshold = 4;        // launch more eye rays when fewer than this are queued
-  double poll_seconds = 50e-6;  // control-register poll (load, commands)
+  double poll_seconds = 500e-6; // control-register poll (load, commands)
 };
 
 struct Config {
@@ -112,7 +112,7 @@ struct Config {
   int routers_per_worker = 2;
   Strategy strategy = Strategy::distributed;
   Subdivision subdivision = Subdivision::uniform;
-  double quantum = 10e-6;       // TLM global quantum, seconds
+  double quantum = 100e-6;      // TLM global quantum, seconds
   LinkConfig link;
   T800Config t800;
   CrossbarConfig crossbar;

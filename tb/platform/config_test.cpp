@@ -49,7 +49,7 @@ BOOST_AUTO_TEST_CASE(shipped_configs_load_and_validate) {
   BOOST_TEST(s.t800.clock_hz == 20e6);
   BOOST_TEST(s.t800.external_memory_bytes == 8u * 1024 * 1024);
   BOOST_TEST(s.crossbar.ports == 72);
-  BOOST_TEST(s.quantum == 10e-6);
+  BOOST_TEST(s.quantum == 100e-6);
   BOOST_TEST(s.set_by.at("grid.rows") == configs() + "supernode64.json");
   Config g2 = load_machine(configs() + "grid2x2.json", {});
   BOOST_TEST(g2.workers() == 4);
