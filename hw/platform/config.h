@@ -101,6 +101,7 @@ struct RegionsConfig {
 
 struct WorkerConfig {
   int eye_threshold = 4;        // launch more eye rays when fewer than this are queued
+  bool owner_by_entry = true;   // slot owner = home of the eye ray's entry sub-region (else slot % workers)
   double poll_seconds = 500e-6; // control-register poll (load, commands)
 };
 

@@ -134,7 +134,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
                           box.hi.y >= 0 && box.hi.z >= 0;
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
     int owner = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
-    if (!eye_inside) {
+    if (!eye_inside && options.owner_by_entry) {
       render::RayMessage<R> m = render::eye_ray<R>(s.camera, layout, slot, 0, s.seed);
       accel::DdaSetup<R> ds;
       R t_enter;

@@ -45,6 +45,9 @@ struct SceneSetup {
 
 struct SetupOptions {
   accel::RegionOptions regions;
+  // Slot owners: the home of the entry sub-region (eye rays start where they are traced)
+  // or interleaved by slot number (eye-ray generation spread evenly).
+  bool owner_by_entry = true;
 };
 
 // Preprocesses `scene` exactly as render_native does for `settings` (resolved) and
