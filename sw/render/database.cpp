@@ -174,6 +174,12 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
     if (!finite(bounds[p].lo) || !finite(bounds[p].hi))
       throw std::invalid_argument("primitive " + std::to_string(db.source[p]) +
                                   " is not representable in " + (sizeof(R) == 4 ? "float" : "double"));
+  // Spawned rays start at hit points, so the fixed near-zero origin offset is scaled to
+  // where hit points can be: the primitives' box (globals included), never the lights
+  // (a far SPD light would otherwise inflate every offset; tb/numerics far_light_test).
+  R hit_extent = 0;
+  for (const auto& b : bounds)
+    for (int a = 0; a < 3; ++a) hit_extent = std::max({hit_extent, std::fabs(b.lo[a]), std::fabs(b.hi[a])});
   if (options.globals) db.globals = select_globals(bounds);
   std::vector<char> is_global(db.prim_count, 0);
   for (std::uint32_t g : db.globals) is_global[g] = 1;
@@ -198,16 +204,7 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
     return cone_may_overlap_box(db.cones[prim - db.triangle_end], cell);
   };
   db.grid = accel::build_grid<R>(bounds, options.grid, filter);
-  R extent = 0;
-  auto grow = [&extent](const rt::Vec3<R>& v) {
-    for (int a = 0; a < 3; ++a) extent = std::max(extent, std::fabs(v[a]));
-  };
-  if (db.prim_count > 0) {
-    grow(db.grid.box.lo);
-    grow(db.grid.box.hi);
-  }
-  for (const auto& l : db.lights) grow(l.position);
-  db.spawn = rt::spawn_scale_for_extent<R>(extent);
+  db.spawn = rt::spawn_scale_for_extent<R>(hit_extent);
   return db;
 }
 

@@ -5,10 +5,9 @@
 // ~100 units from a scene of size ~1 (mount: glass balls of radius 0.17 under a light at
 // (-100, -100, 100)).
 //
-// KNOWN FAILURE (found by this study, reported to the rt/render owners; do not remove
-// the expected_failures marker before the fix lands, and remove it after):
-// render::preprocess scales the ray-origin offset (rt::spawn_scale_for_extent) to the
-// largest |coordinate| of the grid box AND THE LIGHTS.  A light 100 units away makes the
+// Found by the accuracy study and fixed in render::preprocess: the ray-origin offset
+// (rt::spawn_scale_for_extent) used to be scaled to the largest |coordinate| of the grid
+// box AND THE LIGHTS; it is now the primitives' box only.  Before the fix:  A light 100 units away makes the
 // extent 128, so every hit point with |p| < 128/32 = 4 (the whole visible scene) is
 // moved off its surface by the fixed offset 128/65536 = 1/512 ~ 0.002 instead of a few
 // ULPs: 1.1 % of a mount glass ball's radius.  Refracted rays then start 0.002 inside
@@ -60,7 +59,7 @@ BOOST_AUTO_TEST_CASE(near_lights_float_does_not_speckle) {
 }
 
 // KNOWN FAILURE, see the file comment: 2 failing assertions expected until the fix.
-BOOST_AUTO_TEST_CASE(far_lights_float_does_not_speckle, *boost::unit_test::expected_failures(2)) {
+BOOST_AUTO_TEST_CASE(far_lights_float_does_not_speckle) {
   scene::Scene f = load_scene("flake3.nff");
   for (auto& l : f.lights) l.position *= 100.0;
   BOOST_TEST(check_float_vs_double(f, "flake3 lights x100") == 0);
