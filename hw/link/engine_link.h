@@ -62,8 +62,11 @@ class engine_link : public sc_core::sc_module, public link_if {
   std::deque<std::uint8_t> payload_[2];  // bytes in flight, per direction
   sc_core::sc_event stepper_wake_;
   sc_core::sc_event error_ev_[2];
-  sc_core::sc_signal<bool> busy0_{"busy0"}, busy1_{"busy1"};
-  sc_core::sc_signal<bool>* busy_[2] = {&busy0_, &busy1_};
+  // "send in progress" per end: written by whichever process calls send() on that end
+  // (link_if allows several callers over time), so the signals accept many writers.
+  using busy_signal = sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>;
+  busy_signal busy0_{"busy0"}, busy1_{"busy1"};
+  busy_signal* busy_[2] = {&busy0_, &busy1_};
   std::uint64_t busy_clear_[2] = {never, never};
   std::uint64_t events_[2] = {0, 0};
 };

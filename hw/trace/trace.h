@@ -34,14 +34,14 @@ class trace_service {
 
   // Register a signal / value under its hierarchical name.  Returns true if it is traced
   // now.  The referenced object must outlive the trace file (until close()).
-  template <class T>
-  bool add(const sc_core::sc_signal<T>& sig, const std::string& name) {
+  template <class T, sc_core::sc_writer_policy P>
+  bool add(const sc_core::sc_signal<T, P>& sig, const std::string& name) {
     return add_entry(name, [&sig](sc_core::sc_trace_file* tf, const std::string& n) {
       sc_core::sc_trace(tf, sig, n);
     });
   }
-  template <class T>
-  bool add(const sc_core::sc_signal<T>& sig) {
+  template <class T, sc_core::sc_writer_policy P>
+  bool add(const sc_core::sc_signal<T, P>& sig) {
     return add(sig, sig.name());
   }
   template <class T>

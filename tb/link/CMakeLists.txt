@@ -9,7 +9,8 @@ transray_sc_bench(NAME link_fault_test SOURCES link_fault_test.cpp
         ds_parity_error_detected ds_parity_error_in_data ds_disconnect_detected
         ds_idle_no_disconnect os_framing_error_detected fault_injection_needs_bit_level
         os_arrival_notice_message os_arrival_notice_character os_arrival_notice_bit
-        ds_arrival_notice_message ds_arrival_notice_character ds_arrival_notice_bit)
+        ds_arrival_notice_message ds_arrival_notice_character ds_arrival_notice_bit
+        os_two_senders_one_end_message ds_two_senders_one_end_character)
 transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
   LIBS transray_hw_link
   CASES os_1_byte os_7_bytes_hops2 os_1000_bytes os_both_ways_hops0 os_both_ways_hops2_chunks

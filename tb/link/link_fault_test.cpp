@@ -180,3 +180,38 @@ BOOST_AUTO_TEST_CASE(os_arrival_notice_bit) { arrival_notice(protocol::os, fidel
 BOOST_AUTO_TEST_CASE(ds_arrival_notice_message) { arrival_notice(protocol::ds, fidelity::message, ds_arrival); }
 BOOST_AUTO_TEST_CASE(ds_arrival_notice_character) { arrival_notice(protocol::ds, fidelity::character, ds_arrival); }
 BOOST_AUTO_TEST_CASE(ds_arrival_notice_bit) { arrival_notice(protocol::ds, fidelity::bit, ds_arrival); }
+
+// link_if allows several processes to use one end over time: two threads sending one
+// after the other on end 0 (the second starts after the first returns) must both be
+// delivered, with no SystemC multiple-driver error on the busy signals.
+static void two_senders_one_end(protocol proto, fidelity f) {
+  sc_core::sc_report_handler::set_actions(sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+  link_params p = proto == protocol::ds ? ds_params(f) : link_params{};
+  p.level = f;
+  probe top("top", p);
+  std::vector<std::uint8_t> a(5, 0xA5), b(3, 0x5B), got(8, 0);
+  bool first_done = false, second_done = false;
+  sc_core::sc_spawn([&] {
+    top.link->end(0).send(a.data(), a.size());
+    first_done = true;
+  });
+  sc_core::sc_spawn([&] {
+    while (!first_done) sc_core::wait(ps(1'000'000));
+    top.link->end(0).send(b.data(), b.size());
+    second_done = true;
+  });
+  sc_core::sc_spawn([&] {
+    top.link->end(1).receive(got.data(), got.size());
+    sc_core::wait(ps(10'000'000));
+    sc_core::sc_stop();
+  });
+  sc_core::sc_start(ps(1'000'000'000));
+  BOOST_TEST(first_done);
+  BOOST_TEST(second_done);
+  std::vector<std::uint8_t> want(a);
+  want.insert(want.end(), b.begin(), b.end());
+  BOOST_TEST(got == want);
+}
+
+BOOST_AUTO_TEST_CASE(os_two_senders_one_end_message) { two_senders_one_end(protocol::os, fidelity::message); }
+BOOST_AUTO_TEST_CASE(ds_two_senders_one_end_character) { two_senders_one_end(protocol::ds, fidelity::character); }
