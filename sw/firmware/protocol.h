@@ -67,4 +67,19 @@ struct Frame {
   std::size_t wire_bytes() const { return sizeof(FrameHeader) + h.bytes; }
 };
 
+// Credits owed upstream on one port, per buffer class: if any, moves up to 255 of them
+// (class 1 first) into a credit frame `f` and returns true.  Used by every sender that
+// returns credit (routers and workers), so both follow the same rule.
+inline bool take_credit_frame(int& owed0, int& owed1, Frame& f) {
+  if (owed0 <= 0 && owed1 <= 0) return false;
+  const int c = owed1 > 0 ? 1 : 0;
+  int& owed = c ? owed1 : owed0;
+  f.h = FrameHeader{};
+  f.h.type = FrameType::credit;
+  f.h.cls = static_cast<std::uint8_t>(c);
+  f.h.credits = static_cast<std::uint8_t>(owed < 255 ? owed : 255);
+  owed -= f.h.credits;
+  return true;
+}
+
 }  // namespace transray::fw

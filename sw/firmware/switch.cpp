@@ -84,13 +84,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       std::uint8_t want;
       ctx.in(*s.req[j], want);
       Frame f;
-      if (s.owed[0][j] > 0 || s.owed[1][j] > 0) {
-        const int c = s.owed[1][j] > 0 ? 1 : 0;
-        f.h = FrameHeader{};
-        f.h.type = FrameType::credit;
-        f.h.cls = static_cast<std::uint8_t>(c);
-        f.h.credits = static_cast<std::uint8_t>(std::min(s.owed[c][j], 255));
-        s.owed[c][j] -= f.h.credits;
+      if (take_credit_frame(s.owed[0][j], s.owed[1][j], f)) {
         if (s.stats) ++s.stats->credit_frames;
       } else {
         const int c = (!s.q[1][j].empty() && s.credit[1][j] > 0) ? 1 : 0;

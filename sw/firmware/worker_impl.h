@@ -206,13 +206,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       std::uint8_t b;
       ctx.in(*s.out_req[j], b);
       Frame f;
-      if (s.owed[0][j] > 0 || s.owed[1][j] > 0) {
-        const int c = s.owed[1][j] > 0 ? 1 : 0;
-        f.h = FrameHeader{};
-        f.h.type = FrameType::credit;
-        f.h.cls = static_cast<std::uint8_t>(c);
-        f.h.credits = static_cast<std::uint8_t>(std::min(s.owed[c][j], 255));
-        s.owed[c][j] -= f.h.credits;
+      if (take_credit_frame(s.owed[0][j], s.owed[1][j], f)) {
       } else {
         f = s.outq[j].front();
         s.outq[j].pop_front();
