@@ -13,8 +13,10 @@
 #include "ctrlbus/control_bus.h"
 #include "ctrlbus/worker_target.h"
 #include "display/display_switch.h"
+#include "display/frame_buffer.h"
 #include "firmware/wiring.h"
 #include "link/link_if.h"
+#include "platform/frame_store_port.h"
 #include "render/native_renderer.h"
 #include "t800/t800.h"
 #include "trace/trace.h"
@@ -118,6 +120,7 @@ struct Built {
   std::vector<std::string> link_names;
   std::vector<ctrlbus::worker_target*> targets;
   display::display_switch* dswitch = nullptr;
+  display::frame_buffer* fb = nullptr;
 };
 
 template <class R>
@@ -195,6 +198,11 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     d.display_data_link = 0;
     d.display_port = 0;
     for (int w = 0; w < nodes; ++w) d.worker_display_port.push_back(display::display_switch::worker_port(config.display.links, w));
+    // The display's frame store: hw/display's frame buffer behind a TLM write port.
+    b.fb = new display::frame_buffer("display_frame", setup->layout.width, setup->layout.height);
+    auto* port = new frame_store_port("display_frame_port");
+    port->out.bind(b.fb->in);
+    d.frame_store = port;
   }
   d.node.resize(static_cast<std::size_t>(nodes));
   for (int n = 0; n < nodes; ++n)
@@ -303,6 +311,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     rep.links.push_back(lr);
   }
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
+  if (b.fb) {
+    rep.frame_rgb = b.fb->rgb();
+    rep.frame_unwritten = b.fb->unwritten();
+  }
   return rep;
 }
 
@@ -376,6 +388,8 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"reports", reports},
                    {"control_bus_sweeps", r.run.master.sweeps},
                    {"display_polls", r.run.display.polls},
+                   {"display_pixels_written", r.run.display.pixels_written},
+                   {"display_frame_writes", r.run.display.frame_writes},
                    {"display_switch_commands", r.display_switch_commands}};
   j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
   j["frame_finished"] = r.finished;

@@ -54,6 +54,10 @@ struct MachineReport {
   bool finished = false;
   std::vector<std::string> unfinished;  // processes still waiting when it stopped
   std::uint64_t display_switch_commands = 0;
+  // The display's frame buffer (8-bit RGB, rows top first) and its pixels never written;
+  // empty without a display.
+  std::vector<std::uint8_t> frame_rgb;
+  std::uint64_t frame_unwritten = 0;
 };
 
 // Builds, runs and reports.  Throws ConfigError when the databases do not fit the

@@ -93,7 +93,16 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   nr.trace_seconds = rep.host_seconds - rep.setup_seconds;
   try {
     const auto& l = rep.film.layout();
-    render::write_png(settings.out_path, l.width, l.height, rep.film.resolve_rgb8());
+    // The image is the display's frame buffer when there is a display; it must be what
+    // the slot sums resolve to (the same rule, render::to_rgb8), or the run is wrong.
+    std::vector<std::uint8_t> rgb = rep.film.resolve_rgb8();
+    if (!rep.frame_rgb.empty()) {
+      if (rep.frame_unwritten != 0 || rep.frame_rgb != rgb)
+        throw std::runtime_error("the display's frame buffer disagrees with its slot sums (" +
+                                 std::to_string(rep.frame_unwritten) + " pixels never written)");
+      rgb = rep.frame_rgb;
+    }
+    render::write_png(settings.out_path, l.width, l.height, rgb);
     if (!settings.stats_path.empty())
       render::write_json(settings.stats_path,
                          machine_stats_json(config, settings, rep, render::stats_json(settings, nr)));

@@ -70,7 +70,8 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ds.data_in = &d.display->link_in(d.display_data_link);
     ds.display_port = d.display_port;
     ds.worker_port = d.worker_display_port;
-    ds.slot_count = setup.layout.slot_count();
+    ds.layout = setup.layout;
+    ds.frame_store = d.frame_store;
     ds.poll_seconds = p.display_poll_seconds;
     start_display(*d.display, ds, &run.display);
   }

@@ -38,6 +38,7 @@ struct Deployment {
   int display_config_link = -1, display_data_link = -1;
   int display_port = 0;
   std::vector<int> worker_display_port;
+  FrameStore* frame_store = nullptr;  // the display's frame buffer (may be null)
 };
 
 struct MachineRun {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "firmware/control.h"
+#include "firmware/frame_store.h"
 #include "firmware/setup.h"
 #include "firmware/switch.h"
 #include "render/film.h"
@@ -23,6 +24,21 @@ struct SlotValue {
   std::uint32_t slot = 0;
   std::uint32_t pad = 0;
   render::FixedRgb rgb;
+};
+
+// The worker's LBU transfers (lbu.h).
+struct LbuWorkerStats {
+  std::uint64_t gives = 0, takes = 0;               // transfers as giver / as taker (pairings served)
+  std::uint64_t rays_given = 0, eyes_given = 0;     // queued rays / unlaunched eye rays sent
+  std::uint64_t rays_taken = 0, eyes_taken = 0;     // received
+  std::uint64_t returned = 0;                       // picked but kept: the taker refused their sub-region
+  std::uint64_t blocks_sent = 0, blocks_received = 0;  // sub-region databases
+  std::uint64_t blocks_held = 0;                    // offered blocks the taker had already (or owns)
+  std::uint64_t blocks_refused = 0, evictions = 0;  // taker memory full / borrowed blocks dropped
+  std::uint64_t db_bytes_sent = 0, db_bytes_received = 0;
+  std::uint64_t link_bytes_out = 0, link_bytes_in = 0;  // everything on the LBU link
+  std::uint64_t borrowed_steps = 0;                 // kernel steps on borrowed sub-regions
+  std::uint64_t cache_bytes_peak = 0;               // borrowed blocks held at once
 };
 
 struct WorkerStats {
@@ -39,6 +55,7 @@ struct WorkerStats {
   std::uint64_t chunks = 0;            // farm: chunks rendered
   std::uint64_t owned_slots = 0, finished_slots = 0;
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
+  LbuWorkerStats lbu;
   bool ended = false;
 };
 
@@ -53,6 +70,8 @@ struct WorkerSpec {
   std::vector<SwitchPort> net;
   runtime::Channel* display_in = nullptr;   // display switch link (may be null)
   runtime::Channel* display_out = nullptr;
+  runtime::Channel* lbu_in = nullptr;       // LBU crossbar link (null: no load balancing)
+  runtime::Channel* lbu_out = nullptr;
   ControlRegisters* control = nullptr;
   int eye_threshold = 4;
   double poll_seconds = 50e-6;
@@ -76,11 +95,25 @@ struct MasterSpec {
   std::uint32_t slot_count = 0;
   std::uint32_t chunk_slots = 16;
   int chunks_ahead = 2;  // chunks a worker may hold before finishing one
+  // Distributed: dynamic load balancing (lbu_master.h).  The LBU crossbar is programmed
+  // with C004 commands on `lbu_config`; worker w's LBU link is crossbar port
+  // `lbu_port[w]` and link `lbu_link` of the worker.  No config link: no balancing.
+  runtime::Channel* lbu_config = nullptr;
+  std::vector<int> lbu_port;
+  int lbu_link = 2;
+  double lbu_disparity = 4;
+  std::uint32_t lbu_min_load = 8;
+  std::uint32_t lbu_max_transfer_rays = 64;
 };
 
 struct MasterStats {
   std::uint64_t sweeps = 0;
   std::uint64_t chunks_assigned = 0;
+  std::uint64_t lbu_pairings = 0;      // crossbar connections made
+  std::uint64_t lbu_transfers = 0;     // give/take commands issued (pairs of commands)
+  std::uint64_t lbu_disconnects = 0;
+  std::uint64_t lbu_switch_commands = 0, lbu_switch_bytes = 0;  // on the crossbar's configuration link
+  std::uint64_t lbu_max_pairs = 0;     // pairs connected at once, at most
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   bool finished = false;
 };
@@ -88,9 +121,11 @@ struct MasterStats {
 void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats* stats);
 
 // Display transputer: polls the workers in turn over the display switch for finished
-// slots and keeps them in its frame buffer until every slot has arrived.  The switch is
-// programmed with C004 link-pair commands ([1, a, b]) on `config_out`; the display's data
-// link is switch port `display_port`, worker w's display link is port `worker_port[w]`.
+// slots, keeps their sums, and as soon as every slot of a pixel has arrived resolves the
+// pixel (render::to_rgb8, the host's rule) and writes it into the frame store; it stops
+// when every slot has arrived.  The switch is programmed with C004 link-pair commands
+// ([1, a, b]) on `config_out`; the display's data link is switch port `display_port`,
+// worker w's display link is port `worker_port[w]`.
 struct DisplaySpec {
   std::string name = "display";
   runtime::Channel* config_out = nullptr;
@@ -98,14 +133,16 @@ struct DisplaySpec {
   runtime::Channel* data_in = nullptr;
   int display_port = 0;
   std::vector<int> worker_port;
-  std::uint32_t slot_count = 0;
+  render::FilmLayout layout;          // slots -> pixels
+  FrameStore* frame_store = nullptr;  // where resolved pixels go (may be null: slots only)
   std::uint32_t max_per_poll = 256;  // slots a worker returns per request
   double poll_seconds = 5e-3;        // pause after a sweep that brought nothing
 };
 
 struct DisplayStats {
-  std::vector<render::FixedRgb> frame;  // the frame buffer, by slot
+  std::vector<render::FixedRgb> frame;  // slot sums as received, by slot
   std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
+  std::uint64_t pixels_written = 0, frame_writes = 0;  // into the frame store: pixels, write calls
   std::uint64_t end_ps = 0;
   bool finished = false;
 };

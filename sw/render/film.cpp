@@ -30,12 +30,20 @@ std::vector<double> Film::resolve_linear() const {
 }
 
 std::vector<std::uint8_t> Film::resolve_rgb8() const {
-  const std::vector<double> lin = resolve_linear();
-  std::vector<std::uint8_t> out(lin.size());
-  for (std::size_t i = 0; i < lin.size(); ++i) {
-    const double v = std::clamp(lin[i], 0.0, 1.0);
-    out[i] = static_cast<std::uint8_t>(std::lround(v * 255.0));
-  }
+  const int w = layout_.width, h = layout_.height;
+  const double n = layout_.samples_per_pixel();
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(w) * h * 3);
+  std::uint32_t idx[4];
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // Slot sums are exact integers, so adding them in any order gives the same sum.
+      FixedRgb s;
+      for (int k = 0, m = layout_.pixel_slots(x, y, idx); k < m; ++k) s += slots_[idx[k]];
+      std::uint8_t* o = &out[3 * (static_cast<std::size_t>(y) * w + x)];
+      o[0] = to_rgb8(s.r, n);
+      o[1] = to_rgb8(s.g, n);
+      o[2] = to_rgb8(s.b, n);
+    }
   return out;
 }
 

@@ -44,6 +44,15 @@ inline FixedRgb to_fixed_rgb(double r, double g, double b) {
   return {to_fixed(r), to_fixed(g), to_fixed(b)};
 }
 
+// The 8-bit value of one channel of a pixel whose `n` samples sum to `sum` (fixed
+// point): round(clamp(sum / n, 0, 1) * 255).  The one rule every driver uses (the host's
+// resolve_rgb8 and the display transputer's frame store), so their images are equal.
+inline std::uint8_t to_rgb8(std::int64_t sum, double n) {
+  double v = static_cast<double>(sum) / (fixed_one * n);
+  v = v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+  return static_cast<std::uint8_t>(std::lround(v * 255.0));
+}
+
 struct FilmLayout {
   int width = 0, height = 0;
   int spp = 1;
@@ -55,6 +64,21 @@ struct FilmLayout {
   // Eye rays in the whole frame.
   std::uint64_t eye_ray_count() const {
     return static_cast<std::uint64_t>(slot_count()) * static_cast<std::uint64_t>(corners ? 1 : spp);
+  }
+  // Samples summed into one pixel: spp slots' worth (centres) or four corner slots.
+  double samples_per_pixel() const { return corners ? 4.0 : static_cast<double>(spp); }
+  // The slots pixel (x, y) is made of (1 for centres, 4 for corners), in `out`.
+  int pixel_slots(int x, int y, std::uint32_t out[4]) const {
+    if (!corners) {
+      out[0] = static_cast<std::uint32_t>(y) * slot_width() + static_cast<std::uint32_t>(x);
+      return 1;
+    }
+    const std::uint32_t sw = slot_width(), i = static_cast<std::uint32_t>(y) * sw + static_cast<std::uint32_t>(x);
+    out[0] = i;
+    out[1] = i + 1;
+    out[2] = i + sw;
+    out[3] = i + sw + 1;
+    return 4;
   }
 };
 

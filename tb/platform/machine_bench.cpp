@@ -32,8 +32,14 @@ s -2 -0.4 0.2 0.5
 s 0.5 1.5 -1 0.4
 )";
 
+struct Sampling {
+  bool spd = false;  // SPD corner slots (a pixel is four shared slots)
+  int spp = 1;
+};
+
 void run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
-              render::Precision prec = render::Precision::single_, bool inline_scene = false) {
+              render::Precision prec = render::Precision::single_, bool inline_scene = false,
+              Sampling sampling = {}) {
   scene::Scene sc = inline_scene ? scene::read_nff_string(eye_inside_nff, "eye_inside.nff")
                                  : scene::read_nff_file(scene_path);
   render::RenderSettings s;
@@ -41,6 +47,11 @@ void run_case(const std::string& scene_path, int res, const std::vector<Override
   s.width = s.height = res;
   s.resolution_given = true;
   s.precision = prec;
+  s.spd = sampling.spd;
+  if (sampling.spp != 1) {
+    s.spp = sampling.spp;
+    s.spp_given = true;
+  }
   render::resolve(s, sc);
   const render::RenderResult native = render::render_native(sc, s);
   const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
@@ -57,6 +68,9 @@ void run_case(const std::string& scene_path, int res, const std::vector<Override
   std::size_t differ = 0;
   for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == rep.worker_film.slots()[i]);
   BOOST_TEST(differ == 0u);
+  // The display wrote every pixel into hw/display's frame buffer, equal to the native image.
+  BOOST_TEST(rep.frame_unwritten == 0u);
+  BOOST_TEST((rep.frame_rgb == native.film.resolve_rgb8()));
   const render::RayStats& n = native.report.stats;
   BOOST_TEST(rep.rays.eye == n.eye);
   BOOST_TEST(rep.rays.eye_hits == n.eye_hits);
@@ -100,3 +114,10 @@ BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
+// The display resolves a pixel from four shared corner slots (SPD) or from spp samples.
+BOOST_AUTO_TEST_CASE(display_spd_corners) {
+  run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
+}
+BOOST_AUTO_TEST_CASE(display_three_samples) {
+  run_case(shipped("glass.nff"), 10, {}, render::Precision::single_, false, Sampling{false, 3});
+}
