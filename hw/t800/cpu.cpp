@@ -71,9 +71,8 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
   qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();
   limit_ps_ = next_sync_ps_;
-  idle_.granted = true;  // the CPU starts idle
   SC_HAS_PROCESS(Cpu);
-  SC_THREAD(idle_thread);
+  SC_THREAD(cpu_thread);  // the CPU starts idle
 }
 
 Cpu::~Cpu() {
@@ -114,15 +113,13 @@ Process* Cpu::pick(bool& resumed) {
   resumed = false;
   Process* p = nullptr;
   if (!ready_[kHigh].empty()) {
-    p = ready_[kHigh].front();
-    ready_[kHigh].pop_front();
+    p = ready_[kHigh].pop_front();
   } else if (interrupted_) {
     p = std::exchange(interrupted_, nullptr);
     resumed = true;
     return p;
   } else if (!ready_[kLow].empty()) {
-    p = ready_[kLow].front();
-    ready_[kLow].pop_front();
+    p = ready_[kLow].pop_front();
   }
   if (p) p->queued = false;
   return p;
@@ -167,8 +164,9 @@ void Cpu::note_fresh() {
   fresh_.clear();
 }
 
-void Cpu::switch_from(CpuHolder* self_holder, SwitchKind kind) {
-  auto* self = static_cast<Process*>(self_holder);
+// Called by the running process (on its coroutine): hand the CPU to the next process,
+// or to idle, and suspend until the CPU thread resumes this one.
+void Cpu::switch_from(Process* self, SwitchKind kind) {
   note_fresh();
   end_segment();
   bool resumed = false;
@@ -179,21 +177,16 @@ void Cpu::switch_from(CpuHolder* self_holder, SwitchKind kind) {
     recompute_limit();
     return;
   }
-  self->granted = false;
   if (next) {
     const std::uint32_t sw = kind == SwitchKind::preempt ? params_.preempt_cycles
                              : resumed                   ? params_.resume_cycles
                                                          : params_.switch_cycles;
     start(next, resumed, sw);
-    next->granted = true;
-    next->ev.notify();
   } else {
     current_ = nullptr;
-    idle_.granted = true;
-    idle_.ev.notify();
   }
-  if (self->wait == Wait::finished) return;  // the thread ends
-  while (!self->granted) sc_core::wait(self->ev);
+  if (self->wait == Wait::finished) return;  // the coroutine ends
+  self->co->suspend();  // back in cpu_thread, which resumes current_
 }
 
 void Cpu::block(Process* self, Wait w, const runtime::Channel* ch) {
@@ -290,32 +283,42 @@ void Cpu::add_timer(Process* p, std::uint64_t deadline_ps) {
   recompute_limit();
 }
 
-void Cpu::idle_thread() {
+// The CPU's only SystemC thread: idle until a process is ready, then resume processes
+// until none is (each one picks its successor in switch_from).
+void Cpu::cpu_thread() {
   for (;;) {
-    while (!idle_.granted) wait(idle_.ev);
-    const std::uint64_t from = local_ps_;
-    if (local_ps_ > now_sc_ps()) wait(ps(local_ps_ - now_sc_ps()));  // catch up first
-    for (;;) {
-      if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
-      release_timers();
-      if (any_ready()) break;
-      recompute_limit();  // drops stale timer entries
-      if (!timers_.empty())
-        wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
-      else
-        wait(wakeup_ev_);
+    idle();
+    while (Process* p = current_) {
+      p->co->resume();
+      if (p->co->finished()) {
+        std::exception_ptr e = p->co->take_error();  // only sc_unwind_exception gets here
+        p->co.reset();                               // free the stack
+        if (e) std::rethrow_exception(e);
+      }
     }
-    st_.idle_ps += local_ps_ - from;
-    fresh_.clear();  // seen as soon as they happened (or when the CPU caught up)
-    qk_.reset();
-    next_sync_ps_ = qk_.next_sync_ps();
-    bool resumed = false;
-    Process* next = pick(resumed);
-    idle_.granted = false;
-    start(next, resumed, resumed ? params_.resume_cycles : params_.switch_cycles);
-    next->granted = true;
-    next->ev.notify();
   }
+}
+
+void Cpu::idle() {
+  const std::uint64_t from = local_ps_;
+  if (local_ps_ > now_sc_ps()) wait(ps(local_ps_ - now_sc_ps()));  // catch up first
+  for (;;) {
+    if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
+    release_timers();
+    if (any_ready()) break;
+    recompute_limit();  // drops stale timer entries
+    if (!timers_.empty())
+      wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
+    else
+      wait(wakeup_ev_);
+  }
+  st_.idle_ps += local_ps_ - from;
+  fresh_.clear();  // seen as soon as they happened (or when the CPU caught up)
+  qk_.reset();
+  next_sync_ps_ = qk_.next_sync_ps();
+  bool resumed = false;
+  Process* next = pick(resumed);
+  start(next, resumed, resumed ? params_.resume_cycles : params_.switch_cycles);
 }
 
 // ---- external events (link engines) --------------------------------------------------
@@ -343,9 +346,8 @@ void Cpu::link_data_arrived(int link) {
 Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body, bool external) {
   procs_.push_back(std::make_unique<Process>(*this, next_id_++, p, std::move(name), std::move(body)));
   Process* raw = procs_.back().get();
-  sc_spawn_options o;
-  o.set_stack_size(static_cast<int>(params_.stack_bytes));
-  sc_spawn([raw] { raw->thread_main(); }, sc_gen_unique_name("proc"), &o);
+  raw->co = std::make_unique<runtime::NativeCoroutine>(static_cast<std::size_t>(params_.stack_bytes),
+                                                       [raw] { raw->thread_main(); });
   ++st_.processes_spawned;
   make_ready(raw);
   if (sc_start_of_simulation_invoked()) {  // also when paused
@@ -479,8 +481,8 @@ Process::Process(Cpu& c, std::uint64_t i, Priority p, std::string n, runtime::Pr
 
 runtime::Processor& Process::processor() { return cpu.processor(); }
 
+// The coroutine body; cpu_thread resumes it the first time after start() chose it.
 void Process::thread_main() {
-  while (!granted) sc_core::wait(ev);
   std::exception_ptr err;
   try {
     body(*this);

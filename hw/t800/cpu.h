@@ -2,15 +2,19 @@
 // The T800 CPU: scheduler, cost model, timers, soft channels, memory accounting and
 // the initiator side of the four link engines.  Internal to hw/t800 (use t800.h).
 //
-// Execution model.  Every firmware process is an SC_THREAD; exactly one of them (or the
-// CPU's idle thread) holds the CPU at a time and the holder hands it on when it blocks,
-// is pre-empted or timesliced.  The CPU's time (local_ps_) runs ahead of SystemC time:
-// charging only adds to it.  The holder waits (synchronises) when local time passes the
-// next quantum boundary; the idle thread waits for external events.  Scheduling
-// decisions happen at those points and whenever the running process itself makes
-// another ready, reaches a timer deadline or a timeslice end (those are local, exact).
+// Execution model.  The CPU is one SC_THREAD (cpu_thread); every firmware process is a
+// user-level coroutine (runtime::NativeCoroutine, own stack) that the CPU thread
+// resumes.  Exactly one process runs at a time; when it blocks, is pre-empted or
+// timesliced it picks its successor (current_) and suspends back to the CPU thread,
+// which resumes that one: a switch between processes of one T800 is two stack swaps,
+// with no SystemC event.  The CPU's time (local_ps_) runs ahead of SystemC time:
+// charging only adds to it.  The running process calls sc_core::wait() itself (from its
+// coroutine stack, on behalf of the CPU thread) when local time passes the next
+// quantum boundary; with nothing ready the CPU thread waits for external events and
+// timers.  Scheduling decisions happen at those points and whenever the running
+// process itself makes another ready, reaches a timer deadline or a timeslice end
+// (those are local, exact).
 #include <cstdint>
-#include <deque>
 #include <exception>
 #include <map>
 #include <memory>
@@ -23,6 +27,7 @@
 #include <tlm_utils/simple_initiator_socket.h>
 #include <tlm_utils/tlm_quantumkeeper.h>
 
+#include "runtime/native_coroutine.h"
 #include "runtime/runtime.h"
 #include "t800/link_engine.h"
 #include "t800/t800.h"
@@ -32,12 +37,6 @@ namespace transray::hw::t800 {
 
 class Cpu;
 class Process;
-
-// Who can hold the CPU: a process or the idle thread.
-struct CpuHolder {
-  sc_core::sc_event ev;
-  bool granted = false;
-};
 
 // Quantum keeper with a per-instance quantum; sync points on multiples of it.
 class QuantumKeeper : public tlm_utils::tlm_quantumkeeper {
@@ -82,7 +81,7 @@ class LinkChannel final : public runtime::Channel {
   Process* alter = nullptr;  // process ALTing on it (link_in only)
 };
 
-class Process final : public runtime::Context, public CpuHolder {
+class Process final : public runtime::Context {
  public:
   Process(Cpu& cpu, std::uint64_t id, runtime::Priority p, std::string name, runtime::ProcessBody body);
 
@@ -119,9 +118,30 @@ class Process final : public runtime::Context, public CpuHolder {
   const runtime::Channel* wait_ch = nullptr;
   std::uint64_t gen = 0;  // bumped whenever the process becomes ready (stale timers)
   bool queued = false;
+  Process* ready_next = nullptr;        // intrusive ready-queue link
   std::uint64_t slice_deadline_ps = 0;  // kept across a pre-emption
   std::uint64_t busy_ps = 0;            // CPU time of this process (incl. switches into it)
   tlm::tlm_generic_payload trans;       // for link transfers
+  std::unique_ptr<runtime::NativeCoroutine> co;  // released when the process finishes
+};
+
+// FIFO of ready processes, linked through Process::ready_next (no allocation).
+struct ReadyQueue {
+  Process* head = nullptr;
+  Process* tail = nullptr;
+  bool empty() const { return head == nullptr; }
+  void push_back(Process* p) {
+    p->ready_next = nullptr;
+    (tail ? tail->ready_next : head) = p;
+    tail = p;
+  }
+  Process* pop_front() {
+    Process* p = head;
+    head = p->ready_next;
+    if (!head) tail = nullptr;
+    p->ready_next = nullptr;
+    return p;
+  }
 };
 
 class Cpu : public sc_core::sc_module, public LinkEngineClient {
@@ -183,12 +203,13 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   void link_done(int link, bool out, void* process, std::size_t n) override;
   void link_data_arrived(int link) override;
 
-  void idle_thread();
+  void cpu_thread();
+  void idle();
   void sync();
   void release_timers();
   bool any_ready() const;
   Process* pick(bool& resumed);
-  void switch_from(CpuHolder* self, SwitchKind kind);
+  void switch_from(Process* self, SwitchKind kind);
   void start(Process* next, bool resumed, std::uint32_t switch_cycles);
   void end_segment();
   void recompute_limit();
@@ -208,10 +229,9 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::vector<std::unique_ptr<Process>> procs_;
   std::vector<std::unique_ptr<SoftChannel>> channels_;
   std::unique_ptr<LinkChannel> link_out_[runtime::link_count], link_in_[runtime::link_count];
-  std::deque<Process*> ready_[2];
+  ReadyQueue ready_[2];
   Process* interrupted_ = nullptr;  // low process pre-empted by high priority
-  Process* current_ = nullptr;      // nullptr: idle thread holds the CPU
-  CpuHolder idle_;
+  Process* current_ = nullptr;      // nullptr: idle (the CPU thread waits)
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
   std::priority_queue<TimerEntry, std::vector<TimerEntry>, std::greater<TimerEntry>> timers_;
   std::uint64_t timer_seq_ = 0;

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -215,6 +216,87 @@ BOOST_AUTO_TEST_CASE(link_dma_concurrent_with_cpu) {
     std::printf("rewind %d: transfer done %.3f us; outputter resumed %.3f us (quantum 20 us)\n", r, send_done / 1e6,
                 out_done[r] / 1e6);
   }
+}
+
+// Firmware processes are coroutines on the CPU's one SystemC thread, and the running
+// process calls sc_core::wait() from its own stack when it synchronises.  A low process
+// computes 200 frames deep in its stack, across hundreds of quantum syncs and five
+// pre-emptions by a high process that blocks on a link input; everything on its stack
+// survives, the high process resumes exactly at each transfer's completion (plus the
+// pre-emption), as it does on an idle CPU (plus the switch), and the work ends exactly
+// where the cycle sum says.
+namespace {
+std::uint64_t deep(Context& c, int depth, int chunks) {
+  volatile std::uint8_t frame[64];
+  for (int i = 0; i < 64; ++i) frame[i] = static_cast<std::uint8_t>(depth * 31 + i);
+  std::uint64_t sum = 0;
+  if (depth == 0) {
+    for (int i = 0; i < chunks; ++i) c.charge_cycles(100);  // syncs and pre-emptions happen here
+  } else {
+    sum = deep(c, depth - 1, chunks);
+  }
+  for (int i = 0; i < 64; ++i)
+    if (frame[i] != static_cast<std::uint8_t>(depth * 31 + i)) throw std::runtime_error("stack frame clobbered");
+  return sum + static_cast<std::uint64_t>(depth);
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(coroutine_waits_and_link_blocks) {
+  constexpr int messages = 5, chunks = 2000, depth = 200;
+  constexpr std::size_t n = 64;
+  const std::vector<std::uint8_t> src = pattern(n);
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::uint64_t rx_at[2][messages] = {}, calc_end = 0, calc_sum = 0;
+  bool data_ok[2] = {true, true};
+  for (int r = 0; r < 2; ++r) {  // r = 1: the receiver's CPU is also computing
+    links.push_back(link::make_link("lk" + std::to_string(r), os20()));
+    ws.push_back(std::make_unique<T800>(("a" + std::to_string(r)).c_str(), with_quantum(10 * us)));
+    ws.push_back(std::make_unique<T800>(("b" + std::to_string(r)).c_str(), with_quantum(10 * us)));
+    ws[2 * r]->bind_link(1, links[r]->end(0));
+    ws[2 * r + 1]->bind_link(2, links[r]->end(1));
+    ws[2 * r]->processor().spawn(Priority::low, "tx", [&](Context& c) {
+      for (int k = 0; k < messages; ++k) {
+        c.wait_until(static_cast<runtime::Ticks>((k + 1) * 1500 / 64));  // low ticks of 64 us
+        c.out(c.link_out(1), src.data(), n);
+      }
+    });
+    ws[2 * r + 1]->processor().spawn(Priority::high, "rx", [&, r](Context& c) {
+      std::vector<std::uint8_t> buf(n);
+      for (int k = 0; k < messages; ++k) {
+        c.in(c.link_in(2), buf.data(), n);
+        rx_at[r][k] = c.now_ps();
+        if (buf != src) data_ok[r] = false;
+      }
+    });
+    if (r == 1)
+      ws[3]->processor().spawn(Priority::low, "calc", [&](Context& c) {
+        calc_sum = deep(c, depth, chunks);
+        calc_end = c.now_ps();
+      });
+  }
+  sc_core::sc_start();
+  for (auto& w : ws) w->rethrow_failure();
+  const Params& P = ws[0]->params();
+  BOOST_TEST(data_ok[0]);
+  BOOST_TEST(data_ok[1]);
+  BOOST_TEST(calc_sum == static_cast<std::uint64_t>(depth) * (depth + 1) / 2);
+  for (int k = 0; k < messages; ++k) {
+    // Same transfer completion in both set-ups: idle CPU switches in, busy one pre-empts.
+    BOOST_TEST(rx_at[1][k] - P.preempt_cycles * cyc == rx_at[0][k] - P.switch_cycles * cyc);
+    BOOST_TEST(rx_at[1][k] < calc_end);
+  }
+  const auto st = ws[3]->stats();
+  BOOST_TEST(st.preemptions == static_cast<std::uint64_t>(messages));
+  BOOST_TEST(st.late_preemptions == 0u);
+  // rx: switch + link to post the first in(), then per message the pre-emption and the
+  // next in() (none after the last); calc: switch in, the work, a resume per message.
+  const std::uint64_t high = P.switch_cycles + P.link_cycles + messages * P.preempt_cycles +
+                             (messages - 1) * P.link_cycles;
+  const std::uint64_t low = P.switch_cycles + static_cast<std::uint64_t>(chunks) * 100 + messages * P.resume_cycles;
+  BOOST_TEST(calc_end == (high + low) * cyc);
+  BOOST_TEST(st.high_ps == high * cyc);
+  BOOST_TEST(ws[3]->unfinished().empty());
 }
 
 // ALT over a link input and a timeout: times out first, then selects the link when the
