@@ -259,6 +259,7 @@ const std::vector<Field>& fields() {
       real_field("lbu.disparity", TR_ACC(lbu.disparity)),
       int_field("lbu.min_load", TR_ACC(lbu.min_load)),
       int_field("lbu.max_transfer_rays", TR_ACC(lbu.max_transfer_rays)),
+      bytes_field("lbu.cache_bytes", TR_ACC(lbu.cache_bytes)),
       bool_field("display.enabled", TR_ACC(display.enabled)),
       int_field("display.switch_ports", TR_ACC(display.switch_ports)),
       int_field("display.links", TR_ACC(display.links)),
@@ -529,6 +530,10 @@ void validate(const Config& c) {
     refuse(c, "crossbar.ports",
            std::to_string(c.crossbar.ports) + " ports cannot connect " + std::to_string(c.workers()) +
                " workers (one LBU link each)");
+  if (c.lbu.enabled && c.strategy == Strategy::distributed && c.workers() > 255)
+    refuse(c, "lbu.enabled",
+           "the LBU crossbar is C004-like (at most 255 ports, one per worker): " + std::to_string(c.workers()) +
+               " workers do not fit; set lbu.enabled=false for this size");
   if (!(c.crossbar.hop_delay_bits >= 0) || !std::isfinite(c.crossbar.hop_delay_bits))
     refuse(c, "crossbar.hop_delay_bits", "must be zero or more bit times, got " + num(c.crossbar.hop_delay_bits));
   if (!(c.crossbar.config_seconds >= 0) || !std::isfinite(c.crossbar.config_seconds))

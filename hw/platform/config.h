@@ -68,13 +68,15 @@ struct CtrlbusConfig {
 };
 
 // Load-balancing unit (the master): polls worker loads over the control bus and, on a
-// disparity, connects two workers through the crossbar to move database and rays.
+// disparity, connects two workers through the crossbar to move database and rays
+// (docs/machine.md "Dynamic load balancing"; firmware/lbu_master.h).
 struct LbuConfig {
   bool enabled = true;
   double poll_seconds = 2e-3;   // between two load sweeps
-  double disparity = 4.0;       // act when heaviest > disparity x lightest + min_load
-  int min_load = 8;             // queued rays below which a worker is never a donor
+  double disparity = 4.0;       // pair when heaviest > min_load and heaviest >= disparity x max(1, lightest)
+  int min_load = 8;             // load (queued + unlaunched eye rays) a giver must exceed
   int max_transfer_rays = 64;   // rays moved in one balancing transfer
+  std::uint64_t cache_bytes = 0;  // borrowed sub-regions a taker keeps; 0: as its memory allows
 };
 
 struct DisplayConfig {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,8 @@
 #include "display/frame_buffer.h"
 #include "firmware/wiring.h"
 #include "link/link_if.h"
+#include "switch/crossbar.h"
+#include "switch/fabric.h"
 #include "platform/frame_store_port.h"
 #include "render/native_renderer.h"
 #include "t800/t800.h"
@@ -120,6 +123,8 @@ struct Built {
   std::vector<std::string> link_names;
   std::vector<ctrlbus::worker_target*> targets;
   display::display_switch* dswitch = nullptr;
+  xbar::crossbar* lbu_xbar = nullptr;  // the LBU switch, programmed by the master
+  xbar::fabric* lbu_fabric = nullptr;
   display::frame_buffer* fb = nullptr;
 };
 
@@ -204,6 +209,28 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     port->out.bind(b.fb->in);
     d.frame_store = port;
   }
+  // The LBU crossbar: worker w's LBU link (wiring.h) on port w, the master's link 0 on
+  // the configuration input; the master joins pairs of workers through it.
+  if (config.lbu.enabled && strategy == fw::Strategy::distributed && nodes >= 2) {
+    xbar::crossbar_params xp;
+    xp.ports = std::min(config.crossbar.ports, xbar::max_ports);  // validated: workers <= 255
+    xp.hop_delay_bits = config.crossbar.hop_delay_bits;
+    xp.settle = sc_core::sc_time(config.crossbar.config_seconds, sc_core::SC_SEC);
+    if (lp.proto == link::protocol::os) xp.config_link = lp;  // C004: an OS-link
+    b.lbu_xbar = new xbar::crossbar("lbu_xbar", xp);
+    xbar::fabric_params fp;
+    fp.link = lp;
+    fp.pool = {static_cast<unsigned>(nodes / 2)};  // disjoint pairs: at most nodes / 2 paths
+    b.lbu_fabric = new xbar::fabric("lbu_fabric", {b.lbu_xbar}, fp);
+    const int ll = fw::link_of(ports[0], fw::Port::lbu_switch);
+    for (int w = 0; w < nodes; ++w) {
+      b.node[static_cast<std::size_t>(w)][0]->bind_link(
+          ll, b.lbu_fabric->attach(*b.lbu_xbar, w, "w" + std::to_string(w) + ".lbu"));
+      d.worker_lbu_port.push_back(w);
+    }
+    b.master->bind_link(0, b.lbu_xbar->config_end());
+    d.lbu_config_link = 0;
+  }
   d.node.resize(static_cast<std::size_t>(nodes));
   for (int n = 0; n < nodes; ++n)
     for (auto* t : b.node[static_cast<std::size_t>(n)]) d.node[static_cast<std::size_t>(n)].push_back(&t->processor());
@@ -220,6 +247,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   mp.master_poll_seconds = strategy == fw::Strategy::farm ? config.worker.poll_seconds * 4 : config.lbu.poll_seconds;
   mp.chunk_slots = static_cast<std::uint32_t>(config.farm.chunk_pixels);
   mp.display_poll_seconds = config.display.poll_seconds;
+  mp.lbu_disparity = config.lbu.disparity;
+  mp.lbu_min_load = static_cast<std::uint32_t>(config.lbu.min_load);
+  mp.lbu_max_transfer_rays = static_cast<std::uint32_t>(config.lbu.max_transfer_rays);
+  mp.lbu_cache_bytes = config.lbu.cache_bytes;
   fw::deploy(*setup, mp, d, rep.run);
 
   // ---- run ----
@@ -311,6 +342,11 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     rep.links.push_back(lr);
   }
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
+  if (b.lbu_xbar) {
+    rep.lbu_switch_commands = b.lbu_xbar->stats().commands;
+    rep.lbu_switch_refused = b.lbu_xbar->stats().refused;
+    rep.lbu_paths = b.lbu_fabric->stats().paths_established;
+  }
   if (b.fb) {
     rep.frame_rgb = b.fb->rgb();
     rep.frame_unwritten = b.fb->unwritten();
@@ -326,6 +362,29 @@ MachineReport run_machine(const Config& config, const scene::Scene& scene, const
   return run_typed<float>(config, scene, settings, options);
 }
 
+namespace {
+nlohmann::json lbu_json(const fw::LbuWorkerStats& l) {
+  return {{"gives", l.gives},
+          {"takes", l.takes},
+          {"rays_given", l.rays_given},
+          {"eye_rays_given", l.eyes_given},
+          {"rays_taken", l.rays_taken},
+          {"eye_rays_taken", l.eyes_taken},
+          {"returned", l.returned},
+          {"blocks_sent", l.blocks_sent},
+          {"blocks_received", l.blocks_received},
+          {"blocks_held", l.blocks_held},
+          {"blocks_refused", l.blocks_refused},
+          {"evictions", l.evictions},
+          {"db_bytes_sent", l.db_bytes_sent},
+          {"db_bytes_received", l.db_bytes_received},
+          {"link_bytes_out", l.link_bytes_out},
+          {"link_bytes_in", l.link_bytes_in},
+          {"borrowed_steps", l.borrowed_steps},
+          {"cache_bytes_peak", l.cache_bytes_peak}};
+}
+}  // namespace
+
 nlohmann::json machine_stats_json(const Config& config, const render::RenderSettings& settings,
                                   const MachineReport& r, const nlohmann::json& native_keys) {
   using nlohmann::json;
@@ -339,6 +398,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   json workers = json::array();
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
+  std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
     const runtime::ProcessorStats& cpu = r.worker_cpu[w];
@@ -358,7 +418,11 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"owned_slots", ws.owned_slots},
                        {"chunks", ws.chunks},
                        {"db_bytes", ws.db_bytes},
-                       {"memory_peak_bytes", 0}});
+                       {"memory_peak_bytes", 0},
+                       {"lbu", lbu_json(ws.lbu)}});
+    lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
+    lbu_db += ws.lbu.db_bytes_sent;
+    lbu_link += ws.lbu.link_bytes_out;
     spawned += ws.spawned;
     terminated += ws.terminated;
     frames += ws.frames_sent;
@@ -390,7 +454,16 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"display_polls", r.run.display.polls},
                    {"display_pixels_written", r.run.display.pixels_written},
                    {"display_frame_writes", r.run.display.frame_writes},
-                   {"display_switch_commands", r.display_switch_commands}};
+                   {"display_switch_commands", r.display_switch_commands},
+                   {"lbu_pairings", r.run.master.lbu_pairings},
+                   {"lbu_transfers", r.run.master.lbu_transfers},
+                   {"lbu_disconnects", r.run.master.lbu_disconnects},
+                   {"lbu_max_pairs", r.run.master.lbu_max_pairs},
+                   {"lbu_rays_moved", lbu_rays},
+                   {"lbu_db_bytes", lbu_db},
+                   {"lbu_link_bytes", lbu_link},
+                   {"lbu_switch_commands", r.lbu_switch_commands},
+                   {"lbu_paths", r.lbu_paths}};
   j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
   j["frame_finished"] = r.finished;
   return j;

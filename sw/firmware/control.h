@@ -34,18 +34,36 @@ inline std::uint32_t chunk(std::uint32_t c) {
   return word(receive_work, static_cast<std::uint8_t>(c >> 16), static_cast<std::uint16_t>(c & 0xFFFF));
 }
 inline std::uint32_t chunk_of(std::uint32_t w) { return (std::uint32_t{link(w)} << 16) | arg(w); }
+// Distributed, LBU (firmware/lbu.h): the master has joined this worker's LBU link to a
+// partner through the crossbar.  give: send up to `rays` queued rays (and the database of
+// their sub-regions) on `link`; take: receive from worker `giver` on `link`.
+inline std::uint32_t give(std::uint8_t link, std::uint32_t rays) {
+  return word(send_work, link, static_cast<std::uint16_t>(rays > 0xFFFFu ? 0xFFFFu : rays));
+}
+inline std::uint32_t take(std::uint8_t link, int giver) {
+  return word(receive_work, link, static_cast<std::uint16_t>(giver));
+}
 }  // namespace cmd
 
-// LOAD register.  Distributed: bit 31 = every slot this worker owns is finished, bits
-// 30..0 = rays queued (saturating).  Farm: bits 15..0 = chunks completed (mod 2^16).
+// LOAD register.  Distributed: bit 31 = every slot this worker owns is finished,
+// bits 30..28 = LBU transfers this worker has finished (give or take, mod 8: the master
+// knows a pair is idle when both counters have caught up with its commands), bit 27 =
+// this worker's last give moved nothing (the taker refused it all, or nothing was left),
+// bits 26..0 = load: rays queued plus eye rays not yet launched (saturating).  Farm:
+// bits 15..0 = chunks completed (mod 2^16).
 namespace load {
 constexpr std::uint32_t complete_bit = 0x80000000u;
-inline std::uint32_t distributed(bool complete, std::uint64_t queued) {
-  return (complete ? complete_bit : 0u) |
-         static_cast<std::uint32_t>(queued > 0x7FFFFFFFu ? 0x7FFFFFFFu : queued);
+constexpr std::uint32_t empty_give_bit = 0x08000000u;
+constexpr std::uint32_t max_load = 0x07FFFFFFu;
+inline std::uint32_t distributed(bool complete, std::uint64_t queued, std::uint32_t lbu_done = 0,
+                                 bool empty_give = false) {
+  return (complete ? complete_bit : 0u) | ((lbu_done & 7u) << 28) | (empty_give ? empty_give_bit : 0u) |
+         static_cast<std::uint32_t>(queued > max_load ? max_load : queued);
 }
+inline bool empty_give(std::uint32_t w) { return (w & empty_give_bit) != 0; }
 inline bool complete(std::uint32_t w) { return (w & complete_bit) != 0; }
-inline std::uint32_t queued(std::uint32_t w) { return w & 0x7FFFFFFFu; }
+inline std::uint32_t queued(std::uint32_t w) { return w & max_load; }
+inline std::uint32_t lbu_done(std::uint32_t w) { return (w >> 28) & 7u; }
 }  // namespace load
 
 class ControlRegisters {  // one worker's side

@@ -24,7 +24,14 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     runtime::Processor& wp = *procs[0];
     for (std::size_t l = 0; l < ports[0].links.size(); ++l) {
       const Port k = ports[0].links[l];
-      if (k == Port::lbu_switch) continue;
+      if (k == Port::lbu_switch) {
+        if (d.lbu_config_link >= 0 && d.master) {
+          ws.lbu_in = &wp.link_in(static_cast<int>(l));
+          ws.lbu_out = &wp.link_out(static_cast<int>(l));
+          ws.lbu_cache_bytes = p.lbu_cache_bytes;
+        }
+        continue;
+      }
       if (k == Port::display_switch) {
         if (d.display) {
           ws.display_in = &wp.link_in(static_cast<int>(l));
@@ -61,6 +68,14 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ms.slot_count = setup.layout.slot_count();
     ms.chunk_slots = p.chunk_slots;
     ms.chunks_ahead = p.chunks_ahead;
+    if (d.lbu_config_link >= 0 && setup.strategy == Strategy::distributed) {
+      ms.lbu_config = &d.master->link_out(d.lbu_config_link);
+      ms.lbu_port = d.worker_lbu_port;
+      ms.lbu_link = link_of(ports[0], Port::lbu_switch);
+      ms.lbu_disparity = p.lbu_disparity;
+      ms.lbu_min_load = p.lbu_min_load;
+      ms.lbu_max_transfer_rays = p.lbu_max_transfer_rays;
+    }
     start_master(*d.master, ms, &run.master);
   }
   if (d.display) {

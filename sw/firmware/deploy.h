@@ -24,6 +24,11 @@ struct MachineParams {
   std::uint32_t chunk_slots = 16;
   int chunks_ahead = 2;
   double display_poll_seconds = 5e-3;
+  // LBU (used when the deployment has an LBU crossbar: Deployment::lbu_config_link).
+  double lbu_disparity = 4;
+  std::uint32_t lbu_min_load = 8;
+  std::uint32_t lbu_max_transfer_rays = 64;
+  std::uint64_t lbu_cache_bytes = 0;  // borrowed blocks a taker keeps (0: bounded by memory only)
   std::uint64_t external_bytes = 8u << 20;  // native runs: each processor's memory
 };
 
@@ -39,6 +44,10 @@ struct Deployment {
   int display_port = 0;
   std::vector<int> worker_display_port;
   FrameStore* frame_store = nullptr;  // the display's frame buffer (may be null)
+  // LBU crossbar (optional): the master's link to its configuration input and every
+  // worker's crossbar port; the workers' LBU link is wiring.h's Port::lbu_switch.
+  int lbu_config_link = -1;
+  std::vector<int> worker_lbu_port;
 };
 
 struct MachineRun {

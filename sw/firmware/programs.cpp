@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "firmware/lbu_master.h"
 #include "firmware/worker_impl.h"
 
 namespace transray::fw {
@@ -58,12 +59,18 @@ namespace {
 void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st) {
   ControlBus& bus = *spec.bus;
   const runtime::Ticks period = ticks(ctx, spec.poll_seconds);
+  const bool balance = spec.lbu_config != nullptr && bus.workers() >= 2;
+  LbuMasterState lbu(bus.workers());
+  std::vector<std::uint32_t> loads(static_cast<std::size_t>(bus.workers()));
   for (;;) {
     bool all = true;
-    for (int w = 0; w < bus.workers(); ++w)
-      if (!load::complete(bus.read_load(ctx, w))) all = false;
+    for (int w = 0; w < bus.workers(); ++w) {
+      loads[static_cast<std::size_t>(w)] = bus.read_load(ctx, w);
+      if (!load::complete(loads[static_cast<std::size_t>(w)])) all = false;
+    }
     ++st->sweeps;
     if (all) break;
+    if (balance) lbu_sweep(ctx, spec, loads, lbu, st);
     ctx.wait_until(ctx.timer() + period);
   }
   // Every slot's credit is back: no ray is left anywhere (credit.h).

@@ -72,6 +72,7 @@ struct WorkerSpec {
   runtime::Channel* display_out = nullptr;
   runtime::Channel* lbu_in = nullptr;       // LBU crossbar link (null: no load balancing)
   runtime::Channel* lbu_out = nullptr;
+  std::uint64_t lbu_cache_bytes = 0;        // borrowed blocks kept at most (0: as memory allows)
   ControlRegisters* control = nullptr;
   int eye_threshold = 4;
   double poll_seconds = 50e-6;

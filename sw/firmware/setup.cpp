@@ -132,14 +132,18 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   const auto& box = full->grid.box;
   const bool eye_inside = box.lo.x <= 0 && box.lo.y <= 0 && box.lo.z <= 0 && box.hi.x >= 0 &&
                           box.hi.y >= 0 && box.hi.z >= 0;
+  s.slot_entry_sub.assign(slots, -1);
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
     int owner = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
-    if (!eye_inside && options.owner_by_entry) {
+    {
       render::RayMessage<R> m = render::eye_ray<R>(s.camera, layout, slot, 0, s.seed);
       accel::DdaSetup<R> ds;
       R t_enter;
-      if (accel::dda_begin(full->grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, ds, m.dda, t_enter))
-        owner = s.regions->home(full->grid.cells.subregion_of(m.dda.cell));
+      if (accel::dda_begin(full->grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, ds, m.dda, t_enter)) {
+        const std::int32_t sub = full->grid.cells.subregion_of(m.dda.cell);
+        s.slot_entry_sub[slot] = sub;
+        if (!eye_inside && options.owner_by_entry) owner = s.regions->home(sub);
+      }
     }
     s.slot_owner[slot] = static_cast<std::uint16_t>(owner);
     s.owned_slots[static_cast<std::size_t>(owner)].push_back(slot);

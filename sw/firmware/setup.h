@@ -37,6 +37,7 @@ struct SceneSetup {
   std::vector<render::Database<R>> slices;              // per worker: restricted database
   std::vector<std::vector<std::uint32_t>> owned_slots;  // per worker: slots it launches and collects
   std::vector<std::uint16_t> slot_owner;                // per slot
+  std::vector<std::int32_t> slot_entry_sub;             // per slot: sub-region its eye ray (sample 0) enters, -1 none
   // Modelled memory of each worker's database (bytes), for allocation and refusal.
   std::vector<std::uint64_t> db_bytes;
 

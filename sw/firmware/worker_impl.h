@@ -9,15 +9,21 @@
 //            runs the kernel on the worker's restricted database and hands back what it
 //            produced: rays for local sub-regions, frames for other workers, reports;
 //   in/out   (high) one pair per network link (switch.h);
-//   control  (high) publishes LOAD every poll period and takes COMMANDs (end of frame);
+//   control  (high) publishes LOAD every poll period and takes COMMANDs (end of frame,
+//            LBU give / take, handed to the lbu process);
+//   lbu      (high) the LBU transfers on the worker's LBU link (lbu.h): as giver it takes
+//            work from the mux and sends it with the database of its sub-regions; as
+//            taker it installs the borrowed sub-regions and hands the work to the mux;
 //   display  (high) answers the display transputer's requests for finished slots.
 #include <algorithm>
 #include <deque>
+#include <map>
 #include <memory>
 #include <unordered_map>
 
 #include "firmware/costs.h"
 #include "firmware/credit.h"
+#include "firmware/lbu.h"
 #include "firmware/programs.h"
 #include "render/eye_rays.h"
 
@@ -26,8 +32,19 @@ namespace transray::fw::detail {
 template <class R>
 struct Work {
   std::uint8_t kind = 0;  // 0 ray, 1 eye (slot, sample), 2 stop
+  std::uint8_t taken = 0; // came over the LBU link
+  std::uint16_t owner = 0;  // eye: the slot's owner (where its reports go)
+  std::int32_t bsub = -1;   // ray in a borrowed sub-region (lbu.h): that sub-region
   std::uint32_t slot = 0, sample = 0;
   RayBody<R> ray;
+};
+
+// The lbu process's requests to the mux (which owns the work queue).
+template <class R>
+struct LbuRequest {
+  enum Op : std::uint8_t { give, taken, returned } op = give;
+  std::uint32_t amount = 0;        // give: at most this many items
+  std::vector<Work<R>> items;      // give: filled by the mux; taken / returned: to queue
 };
 
 template <class R>
@@ -46,14 +63,15 @@ struct Results {
 template <class R>
 struct StepSink {
   static constexpr bool all_local = false;
-  const accel::RegionMap* map;
-  int self;
+  const accel::RegionMap* map = nullptr;
+  int self = 0;
+  const std::vector<char>* borrowed = nullptr;  // sub-regions held on loan (LBU)
   bool forwarded = false;
   render::RayMessage<R> fwd;
   std::vector<render::RayMessage<R>> children;
   render::FixedRgb rgb;
   bool any_rgb = false;
-  bool local(std::int32_t s) const { return map->owns(self, s); }
+  bool local(std::int32_t s) const { return map->owns(self, s) || (borrowed && (*borrowed)[static_cast<std::size_t>(s)]); }
   void forward(const render::RayMessage<R>& m) {
     forwarded = true;
     fwd = m;
@@ -89,13 +107,32 @@ struct WorkerState {
   std::uint64_t unfinished = 0;
   std::size_t eye_next = 0;          // next (owned slot x sample) to launch
   std::size_t eye_total = 0;
+  std::vector<char> eye_gone;        // given away over the LBU before it was launched
+  std::uint64_t eye_left = 0;        // not launched and not given
   std::deque<SlotValue> for_display;
+  // LBU: borrowed sub-regions (lbu.h), queued work in each, transfers finished
+  std::unique_ptr<lbu::BorrowCache<R>> cache;
+  std::vector<char> borrowed;
+  std::vector<int> refs;
+  std::uint32_t lbu_done = 0;
+  bool lbu_empty_give = false;       // the last give moved nothing
+  std::uint64_t lbu_clock = 0;       // LRU clock of the cache (kernel steps)
   // channels
   std::vector<runtime::Channel*> from_in, out_req, out_give;
   runtime::Channel *work_req = nullptr, *work_give = nullptr, *results = nullptr, *stop = nullptr;
+  runtime::Channel *lbu_cmd = nullptr, *lbu_req = nullptr, *lbu_ack = nullptr;
   bool stopping = false;
 
   bool complete() const { return unfinished == 0; }
+  std::uint64_t load() const { return work.size() + eye_left; }
+  // The sub-region an item needs the database of, on this worker: a ray's current one,
+  // an eye ray's entry sub-region when this worker owns it; -1 when none.
+  std::int32_t item_sub(const Work<R>& w) const {
+    const accel::CellTable& ct = setup->full->grid.cells;
+    if (w.kind == 0) return ct.subregion_of(w.ray.msg.dda.cell);
+    const std::int32_t e = setup->slot_entry_sub[w.slot];
+    return e >= 0 && setup->regions->owns(spec.id, e) ? e : -1;
+  }
   int port_index(Port p) const {
     for (std::size_t i = 0; i < spec.net.size(); ++i)
       if (spec.net[i].kind == p) return static_cast<int>(i);
@@ -135,12 +172,95 @@ void enqueue_frame(WorkerState<R>& s, const Frame& f) {
 template <class R>
 void top_up_eyes(WorkerState<R>& s) {
   while (s.work.size() < static_cast<std::size_t>(s.spec.eye_threshold) && s.eye_next < s.eye_total) {
+    if (s.eye_gone[s.eye_next]) {
+      ++s.eye_next;
+      continue;
+    }
     Work<R> w;
     w.kind = 1;
+    w.owner = static_cast<std::uint16_t>(s.spec.id);
     const std::size_t i = s.eye_next / s.setup->samples;
     w.slot = s.setup->owned_slots[static_cast<std::size_t>(s.spec.id)][i];
     w.sample = static_cast<std::uint32_t>(s.eye_next % s.setup->samples);
     ++s.eye_next;
+    --s.eye_left;
+    s.work.push_back(w);
+  }
+}
+
+// Giver: picks up to min(amount, load / 2) items to give, grouped by the sub-region whose
+// database they need (items needing none first, then the largest groups), so few blocks
+// carry many rays.  Rays come from the back of the queue, eye rays from the end of the
+// not-yet-launched list.
+template <class R>
+void lbu_select(WorkerState<R>& s, std::uint32_t amount, std::vector<Work<R>>& out) {
+  const std::uint64_t cap = std::min<std::uint64_t>(amount, s.load() / 2);
+  if (cap == 0) return;
+  struct Group {
+    std::vector<std::size_t> queued, pending;  // work-queue positions, eye indices
+  };
+  std::map<std::int32_t, Group> groups;
+  for (std::size_t i = s.work.size(); i-- > 0;) {
+    const Work<R>& w = s.work[i];
+    if (w.kind == 2 || w.bsub >= 0) continue;
+    groups[s.item_sub(w)].queued.push_back(i);
+  }
+  const auto& owned = s.setup->owned_slots[static_cast<std::size_t>(s.spec.id)];
+  Work<R> e;
+  e.kind = 1;
+  e.owner = static_cast<std::uint16_t>(s.spec.id);
+  for (std::size_t i = s.eye_total; i-- > s.eye_next;) {
+    if (s.eye_gone[i]) continue;
+    e.slot = owned[i / s.setup->samples];
+    groups[s.item_sub(e)].pending.push_back(i);
+  }
+  std::vector<std::pair<std::size_t, std::int32_t>> order;  // (-size, sub), sub -1 first
+  for (const auto& g : groups)
+    order.push_back({g.first < 0 ? 0 : ~(g.second.queued.size() + g.second.pending.size()), g.first});
+  std::sort(order.begin(), order.end());
+  std::vector<char> take(s.work.size(), 0);
+  for (const auto& o : order) {
+    const Group& g = groups[o.second];
+    for (std::size_t i : g.queued) {
+      if (out.size() >= cap) break;
+      take[i] = 1;
+      out.push_back(s.work[i]);
+    }
+    for (std::size_t i : g.pending) {
+      if (out.size() >= cap) break;
+      s.eye_gone[i] = 1;
+      --s.eye_left;
+      e.slot = owned[i / s.setup->samples];
+      e.sample = static_cast<std::uint32_t>(i % s.setup->samples);
+      out.push_back(e);
+    }
+    if (out.size() >= cap) break;
+  }
+  std::deque<Work<R>> kept;
+  for (std::size_t i = 0; i < s.work.size(); ++i)
+    if (!take[i]) kept.push_back(s.work[i]);
+  s.work.swap(kept);
+}
+
+// The mux's side of an LBU request (it owns the queue).
+template <class R>
+void lbu_serve(WorkerState<R>& s, LbuRequest<R>& rq) {
+  if (rq.op == LbuRequest<R>::give) {
+    lbu_select(s, rq.amount, rq.items);
+    return;
+  }
+  for (Work<R>& w : rq.items) {
+    w.bsub = -1;
+    if (w.kind == 0) {
+      const std::int32_t sub = s.item_sub(w);
+      if (!s.setup->regions->owns(s.spec.id, sub)) {
+        if (s.borrowed.empty() || !s.borrowed[static_cast<std::size_t>(sub)])
+          throw runtime::RuntimeError(s.spec.name + ": LBU ray for sub-region " + std::to_string(sub) +
+                                      " it neither owns nor borrowed");
+        w.bsub = sub;
+        ++s.refs[static_cast<std::size_t>(sub)];
+      }
+    }
     s.work.push_back(w);
   }
 }
@@ -156,6 +276,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
     for (std::size_t i = 0; i < n; ++i) g.push_back(runtime::Guard::input(*s.from_in[i]));
     g.push_back(runtime::Guard::input(*s.results));
     g.push_back(runtime::Guard::input(*s.stop));
+    g.push_back(runtime::Guard::input(*s.lbu_req));
     g.push_back(runtime::Guard::input(*s.work_req, !s.work.empty() || s.stopping));
     for (std::size_t i = 0; i < n; ++i) {
       const bool ready = s.owed[0][i] > 0 || s.owed[1][i] > 0 || (!s.outq[i].empty() && s.credit[i] > 0);
@@ -189,7 +310,13 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       std::uint8_t b;
       ctx.in(*s.stop, b);
       s.stopping = true;
-    } else if (k == n + 2) {  // compute wants work
+    } else if (k == n + 2) {  // the lbu process: give, or queue taken / returned work
+      LbuRequest<R>* rq;
+      ctx.in(*s.lbu_req, rq);
+      lbu_serve(s, *rq);
+      const std::uint8_t ack = 1;
+      ctx.out(*s.lbu_ack, ack);
+    } else if (k == n + 3) {  // compute wants work
       std::uint8_t b;
       ctx.in(*s.work_req, b);
       if (s.stopping && s.work.empty()) {
@@ -202,7 +329,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       s.work.pop_front();
       ctx.out(*s.work_give, w);
     } else {  // an output process wants a frame
-      const std::size_t j = k - n - 3;
+      const std::size_t j = k - n - 4;
       std::uint8_t b;
       ctx.in(*s.out_req[j], b);
       Frame f;
@@ -221,9 +348,11 @@ template <class R, class Fx>
 void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
   ctx.set_precision(runtime::precision_of<R>());
   const SceneSetup<R>& set = *s.setup;
-  const render::Database<R>& db = *s.db;
-  accel::Mailbox mb(db.prim_count);
-  StepSink<R> sink{set.regions.get(), s.spec.id};
+  accel::Mailbox mb(s.db->prim_count);
+  StepSink<R> sink;
+  sink.map = set.regions.get();
+  sink.self = s.spec.id;
+  sink.borrowed = &s.borrowed;
   Results<R> res;
   const std::uint8_t want = 1;
   const int self = s.spec.id;
@@ -232,6 +361,8 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
     Work<R> w;
     ctx.in(*s.work_give, w);
     if (w.kind == 2) break;
+    // Re-read every step: the lbu process may have switched to the borrowing copy.
+    const render::Database<R>& db = *s.db;
     sink.reset();
     res.clear();
     const render::RayStats before = s.stats->rays;
@@ -239,7 +370,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
     bool processed = false;
     if (w.kind == 1) {
       parent.msg = render::eye_ray<R>(set.camera, set.layout, w.slot, w.sample, set.seed);
-      parent.owner = static_cast<std::uint16_t>(self);
+      parent.owner = w.owner;  // this worker, or the giver of an LBU eye ray
       parent.credit_exp = 0;
       render::launch<R, Fx>(db, set.kernel, parent.msg, sink, s.stats->rays);
       ++s.stats->eye_launched;
@@ -259,6 +390,14 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
         Work<R> lw;
         lw.kind = 0;
         lw.ray = b;
+        res.local.push_back(lw);
+      } else if (s.borrowed[static_cast<std::size_t>(sub)]) {
+        // Stays in a sub-region borrowed over the LBU: traced here too.
+        Work<R> lw;
+        lw.kind = 0;
+        lw.bsub = sub;
+        lw.ray = b;
+        ++s.refs[static_cast<std::size_t>(sub)];
         res.local.push_back(lw);
       } else {
         Frame f;
@@ -314,6 +453,11 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
         }
       }
     }
+    if (w.bsub >= 0) {
+      --s.refs[static_cast<std::size_t>(w.bsub)];
+      ++s.stats->lbu.borrowed_steps;
+      s.cache->touch(w.bsub, ++s.lbu_clock);
+    }
     // Price the step: the kernel's work plus packing what it produced.
     const render::RayStats d = stats_diff(after, before);
     const rt::OpCounts ops = kernel_ops(d, processed ? 1 : 0, w.kind == 1 ? 1 : 0);
@@ -328,7 +472,7 @@ void control_process(runtime::Context& ctx, WorkerState<R>& s) {
   const runtime::Ticks period = std::max<runtime::Ticks>(
       1, static_cast<runtime::Ticks>(s.spec.poll_seconds * runtime::ticks_per_second(ctx.priority())));
   for (;;) {
-    s.spec.control->publish_load(ctx, load::distributed(s.complete(), s.work.size()));
+    s.spec.control->publish_load(ctx, load::distributed(s.complete(), s.load(), s.lbu_done, s.lbu_empty_give));
     std::uint32_t word;
     while (s.spec.control->take_command(ctx, word)) {
       if (cmd::is_end(word)) {
@@ -337,8 +481,229 @@ void control_process(runtime::Context& ctx, WorkerState<R>& s) {
         s.stats->ended = true;
         return;
       }
+      const std::uint8_t op = cmd::op(word);
+      if ((op == cmd::send_work || op == cmd::receive_work) && s.spec.lbu_in) {
+        // The master commands one transfer at a time and waits for lbu_done: the lbu
+        // process is idle and takes this at once.
+        ctx.out(*s.lbu_cmd, word);
+      }
     }
     ctx.wait_until(ctx.timer() + period);
+  }
+}
+
+// ---- LBU transfers (lbu.h) -------------------------------------------------------------
+
+template <class R>
+void lbu_call(runtime::Context& ctx, WorkerState<R>& s, LbuRequest<R>& rq) {
+  LbuRequest<R>* p = &rq;
+  ctx.out(*s.lbu_req, p);
+  std::uint8_t ack;
+  ctx.in(*s.lbu_ack, ack);
+}
+
+template <class R>
+void lbu_send(runtime::Context& ctx, WorkerState<R>& s, lbu::Msg type, std::size_t count, const void* body,
+              std::size_t bytes) {
+  const lbu::Header h{type, static_cast<std::uint32_t>(count), static_cast<std::uint32_t>(bytes), 0};
+  ctx.out(*s.spec.lbu_out, h);
+  if (bytes) ctx.out(*s.spec.lbu_out, body, bytes);
+  s.stats->lbu.link_bytes_out += sizeof h + bytes;
+}
+
+template <class R>
+lbu::Header lbu_receive_header(runtime::Context& ctx, WorkerState<R>& s, lbu::Msg want, std::size_t entry) {
+  lbu::Header h;
+  ctx.in(*s.spec.lbu_in, h);
+  s.stats->lbu.link_bytes_in += sizeof h + h.bytes;
+  if (h.type != want || (entry && h.bytes != h.count * entry))
+    throw runtime::RuntimeError(s.spec.name + ": LBU protocol: got message " +
+                                std::to_string(static_cast<unsigned>(h.type)) + " with " + std::to_string(h.bytes) +
+                                " bytes, expected message " + std::to_string(static_cast<unsigned>(want)));
+  return h;
+}
+
+// Giver: the master has joined our LBU link to an underloaded worker's.
+template <class R>
+void lbu_give(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t amount) {
+  LbuWorkerStats& st = s.stats->lbu;
+  ++st.gives;
+  LbuRequest<R> rq;
+  rq.op = LbuRequest<R>::give;
+  rq.amount = amount;
+  lbu_call(ctx, s, rq);
+  // The offer: the sub-regions the work needs, each block serialised from our own
+  // restricted database (which holds those sub-regions exactly as the native grid does).
+  const render::Database<R>& own = s.setup->slices[static_cast<std::size_t>(s.spec.id)];
+  std::vector<std::int32_t> subs;
+  std::vector<std::int32_t> item_sub(rq.items.size());
+  for (std::size_t i = 0; i < rq.items.size(); ++i) {
+    item_sub[i] = s.item_sub(rq.items[i]);
+    if (item_sub[i] >= 0 && std::find(subs.begin(), subs.end(), item_sub[i]) == subs.end()) subs.push_back(item_sub[i]);
+  }
+  std::vector<std::vector<std::uint8_t>> blocks;
+  std::vector<lbu::OfferEntry> offer;
+  std::uint64_t packed = 0;
+  for (std::int32_t sub : subs) {
+    blocks.push_back(lbu::serialise_subregion(own, sub));
+    offer.push_back({sub, static_cast<std::uint32_t>(blocks.back().size())});
+    packed += blocks.back().size();
+  }
+  ctx.charge_cycles(packed + 40 * subs.size());  // a block move per byte, plus the cell walk
+  lbu_send(ctx, s, lbu::Msg::offer, offer.size(), offer.data(), offer.size() * sizeof(lbu::OfferEntry));
+  const lbu::Header nh = lbu_receive_header(ctx, s, lbu::Msg::need, 1);
+  if (nh.count != offer.size()) throw runtime::RuntimeError(s.spec.name + ": LBU need does not match the offer");
+  std::vector<std::uint8_t> need(nh.count);
+  if (nh.bytes) ctx.in(*s.spec.lbu_in, need.data(), nh.bytes);
+  // Work whose sub-region the taker refused stays here.
+  LbuRequest<R> back;
+  back.op = LbuRequest<R>::returned;
+  std::vector<RayBody<R>> rays;
+  std::vector<lbu::EyeItem> eyes;
+  for (std::size_t i = 0; i < rq.items.size(); ++i) {
+    const Work<R>& w = rq.items[i];
+    if (item_sub[i] >= 0) {
+      const std::size_t k = static_cast<std::size_t>(std::find(subs.begin(), subs.end(), item_sub[i]) - subs.begin());
+      if (need[k] == lbu::need_refused) {
+        back.items.push_back(w);
+        continue;
+      }
+    }
+    if (w.kind == 0) rays.push_back(w.ray);
+    else eyes.push_back({w.slot, w.sample, w.owner, 0});
+  }
+  if (!back.items.empty()) {
+    st.returned += back.items.size();
+    lbu_call(ctx, s, back);
+  }
+  for (std::size_t k = 0; k < subs.size(); ++k) {
+    if (need[k] == lbu::need_refused) ++st.blocks_refused;
+    if (need[k] != lbu::need_send) continue;
+    lbu_send(ctx, s, lbu::Msg::block, 1, blocks[k].data(), blocks[k].size());
+    ++st.blocks_sent;
+    st.db_bytes_sent += blocks[k].size();
+  }
+  lbu_send(ctx, s, lbu::Msg::rays, rays.size(), rays.data(), rays.size() * sizeof(RayBody<R>));
+  lbu_send(ctx, s, lbu::Msg::eyes, eyes.size(), eyes.data(), eyes.size() * sizeof(lbu::EyeItem));
+  st.rays_given += rays.size();
+  st.eyes_given += eyes.size();
+  s.lbu_empty_give = rays.empty() && eyes.empty();
+}
+
+// Taker: receive the offer, say which blocks we need (evicting borrowed sub-regions no
+// queued work uses while memory is short, refusing what still does not fit), install
+// them, and queue the work.
+template <class R>
+void lbu_take(runtime::Context& ctx, WorkerState<R>& s, int giver) {
+  (void)giver;
+  LbuWorkerStats& st = s.stats->lbu;
+  ++st.takes;
+  const lbu::Header oh = lbu_receive_header(ctx, s, lbu::Msg::offer, sizeof(lbu::OfferEntry));
+  std::vector<lbu::OfferEntry> offer(oh.count);
+  if (oh.bytes) ctx.in(*s.spec.lbu_in, offer.data(), oh.bytes);
+  const SceneSetup<R>& set = *s.setup;
+  const std::int32_t nsub = set.full->grid.cells.subregion_count();
+  if (!s.cache) {
+    const render::Database<R>& own = set.slices[static_cast<std::size_t>(s.spec.id)];
+    std::vector<char> mine(own.prim_count, 0);
+    for (std::uint32_t p : set.regions->primitives_of(s.spec.id)) mine[p] = 1;
+    for (std::uint32_t g : own.globals) mine[g] = 1;
+    s.cache = std::make_unique<lbu::BorrowCache<R>>(own, std::move(mine), nsub);
+    s.db = &s.cache->db;  // the same bytes as the restricted database until something is installed
+  }
+  lbu::BorrowCache<R>& cache = *s.cache;
+  std::vector<std::int32_t> keep;
+  for (const auto& e : offer) keep.push_back(e.sub);
+  std::vector<std::uint8_t> need(offer.size(), lbu::need_held);
+  std::uint64_t reserved = 0;
+  for (std::size_t k = 0; k < offer.size(); ++k) {
+    const std::int32_t sub = offer[k].sub;
+    if (sub < 0 || sub >= nsub) throw runtime::RuntimeError(s.spec.name + ": LBU offer of a bad sub-region");
+    if (set.regions->owns(s.spec.id, sub) || cache.held(sub)) {
+      cache.touch(sub, ++s.lbu_clock);
+      ++st.blocks_held;
+      continue;
+    }
+    auto room = [&] {
+      const runtime::MemoryUsage m = ctx.processor().memory(runtime::Memory::external);
+      std::uint64_t r = m.capacity - std::min(m.capacity, m.used + reserved);
+      if (s.spec.lbu_cache_bytes) {
+        const std::uint64_t held = cache.bytes() + reserved;
+        r = std::min(r, s.spec.lbu_cache_bytes - std::min(s.spec.lbu_cache_bytes, held));
+      }
+      return r;
+    };
+    while (room() < offer[k].bytes) {
+      const std::int32_t v = cache.victim(s.refs, keep);
+      if (v < 0) break;
+      s.borrowed[static_cast<std::size_t>(v)] = 0;  // no ray may enter it from now on
+      ctx.deallocate(cache.evict(v));
+      ++st.evictions;
+    }
+    if (room() >= offer[k].bytes) {
+      need[k] = lbu::need_send;
+      reserved += offer[k].bytes;
+    } else {
+      need[k] = lbu::need_refused;
+    }
+  }
+  lbu_send(ctx, s, lbu::Msg::need, need.size(), need.data(), need.size());
+  std::vector<std::int32_t> installed;
+  std::uint64_t got = 0;
+  for (std::size_t k = 0; k < offer.size(); ++k) {
+    if (need[k] != lbu::need_send) continue;
+    const lbu::Header bh = lbu_receive_header(ctx, s, lbu::Msg::block, 0);
+    if (bh.bytes != offer[k].bytes) throw runtime::RuntimeError(s.spec.name + ": LBU block size differs from the offer");
+    void* mem = ctx.allocate(bh.bytes, runtime::Memory::external);  // the bytes live in our memory
+    ctx.in(*s.spec.lbu_in, mem, bh.bytes);
+    cache.install(mem, bh.bytes, ++s.lbu_clock, s.spec.name);
+    installed.push_back(offer[k].sub);
+    got += bh.bytes;
+    ++st.blocks_received;
+  }
+  const std::size_t cells = cache.commit();
+  ctx.charge_cycles(got + 8 * cells / std::max<std::size_t>(1, static_cast<std::size_t>(nsub)) * installed.size());
+  // Only now (cell index rebuilt) may rays enter the new sub-regions.
+  for (std::int32_t sub : installed) s.borrowed[static_cast<std::size_t>(sub)] = 1;
+  st.db_bytes_received += got;
+  st.cache_bytes_peak = std::max<std::uint64_t>(st.cache_bytes_peak, cache.bytes());
+  const lbu::Header rh = lbu_receive_header(ctx, s, lbu::Msg::rays, sizeof(RayBody<R>));
+  std::vector<RayBody<R>> rays(rh.count);
+  if (rh.bytes) ctx.in(*s.spec.lbu_in, rays.data(), rh.bytes);
+  const lbu::Header eh = lbu_receive_header(ctx, s, lbu::Msg::eyes, sizeof(lbu::EyeItem));
+  std::vector<lbu::EyeItem> eyes(eh.count);
+  if (eh.bytes) ctx.in(*s.spec.lbu_in, eyes.data(), eh.bytes);
+  LbuRequest<R> rq;
+  rq.op = LbuRequest<R>::taken;
+  for (const auto& r : rays) {
+    Work<R> w;
+    w.kind = 0;
+    w.taken = 1;
+    w.ray = r;
+    rq.items.push_back(w);
+  }
+  for (const auto& e : eyes) {
+    Work<R> w;
+    w.kind = 1;
+    w.taken = 1;
+    w.slot = e.slot;
+    w.sample = e.sample;
+    w.owner = e.owner;
+    rq.items.push_back(w);
+  }
+  st.rays_taken += rays.size();
+  st.eyes_taken += eyes.size();
+  if (!rq.items.empty()) lbu_call(ctx, s, rq);
+}
+
+template <class R>
+void lbu_process(runtime::Context& ctx, WorkerState<R>& s) {
+  for (;;) {
+    std::uint32_t word;
+    ctx.in(*s.lbu_cmd, word);
+    if (cmd::op(word) == cmd::send_work) lbu_give(ctx, s, cmd::arg(word));
+    else lbu_take(ctx, s, cmd::arg(word));
+    ++s.lbu_done;  // published with the next LOAD: the master sees this transfer over
   }
 }
 
@@ -373,6 +738,11 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->target = slot_credit(setup.samples);
   s->unfinished = owned.size();
   s->eye_total = owned.size() * setup.samples;
+  s->eye_gone.assign(s->eye_total, 0);
+  s->eye_left = s->eye_total;
+  const std::int32_t nsub = setup.full->grid.cells.subregion_count();
+  s->borrowed.assign(static_cast<std::size_t>(nsub), 0);
+  s->refs.assign(static_cast<std::size_t>(nsub), 0);
   stats->owned_slots = owned.size();
   // routers == 0: run a switch on this worker; the mux talks to it over soft channels.
   if (spec.routers == 0) {
@@ -403,6 +773,9 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->work_give = &proc.make_channel(spec.name + ".work_give");
   s->results = &proc.make_channel(spec.name + ".results");
   s->stop = &proc.make_channel(spec.name + ".stop");
+  s->lbu_cmd = &proc.make_channel(spec.name + ".lbu_cmd");
+  s->lbu_req = &proc.make_channel(spec.name + ".lbu_req");
+  s->lbu_ack = &proc.make_channel(spec.name + ".lbu_ack");
   for (std::size_t i = 0; i < n; ++i) {
     const SwitchPort p = s->spec.net[i];
     runtime::Channel *from = s->from_in[i], *req = s->out_req[i], *give = s->out_give[i];
@@ -421,6 +794,8 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   if (spec.control)
     proc.spawn(runtime::Priority::high, spec.name + ".control",
                [s](runtime::Context& ctx) { control_process(ctx, *s); });
+  if (spec.lbu_in && spec.lbu_out)
+    proc.spawn(runtime::Priority::high, spec.name + ".lbu", [s](runtime::Context& ctx) { lbu_process(ctx, *s); });
   if (spec.display_in && spec.display_out)
     proc.spawn(runtime::Priority::high, spec.name + ".display", [s](runtime::Context& ctx) {
       display_server(ctx, *s->spec.display_in, *s->spec.display_out,

@@ -7,4 +7,9 @@ if(TARGET transray_hw_platform)
           boundary_3x3 boundary_double_4x4 eye_inside_scene_box adaptive_regions
           one_router_per_node no_router_worker_routes character_fidelity bit_fidelity ds_links
           display_spd_corners display_three_samples)
+  # The LBU's load balancing on a scene with one overloaded worker.
+  transray_sc_bench(NAME platform_lbu SOURCES lbu_bench.cpp LIBS transray_hw_platform
+    CASES lbu_cluster_2x2 lbu_cluster_4x4 lbu_cluster_adaptive_double_4x4 lbu_off_2x2 lbu_never_triggers_2x2
+          lbu_disparity_unreachable_2x2 lbu_small_cache_2x2)
+  target_include_directories(platform_lbu PRIVATE ${PROJECT_SOURCE_DIR}/tb)
 endif()

@@ -177,7 +177,8 @@ BOOST_AUTO_TEST_CASE(link_budget_two_routers_fit_any_torus) {
   for (auto g : {"1x1", "1x2", "2x2", "3x3", "8x8", "16x16"}) {
     BOOST_TEST_CONTEXT(g) {
       Config c = load_machine(configs() + "supernode64.json",
-                              {{"--grid", g}, {"--set", "crossbar.ports=256"}, {"--set", "display.enabled=false"}});
+                              {{"--grid", g}, {"--set", "crossbar.ports=256"}, {"--set", "display.enabled=false"},
+                               {"--set", "lbu.enabled=false"}});
       for (auto& t : node_wiring(c)) BOOST_TEST(t.links.size() <= 4u);
     }
   }
@@ -217,6 +218,17 @@ BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {
     load_machine(configs() + "supernode64.json", {{"--grid", "9x9"}, {"--set", "crossbar.ports=81"}});
   });
   BOOST_TEST(contains(m, "display.switch_ports"), m);
+  // The LBU crossbar has one C004 port per worker: 256 workers need the LBU off.
+  m = refusal([] {
+    load_machine(configs() + "supernode64.json",
+                 {{"--grid", "16x16"}, {"--set", "crossbar.ports=256"}, {"--set", "display.enabled=false"}});
+  });
+  BOOST_TEST(contains(m, "lbu.enabled"), m);
+  BOOST_TEST(refusal([] {
+               load_machine(configs() + "supernode64.json", {{"--grid", "16x16"}, {"--set", "crossbar.ports=256"},
+                                                              {"--set", "display.enabled=false"},
+                                                              {"--set", "lbu.enabled=false"}});
+             }) == "");
 }
 
 BOOST_AUTO_TEST_CASE(refuses_database_larger_than_memory) {

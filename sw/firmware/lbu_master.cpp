@@ -1,0 +1,77 @@
+#include "firmware/lbu_master.h"
+
+#include <algorithm>
+
+namespace transray::fw {
+
+bool lbu_unbalanced(const MasterSpec& spec, std::uint32_t load_o, std::uint32_t load_u) {
+  return load_o > spec.lbu_min_load &&
+         static_cast<double>(load_o) >= spec.lbu_disparity * static_cast<double>(std::max<std::uint32_t>(1, load_u));
+}
+
+void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
+               LbuMasterState& st, MasterStats* stats) {
+  ControlBus& bus = *spec.bus;
+  const int n = static_cast<int>(loads.size());
+  auto L = [&](int w) { return load::queued(loads[static_cast<std::size_t>(w)]); };
+  auto idle = [&](int w) {
+    return load::lbu_done(loads[static_cast<std::size_t>(w)]) == (st.commanded[static_cast<std::size_t>(w)] & 7u);
+  };
+  auto program = [&](std::uint8_t op, int a, int b) {
+    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(a)]),
+                                   static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(b)])};
+    ctx.out(*spec.lbu_config, bytes, 3);
+    ++stats->lbu_switch_commands;
+    stats->lbu_switch_bytes += 3;
+  };
+  auto command = [&](int o, int u) {
+    const std::uint32_t diff = L(o) > L(u) ? L(o) - L(u) : 0;
+    const std::uint32_t k = std::max<std::uint32_t>(1, std::min(spec.lbu_max_transfer_rays, diff / 2));
+    const std::uint8_t link = static_cast<std::uint8_t>(spec.lbu_link);
+    bus.write_command(ctx, u, cmd::take(link, o));
+    bus.write_command(ctx, o, cmd::give(link, k));
+    ++st.commanded[static_cast<std::size_t>(o)];
+    ++st.commanded[static_cast<std::size_t>(u)];
+    ++stats->lbu_transfers;
+  };
+  for (auto& r : st.rest)
+    if (r > 0) --r;
+  // 1. pairs whose transfers are over: again, or apart
+  for (int o = 0; o < n; ++o) {
+    const int u = st.partner[static_cast<std::size_t>(o)];
+    if (u < 0 || !st.giver[static_cast<std::size_t>(o)] || !idle(o) || !idle(u)) continue;
+    const bool futile = load::empty_give(loads[static_cast<std::size_t>(o)]);
+    if (futile) st.rest[static_cast<std::size_t>(o)] = 4;
+    if (!futile && lbu_unbalanced(spec, L(o), L(u))) {
+      command(o, u);
+    } else {
+      program(6, o, u);  // C004 disconnect pair: the connection is removed
+      st.partner[static_cast<std::size_t>(o)] = st.partner[static_cast<std::size_t>(u)] = -1;
+      st.giver[static_cast<std::size_t>(o)] = 0;
+      ++stats->lbu_disconnects;
+    }
+  }
+  // 2. new pairs among the free workers
+  std::vector<int> free;
+  for (int w = 0; w < n; ++w)
+    if (st.partner[static_cast<std::size_t>(w)] < 0) free.push_back(w);
+  std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L(a) > L(b); });
+  for (std::size_t i = 0, j = free.size(); i + 1 < j; ++i) {
+    const int o = free[i];
+    if (st.rest[static_cast<std::size_t>(o)] > 0) continue;  // resting: not a giver now
+    --j;
+    const int u = free[j];
+    if (!lbu_unbalanced(spec, L(o), L(u))) break;
+    program(1, o, u);  // C004 link pair: o's LBU link <-> u's
+    st.partner[static_cast<std::size_t>(o)] = u;
+    st.partner[static_cast<std::size_t>(u)] = o;
+    st.giver[static_cast<std::size_t>(o)] = 1;
+    ++stats->lbu_pairings;
+    command(o, u);
+  }
+  std::uint64_t pairs = 0;
+  for (int w = 0; w < n; ++w) pairs += st.giver[static_cast<std::size_t>(w)] != 0;
+  stats->lbu_max_pairs = std::max(stats->lbu_max_pairs, pairs);
+}
+
+}  // namespace transray::fw
