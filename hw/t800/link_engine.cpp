@@ -72,7 +72,10 @@ void LinkEngine::in_thread() {
 }
 
 void LinkEngine::watch_thread() {
-  if (!end_) return;  // never bound: nothing arrives
+  // Never bound: nothing arrives.  Park rather than return: the kernel's removal of a
+  // terminated thread scans the process list (quadratic over thousands of engines).
+  if (!end_)
+    for (;;) sc_core::wait(never_);
   for (;;) {
     wait(end_->data_arrived_event());
     if (in_job_.pending) continue;  // a receive is posted and will take it

@@ -67,6 +67,7 @@ class LinkEngine : public sc_core::sc_module {
   link::link_end_if* end_ = nullptr;
   Job out_job_, in_job_;
   sc_core::sc_event out_ev_, in_ev_;
+  sc_core::sc_event never_;  // never notified (parks the watcher of an unbound link)
   bool armed_ = false;
   bool pending_ = false;  // a byte is held at the link with no in() posted
   Counters counters_;
