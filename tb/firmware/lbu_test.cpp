@@ -1,0 +1,146 @@
+#define BOOST_TEST_MODULE firmware_lbu
+#include <boost/test/unit_test.hpp>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "common/source_dir.h"
+#include "firmware/control.h"
+#include "firmware/lbu.h"
+#include "firmware/lbu_master.h"
+#include "firmware/setup.h"
+#include "render/native_renderer.h"
+#include "scene/nff_reader.h"
+
+// The LBU's pieces without a machine: a sub-region's database as bytes, installed on a
+// worker that does not own it, gives exactly the native grid's cells and primitives for
+// that sub-region; eviction takes them away again; LOAD and command words round-trip;
+// the master's pairing rule.
+
+using namespace transray;
+
+namespace {
+
+template <class T>
+bool same_bytes(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+struct Fixture {
+  scene::Scene scene;
+  render::RenderSettings settings;
+  fw::SceneSetup<float> setup;
+  Fixture() {
+    scene = scene::read_nff_file(tb::spd_dir() + "/balls-s1.nff");
+    settings.width = settings.height = 8;
+    settings.resolution_given = true;
+    render::resolve(settings, scene);
+    setup = fw::make_setup<float>(scene, settings, fw::Strategy::distributed, 2, 2);
+  }
+};
+
+bool holds_like_full(const render::Database<float>& db, const render::Database<float>& full, std::int32_t sub) {
+  const accel::CellTable& c = db.grid.cells;
+  const accel::CellTable& f = full.grid.cells;
+  for (std::int32_t lin : fw::lbu::cells_of(f, sub)) {
+    if (c.cell_end(lin) - c.cell_begin(lin) != f.cell_end(lin) - f.cell_begin(lin)) return false;
+    if (!std::equal(f.cell_begin(lin), f.cell_end(lin), c.cell_begin(lin))) return false;
+    for (const std::uint32_t* it = f.cell_begin(lin); it != f.cell_end(lin); ++it) {
+      const std::uint32_t p = *it;
+      if (p < full.sphere_end && !same_bytes(db.spheres[p], full.spheres[p])) return false;
+      if (db.material[p] != full.material[p]) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+BOOST_FIXTURE_TEST_CASE(borrowed_subregion_is_the_native_one, Fixture) {
+  const render::Database<float>& full = *setup.full;
+  const accel::RegionMap& map = *setup.regions;
+  // A non-empty sub-region of worker 0 that worker 1 does not hold.
+  std::int32_t sub = -1;
+  for (std::int32_t s : map.subregions_of(0))
+    if (!map.owns(1, s) && !full.grid.cells.primitives_of_subregion(s).empty()) {
+      sub = s;
+      break;
+    }
+  BOOST_REQUIRE(sub >= 0);
+  const std::vector<std::uint8_t> bytes = fw::lbu::serialise_subregion(setup.slices[0], sub);
+  BOOST_TEST(bytes.size() > sizeof(fw::lbu::BlockHead));
+  const render::Database<float>& own = setup.slices[1];
+  BOOST_TEST(!holds_like_full(own, full, sub));  // worker 1 has neither cells nor primitives
+  std::vector<char> mine(own.prim_count, 0);
+  for (std::uint32_t p : map.primitives_of(1)) mine[p] = 1;
+  for (std::uint32_t g : own.globals) mine[g] = 1;
+  fw::lbu::BorrowCache<float> cache(own, mine, full.grid.cells.subregion_count());
+  void* mem = std::malloc(bytes.size());
+  std::memcpy(mem, bytes.data(), bytes.size());
+  cache.install(mem, bytes.size(), 1, "w1");
+  cache.commit();
+  BOOST_TEST(cache.held(sub));
+  BOOST_TEST(cache.bytes() == bytes.size());
+  BOOST_TEST(holds_like_full(cache.db, full, sub));
+  // Worker 1's own cells are untouched.
+  for (std::int32_t s : map.subregions_of(1))
+    for (std::int32_t lin : fw::lbu::cells_of(full.grid.cells, s))
+      BOOST_TEST((std::equal(own.grid.cells.cell_begin(lin), own.grid.cells.cell_end(lin),
+                             cache.db.grid.cells.cell_begin(lin))));
+  // A held block cannot be installed twice; a truncated one is refused.
+  void* again = std::malloc(bytes.size());
+  std::memcpy(again, bytes.data(), bytes.size());
+  BOOST_CHECK_THROW(cache.install(again, bytes.size(), 2, "w1"), runtime::RuntimeError);
+  std::free(again);
+  // Evicting: no queued work in it, so it is the victim; cells and primitives go away.
+  std::vector<int> refs(static_cast<std::size_t>(full.grid.cells.subregion_count()), 0);
+  refs[static_cast<std::size_t>(sub)] = 1;
+  BOOST_TEST(cache.victim(refs, {}) == -1);  // work still queued in it
+  refs[static_cast<std::size_t>(sub)] = 0;
+  BOOST_TEST(cache.victim(refs, {sub}) == -1);  // being offered again
+  BOOST_TEST(cache.victim(refs, {}) == sub);
+  std::free(cache.evict(sub));
+  cache.commit();
+  BOOST_TEST(!cache.held(sub));
+  BOOST_TEST(cache.bytes() == 0u);
+  BOOST_TEST(!holds_like_full(cache.db, full, sub));
+  for (std::uint32_t p : full.grid.cells.primitives_of_subregion(sub))
+    if (!mine[p] && p < full.sphere_end) BOOST_TEST(std::isnan(cache.db.spheres[p].radius));  // poisoned again
+  // Truncated bytes are refused.
+  void* cut = std::malloc(bytes.size() - 3);
+  std::memcpy(cut, bytes.data(), bytes.size() - 3);
+  BOOST_CHECK_THROW(cache.install(cut, bytes.size() - 3, 3, "w1"), runtime::RuntimeError);
+  std::free(cut);
+}
+
+BOOST_AUTO_TEST_CASE(load_and_command_words) {
+  const std::uint32_t w = fw::load::distributed(true, 123456, 13, true);
+  BOOST_TEST(fw::load::complete(w));
+  BOOST_TEST(fw::load::queued(w) == 123456u);
+  BOOST_TEST(fw::load::lbu_done(w) == 5u);  // mod 8
+  BOOST_TEST(fw::load::empty_give(w));
+  const std::uint32_t v = fw::load::distributed(false, std::uint64_t{1} << 40, 0, false);
+  BOOST_TEST(!fw::load::complete(v));
+  BOOST_TEST(fw::load::queued(v) == fw::load::max_load);  // saturates, never spills into the flags
+  BOOST_TEST(fw::load::lbu_done(v) == 0u);
+  BOOST_TEST(!fw::load::empty_give(v));
+  const std::uint32_t g = fw::cmd::give(2, 64), t = fw::cmd::take(2, 37);
+  BOOST_TEST(fw::cmd::op(g) == fw::cmd::send_work);
+  BOOST_TEST(fw::cmd::link(g) == 2u);
+  BOOST_TEST(fw::cmd::arg(g) == 64u);
+  BOOST_TEST(fw::cmd::op(t) == fw::cmd::receive_work);
+  BOOST_TEST(fw::cmd::arg(t) == 37u);
+  BOOST_TEST(!fw::cmd::is_end(g));
+}
+
+BOOST_AUTO_TEST_CASE(pairing_rule) {
+  fw::MasterSpec m;
+  m.lbu_disparity = 4;
+  m.lbu_min_load = 8;
+  BOOST_TEST(fw::lbu_unbalanced(m, 9, 0));
+  BOOST_TEST(!fw::lbu_unbalanced(m, 8, 0));   // not above min_load
+  BOOST_TEST(fw::lbu_unbalanced(m, 40, 10));
+  BOOST_TEST(!fw::lbu_unbalanced(m, 39, 10));  // ratio below 4
+  m.lbu_disparity = 1e9;
+  BOOST_TEST(!fw::lbu_unbalanced(m, 1000000, 0));  // a threshold that never triggers
+}
