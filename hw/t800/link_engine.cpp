@@ -17,7 +17,17 @@ void LinkEngine::bind(link::link_end_if& end) { end_ = &end; }
 
 // Tracked from data_arrived_event rather than asking available() on every ALT: the
 // link model may have to forecast to answer it.
-bool LinkEngine::input_pending() const { return end_ && !in_job_.pending && pending_; }
+// Lazily: bytes are only ever taken by an in(), which clears both flags, and a byte that
+// arrives after the receive completed sets pending_ through the watcher; so asking at
+// the first ALT gives what asking at the completion would have.
+bool LinkEngine::input_pending() {
+  if (!end_ || in_job_.pending) return false;
+  if (recheck_) {
+    recheck_ = false;
+    if (!pending_) pending_ = end_->available() > 0;
+  }
+  return pending_;
+}
 
 void LinkEngine::arm(bool on) { armed_ = on; }
 
@@ -39,7 +49,7 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   j.n = trans.get_data_length();
   j.process = tag ? tag->process : nullptr;
   j.pending = true;
-  if (!out) pending_ = false;  // the receive takes what has arrived
+  if (!out) pending_ = recheck_ = false;  // the receive takes what has arrived
   (out ? out_ev_ : in_ev_).notify(delay);
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
 }
@@ -66,7 +76,8 @@ void LinkEngine::in_thread() {
     ++counters_.messages_in;
     counters_.bytes_in += in_job_.n;
     in_job_.pending = false;
-    pending_ = end_->available() > 0;  // bytes of the next message already buffered
+    pending_ = false;
+    recheck_ = true;  // bytes of the next message may already be buffered
     client_.link_done(index_, false, in_job_.process, in_job_.n);
   }
 }

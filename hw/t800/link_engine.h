@@ -40,7 +40,7 @@ class LinkEngine : public sc_core::sc_module {
   bool bound() const { return end_ != nullptr; }
 
   // For ALT: a byte has arrived and no input is in progress.
-  bool input_pending() const;
+  bool input_pending();
   // Arm/disarm the data-arrived call-back (one ALT at a time).
   void arm(bool on);
 
@@ -70,6 +70,10 @@ class LinkEngine : public sc_core::sc_module {
   sc_core::sc_event never_;  // never notified (parks the watcher of an unbound link)
   bool armed_ = false;
   bool pending_ = false;  // a byte is held at the link with no in() posted
+  // A receive completed and bytes of the next message may already have been buffered
+  // during it (the watcher ignores arrivals while a receive is posted): ask the link
+  // (link_end_if::available(), which may have to forecast) only if an ALT looks.
+  bool recheck_ = false;
   Counters counters_;
 };
 

@@ -299,6 +299,46 @@ BOOST_AUTO_TEST_CASE(coroutine_waits_and_link_blocks) {
   BOOST_TEST(ws[3]->unfinished().empty());
 }
 
+// A DS-link buffers up to 56 characters, so a whole second message can be waiting at
+// the link when the first in() completes; an ALT right after must see it at once (the
+// engine asks the link then), with no further arrival to wake it.
+BOOST_AUTO_TEST_CASE(alt_after_buffered_receive) {
+  constexpr std::size_t n = 16;
+  link::link_params lp = os20();
+  lp.proto = link::protocol::ds;
+  lp.rate_bps = 100'000'000;
+  auto lk = link::make_link("lk", lp);
+  T800 w0("w0", with_quantum(10 * us)), w1("w1", with_quantum(10 * us));
+  w0.bind_link(0, lk->end(0));
+  w1.bind_link(0, lk->end(1));
+  const std::vector<std::uint8_t> a = pattern(n);
+  std::vector<std::uint8_t> b = pattern(n);
+  std::reverse(b.begin(), b.end());
+  std::vector<std::uint8_t> got_a(n), got_b(n);
+  std::size_t chosen = 99;
+  std::uint64_t alt_at = 0, posted_at = 0;
+  w0.processor().spawn(Priority::high, "tx", [&](Context& c) {
+    c.out(c.link_out(0), a.data(), n);
+    c.out(c.link_out(0), b.data(), n);
+  });
+  w1.processor().spawn(Priority::high, "rx", [&](Context& c) {
+    c.wait_until(100);  // us: both messages have arrived and wait in the link's buffer
+    posted_at = c.now_ps();
+    c.in(c.link_in(0), got_a.data(), n);
+    const Guard g[] = {Guard::input(c.link_in(0)), Guard::timeout(c.timer() + 1000)};
+    chosen = c.alt(g, 2);
+    alt_at = c.now_ps();
+    c.in(c.link_in(0), got_b.data(), n);
+  });
+  sc_core::sc_start();
+  w0.rethrow_failure();
+  w1.rethrow_failure();
+  BOOST_TEST(got_a == a);
+  BOOST_TEST(got_b == b);
+  BOOST_TEST(chosen == 0u);
+  BOOST_TEST(alt_at < posted_at + 10 * us);  // at once, not after the 1000 us timeout
+}
+
 // ALT over a link input and a timeout: times out first, then selects the link when the
 // first byte arrives, and the following in() completes the message.
 BOOST_AUTO_TEST_CASE(alt_on_link) {
