@@ -159,8 +159,13 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
   wake(t);
 }
 
-void ds_engine::prepare_input(std::uint64_t t) {
-  run_engine(*this, t + 1, true, [](std::uint64_t, const step_output&) {});
+void ds_engine::prepare_input(std::uint64_t t) { advance_before(t + 1); }
+
+void ds_engine::forecast(forecast_sink& out) {
+  run_engine(*this, never, true, tmp_, [&](std::uint64_t t, const step_output& o) {
+    for (const auto& c : o.done) out.done.push_back(c);
+    for (unsigned e : o.buffered) out.buffered(e, t);
+  });
 }
 
 void ds_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
@@ -217,8 +222,10 @@ void ds_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& pe
   for (auto& s : d_) {
     for (std::uint64_t* f : {&s.started, &s.arrived, &s.consumed, &s.bytes_consumed,
                              &s.st.bytes, &s.st.busy_ps, &s.st.data_chars, &s.st.fcts,
-                             &s.st.eops, &s.st.credit_stalls, &s.st.last_delivery_ps})
+                             &s.st.eops, &s.st.credit_stalls})
       *f += m * per[i++];
+    // a time, not a count: it moves with the period if a byte arrived in it
+    if (per[i++] != 0) s.st.last_delivery_ps += by;
     for (auto& r : s.sends) shift_time(r.t_issue, by);
     for (auto& r : s.recvs) shift_time(r.t_issue, by);
     for (auto& c : s.send_done_q) shift_time(c.t, by);
@@ -233,7 +240,7 @@ void ds_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& pe
 }
 
 void ds_engine::advance_before(std::uint64_t t) {
-  run_engine(*this, t, true, [](std::uint64_t, const step_output&) {});
+  run_engine(*this, t, true, tmp_, [](std::uint64_t, const step_output&) {});
 }
 
 std::size_t ds_engine::available(unsigned end) const {

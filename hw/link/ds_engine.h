@@ -27,6 +27,8 @@ class ds_engine {
   std::uint64_t next_time() const;
   void process(std::uint64_t t, step_output& out);
   void advance_before(std::uint64_t t);
+  // Run to the end with no further input (call it on a copy); see os_engine::forecast.
+  void forecast(forecast_sink& out);
   // Bring the engine to the point where a call made at time t is applied.
   void prepare_input(std::uint64_t t);
 
@@ -48,17 +50,17 @@ class ds_engine {
   };
   struct dir_state {
     // sender, end d
-    std::deque<request> sends;           // end_pos in characters
-    std::deque<std::uint64_t> eop_tx;    // character indices of EOPs not yet started
-    std::deque<completion> send_done_q;  // send() calls ending with a started character
+    ring<request> sends;           // end_pos in characters
+    ring<std::uint64_t> eop_tx;    // character indices of EOPs not yet started
+    ring<completion> send_done_q;  // send() calls ending with a started character
     std::uint64_t submitted = 0, started = 0, credit = 0;
     bool stalled = false;
-    std::deque<std::uint64_t> fct_arrive_q;  // FCTs for this direction, at the sender
+    ring<std::uint64_t> fct_arrive_q;  // FCTs for this direction, at the sender
     // characters in flight on wire d
-    std::deque<arrival> arrive_q;
+    ring<arrival> arrive_q;
     // receiver, end 1-d
-    std::deque<request> recvs;  // end_pos in bytes
-    std::deque<std::uint64_t> eop_rx;
+    ring<request> recvs;  // end_pos in bytes
+    ring<std::uint64_t> eop_rx;
     std::uint64_t requested = 0, arrived = 0, consumed = 0, bytes_consumed = 0;
     std::uint64_t promised = 0, fct_queued = 0;
     direction_stats st;
@@ -75,6 +77,7 @@ class ds_engine {
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t decision_[2] = {never, never};
   std::uint64_t idle_since_[2] = {0, 0};
+  step_output tmp_;  // reused step buffer
 };
 
 }  // namespace transray::hw::link

@@ -3,7 +3,6 @@
 // models of a link's exact timing, integer ps, no SystemC.  The message and character
 // fidelities drive an engine; the bit fidelity re-implements the same rules on wires.
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <vector>
 
@@ -12,6 +11,45 @@
 namespace transray::hw::link {
 
 constexpr std::uint64_t never = std::numeric_limits<std::uint64_t>::max();
+
+// FIFO on a vector: pop_front moves a head index, the storage is reused once empty, and
+// copy-assignment reuses capacity (engines are copied for forecasts on the hot path, so
+// std::deque's per-copy block allocations showed up in profiles).
+template <class T>
+class ring {
+ public:
+  bool empty() const { return head_ == v_.size(); }
+  std::size_t size() const { return v_.size() - head_; }
+  T& front() { return v_[head_]; }
+  const T& front() const { return v_[head_]; }
+  T& back() { return v_.back(); }
+  const T& back() const { return v_.back(); }
+  void push_back(const T& x) {
+    if (head_ > 0 && head_ == v_.size()) clear();
+    if (head_ >= 64 && 2 * head_ >= v_.size()) {
+      v_.erase(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(head_));
+      head_ = 0;
+    }
+    v_.push_back(x);
+  }
+  void pop_front() {
+    if (++head_ == v_.size()) clear();
+  }
+  void clear() {
+    v_.clear();
+    head_ = 0;
+  }
+  typename std::vector<T>::iterator begin() { return v_.begin() + static_cast<std::ptrdiff_t>(head_); }
+  typename std::vector<T>::iterator end() { return v_.end(); }
+  typename std::vector<T>::const_iterator begin() const {
+    return v_.begin() + static_cast<std::ptrdiff_t>(head_);
+  }
+  typename std::vector<T>::const_iterator end() const { return v_.end(); }
+
+ private:
+  std::vector<T> v_;
+  std::size_t head_ = 0;
+};
 
 // A send() or receive() call: it ends when the stream position reaches end_pos.
 struct request {
@@ -26,10 +64,30 @@ struct completion {
 };
 
 // What one engine step produced (all at the step's time unless stated).
+// Callers keep one and clear() it between steps, so its buffers are reused.
 struct step_output {
   std::vector<completion> done;        // send()/receive() calls that finished
   std::vector<unsigned> buffered;      // ends at which a byte arrived with no receive() waiting
   std::vector<unsigned> wire_started;  // wires on which a (non-NULL) character started
+  void clear() {
+    done.clear();
+    buffered.clear();
+    wire_started.clear();
+  }
+};
+
+// Where a forecast reports what the engine will do with no further input: every call's
+// completion time and the first time a byte arrives at each end with nobody receiving it.
+struct forecast_sink {
+  std::vector<completion> done;
+  std::uint64_t first_buffered[2] = {never, never};
+  void clear() {
+    done.clear();
+    first_buffered[0] = first_buffered[1] = never;
+  }
+  void buffered(unsigned end, std::uint64_t t) {
+    if (t < first_buffered[end]) first_buffered[end] = t;
+  }
 };
 
 }  // namespace transray::hw::link
@@ -82,9 +140,9 @@ class cycle_skipper {
       it->second = std::move(cur);
       return;
     }
-    std::vector<std::uint64_t> per_c(cur.c.size());
-    for (std::size_t i = 0; i < cur.c.size(); ++i) per_c[i] = cur.c[i] - a.c[i];
-    e.skip_apply(m, per_c, dt);
+    per_c_.resize(cur.c.size());
+    for (std::size_t i = 0; i < cur.c.size(); ++i) per_c_[i] = cur.c[i] - a.c[i];
+    e.skip_apply(m, per_c_, dt);
     skipped_periods_ += m;
     seen_.clear();
   }
@@ -105,19 +163,17 @@ class cycle_skipper {
   std::size_t steps_ = 0;
   std::uint64_t skipped_periods_ = 0;
   std::vector<std::int64_t> key_;
+  std::vector<std::uint64_t> per_c_;
   std::unordered_map<std::vector<std::int64_t>, snap, vec_hash> seen_;
 };
 
 // Process every event before `limit`, calling on_step(t, out) after each instant and
-// jumping steady periods when `skip` is set.
+// jumping steady periods when `skip` is set.  `o` is the caller's reusable buffer.
 template <class E, class F>
-void run_engine(E& e, std::uint64_t limit, bool skip, F&& on_step) {
+void run_engine(E& e, std::uint64_t limit, bool skip, step_output& o, F&& on_step) {
   cycle_skipper<E> sk;
-  step_output o;
   for (std::uint64_t t = e.next_time(); t < limit; t = e.next_time()) {
-    o.done.clear();
-    o.buffered.clear();
-    o.wire_started.clear();
+    o.clear();
     e.process(t, o);
     on_step(t, o);
     if (skip) sk.after_step(e, t, limit);

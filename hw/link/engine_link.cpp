@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "trace/trace.h"
 
@@ -31,28 +32,23 @@ class engine_link<Engine>::end_port : public link_end_if {
   void send(const std::uint8_t* data, std::size_t n) override {
     if (n == 0) return;
     ticket t(send_q_);
-    auto& q = l_.payload_[e_];
-    q.insert(q.end(), data, data + n);
+    l_.payload_[e_].push(data, n);
     if (!l_.character_) l_.busy_[e_]->write(true);
-    const auto id = l_.input(true, e_, n);
-    l_.wait_for(id);
+    l_.wait_for(l_.input(true, e_, n));
     if (!l_.character_) l_.busy_[e_]->write(false);
   }
 
   void receive(std::uint8_t* data, std::size_t n) override {
     if (n == 0) return;
     ticket t(recv_q_);
-    const auto id = l_.input(false, e_, n);
-    l_.wait_for(id);
-    auto& q = l_.payload_[1 - e_];
-    std::copy(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(n), data);
-    q.erase(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(n));
+    l_.wait_for(l_.input(false, e_, n));
+    l_.payload_[1 - e_].pop(data, n);
   }
 
   std::size_t available() const override {
-    Engine e = l_.main_;
-    e.advance_before(now_ps() + 1);
-    return e.available(e_);
+    l_.scratch_ = l_.main_;
+    l_.scratch_.advance_before(now_ps() + 1);
+    return l_.scratch_.available(e_);
   }
   const sc_core::sc_event& data_arrived_event() const override { return arrived_; }
 
@@ -87,6 +83,7 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
       t_(t),
       main_(make_engine<Engine>(t, p)),
       shadow_(main_),
+      scratch_(main_),
       character_(p.level == fidelity::character) {
   ends_[0] = std::make_unique<end_port>(*this, 0);
   ends_[1] = std::make_unique<end_port>(*this, 1);
@@ -104,72 +101,113 @@ template <class Engine>
 engine_link<Engine>::~engine_link() = default;
 
 template <class Engine>
-std::uint64_t engine_link<Engine>::input(bool is_send, unsigned end, std::uint64_t n) {
+void engine_link<Engine>::byte_fifo::push(const std::uint8_t* p, std::size_t n) {
+  if (head == v.size()) {
+    v.clear();
+    head = 0;
+  } else if (head >= 4096 && 2 * head >= v.size()) {
+    v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(head));
+    head = 0;
+  }
+  v.insert(v.end(), p, p + n);
+}
+
+template <class Engine>
+void engine_link<Engine>::byte_fifo::pop(std::uint8_t* p, std::size_t n) {
+  std::memcpy(p, v.data() + head, n);
+  head += n;
+}
+
+template <class Engine>
+typename engine_link<Engine>::waiter* engine_link<Engine>::find(std::uint64_t id) {
+  for (waiter* w : active_)
+    if (w->id == id) return w;
+  return nullptr;
+}
+
+template <class Engine>
+typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, unsigned end,
+                                                                 std::uint64_t n) {
   const std::uint64_t now = now_ps();
   main_.prepare_input(now);
-  const std::uint64_t id = next_id_++;
-  auto w = std::make_unique<waiter>();
+  if (free_.empty()) {
+    pool_.push_back(std::make_unique<waiter>());
+    free_.push_back(pool_.back().get());
+  }
+  waiter* w = free_.back();
+  free_.pop_back();
+  w->id = next_id_++;
+  w->done = false;
+  w->notified_at = never;
   w->dir = is_send ? end : 1 - end;
-  waiters_.emplace(id, std::move(w));
-  step_output out;
+  active_.push_back(w);
+  out_.clear();
   if (is_send)
-    main_.add_send(end, id, n, now);
+    main_.add_send(end, w->id, n, now);
   else
-    main_.add_receive(end, id, n, now, out);
-  handle(out, now, true);
+    main_.add_receive(end, w->id, n, now, out_);
+  handle(out_, now, true);
   if (character_) {
     shadow_ = main_;
     stepper_wake_.notify(sc_core::SC_ZERO_TIME);
   } else {
     forecast();
   }
-  return id;
+  return w;
 }
 
 template <class Engine>
-void engine_link<Engine>::wait_for(std::uint64_t id) {
-  auto it = waiters_.find(id);
-  while (!it->second->done) {
-    sc_core::wait(it->second->ev);
-    if (!character_) it->second->done = true;  // forecast events fire only when final
+void engine_link<Engine>::wait_for(waiter* w) {
+  while (!w->done) {
+    sc_core::wait(w->ev);
+    if (!character_) w->done = true;  // forecast events fire only when final
   }
-  ++events_[it->second->dir];
-  waiters_.erase(it);
+  ++events_[w->dir];
+  active_.erase(std::find(active_.begin(), active_.end(), w));
+  w->ev.cancel();  // a stale notification must not wake the next user of this waiter
+  free_.push_back(w);
 }
 
 // Completions at `now` found while applying an input need no wait at all.
 template <class Engine>
 void engine_link<Engine>::handle(const step_output& out, std::uint64_t now, bool immediate) {
   for (const auto& c : out.done) {
-    auto it = waiters_.find(c.id);
-    if (it == waiters_.end() || it->second->done) continue;
+    waiter* w = find(c.id);
+    if (!w || w->done) continue;
     if (immediate || character_) {
-      it->second->done = true;
-      it->second->ev.notify(sc_core::SC_ZERO_TIME);
+      w->done = true;
+      w->ev.notify(sc_core::SC_ZERO_TIME);
     }
   }
   for (unsigned e : out.buffered) ends_[e]->arrived_.notify(sc_core::SC_ZERO_TIME);
   (void)now;
 }
 
+// Each waiting call's event is notified at its forecast completion; a call whose forecast
+// did not change keeps its pending notification (cancel + notify would cost the kernel a
+// new timed-event record on every input).
 template <class Engine>
 void engine_link<Engine>::forecast() {
   const std::uint64_t now = now_ps();
-  Engine f = main_;
-  std::unordered_map<std::uint64_t, std::uint64_t> when;
-  std::uint64_t first_buffered[2] = {never, never};
-  run_engine(f, never, true, [&](std::uint64_t t, const step_output& o) {
-    for (const auto& c : o.done) when.emplace(c.id, c.t);
-    for (unsigned e : o.buffered) first_buffered[e] = std::min(first_buffered[e], t);
-  });
-  for (auto& [id, w] : waiters_) {
+  scratch_ = main_;
+  sink_.clear();
+  scratch_.forecast(sink_);
+  for (waiter* w : active_) {
     if (w->done) continue;
+    std::uint64_t at = never;
+    for (const auto& c : sink_.done)
+      if (c.id == w->id) {
+        at = c.t;
+        break;
+      }
+    if (at == w->notified_at) continue;
     w->ev.cancel();
-    auto it = when.find(id);
-    if (it != when.end()) w->ev.notify(ps(it->second - now));
+    w->notified_at = at;
+    if (at != never) w->ev.notify(ps(at - now));
   }
   for (unsigned e = 0; e < 2; ++e) {
-    if (first_buffered[e] != never) ends_[e]->arrived_.notify(ps(first_buffered[e] - now));
+    if (sink_.first_buffered[e] != never)
+      ends_[e]->arrived_.notify(ps(sink_.first_buffered[e] - now));
   }
 }
 
@@ -188,9 +226,7 @@ void engine_link<Engine>::stepper() {
     now = now_ps();
     unsigned ev_dir = 0;
     while (shadow_.next_time() == now) {
-      o.done.clear();
-      o.buffered.clear();
-      o.wire_started.clear();
+      o.clear();
       shadow_.process(now, o);
       handle(o, now, false);
       for (unsigned w : o.wire_started) {
@@ -211,11 +247,22 @@ void engine_link<Engine>::stepper() {
 
 template <class Engine>
 direction_stats engine_link<Engine>::stats(unsigned dir) const {
-  Engine e = main_;
-  e.advance_before(now_ps() + 1);
-  direction_stats s = e.stats(dir & 1u);
+  scratch_ = main_;
+  scratch_.advance_before(now_ps() + 1);
+  direction_stats s = scratch_.stats(dir & 1u);
   s.kernel_events = events_[dir & 1u];
   return s;
+}
+
+template <class Engine>
+std::uint64_t engine_link<Engine>::closed_form_bytes() const {
+  if constexpr (std::is_same_v<Engine, os_engine>) {
+    scratch_ = main_;
+    scratch_.advance_before(now_ps() + 1);
+    return scratch_.closed_form_bytes();
+  } else {
+    return 0;
+  }
 }
 
 template <class Engine>

@@ -4,15 +4,17 @@
 //
 // Every send()/receive() call is an input to the engine at the current time.  The
 // engine is advanced lazily (all events before now), the call is added, then:
-//  - message fidelity: a copy of the engine is run to its end in plain C++ and every
-//    waiting call's event is (re)notified at its forecast completion time, so a transfer
-//    costs O(1) kernel events however long it is (later inputs re-forecast);
+//  - message fidelity: a copy of the engine is run to its end in plain C++ (closed form
+//    for a steady one-way OS run, see os_engine::forecast) and every waiting call's event
+//    is notified at its forecast completion time, so a transfer costs one kernel event
+//    however long it is; a later input re-forecasts, and only calls whose completion time
+//    changed are re-notified;
 //  - character fidelity: a stepper thread walks a copy of the engine event by event in
 //    step with simulated time, one kernel activation per character / ack / FCT instant,
 //    waking calls as their last character arrives and toggling the busy signals.
 // Both see exactly the same arithmetic, so their completion times are identical.
 #include <memory>
-#include <unordered_map>
+#include <vector>
 
 #include <systemc>
 
@@ -36,17 +38,30 @@ class engine_link : public sc_core::sc_module, public link_if {
   const sc_core::sc_event& error_event(unsigned dir) const override { return error_ev_[dir & 1u]; }
   void inject_parity_error(unsigned, std::uint64_t) override;
   void cut_wire(unsigned, const sc_core::sc_time&) override;
+  // Payload bytes whose events the engine computed in closed form instead of stepping
+  // them (OS message fidelity; 0 otherwise).  For tests and benchmarks.
+  std::uint64_t closed_form_bytes() const;
 
  private:
   class end_port;
   struct waiter {
     sc_core::sc_event ev;
+    std::uint64_t id = 0;
+    std::uint64_t notified_at = never;  // absolute time of the pending forecast notification
     bool done = false;
     unsigned dir = 0;
   };
+  // Bytes in flight in one direction: a vector with a read index, storage reused.
+  struct byte_fifo {
+    std::vector<std::uint8_t> v;
+    std::size_t head = 0;
+    void push(const std::uint8_t* p, std::size_t n);
+    void pop(std::uint8_t* p, std::size_t n);
+  };
 
-  std::uint64_t input(bool is_send, unsigned end, std::uint64_t n);
-  void wait_for(std::uint64_t id);
+  waiter* find(std::uint64_t id);
+  waiter* input(bool is_send, unsigned end, std::uint64_t n);
+  void wait_for(waiter* w);
   void handle(const step_output& out, std::uint64_t now, bool immediate);
   void forecast();
   void stepper();
@@ -54,12 +69,18 @@ class engine_link : public sc_core::sc_module, public link_if {
   link_params p_;
   link_timing t_;
   Engine main_;
-  Engine shadow_;
+  Engine shadow_;           // character fidelity: the engine the stepper walks
+  mutable Engine scratch_;  // copies for forecasts and queries (reused storage)
+  forecast_sink sink_;
+  step_output out_;
   bool character_;
   std::unique_ptr<end_port> ends_[2];
   std::uint64_t next_id_ = 1;
-  std::unordered_map<std::uint64_t, std::unique_ptr<waiter>> waiters_;
-  std::deque<std::uint8_t> payload_[2];  // bytes in flight, per direction
+  // Calls in progress (at most one send and one receive per end, the ends serialise
+  // their callers); waiters are pooled so their sc_events are made once.
+  std::vector<waiter*> active_, free_;
+  std::vector<std::unique_ptr<waiter>> pool_;
+  byte_fifo payload_[2];  // bytes in flight, per direction
   sc_core::sc_event stepper_wake_;
   sc_core::sc_event error_ev_[2];
   // "send in progress" per end: written by whichever process calls send() on that end

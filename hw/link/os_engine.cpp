@@ -146,8 +146,131 @@ void os_engine::process(std::uint64_t t, step_output& out) {
   }
 }
 
+bool os_engine::steady_run(std::uint64_t now, run& r) const {
+  return !reference_ && (steady_run_dir(0, now, r) || steady_run_dir(1, now, r));
+}
+
+// The state just after process(now) in which wire d started data packet k, checked field
+// by field against the steady pattern; from it, one period P later the same state recurs
+// with every counter one higher (see the derivation in docs/links.md), as long as packet
+// k is covered by a receive (k < requested) and packet k+1 exists (k+1 < submitted).
+bool os_engine::steady_run_dir(unsigned d, std::uint64_t now, run& r) const {
+  const auto& f = d_[d];
+  const auto& b = d_[1 - d];
+  const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
+  if (a == 0) return false;  // the ack could then start at the very instant of the seen bit
+  if (busy_until_[d] != now + data_bits * T) return false;
+  if (!f.awaiting_ack || f.started != f.acked + 1 || f.ack_arrival != never) return false;
+  const std::uint64_t k = f.started - 1;
+  const std::uint64_t P = std::max(data_bits * T, 2 * p + a + ack_bits * T + tm_.gap_ps);
+  // packet k-1 is still in flight iff it takes longer than a period to arrive
+  if (f.arrive_q.size() != (data_bits * T + p > P ? 2u : 1u)) return false;
+  if (f.arrive_q.back() != now + data_bits * T + p) return false;
+  if (f.arrive_q.size() == 2 && f.arrive_q.front() + P != f.arrive_q.back()) return false;
+  if (f.arrived + f.arrive_q.size() != f.started || f.consumed != f.arrived) return false;
+  if (f.acks_sent != k || f.requested < k) return false;
+  if (p > 0) {
+    if (f.seen_q.size() != 1 || f.seen_q.front() != now + p || f.seen != k ||
+        f.t_seen != never || f.ack_ready_at != never)
+      return false;
+  } else {
+    if (!f.seen_q.empty() || f.seen != k + 1 || f.t_seen != now ||
+        f.ack_ready_at != (f.requested > k ? now + a : never))
+      return false;
+  }
+  if (!f.recvs.empty() && f.recvs.back().t_issue > now) return false;
+  // the reverse direction generates no event and no ack on wire d
+  if (b.ack_arrival != never || !b.seen_q.empty() || !b.arrive_q.empty() ||
+      b.ack_ready_at != never || data_ready(1 - d) != never)
+    return false;
+  if (busy_until_[1 - d] > now + p + a) return false;
+  r = {d, k, std::min(f.submitted - 1, f.requested), now, P};
+  return true;
+}
+
+void os_engine::jump(const run& r, std::uint64_t j) {
+  auto& f = d_[r.d];
+  auto& b = d_[1 - r.d];
+  const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
+  const std::uint64_t m = j - r.k, by = m * r.P, s_j = r.s(j);
+  f.started += m;
+  f.acked += m;
+  f.arrived += m;
+  f.consumed += m;
+  f.seen += m;
+  f.acks_sent += m;
+  f.next_data_ok = s_j - r.P + 2 * p + a + ack_bits * T + tm_.gap_ps;  // after ack j-1
+  for (auto& x : f.seen_q) x += by;
+  for (auto& x : f.arrive_q) x += by;
+  if (p == 0) {
+    f.t_seen = s_j;
+    f.ack_ready_at = f.requested > j ? s_j + a : never;
+  }
+  f.st.bytes += m;
+  f.st.data_chars += m;
+  f.st.busy_ps += m * data_bits * T;
+  // packet arrived-1 (>= k-1) was the last to arrive
+  f.st.last_delivery_ps = r.s_k + data_bits * T + p + (f.arrived - 1) * r.P - r.k * r.P;
+  b.st.acks += m;  // acks for direction d are counted on wire 1-d
+  b.st.busy_ps += m * ack_bits * T;
+  busy_until_[r.d] = s_j + data_bits * T;
+  busy_until_[1 - r.d] = s_j - r.P + p + a + ack_bits * T;
+  while (!f.sends.empty() && f.sends.front().end_pos <= f.acked) {
+    ++f.st.messages;
+    f.sends.pop_front();
+  }
+  while (!f.recvs.empty() && f.recvs.front().end_pos <= f.consumed) f.recvs.pop_front();
+  closed_form_bytes_ += m;
+}
+
 void os_engine::advance_before(std::uint64_t t) {
-  run_engine(*this, t, true, [](std::uint64_t, const step_output&) {});
+  cycle_skipper<os_engine> sk;
+  run r;
+  for (std::uint64_t now = next_time(); now < t; now = next_time()) {
+    tmp_.clear();
+    process(now, tmp_);
+    if (steady_run(now, r)) {
+      // the last packet start before t, no further than the end of the run
+      const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
+      if (j > r.k) jump(r, j);
+    } else if (!reference_) {
+      sk.after_step(*this, now, t);
+    }
+  }
+}
+
+// Completion times in a steady run, from packet k on (packets j in [k, last] start at
+// s_j): a send ending with packet e-1 is done when its ack arrives, s_{e-1} + 2p + a + 2T,
+// if that packet is covered; a receive ending with packet e-1 when it arrives,
+// s_{e-1} + 11T + p.  Packet `requested`, if it is sent, arrives with nobody receiving it.
+void os_engine::forecast(forecast_sink& out) {
+  cycle_skipper<os_engine> sk;
+  const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
+  run r;
+  for (std::uint64_t now = next_time(); now != never; now = next_time()) {
+    tmp_.clear();
+    process(now, tmp_);
+    for (const auto& c : tmp_.done) out.done.push_back(c);
+    for (unsigned e : tmp_.buffered) out.buffered(e, now);
+    if (steady_run(now, r)) {
+      const auto& f = d_[r.d];
+      for (const auto& s : f.sends) {
+        const std::uint64_t e = s.end_pos - 1;
+        if (e > r.last || e >= f.requested) break;
+        out.done.push_back({s.id, r.s(e) + 2 * p + a + ack_bits * T});
+      }
+      for (const auto& c : f.recvs) {
+        const std::uint64_t e = c.end_pos - 1;
+        if (e > r.last) break;
+        // e may be k-1, still in flight: s_{k-1} = s_k - P
+        out.done.push_back({c.id, r.s_k + data_bits * T + p + e * r.P - r.k * r.P});
+      }
+      if (f.requested <= r.last) out.buffered(1 - r.d, r.s(f.requested) + data_bits * T + p);
+      closed_form_bytes_ += r.last - r.k;
+      return;  // after the run both directions are quiescent
+    }
+    if (!reference_) sk.after_step(*this, now, never);
+  }
 }
 
 void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
@@ -199,8 +322,10 @@ void os_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& pe
   for (auto& s : d_) {
     for (std::uint64_t* f : {&s.started, &s.acked, &s.arrived, &s.consumed, &s.seen,
                              &s.acks_sent, &s.st.bytes, &s.st.busy_ps, &s.st.data_chars,
-                             &s.st.acks, &s.st.last_delivery_ps})
+                             &s.st.acks})
       *f += m * per[i++];
+    // a time, not a count: it moves with the period if a byte arrived in it
+    if (per[i++] != 0) s.st.last_delivery_ps += by;
     shift_time(s.next_data_ok, by);
     shift_time(s.avail_since, by);
     shift_time(s.ack_arrival, by);

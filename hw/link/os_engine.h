@@ -26,8 +26,13 @@ class os_engine {
   std::uint64_t next_time() const;
   // Process every event at time t (t must be next_time()).
   void process(std::uint64_t t, step_output& out);
-  // Process every event before t (all outputs discarded except statistics).
+  // Process every event before t (all outputs discarded except statistics).  Steady
+  // one-way runs are jumped in closed form (steady_run), others by the cycle_skipper.
   void advance_before(std::uint64_t t);
+  // Run to the end with no further input (destroys the state: call it on a copy) and
+  // report every completion and each end's first unreceived arrival.  O(1) steps when the
+  // transfer settles into a steady one-way run, else event by event (cycle_skipper).
+  void forecast(forecast_sink& out);
   // Bring the engine to the point where a call made at time t is applied (decisions at
   // t see calls made at t).
   void prepare_input(std::uint64_t t) { advance_before(t); }
@@ -41,27 +46,46 @@ class os_engine {
   void skip_distances(std::vector<std::uint64_t>& d) const;
   void skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per, std::uint64_t dt);
   direction_stats stats(unsigned dir) const { return d_[dir].st; }
+  // Data packets whose events were computed in closed form rather than stepped.
+  std::uint64_t closed_form_bytes() const { return closed_form_bytes_; }
+  // Reference mode: every event is stepped, no closed form and no period skipping (what
+  // the fast paths are tested against, tb/link/link_closed_form_test).
+  void set_reference(bool on) { reference_ = on; }
   std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
 
  private:
   struct dir_state {
     // sender, end d
-    std::deque<request> sends;
+    ring<request> sends;
     std::uint64_t submitted = 0, started = 0, acked = 0;
     bool awaiting_ack = false;
     std::uint64_t next_data_ok = 0;  // gap after the last ack
     std::uint64_t avail_since = 0;   // when started < submitted last became true
     std::uint64_t ack_arrival = never;
     // data packets in flight on wire d (times at the receiver)
-    std::deque<std::uint64_t> seen_q, arrive_q;
+    ring<std::uint64_t> seen_q, arrive_q;
     // receiver, end 1-d
-    std::deque<request> recvs;
+    ring<request> recvs;
     std::uint64_t requested = 0, arrived = 0, consumed = 0;
     std::uint64_t seen = 0, acks_sent = 0;
     std::uint64_t t_seen = never;        // start-bit time of the byte awaiting its ack
     std::uint64_t ack_ready_at = never;  // when that ack may start (never: not covered)
     direction_stats st;
   };
+
+  // A steady one-way run (docs/links.md, "closed form"): direction d's data packet k
+  // started at s_k = now, the reverse direction is quiescent (no packet, ack or decision
+  // pending, and none can arise without a new call), and every packet up to `last`
+  // starts P after the previous one.
+  struct run {
+    unsigned d;
+    std::uint64_t k, last, s_k, P;
+    std::uint64_t s(std::uint64_t j) const { return s_k + (j - k) * P; }
+  };
+  bool steady_run(std::uint64_t now, run& r) const;
+  bool steady_run_dir(unsigned d, std::uint64_t now, run& r) const;
+  // Move to the state just after packet j (k < j <= last) started.
+  void jump(const run& r, std::uint64_t j);
 
   std::uint64_t data_ready(unsigned d) const;
   std::uint64_t decision_time(unsigned w) const;
@@ -71,6 +95,9 @@ class os_engine {
   link_timing tm_;
   dir_state d_[2];
   std::uint64_t busy_until_[2] = {0, 0};
+  std::uint64_t closed_form_bytes_ = 0;
+  bool reference_ = false;
+  step_output tmp_;  // reused step buffer
 };
 
 }  // namespace transray::hw::link

@@ -16,8 +16,14 @@ transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
   CASES os_1_byte os_7_bytes_hops2 os_1000_bytes os_both_ways_hops0 os_both_ways_hops2_chunks
         ds_1_byte ds_7_bytes_hops2 ds_1000_bytes ds_both_ways_hops0 ds_both_ways_hops2_chunks
         ds_inexact_bit_period ds_long_both_ways os_long_both_ways ds_late_receivers
-        os_late_receivers)
+        os_late_receivers os_frames_zero_length_calls os_reverse_starts_mid_message
+        os_receiver_late_by_a_fraction os_frames_with_pauses)
 # bench-link end to end (runs the transray executable).
 add_test(NAME link_bench_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_link_cli_test.sh $<TARGET_FILE:transray>)
 set_tests_properties(link_bench_cli PROPERTIES TIMEOUT 120)
+# OS closed-form runs against the stepped engine (plain C++, no kernel time).
+transray_sc_bench(NAME link_closed_form_test SOURCES link_closed_form_test.cpp
+  LIBS transray_hw_link
+  CASES ray_frames_one_way reverse_traffic_mid_message late_receiver back_to_back_and_short
+        random_scripts)

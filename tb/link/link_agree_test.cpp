@@ -14,12 +14,19 @@ using namespace transray::hw::link;
 
 namespace {
 
-// "proto rate bytes chunk bidir hops fidelity recv_delay_ps"
+// Scenario extras beyond the basic transfer (see link_scenario).
+struct extras {
+  std::uint64_t send_delay1 = 0, pause = 0;
+  bool zero_calls = false;
+};
+
+// "proto rate bytes chunk bidir hops fidelity recv_delay_ps send_delay1 pause zero"
 std::string spec(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
-                 bool bidir, unsigned hops, const char* fid, std::uint64_t recv_delay) {
+                 bool bidir, unsigned hops, const char* fid, std::uint64_t recv_delay,
+                 const extras& x) {
   std::ostringstream o;
   o << proto << ' ' << rate << ' ' << bytes << ' ' << chunk << ' ' << bidir << ' ' << hops << ' '
-    << fid << ' ' << recv_delay;
+    << fid << ' ' << recv_delay << ' ' << x.send_delay1 << ' ' << x.pause << ' ' << x.zero_calls;
   return o.str();
 }
 
@@ -44,11 +51,12 @@ std::string run_child(const std::string& scenario) {
 }
 
 void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
-           bool bidir, unsigned hops, std::uint64_t recv_delay = 0) {
-  const std::string m = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "message", recv_delay));
+           bool bidir, unsigned hops, std::uint64_t recv_delay = 0, const extras& x = {}) {
+  const std::string m =
+      run_child(spec(proto, rate, bytes, chunk, bidir, hops, "message", recv_delay, x));
   const std::string c =
-      run_child(spec(proto, rate, bytes, chunk, bidir, hops, "character", recv_delay));
-  const std::string b = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "bit", recv_delay));
+      run_child(spec(proto, rate, bytes, chunk, bidir, hops, "character", recv_delay, x));
+  const std::string b = run_child(spec(proto, rate, bytes, chunk, bidir, hops, "bit", recv_delay, x));
   BOOST_TEST_MESSAGE(proto << ' ' << bytes << (bidir ? " both ways" : " one way") << " hops "
                            << hops << ": " << m);
   BOOST_TEST(m == c);
@@ -65,8 +73,10 @@ BOOST_AUTO_TEST_CASE(child) {
   std::istringstream in(env);
   std::string proto, fid;
   transray::tb::link_scenario s;
-  unsigned bidir = 0;
-  in >> proto >> s.p.rate_bps >> s.bytes >> s.chunk >> bidir >> s.p.hops >> fid >> s.recv_delay_ps;
+  unsigned bidir = 0, zero = 0;
+  in >> proto >> s.p.rate_bps >> s.bytes >> s.chunk >> bidir >> s.p.hops >> fid >> s.recv_delay_ps >>
+      s.send_delay_ps[1] >> s.pause_ps >> zero;
+  s.zero_calls = zero != 0;
   BOOST_REQUIRE(parse_protocol(proto, s.p.proto));
   BOOST_REQUIRE(parse_fidelity(fid, s.p.level));
   s.bidir = bidir != 0;
@@ -98,3 +108,20 @@ BOOST_AUTO_TEST_CASE(os_long_both_ways) { agree("os", 20'000'000, 20000, 0, true
 // still while the other runs, buffers and credit fill up first
 BOOST_AUTO_TEST_CASE(ds_late_receivers) { agree("ds", 100'000'000, 30000, 0, true, 0, 100'000'000); }
 BOOST_AUTO_TEST_CASE(os_late_receivers) { agree("os", 10'000'000, 5000, 700, true, 2, 100'000'000); }
+// Cases for the message level's closed-form one-way runs (os_engine::forecast): ray
+// frames (90 bytes) back to back with zero-length calls between them; the reverse
+// direction starting in the middle of a message (13.3 us = byte 23 of the first frame,
+// and an instant that is not on the bit grid); a receiver late by less than a byte.
+BOOST_AUTO_TEST_CASE(os_frames_zero_length_calls) {
+  agree("os", 20'000'000, 900, 90, false, 0, 0, {0, 0, true});
+}
+BOOST_AUTO_TEST_CASE(os_reverse_starts_mid_message) {
+  agree("os", 20'000'000, 900, 90, true, 0, 0, {13'300'000, 0, false});
+  agree("os", 20'000'000, 270, 90, true, 1, 0, {13'312'345, 0, false});
+}
+BOOST_AUTO_TEST_CASE(os_receiver_late_by_a_fraction) {
+  agree("os", 10'000'000, 450, 90, true, 0, 300'001, {0, 0, false});
+}
+BOOST_AUTO_TEST_CASE(os_frames_with_pauses) {
+  agree("os", 20'000'000, 900, 90, true, 2, 0, {5'000'000, 7'777'777, false});
+}

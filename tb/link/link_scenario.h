@@ -19,6 +19,9 @@ struct link_scenario {
   std::uint64_t chunk = 0;  // 0: one call for everything
   bool bidir = false;
   std::uint64_t recv_delay_ps = 0;  // receivers start this late (buffers fill, credit stalls)
+  std::uint64_t send_delay_ps[2] = {0, 0};  // sender d starts this late (e.g. mid-message)
+  std::uint64_t pause_ps = 0;  // senders and receivers wait this long between chunks
+  bool zero_calls = false;     // a zero-length send/receive before every chunk
 };
 
 struct link_result {
@@ -52,15 +55,22 @@ class scenario_top : public sc_core::sc_module {
 
  private:
   void sender(unsigned d) {
-    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk)
+    if (s_.send_delay_ps[d]) sc_core::wait(sc_core::sc_time::from_value(s_.send_delay_ps[d]));
+    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk) {
+      if (off && s_.pause_ps) sc_core::wait(sc_core::sc_time::from_value(s_.pause_ps));
+      if (s_.zero_calls) link->end(d).send(payload_[d].data(), 0);
       link->end(d).send(payload_[d].data() + off, std::min(s_.chunk, s_.bytes - off));
+    }
     result.send_done[d] = sc_core::sc_time_stamp().value();
     done();
   }
   void receiver(unsigned d) {
     if (s_.recv_delay_ps) sc_core::wait(sc_core::sc_time::from_value(s_.recv_delay_ps * (d + 1)));
-    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk)
+    for (std::uint64_t off = 0; off < s_.bytes; off += s_.chunk) {
+      if (off && s_.pause_ps) sc_core::wait(sc_core::sc_time::from_value(s_.pause_ps));
+      if (s_.zero_calls) link->end(1 - d).receive(got_[d].data(), 0);
       link->end(1 - d).receive(got_[d].data() + off, std::min(s_.chunk, s_.bytes - off));
+    }
     result.recv_done[d] = sc_core::sc_time_stamp().value();
     result.verified = result.verified && got_[d] == payload_[d];
     done();

@@ -1,0 +1,237 @@
+// The OS engine's closed-form runs (os_engine::forecast / advance_before, used by the
+// message fidelity) against the same engine stepping every event (reference mode).
+// A small event loop plays the part of engine_link and the calling processes: each end
+// has a script of sends and receives, each issued a delay after the previous one of its
+// kind finished; both engines see the same calls at the same times only as long as they
+// agree, so any difference in a completion time or a statistic shows up.
+#include <boost/test/unit_test.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "link/os_engine.h"
+
+using namespace transray::hw::link;
+
+namespace {
+
+struct call {
+  std::uint64_t delay;  // after the previous call of this end and kind finished
+  std::uint64_t n;
+};
+struct script {
+  std::vector<call> q[2][2];  // [end][0 = send, 1 = receive]
+};
+std::string describe(const direction_stats& s);
+
+struct outcome {
+  std::vector<std::uint64_t> done[2][2];  // completion times, per script entry
+  std::vector<std::string> trail;         // statistics and buffered bytes at every call
+  direction_stats st[2];
+  std::uint64_t closed_form_bytes = 0;
+};
+
+outcome play(const link_timing& tm, const script& sc, bool reference) {
+  os_engine e(tm);
+  e.set_reference(reference);
+  outcome o;
+  struct slot {
+    std::size_t next = 0;
+    std::uint64_t issue_at = 0, id = 0, done_at = never;
+    bool busy = false, immediate = false;
+  } s[2][2];
+  for (unsigned end = 0; end < 2; ++end)
+    for (unsigned k = 0; k < 2; ++k)
+      if (!sc.q[end][k].empty()) s[end][k].issue_at = sc.q[end][k][0].delay;
+      else s[end][k].issue_at = never;
+  std::uint64_t next_id = 1;
+  step_output out;
+  forecast_sink sink;
+  auto reforecast = [&] {
+    os_engine f = e;
+    sink.clear();
+    f.forecast(sink);
+    for (auto& row : s)
+      for (auto& sl : row) {
+        if (!sl.busy || sl.immediate) continue;
+        sl.done_at = never;
+        for (const auto& c : sink.done)
+          if (c.id == sl.id) sl.done_at = c.t;
+      }
+  };
+  for (int guard = 0; guard < 100000; ++guard) {
+    std::uint64_t t = never;
+    for (auto& row : s)
+      for (auto& sl : row) t = std::min(t, sl.busy ? sl.done_at : sl.issue_at);
+    if (t == never) break;
+    // completions first, then new calls (fixed order: end 0 send, receive, end 1 ...)
+    for (unsigned end = 0; end < 2; ++end)
+      for (unsigned k = 0; k < 2; ++k) {
+        auto& sl = s[end][k];
+        if (!sl.busy || sl.done_at != t) continue;
+        o.done[end][k].push_back(t);
+        sl.busy = false;
+        ++sl.next;
+        sl.issue_at = sl.next < sc.q[end][k].size() ? t + sc.q[end][k][sl.next].delay : never;
+      }
+    for (unsigned end = 0; end < 2; ++end)
+      for (unsigned k = 0; k < 2; ++k) {
+        auto& sl = s[end][k];
+        if (sl.busy || sl.issue_at != t) continue;
+        e.prepare_input(t);
+        o.trail.push_back(std::to_string(t) + ": " + describe(e.stats(0)) + " / " +
+                          describe(e.stats(1)) + " / available " +
+                          std::to_string(e.available(0)) + " " + std::to_string(e.available(1)));
+        sl.busy = true;
+        sl.immediate = false;
+        sl.id = next_id++;
+        sl.done_at = never;
+        out.clear();
+        const std::uint64_t n = sc.q[end][k][sl.next].n;
+        if (k == 0)
+          e.add_send(end, sl.id, n, t);
+        else
+          e.add_receive(end, sl.id, n, t, out);
+        reforecast();
+        for (const auto& c : out.done)  // finished at once (the bytes were buffered)
+          for (auto& row : s)
+            for (auto& x : row)
+              if (x.busy && x.id == c.id) {
+                x.done_at = c.t;
+                x.immediate = true;
+              }
+      }
+  }
+  e.advance_before(never);
+  for (unsigned d = 0; d < 2; ++d) o.st[d] = e.stats(d);
+  o.closed_form_bytes = e.closed_form_bytes();
+  return o;
+}
+
+link_timing timing(std::uint64_t bit_ps, std::uint64_t prop, double ack_bits, double gap_bits) {
+  link_timing t;
+  t.bit_ps = bit_ps;
+  t.prop_ps = prop;
+  t.ack_delay_ps = static_cast<std::uint64_t>(ack_bits * bit_ps + 0.5);
+  t.gap_ps = static_cast<std::uint64_t>(gap_bits * bit_ps + 0.5);
+  return t;
+}
+
+std::string describe(const direction_stats& s) {
+  std::ostringstream o;
+  o << "bytes " << s.bytes << " messages " << s.messages << " busy " << s.busy_ps << " data "
+    << s.data_chars << " acks " << s.acks << " last " << s.last_delivery_ps;
+  return o.str();
+}
+
+// Returns the closed-form bytes of the fast run.
+std::uint64_t compare(const link_timing& tm, const script& sc, const std::string& what) {
+  const outcome f = play(tm, sc, false), r = play(tm, sc, true);
+  for (unsigned end = 0; end < 2; ++end)
+    for (unsigned k = 0; k < 2; ++k) {
+      BOOST_TEST(f.done[end][k].size() == sc.q[end][k].size(), what << " end " << end << " kind " << k << ": unfinished calls");
+      BOOST_TEST(f.done[end][k] == r.done[end][k], what << " end " << end << " kind " << k);
+    }
+  for (unsigned d = 0; d < 2; ++d)
+    BOOST_TEST(describe(f.st[d]) == describe(r.st[d]), what << " dir " << d);
+  BOOST_TEST(f.trail == r.trail, what << ": statistics along the way");
+  for (std::size_t i = 0; i < std::min(f.trail.size(), r.trail.size()); ++i)
+    if (f.trail[i] != r.trail[i]) {
+      BOOST_TEST_MESSAGE("first difference:\n  fast " << f.trail[i] << "\n  ref  " << r.trail[i]);
+      break;
+    }
+  BOOST_TEST(r.closed_form_bytes == 0u);
+  return f.closed_form_bytes;
+}
+
+// Same total both ways per direction, split into calls of the given sizes.
+void add_stream(script& sc, unsigned d, const std::vector<std::uint64_t>& sends,
+                const std::vector<std::uint64_t>& recvs, std::uint64_t send_delay,
+                std::uint64_t recv_delay) {
+  for (auto n : sends) sc.q[d][0].push_back({send_delay, n});
+  for (auto n : recvs) sc.q[1 - d][1].push_back({recv_delay, n});
+}
+
+const link_timing os20 = timing(50'000, 0, 5.5, 4.0);  // supernode64's links
+
+}  // namespace
+
+// A ray frame: 8-byte header then 80-byte body, receiver ready; back to back.
+BOOST_AUTO_TEST_CASE(ray_frames_one_way) {
+  script sc;
+  for (int i = 0; i < 20; ++i) add_stream(sc, 0, {8, 80}, {8, 80}, 0, 0);
+  BOOST_TEST(compare(os20, sc, "frames") > 20u * 60u);
+}
+
+// The reverse direction starts mid-message (and again later), both hop counts.
+BOOST_AUTO_TEST_CASE(reverse_traffic_mid_message) {
+  for (std::uint64_t prop : {0ull, 87'500ull, 175'000ull}) {
+    const link_timing tm = timing(50'000, prop, 5.5, 4.0);
+    for (std::uint64_t start : {1ull, 2'000'000ull, 20'000'000ull, 20'012'345ull}) {
+      script sc;
+      add_stream(sc, 0, {200, 90}, {200, 90}, 0, 0);
+      add_stream(sc, 1, {90}, {90}, start, 0);
+      sc.q[1][0].push_back({3'000'000, 33});
+      sc.q[0][1].push_back({0, 33});
+      compare(tm, sc, "reverse at " + std::to_string(start) + " prop " + std::to_string(prop));
+    }
+  }
+}
+
+// The receiver is late (its receive comes while the first byte waits, or much later),
+// and receives in pieces smaller than the messages.
+BOOST_AUTO_TEST_CASE(late_receiver) {
+  for (std::uint64_t late : {1ull, 300'000ull, 600'000ull, 50'000'000ull}) {
+    script sc;
+    add_stream(sc, 0, {90, 90}, {30, 60, 90}, 0, late);
+    BOOST_TEST(compare(os20, sc, "late " + std::to_string(late)) > 0u);
+  }
+}
+
+// Back to back with gaps of 0, 1 ps and a whole period between messages; one-byte
+// messages; non-integer ratios between the period and the wire time.
+BOOST_AUTO_TEST_CASE(back_to_back_and_short) {
+  for (std::uint64_t gap : {0ull, 1ull, 575'000ull}) {
+    script sc;
+    for (int i = 0; i < 10; ++i) add_stream(sc, 0, {1, 2, 90}, {3, 90}, gap, 0);
+    compare(os20, sc, "gap " + std::to_string(gap));
+    compare(timing(100'000, 3, 2.0, 0.0), sc, "wire-bound gap " + std::to_string(gap));
+  }
+}
+
+// Random scripts over random timings, both directions, all kinds of delays.
+BOOST_AUTO_TEST_CASE(random_scripts) {
+  std::mt19937_64 rng(20261213);
+  std::uint64_t fast = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::uint64_t T = std::uniform_int_distribution<std::uint64_t>(1, 4)(rng) * 50'000;
+    const std::uint64_t prop = std::vector<std::uint64_t>{0, 1, 87'500, 3 * T}[rng() % 4];
+    const double ack = std::vector<double>{0.0, 2.0, 5.5, 9.0}[rng() % 4];
+    const double gap = std::vector<double>{0.0, 4.0, 6.5}[rng() % 3];
+    const link_timing tm = timing(T, prop, ack, gap);
+    script sc;
+    const unsigned dirs = rng() % 3 == 0 ? 1 : 2;
+    for (unsigned d = 0; d < dirs; ++d) {
+      const unsigned calls = 1 + rng() % 5;
+      std::uint64_t total = 0;
+      for (unsigned i = 0; i < calls; ++i) {
+        const std::uint64_t n = std::vector<std::uint64_t>{1, 2, 8, 80, 90, 300}[rng() % 6];
+        const std::uint64_t delay = std::vector<std::uint64_t>{0, 0, 1, T / 2, 40 * T, 500 * T}[rng() % 6];
+        sc.q[d][0].push_back({delay, n});
+        total += n;
+      }
+      while (total > 0) {  // receives in other pieces
+        const std::uint64_t n = std::min(total, std::vector<std::uint64_t>{1, 7, 90, 1000}[rng() % 4]);
+        const std::uint64_t delay = std::vector<std::uint64_t>{0, 0, 1, 13 * T, 300 * T}[rng() % 5];
+        sc.q[1 - d][1].push_back({delay, n});
+        total -= n;
+      }
+    }
+    fast += compare(tm, sc, "trial " + std::to_string(trial) + " T " + std::to_string(T) + " prop " + std::to_string(prop) + " ack " + std::to_string(ack) + " gap " + std::to_string(gap));
+  }
+  BOOST_TEST(fast > 10000u);  // the closed form did take over
+}
