@@ -251,6 +251,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   mp.lbu_min_load = static_cast<std::uint32_t>(config.lbu.min_load);
   mp.lbu_max_transfer_rays = static_cast<std::uint32_t>(config.lbu.max_transfer_rays);
   mp.lbu_cache_bytes = config.lbu.cache_bytes;
+  mp.lbu_settle_seconds = config.crossbar.config_seconds;
   fw::deploy(*setup, mp, d, rep.run);
 
   // ---- run ----

@@ -75,6 +75,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
       ms.lbu_disparity = p.lbu_disparity;
       ms.lbu_min_load = p.lbu_min_load;
       ms.lbu_max_transfer_rays = p.lbu_max_transfer_rays;
+      ms.lbu_settle_seconds = p.lbu_settle_seconds;
     }
     start_master(*d.master, ms, &run.master);
   }
@@ -123,6 +124,30 @@ NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& p) {
     m.connect(*d.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)], g.link_a,
               *d.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)], g.link_b);
   d.master = &m.add_processor("master", pc);
+  if (p.native_lbu && setup.strategy == Strategy::distributed && nodes >= 2) {
+    // The runtime-level C004: link-pair [1, a, b] joins port a's and port b's links,
+    // disconnect-pair [6, a, b] parts them (the master only does either while both are idle).
+    runtime::Processor& xb = m.add_processor("lbu_xbar", pc);
+    m.connect(*d.master, 0, xb, 0);
+    d.lbu_config_link = 0;
+    const int ll = link_of(ports[0], Port::lbu_switch);
+    std::vector<runtime::Processor*> wk;
+    for (int n = 0; n < nodes; ++n) {
+      wk.push_back(d.node[static_cast<std::size_t>(n)][0]);
+      d.worker_lbu_port.push_back(n);
+    }
+    xb.spawn(runtime::Priority::high, "c004", [&m, wk, ll](runtime::Context& ctx) {
+      for (;;) {
+        std::uint8_t c[3];
+        ctx.in(ctx.link_in(0), c, 3);
+        if (c[1] >= wk.size() || c[2] >= wk.size())
+          throw runtime::RuntimeError("lbu_xbar: port out of range");
+        if (c[0] == 1) m.connect(*wk[c[1]], ll, *wk[c[2]], ll);
+        else if (c[0] == 6) m.disconnect(*wk[c[1]], ll);
+        else throw runtime::RuntimeError("lbu_xbar: command " + std::to_string(c[0]) + " not modelled natively");
+      }
+    });
+  }
   NativeControl ctl(nodes);
   d.bus = &ctl;
   for (int n = 0; n < nodes; ++n) d.registers.push_back(&ctl.worker(n));

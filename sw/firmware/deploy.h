@@ -29,6 +29,8 @@ struct MachineParams {
   std::uint32_t lbu_min_load = 8;
   std::uint32_t lbu_max_transfer_rays = 64;
   std::uint64_t lbu_cache_bytes = 0;  // borrowed blocks a taker keeps (0: bounded by memory only)
+  double lbu_settle_seconds = 2e-6;  // the master waits this after a crossbar command
+  bool native_lbu = false;           // run_native: build the runtime-level LBU crossbar
   std::uint64_t external_bytes = 8u << 20;  // native runs: each processor's memory
 };
 
@@ -65,8 +67,11 @@ render::Film collect_film(const render::FilmLayout& layout, const MachineRun& ru
 render::RayStats total_rays(const MachineRun& run);
 
 // The firmware on the native runtime (no SystemC): the reference run of the machine's
-// algorithm, and what the firmware tests use.  No display (the native machine has no
-// switches); the film comes from the workers.
+// algorithm, and what the firmware tests use.  No display; the film comes from the
+// workers.  With p.native_lbu (distributed, 2+ workers) the LBU crossbar is a
+// runtime-level C004: a process on an extra "lbu_xbar" processor reads the master's C004
+// commands on its link 0 and connects / disconnects the workers' LBU links
+// (NativeMachine::connect / disconnect), so the LBU runs natively too.
 struct NativeRunOutput {
   MachineRun run;
   render::Film film{render::FilmLayout{}};

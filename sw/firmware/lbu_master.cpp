@@ -52,6 +52,8 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
     }
   }
   // 2. new pairs among the free workers
+  bool settle = false;
+  std::vector<std::pair<int, int>> pending;
   std::vector<int> free;
   for (int w = 0; w < n; ++w)
     if (st.partner[static_cast<std::size_t>(w)] < 0) free.push_back(w);
@@ -63,12 +65,17 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
     const int u = free[j];
     if (!lbu_unbalanced(spec, L(o), L(u))) break;
     program(1, o, u);  // C004 link pair: o's LBU link <-> u's
+    settle = true;
     st.partner[static_cast<std::size_t>(o)] = u;
     st.partner[static_cast<std::size_t>(u)] = o;
     st.giver[static_cast<std::size_t>(o)] = 1;
     ++stats->lbu_pairings;
-    command(o, u);
+    pending.push_back({o, u});
   }
+  // The new paths settle before the workers are told to use them.
+  if (settle) ctx.wait_until(ctx.timer() + std::max<runtime::Ticks>(1, static_cast<runtime::Ticks>(
+                                 spec.lbu_settle_seconds * runtime::ticks_per_second(ctx.priority()) + 0.999)));
+  for (const auto& pr : pending) command(pr.first, pr.second);
   std::uint64_t pairs = 0;
   for (int w = 0; w < n; ++w) pairs += st.giver[static_cast<std::size_t>(w)] != 0;
   stats->lbu_max_pairs = std::max(stats->lbu_max_pairs, pairs);

@@ -105,6 +105,7 @@ struct MasterSpec {
   double lbu_disparity = 4;
   std::uint32_t lbu_min_load = 8;
   std::uint32_t lbu_max_transfer_rays = 64;
+  double lbu_settle_seconds = 2e-6;  // after a crossbar command, before using the path
 };
 
 struct MasterStats {

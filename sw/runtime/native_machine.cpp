@@ -439,6 +439,21 @@ void NativeMachine::connect(Processor& a, int link_a, Processor& b, int link_b) 
   mk(bo, ai);
 }
 
+void NativeMachine::disconnect(Processor& a, int link_a) {
+  auto* pa = dynamic_cast<NProcessor*>(&a);
+  if (!pa || pa->machine != impl_.get()) throw RuntimeError("native machine: disconnect() of a processor from another machine");
+  NChannel& ao = pa->link(link_a, true);
+  NChannel& ai = pa->link(link_a, false);
+  if (!ao.core || !ai.core)
+    throw RuntimeError("native machine: link " + std::to_string(link_a) + " of " + a.name() + " is not connected");
+  Core* cores[2] = {ao.core, ai.core};
+  for (Core* c : cores)
+    if (c->waiter || c->alter)
+      throw RuntimeError("native machine: link " + std::to_string(link_a) + " of " + a.name() +
+                         " disconnected while a process waits on it");
+  for (Core* c : cores) c->out_end->core = c->in_end->core = nullptr;
+}
+
 NativeRunResult NativeMachine::run() { return impl_->run(); }
 
 Ticks NativeMachine::high_ticks() const { return impl_->clock_us; }

@@ -45,6 +45,11 @@ class NativeMachine {
   // Wire link `link_a` of `a` to link `link_b` of `b` (both directions): a.link_out(la)
   // talks to b.link_in(lb) and b.link_out(lb) to a.link_in(la).  Each link once.
   void connect(Processor& a, int link_a, Processor& b, int link_b);
+  // Undoes connect() of a's link `link_a` (both directions, and the peer's end), so both
+  // ends may be connected anew: a switch (the firmware's native LBU crossbar).  Refused
+  // while a process waits on either direction.  connect() may also be called while the
+  // machine runs.
+  void disconnect(Processor& a, int link_a);
 
   // Runs until no process can proceed (all ended, or the rest blocked with no timer
   // pending).  A process's uncaught exception stops the run and is rethrown here.

@@ -31,9 +31,13 @@ Reference reference(const std::string& path, int res, render::Precision prec = r
   return r;
 }
 
+struct LbuSeen {
+  std::uint64_t pairings = 0, transfers = 0, taken = 0, given = 0;
+};
+
 template <class R>
-void check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
-                   accel::RegionMode mode = accel::RegionMode::uniform) {
+LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
+                      accel::RegionMode mode = accel::RegionMode::uniform, bool lbu = false) {
   fw::SetupOptions so;
   so.regions.mode = mode;
   const fw::SceneSetup<R> setup = fw::make_setup<R>(ref.scene, ref.settings, strategy, rows, cols, so);
@@ -42,6 +46,7 @@ void check_machine(const Reference& ref, fw::Strategy strategy, int rows, int co
   p.cols = cols;
   p.routers = routers;
   p.chunk_slots = 7;  // odd, so chunks straddle rows
+  p.native_lbu = lbu;
   const fw::NativeRunOutput out = fw::run_native(setup, p);
   BOOST_TEST(out.run.master.finished);
   // Exactness: every slot's fixed-point sum, hence every pixel, equals the native one.
@@ -82,6 +87,14 @@ void check_machine(const Reference& ref, fw::Strategy strategy, int rows, int co
   BOOST_TEST(spawned == n.total_rays());
   BOOST_TEST(spawned == terminated);
   BOOST_TEST(finished == setup.layout.slot_count());
+  LbuSeen l{out.run.master.lbu_pairings, out.run.master.lbu_transfers, 0, 0};
+  for (const auto& w : out.run.workers) {
+    l.taken += w.lbu.rays_taken + w.lbu.eyes_taken;
+    l.given += w.lbu.rays_given + w.lbu.eyes_given;
+  }
+  BOOST_TEST(l.given == l.taken);
+  if (!lbu) BOOST_TEST(l.pairings == 0u);
+  return l;
 }
 
 std::string shipped(const char* name) { return tb::scenes_dir() + "/" + name; }
@@ -133,4 +146,19 @@ BOOST_AUTO_TEST_CASE(farm_matches_native) {
   check_machine<float>(ref, fw::Strategy::farm, 1, 1, 2);
   check_machine<float>(ref, fw::Strategy::farm, 2, 2, 2);
   check_machine<float>(ref, fw::Strategy::farm, 4, 4, 2);
+}
+
+// The LBU on the native runtime (runtime-level crossbar, deploy.h): native time is logical
+// (computation takes none), so the whole frame is done at time 0, before any worker sees
+// its command: the master pairs on the first loads, the crossbar connects and
+// disconnects, the transfers run and find nothing left to move; the image stays exact.
+BOOST_AUTO_TEST_CASE(lbu_on_native_runtime) {
+  const Reference ref = reference(spd("balls-s1.nff"), 16);
+  const LbuSeen a = check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 2, accel::RegionMode::uniform, true);
+  const LbuSeen b = check_machine<float>(ref, fw::Strategy::distributed, 4, 4, 2, accel::RegionMode::uniform, true);
+  const LbuSeen c = check_machine<float>(ref, fw::Strategy::distributed, 8, 8, 2, accel::RegionMode::uniform, true);
+  BOOST_TEST_MESSAGE("native LBU: pairings " << a.pairings << "/" << b.pairings << "/" << c.pairings << ", items moved "
+                                             << a.taken << "/" << b.taken << "/" << c.taken);
+  BOOST_TEST(a.pairings + b.pairings + c.pairings > 0u);
+  BOOST_TEST(a.transfers + b.transfers + c.transfers > 0u);
 }
