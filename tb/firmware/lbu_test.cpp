@@ -1,6 +1,8 @@
 #define BOOST_TEST_MODULE firmware_lbu
 #include <boost/test/unit_test.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -9,6 +11,7 @@
 #include "firmware/lbu.h"
 #include "firmware/lbu_master.h"
 #include "firmware/setup.h"
+#include "runtime/native_machine.h"
 #include "render/native_renderer.h"
 #include "scene/nff_reader.h"
 
@@ -143,4 +146,89 @@ BOOST_AUTO_TEST_CASE(pairing_rule) {
   BOOST_TEST(!fw::lbu_unbalanced(m, 39, 10));  // ratio below 4
   m.lbu_disparity = 1e9;
   BOOST_TEST(!fw::lbu_unbalanced(m, 1000000, 0));  // a threshold that never triggers
+}
+
+namespace {
+// The master's side of the control bus, scripted: loads set by the test, commands recorded.
+struct ScriptedBus : fw::ControlBus {
+  std::vector<std::uint32_t> loads;
+  std::vector<std::vector<std::uint32_t>> commands;
+  explicit ScriptedBus(int n) : loads(static_cast<std::size_t>(n), 0), commands(static_cast<std::size_t>(n)) {}
+  int workers() const override { return static_cast<int>(loads.size()); }
+  std::uint32_t read_load(runtime::Context&, int w) override { return loads[static_cast<std::size_t>(w)]; }
+  void write_command(runtime::Context&, int w, std::uint32_t word) override {
+    commands[static_cast<std::size_t>(w)].push_back(word);
+  }
+};
+}  // namespace
+
+// Pairing on a native machine: the master's C004 bytes go to a recorder on its link 0.
+BOOST_AUTO_TEST_CASE(master_pairs_disjointly_and_unpairs) {
+  runtime::NativeMachine m;
+  runtime::Processor& master = m.add_processor("master");
+  runtime::Processor& xb = m.add_processor("xb");
+  m.connect(master, 0, xb, 0);
+  std::vector<std::array<std::uint8_t, 3>> c004;
+  xb.spawn(runtime::Priority::high, "rec", [&](runtime::Context& ctx) {
+    for (;;) {
+      std::array<std::uint8_t, 3> b;
+      ctx.in(ctx.link_in(0), b.data(), 3);
+      c004.push_back(b);
+    }
+  });
+  ScriptedBus bus(6);
+  fw::MasterSpec spec;
+  spec.bus = &bus;
+  spec.lbu_config = &master.link_out(0);
+  spec.lbu_port = {10, 11, 12, 13, 14, 15};
+  spec.lbu_link = 2;
+  spec.lbu_disparity = 4;
+  spec.lbu_min_load = 8;
+  spec.lbu_max_transfer_rays = 64;
+  fw::MasterStats stats;
+  using fw::load::distributed;
+  std::vector<std::vector<std::array<std::uint8_t, 3>>> seen;
+  master.spawn(runtime::Priority::high, "lbu", [&](runtime::Context& ctx) {
+    fw::LbuMasterState st(6);
+    auto sweep = [&](std::vector<std::uint32_t> l) {
+      bus.loads = l;
+      c004.clear();
+      fw::lbu_sweep(ctx, spec, l, st, &stats);
+      ctx.wait_until(ctx.timer() + 10);  // let the recorder take the bytes
+      seen.push_back(c004);
+    };
+    // 100 & 0 pair, 50 & 2 pair, 30 vs 9 is below the disparity.
+    sweep({distributed(false, 100), distributed(false, 0), distributed(false, 50), distributed(false, 2),
+           distributed(false, 9), distributed(false, 30)});
+    // Transfers not finished: nothing changes.
+    sweep({distributed(false, 100), distributed(false, 0), distributed(false, 50), distributed(false, 2),
+           distributed(false, 9), distributed(false, 30)});
+    // Both finished: 40 vs 30 is balanced -> apart; 20 vs 2 still not -> again.  Then the
+    // free 40 pairs with the free 9.
+    sweep({distributed(false, 40, 1), distributed(false, 30, 1), distributed(false, 20, 1), distributed(false, 2, 1),
+           distributed(false, 9), distributed(false, 30)});
+    // 2's give moved nothing: apart, and 2 rests though still loaded.
+    sweep({distributed(false, 40, 1), distributed(false, 30, 1), distributed(false, 20, 2, true),
+           distributed(false, 2, 2), distributed(false, 9), distributed(false, 0)});
+  });
+  m.run();
+  BOOST_REQUIRE_EQUAL(seen.size(), 4u);
+  using B = std::array<std::uint8_t, 3>;
+  BOOST_TEST((seen[0] == std::vector<B>{B{1, 10, 11}, B{1, 12, 13}}));
+  BOOST_TEST(seen[1].empty());
+  BOOST_TEST((seen[2] == std::vector<B>{B{6, 10, 11}, B{1, 10, 14}}));
+  // Sweep 4: 2 apart (futile); 0 is still busy with 4; free: 1 (30), 5 (0), 3 (2); 2 rests.
+  BOOST_TEST((seen[3] == std::vector<B>{B{6, 12, 13}, B{1, 11, 15}}));
+  BOOST_TEST(stats.lbu_pairings == 4u);
+  BOOST_TEST(stats.lbu_disconnects == 2u);
+  BOOST_TEST(stats.lbu_max_pairs == 2u);
+  // Commands: take to the under one, give (half the difference, at most 64) to the over one.
+  BOOST_TEST((bus.commands[1][0] == fw::cmd::take(2, 0)));
+  BOOST_TEST((bus.commands[0][0] == fw::cmd::give(2, 50)));
+  BOOST_TEST((bus.commands[3][0] == fw::cmd::take(2, 2)));
+  BOOST_TEST((bus.commands[2][0] == fw::cmd::give(2, 24)));
+  BOOST_TEST((bus.commands[2][1] == fw::cmd::give(2, 9)));   // again: (20 - 2) / 2
+  BOOST_TEST((bus.commands[0][1] == fw::cmd::give(2, 15)));  // with 4: (40 - 9) / 2
+  BOOST_TEST(bus.commands[2].size() == 2u);                  // resting: not paired in sweep 4
+  BOOST_TEST((bus.commands[1].back() == fw::cmd::give(2, 15)));  // 1 (30) gives to 5 (0)
 }
