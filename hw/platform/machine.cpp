@@ -364,8 +364,9 @@ MachineReport run_machine(const Config& config, const scene::Scene& scene, const
 }
 
 namespace {
-nlohmann::json lbu_json(const fw::LbuWorkerStats& l) {
-  return {{"gives", l.gives},
+nlohmann::json lbu_json(const fw::LbuWorkerStats& l, std::uint64_t pairings) {
+  return {{"pairings", pairings},
+          {"gives", l.gives},
           {"takes", l.takes},
           {"rays_given", l.rays_given},
           {"eye_rays_given", l.eyes_given},
@@ -420,7 +421,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"chunks", ws.chunks},
                        {"db_bytes", ws.db_bytes},
                        {"memory_peak_bytes", 0},
-                       {"lbu", lbu_json(ws.lbu)}});
+                       {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
     lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
     lbu_db += ws.lbu.db_bytes_sent;
     lbu_link += ws.lbu.link_bytes_out;

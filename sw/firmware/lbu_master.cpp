@@ -70,6 +70,9 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
     st.partner[static_cast<std::size_t>(u)] = o;
     st.giver[static_cast<std::size_t>(o)] = 1;
     ++stats->lbu_pairings;
+    if (stats->lbu_pairings_of.size() < static_cast<std::size_t>(n)) stats->lbu_pairings_of.resize(static_cast<std::size_t>(n), 0);
+    ++stats->lbu_pairings_of[static_cast<std::size_t>(o)];
+    ++stats->lbu_pairings_of[static_cast<std::size_t>(u)];
     pending.push_back({o, u});
   }
   // The new paths settle before the workers are told to use them.

@@ -116,6 +116,7 @@ struct MasterStats {
   std::uint64_t lbu_disconnects = 0;
   std::uint64_t lbu_switch_commands = 0, lbu_switch_bytes = 0;  // on the crossbar's configuration link
   std::uint64_t lbu_max_pairs = 0;     // pairs connected at once, at most
+  std::vector<std::uint64_t> lbu_pairings_of;  // per worker: pairings it was part of
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   bool finished = false;
 };

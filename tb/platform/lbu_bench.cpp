@@ -98,6 +98,9 @@ Outcome run_case(int res, std::vector<Override> overrides, render::Precision pre
   BOOST_TEST(spawned == terminated);
   // Every ray given arrived, every block sent was received.
   BOOST_TEST(o.given == o.taken);
+  std::uint64_t each = 0;
+  for (auto k : rep.run.master.lbu_pairings_of) each += k;
+  BOOST_TEST(each == 2 * rep.run.master.lbu_pairings);  // every pairing has two workers
   BOOST_TEST(o.db_sent == o.db_received);
   BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, moved " << o.taken << " rays, "
                                   << o.blocks << " blocks (" << o.db_received << " bytes), pairings "
