@@ -209,20 +209,23 @@ class BorrowCache {
       }
       db.material[q] = ph.material;
       ++hold_[q];
+      if (!b.prims.empty() && q <= b.prims.back())
+        throw runtime::RuntimeError(who + ": LBU block primitives not ascending");
       b.prims.push_back(q);
     }
     std::vector<CellHead> cells(h.cells);
     for (auto& c : cells) take(&c, sizeof c);
-    const std::vector<std::int32_t> mine = cells_of(db.grid.cells, h.sub);
+    std::vector<std::int32_t> mine = cells_of(db.grid.cells, h.sub);
+    std::sort(mine.begin(), mine.end());
     b.offsets.push_back(0);
     for (const CellHead& c : cells) {
-      if (std::find(mine.begin(), mine.end(), c.linear) == mine.end())
+      if (!std::binary_search(mine.begin(), mine.end(), c.linear))
         throw runtime::RuntimeError(who + ": LBU block cell outside its sub-region");
       const std::size_t first = b.items.size();
       b.items.resize(first + c.count);
       take(b.items.data() + first, 4 * static_cast<std::size_t>(c.count));
       for (std::size_t k = first; k < b.items.size(); ++k)
-        if (std::find(b.prims.begin(), b.prims.end(), b.items[k]) == b.prims.end())
+        if (!std::binary_search(b.prims.begin(), b.prims.end(), b.items[k]))
           throw runtime::RuntimeError(who + ": LBU block cell lists a primitive it does not carry");
       b.cells.push_back(c.linear);
       b.offsets.push_back(static_cast<std::uint32_t>(b.items.size()));
