@@ -114,12 +114,19 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   double charged = 0;
   for (auto ps : rep.worker_trace_ps) charged += static_cast<double>(ps) * 1e-12;
   const double eff = sim > 0 ? charged / (config.workers() * sim) : 0;
+  std::string lbu;
+  if (rep.lbu_paths || rep.run.master.lbu_pairings) {
+    std::uint64_t moved = 0;
+    for (const auto& w : rep.run.workers) moved += w.lbu.rays_taken + w.lbu.eyes_taken;
+    lbu = ", LBU moved " + std::to_string(moved) + " rays in " + std::to_string(rep.run.master.lbu_pairings) +
+          " pairings";
+  }
   std::printf("%s on %s (%dx%d %s, %s links %.0f Mbit/s %s): %llu rays, simulated %.6f s, "
-              "parallel efficiency %.3f, host %.2f s -> %s%s%s\n",
+              "parallel efficiency %.3f%s, host %.2f s -> %s%s%s\n",
               settings.scene_path.c_str(), config.name.c_str(), config.grid.rows, config.grid.cols,
               to_string(config.strategy), to_string(config.link.protocol), config.link.rate / 1e6,
               to_string(config.link.fidelity), static_cast<unsigned long long>(rep.rays.total_rays()), sim, eff,
-              rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
+              lbu.c_str(), rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
   return 0;
 }
