@@ -136,6 +136,12 @@ BOOST_AUTO_TEST_CASE(lbu_cluster_4x4) { expect_balanced(run_case(24, {{"--grid",
 BOOST_AUTO_TEST_CASE(lbu_cluster_adaptive_double_4x4) {
   expect_balanced(run_case(20, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}, render::Precision::double_));
 }
+// The LBU's links through the crossbar at character and bit level, and DS-links.
+BOOST_AUTO_TEST_CASE(lbu_cluster_character_2x2) { expect_balanced(run_case(12, {{"--fidelity", "character"}})); }
+BOOST_AUTO_TEST_CASE(lbu_cluster_bit_2x2) { expect_balanced(run_case(10, {{"--fidelity", "bit"}})); }
+BOOST_AUTO_TEST_CASE(lbu_cluster_ds_2x2) {
+  expect_balanced(run_case(12, {{"--link", "ds"}, {"--link-rate", "100e6"}}));
+}
 // The same scene without the LBU: same image (both equal the native one), nothing moves.
 BOOST_AUTO_TEST_CASE(lbu_off_2x2) { expect_idle(run_case(24, {{"--set", "lbu.enabled=false"}})); }
 // LBU on, but no load ever exceeds min_load: the crossbar is never programmed.
