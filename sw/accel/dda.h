@@ -39,6 +39,7 @@ namespace transray::accel {
 template <class R>
 struct DdaSetup {
   R origin[3];
+  R dir[3];           // d, 0 where the axis never steps (only guesses use it: accel/skip.h)
   R inv_dir[3];       // 1/d, 0 where d == 0 (that axis never steps)
   int32_t step[3];    // +1, -1, or 0
   int32_t face[3];    // 1 if step > 0 else 0: face index of the next crossing = cell + face
@@ -49,6 +50,8 @@ struct DdaSetup {
   // next from cell c is crossing[a][c], the sub-region coordinate of cell c is sub[a][c].
   const R* crossing[3];
   const int32_t* sub[3];
+  // The skip table of this ray's octant (CellTable::skip; accel/skip.h), or null.
+  const uint8_t* skip;
 };
 
 // The whole mutable state of a ray's walk: POD, copy it into a ray message.
@@ -73,27 +76,30 @@ inline int argmin3(const R t[3]) {
 
 template <class R>
 inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
+  const CellTable& ct = g.cells;
+  unsigned octant = 0;
   for (int a = 0; a < 3; ++a) {
-    R d = ray.direction[a];
+    const R d = ray.direction[a];
     s.origin[a] = ray.origin[a];
-    // A component so small that 1/d overflows moves the ray by nothing over any finite
-    // t: treat it as zero (otherwise (plane - o) * inf could be 0 * inf = NaN).
-    if (d != R(0) && !(std::fabs(R(1) / d) <= std::numeric_limits<R>::max())) d = d != d ? d : R(0);
-    if (d > R(0)) {
-      s.step[a] = 1; s.face[a] = 1; s.stop[a] = g.cells.res[a];
-      s.inv_dir[a] = R(1) / d;
-    } else if (d < R(0)) {
-      s.step[a] = -1; s.face[a] = 0; s.stop[a] = -1;
-      s.inv_dir[a] = R(1) / d;
-    } else {  // zero or NaN: never steps, never multiplies inf by 0
-      s.step[a] = 0; s.face[a] = 0; s.stop[a] = -1;
-      s.inv_dir[a] = R(0);
-    }
-    s.dlinear[a] = s.step[a] * g.cells.stride[a];
+    // Zero, NaN, and a component so small that 1/d overflows (it moves the ray by nothing
+    // over any finite t; (plane - o) * inf could be 0 * inf = NaN): the axis never steps.
+    const R inv = R(1) / d;
+    const bool moves = std::fabs(inv) <= std::numeric_limits<R>::max();
+    const bool up = d > R(0);
+    const int32_t step = moves ? (up ? 1 : -1) : 0;
+    s.step[a] = step;
+    s.face[a] = step > 0 ? 1 : 0;
+    s.stop[a] = step > 0 ? ct.res[a] : -1;
+    s.inv_dir[a] = moves ? inv : R(0);
+    s.dir[a] = moves ? d : R(0);
+    s.dlinear[a] = step * ct.stride[a];
     s.crossing[a] = g.planes[a].data() + s.face[a];
-    s.sub[a] = g.cells.sub_coord[a].data();
+    s.sub[a] = ct.sub_coord[a].data();
+    octant |= step < 0 ? (1u << a) : 0u;
   }
   s.t_max = t_max;
+  const std::size_t n = static_cast<std::size_t>(ct.cell_count());
+  s.skip = ct.skip.size() == 8 * n ? ct.skip.data() + octant * n : nullptr;
 }
 
 // Enters the grid.  Returns false if the ray misses the (padded) box within [0, t_max],

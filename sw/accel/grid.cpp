@@ -22,6 +22,47 @@ std::vector<uint32_t> CellTable::primitives_of_subregion(int32_t s) const {
   return out;
 }
 
+void compute_skip(CellTable& t) {
+  const int32_t n = t.cell_count();
+  t.skip.assign(static_cast<std::size_t>(n) * 8, 0);
+  if (t.offsets.size() != static_cast<std::size_t>(n) + 1) return;  // no lists: no skipping
+  const int32_t rx = t.res[0], ry = t.res[1], rz = t.res[2];
+  // Work array with one layer of 255 ("outside the grid") beyond the far side of every
+  // axis, so the 7 forward neighbours are at fixed offsets with no bounds checks.
+  const int32_t px = rx + 1, py = ry + 1, pz = rz + 1;
+  std::vector<uint8_t> d(static_cast<std::size_t>(px) * py * pz);
+  for (int o = 0; o < 8; ++o) {
+    // Forward box of cell c toward o: {c} and the forward boxes of its 7 forward
+    // neighbours, one smaller; so D(c) = 0 if c holds primitives, else 1 + min D over
+    // the forward neighbours (outside the grid counts as 255), saturated.  In the work
+    // array the octant is mirrored to +x+y+z; cells are visited from the far corner.
+    const bool fx = o & 1, fy = o & 2, fz = o & 4;  // axis steps down: mirrored
+    std::fill(d.begin(), d.end(), uint8_t{255});
+    const std::ptrdiff_t sy = px, sz = static_cast<std::ptrdiff_t>(px) * py;
+    const std::ptrdiff_t nb[7] = {1, sy, 1 + sy, sz, 1 + sz, sy + sz, 1 + sy + sz};
+    uint8_t* out = t.skip.data() + static_cast<std::size_t>(o) * static_cast<std::size_t>(n);
+    for (int32_t z = rz - 1; z >= 0; --z)
+      for (int32_t y = ry - 1; y >= 0; --y) {
+        const int32_t gz = fz ? rz - 1 - z : z, gy = fy ? ry - 1 - y : y;
+        const int32_t row = t.linear(0, gy, gz);
+        uint8_t* p = d.data() + z * sz + y * sy;
+        for (int32_t x = rx - 1; x >= 0; --x) {
+          const int32_t gx = fx ? rx - 1 - x : x;
+          const int32_t c = row + gx;
+          uint8_t v = 0;
+          if (t.offsets[static_cast<std::size_t>(c) + 1] == t.offsets[static_cast<std::size_t>(c)]) {
+            uint8_t* q = p + x;
+            int m = q[nb[0]];
+            for (int e = 1; e < 7; ++e) m = std::min<int>(m, q[nb[e]]);
+            v = static_cast<uint8_t>(std::min(255, m + 1));
+          }
+          p[x] = v;
+          out[c] = v;
+        }
+      }
+  }
+}
+
 std::array<int32_t, 3> woo_resolution(const std::array<double, 3>& extent, std::size_t n,
                                       const GridOptions& o) {
   std::array<int32_t, 3> res{1, 1, 1};
@@ -87,6 +128,7 @@ Grid<R> make_grid(const rt::Bounds3<R>& box, const std::array<int32_t, 3>& res,
     g.inv_cell[a] = e > R(0) ? static_cast<R>(r) / e : R(0);
   }
   t.offsets.assign(static_cast<std::size_t>(t.cell_count()) + 1, 0u);
+  t.skip.assign(static_cast<std::size_t>(t.cell_count()) * 8, 0);  // no skipping until lists exist
   return g;
 }
 
@@ -174,6 +216,7 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
   t.items.resize(pair_cell.size());
   std::vector<uint32_t> fill(t.offsets.begin(), t.offsets.end() - 1);
   for (std::size_t k = 0; k < pair_cell.size(); ++k) t.items[fill[pair_cell[k]]++] = pair_prim[k];
+  compute_skip(t);
   return g;
 }
 

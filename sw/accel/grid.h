@@ -35,6 +35,15 @@ struct CellTable {
   std::array<std::vector<int32_t>, 3> sub_coord;  // per axis: cell coordinate -> sub-region coordinate
   std::vector<uint32_t> offsets;  // cell_count() + 1 entries
   std::vector<uint32_t> items;    // primitive indices, ascending within a cell
+  // Empty-space skipping (accel/skip.h, docs/accel.md section 3): for each octant o of
+  // the walking direction (bit a set when axis a steps down) and cell c,
+  // skip[o * cell_count() + c] = the largest k <= 255 such that the box of k x k x k
+  // cells from c toward octant o (clipped to the grid) holds no primitive; 0 for a
+  // non-empty cell.  A function of the cell lists only: build_grid fills it; make_grid
+  // leaves it all 0 (no skipping); whoever rewrites the lists of the full grid must call
+  // compute_skip.  Restricted copies (firmware) keep the full grid's table: a walk on a
+  // worker never jumps out of the sub-region it is in, whose lists are the full ones.
+  std::vector<uint8_t> skip;
 
   int32_t cell_count() const { return res[0] * res[1] * res[2]; }
   int32_t subregion_count() const { return sub[0] * sub[1] * sub[2]; }
@@ -110,6 +119,9 @@ Grid<R> build_grid(const std::vector<rt::Bounds3<R>>& bounds, const GridOptions&
 template <class R>
 Grid<R> make_grid(const rt::Bounds3<R>& box, const std::array<int32_t, 3>& res,
                   const std::array<int32_t, 3>& sub);
+
+// Fills cells.skip from cells.offsets (8 bytes per cell; one raster pass per octant).
+void compute_skip(CellTable& cells);
 
 // Woo resolution before rounding to the sub-region division (exposed for tests and docs).
 std::array<int32_t, 3> woo_resolution(const std::array<double, 3>& extent, std::size_t n,

@@ -36,6 +36,7 @@
 
 #include "accel/dda.h"
 #include "accel/mailbox.h"
+#include "accel/skip.h"
 #include "render/database.h"
 #include "render/stats.h"
 #include "rt/intersect.h"
@@ -308,26 +309,37 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   }
   for (;;) {
     ++st.cells_visited;
-    if (shadow) {
-      if (detail::test_cell<true>(db, pr, linear, mb, best, st)) {
-        ++st.shadow_blocked;
-        return;
-      }
+    bool crossed;
+    const std::int32_t room = found ? 0 : accel::dda_room(setup, linear);
+    if (room >= 2) {
+      // Empty-space skipping (accel/skip.h): the same walk, state and counters, in one jump.
+      const accel::DdaStep k = accel::dda_jump<Sink::all_local>(db.grid, setup, room, cell, linear, tn, left,
+                                                                 st.cells_visited, st.subregion_entries);
+      if (k == accel::DdaStep::end) break;
+      crossed = k == accel::DdaStep::new_subregion;
     } else {
-      const R before = best.t;
-      detail::test_cell<false>(db, pr, linear, mb, best, st);
-      if (best.t != before) found = true;
+      if (shadow) {
+        if (detail::test_cell<true>(db, pr, linear, mb, best, st)) {
+          ++st.shadow_blocked;
+          return;
+        }
+      } else {
+        const R before = best.t;
+        detail::test_cell<false>(db, pr, linear, mb, best, st);
+        if (best.t != before) found = true;
+      }
+      const int a = accel::detail::argmin3(tn);
+      if (found && best.t <= tn[a]) break;  // the hit lies in this cell (t <= its exit)
+      if (tn[a] > setup.t_max) break;       // t_max inside this cell
+      const std::int32_t c = cell[a] + setup.step[a];
+      if (c == setup.stop[a]) break;        // left the grid
+      cell[a] = c;
+      linear += setup.dlinear[a];
+      tn[a] = accel::detail::plane_t(setup.crossing[a][c], setup.origin[a], setup.inv_dir[a]);
+      crossed = --left[a] == 0;
+      if (crossed) left[a] = ct.block[a];
     }
-    const int a = accel::detail::argmin3(tn);
-    if (found && best.t <= tn[a]) break;  // the hit lies in this cell (t <= its exit)
-    if (tn[a] > setup.t_max) break;       // t_max inside this cell
-    const std::int32_t c = cell[a] + setup.step[a];
-    if (c == setup.stop[a]) break;        // left the grid
-    cell[a] = c;
-    linear += setup.dlinear[a];
-    tn[a] = accel::detail::plane_t(setup.crossing[a][c], setup.origin[a], setup.inv_dir[a]);
-    if (--left[a] == 0) {
-      left[a] = ct.block[a];
+    if (crossed) {
       // A new sub-region.  Allocation-independent: the same reset and the same dropped
       // candidate whether or not it is on this processor (a forwarded ray gets both from
       // process() on the receiving side).
