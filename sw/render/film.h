@@ -23,8 +23,9 @@ constexpr double fixed_one = 4294967296.0;  // 2^32
 inline std::int64_t to_fixed(double c) {
   if (!(c > 0)) return 0;  // also NaN
   if (c > 1e6) c = 1e6;    // keeps any sum of < 2^13 such values inside int64
-  // Exactly llround(c * 2^32): the product is below 2^52, where adding 0.5 is exact.
-  return static_cast<std::int64_t>(std::floor(c * fixed_one + 0.5));
+  // Exactly llround(c * 2^32): the product is below 2^52, where adding 0.5 is exact, and
+  // the sum is positive, where truncation is floor (one conversion, no libm call).
+  return static_cast<std::int64_t>(c * fixed_one + 0.5);
 }
 
 struct FixedRgb {

@@ -168,8 +168,9 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
   } else {
     ++st.cone_tests;
     R t;
-    const rt::Ray<R> ray{pr.origin, pr.direction};
-    if (rt::intersect(db.cones[p - db.triangle_end], ray, best.t, t)) {
+    // The prepared overload: bit-identical, without a division per test (kernel_ops
+    // charges cone tests at this overload's cost).
+    if (rt::intersect(db.cones[p - db.triangle_end], pr, best.t, t)) {
       ++st.cone_hits;
       if (Any) return true;
       best.t = t;
@@ -216,7 +217,8 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
 
 template <class R, class Fx, class Sink>
 void process_from(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
-                  const accel::DdaSetup<R>& setup, accel::Mailbox& mb, Sink& sink, RayStats& st);
+                  const accel::DdaSetup<R>& setup, const rt::PreparedRay<R>& pr, accel::Mailbox& mb,
+                  Sink& sink, RayStats& st);
 
 // A new ray: count it, test the global primitives, enter the grid, hand it to the sink
 // (or finish it here if it misses the grid box).  m.origin, direction, weight, t_max,
@@ -233,8 +235,13 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
   const rt::Ray<R> ray{m.origin, m.direction};
   m.global_prim = no_prim;
   m.global_b1 = m.global_b2 = R(0);
-  if (!db.globals.empty()) {
-    const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+  // prepare_ray is a pure function of the ray: the immediate path below hands this one to
+  // process_from instead of preparing again (still counted there: a message-passing sink
+  // prepares again in process(), and the statistics must not depend on the sink).
+  rt::PreparedRay<R> pr;
+  const bool have_pr = !db.globals.empty();
+  if (have_pr) {
+    pr = rt::prepare_ray(ray);
     ++st.prepared;
     detail::Hit<R> best{m.t_max, no_prim, R(0), R(0)};
     if (m.kind == RayKind::shadow) {
@@ -264,9 +271,10 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
       finish_miss(db, m, sink, st);
     return;
   }
-  if constexpr (detail::is_immediate<Sink>::value)
-    process_from<R, Fx>(db, params, m, setup, *sink.mailbox, sink, st);
-  else
+  if constexpr (detail::is_immediate<Sink>::value) {
+    if (!have_pr) pr = rt::prepare_ray(ray);
+    process_from<R, Fx>(db, params, m, setup, pr, *sink.mailbox, sink, st);
+  } else
     sink.spawn(m);
 }
 
@@ -275,17 +283,17 @@ template <class R, class Fx, class Sink>
 inline void process(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
                     accel::Mailbox& mb, Sink& sink, RayStats& st) {
   accel::DdaSetup<R> setup;
-  accel::dda_resume(db.grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, setup);
-  process_from<R, Fx>(db, params, m, setup, mb, sink, st);
+  const rt::Ray<R> ray{m.origin, m.direction};
+  accel::dda_resume(db.grid, ray, m.t_max, setup);
+  process_from<R, Fx>(db, params, m, setup, rt::prepare_ray(ray), mb, sink, st);
 }
 
-// process() with the DDA setup of this very ray already computed (dda_setup is a pure
-// function of the ray, its t_max and the grid).
+// process() with the DDA setup and the prepared ray of this very ray already computed
+// (dda_setup and prepare_ray are pure functions of the ray, its t_max and the grid).
 template <class R, class Fx, class Sink>
 void process_from(const Database<R>& db, const KernelParams& params, RayMessage<R>& m,
-                  const accel::DdaSetup<R>& setup, accel::Mailbox& mb, Sink& sink, RayStats& st) {
-  const rt::Ray<R> ray{m.origin, m.direction};
-  const rt::PreparedRay<R> pr = rt::prepare_ray(ray);
+                  const accel::DdaSetup<R>& setup, const rt::PreparedRay<R>& pr, accel::Mailbox& mb,
+                  Sink& sink, RayStats& st) {
   ++st.prepared;
   ++st.processed;
   detail::Hit<R> best{m.t_max, 0, R(0), R(0)};
@@ -421,6 +429,19 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
   const R cos_i = -rt::dot3(D, Ns);
   const V mirror = D + (R(2) * cos_i) * Ns;
   const rt::SpawnScale<R>& sc = db.spawn;
+  // Origin of a spawned ray leaving on the front (Nf) or back side.  Nf is normalised
+  // once per hit, at the first spawn (rt::offset_unit: the same origins as
+  // offset_ray_origin(P, +-Nf), which would normalise for every ray).
+  V un{};
+  bool have_un = false;
+  auto spawn_origin = [&](bool front) {
+    if (!have_un) {
+      un = rt::offset_unit(Nf);
+      have_un = true;
+      ++st.spawn_normals;
+    }
+    return rt::offset_ray_origin_unit(P, front ? un : -un, sc);
+  };
 
   if constexpr (Fx::shadows) {
     for (const ShadeLight<R>& l : db.lights) {
@@ -441,7 +462,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
         }
       }
       RayMessage<R> sh;
-      sh.origin = rt::offset_ray_origin(P, rt::dot3(Nf, L) > R(0) ? Nf : -Nf, sc);
+      sh.origin = spawn_origin(rt::dot3(Nf, L) > R(0));
       sh.direction = l.position - sh.origin;
       sh.weight = detail::mul(detail::mul(m.weight, l.intensity), c);
       sh.t_max = R(1);
@@ -455,7 +476,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
   if constexpr (Fx::reflect) {
     if (mat.ks > R(0) || (params.glass_reflects && mat.t > R(0))) {
       RayMessage<R> r;
-      r.origin = rt::offset_ray_origin(P, rt::dot3(mirror, Nf) > R(0) ? Nf : -Nf, sc);
+      r.origin = spawn_origin(rt::dot3(mirror, Nf) > R(0));
       r.direction = mirror;
       r.weight = m.weight * mat.ks;
       r.t_max = std::numeric_limits<R>::infinity();
@@ -477,7 +498,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       } else {
         r.direction = eta * D + (eta * cos_i - std::sqrt(k)) * Ns;
       }
-      r.origin = rt::offset_ray_origin(P, rt::dot3(r.direction, Nf) > R(0) ? Nf : -Nf, sc);
+      r.origin = spawn_origin(rt::dot3(r.direction, Nf) > R(0));
       r.weight = m.weight * mat.t;
       r.t_max = std::numeric_limits<R>::infinity();
       r.slot = m.slot;

@@ -47,7 +47,8 @@ rt::OpCounts kernel_ops(const RayStats& s) {
   o += cost::shade_hit * (s.shaded[0] + s.shaded[1] + s.shaded[2]);
   o += cost::shade_light * s.light_samples;
   o += cost::shade_highlight * s.highlights;
-  o += k::offset_origin * (s.shadow + s.reflected + s.refracted);
+  o += k::offset_unit * s.spawn_normals;  // once per hit that spawns (kernel.h shade)
+  o += k::offset_origin_unit * (s.shadow + s.reflected + s.refracted);
   o += cost::contribution * s.contributions;
   return o;
 }

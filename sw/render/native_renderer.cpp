@@ -32,7 +32,8 @@ bool operator==(const RayStats& a, const RayStats& b) {
          a.global_tests == b.global_tests && a.mailbox_skips == b.mailbox_skips &&
          a.highlights == b.highlights && a.processed == b.processed && a.prepared == b.prepared &&
          a.light_samples == b.light_samples && a.shaded[0] == b.shaded[0] &&
-         a.shaded[1] == b.shaded[1] && a.shaded[2] == b.shaded[2] && a.ops == b.ops;
+         a.shaded[1] == b.shaded[1] && a.shaded[2] == b.shaded[2] &&
+         a.spawn_normals == b.spawn_normals && a.ops == b.ops;
 }
 
 FilmLayout film_layout(const RenderSettings& s) {
@@ -106,7 +107,7 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
                  {"cone_hits", s.cone_hits},         {"global_tests", s.global_tests},
                  {"mailbox_skips", s.mailbox_skips}, {"highlights", s.highlights},
                  {"processed", s.processed},         {"prepared", s.prepared},
-                 {"light_samples", s.light_samples},
+                 {"light_samples", s.light_samples},   {"spawn_normals", s.spawn_normals},
                  {"shaded", {{"sphere", s.shaded[0]}, {"triangle", s.shaded[1]}, {"cone", s.shaded[2]}}}};
   j["preprocess_seconds"] = r.preprocess_seconds;
   j["trace_seconds"] = r.trace_seconds;

@@ -27,6 +27,7 @@ struct RayStats {
   std::uint64_t cells_visited = 0;               // DDA steps into a cell (incl. empty)
   std::uint64_t subregion_entries = 0;           // mailbox resets (entries into a sub-region)
   std::uint64_t contributions = 0;               // (slot, rgb) contributions emitted
+  std::uint64_t spawn_normals = 0;               // hits whose normal was normalised for spawning
   rt::OpCounts ops;                              // charged kernel costs
 
   RayStats& operator+=(const RayStats& o) {
@@ -48,6 +49,7 @@ struct RayStats {
     cells_visited += o.cells_visited;
     subregion_entries += o.subregion_entries;
     contributions += o.contributions;
+    spawn_normals += o.spawn_normals;
     ops += o.ops;
     return *this;
   }

@@ -88,6 +88,13 @@ inline constexpr OpCounts box_hit = make({{Op::fp_add, 6}, {Op::fp_mul, 9},
 // arithmetic cannot run on Counted<>, so this one is a hand count only: normalise
 // (dot, sqrt, 1/x, 3 mul), then per coordinate |p| < origin, 256 n, p < 0, and the
 // int conversion, sign select and add.
+// Split as the kernel runs it: offset_unit (the normalisation, once per hit that spawns;
+// u is stored for the hit's later spawns) and offset_ray_origin_unit (per spawned ray).
+inline constexpr OpCounts offset_unit = make({{Op::fp_mul, 6}, {Op::fp_add, 2},
+    {Op::fp_div, 1}, {Op::fp_sqrt, 1}, {Op::local_load, 3}, {Op::local_store, 3}});
+inline constexpr OpCounts offset_origin_unit = make({{Op::fp_mul, 3}, {Op::fp_cmp, 6},
+    {Op::branch, 6}, {Op::int_alu, 12}, {Op::local_load, 6}, {Op::local_store, 3}});
+// The normalising offset_ray_origin in one piece (u stays in registers).
 inline constexpr OpCounts offset_origin = make({{Op::fp_mul, 9}, {Op::fp_add, 2},
     {Op::fp_div, 1}, {Op::fp_sqrt, 1}, {Op::fp_cmp, 6}, {Op::branch, 6},
     {Op::int_alu, 12}, {Op::local_load, 6}, {Op::local_store, 3}});

@@ -77,12 +77,22 @@ inline R offset_component(R p, R n, R fixed, R origin) {
 }
 }  // namespace detail
 
+// The unit normal offset_ray_origin uses for n.  offset_unit(-n) == -offset_unit(n) bit
+// for bit (squares and products are sign-symmetric), so a caller that spawns several
+// rays from one hit, on either side, may normalise once and use offset_ray_origin_unit
+// with +-u: the same origins as offset_ray_origin(p, +-n).
+template <class R>
+inline Vec3<R> offset_unit(const Vec3<R>& n) {
+  using std::sqrt;  // also the op-counting real (rt/counted.h)
+  return n * (R(1) / sqrt(dot3(n, n)));
+}
+
 // `n` is the geometric normal, any length, pointing to the side the new ray leaves on.
 // n is normalised here (the constants are per unit normal).  The result is strictly on
 // n's side of the tangent plane: every component moves in the direction of n's sign.
 template <class R>
 inline Vec3<R> offset_ray_origin(const Vec3<R>& p, const Vec3<R>& n, const SpawnScale<R>& sc) {
-  const Vec3<R> u = n * (R(1) / std::sqrt(dot3(n, n)));
+  const Vec3<R> u = offset_unit(n);
   return Vec3<R>(detail::offset_component(p.x, u.x, sc.fixed, sc.origin),
                  detail::offset_component(p.y, u.y, sc.fixed, sc.origin),
                  detail::offset_component(p.z, u.z, sc.fixed, sc.origin));

@@ -8,6 +8,7 @@
 #include "rt/counted.h"
 #include "rt/intersect.h"
 #include "rt/kernel_costs.h"
+#include "rt/spawn.h"
 #include "test_util.h"
 
 // The hand-counted static costs of rt/kernel_costs.h against the operations the kernels
@@ -127,4 +128,15 @@ BOOST_AUTO_TEST_CASE(table_arithmetic) {
   BOOST_TEST(ray[Op::fp_mul] == cost::prepare_ray[Op::fp_mul] + 10 * cost::triangle_miss[Op::fp_mul] +
                                     cost::triangle_hit[Op::fp_mul]);
   BOOST_TEST(cost::offset_origin[Op::fp_sqrt] == 1u);
+}
+
+// The spawn normal, normalised once per hit (render/kernel.h shade); its FP ops plus
+// offset_origin_unit's are offset_origin's.
+BOOST_AUTO_TEST_CASE_TEMPLATE(offset_unit_costs, R, counted_reals) {
+  const Vec3<R> n = v3<R>(0.3, -0.4, 1.2);
+  Vec3<R> u;
+  check("offset_unit", measure([&] { u = offset_unit(n); }), cost::offset_unit);
+  for (const Op op : fp_ops)
+    BOOST_TEST(cost::offset_unit[op] + cost::offset_origin_unit[op] == cost::offset_origin[op]);
+  BOOST_TEST(static_cast<double>(u.z.v) > 0.0);
 }
