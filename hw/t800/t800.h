@@ -2,8 +2,9 @@
 // The INMOS T800 transputer as a SystemC/TLM-2.0 model that implements runtime.h: the
 // CPU with its two-priority scheduler, cycle-table cost model, on-chip and external
 // memory, and four link DMA engines running concurrently with the CPU.  Firmware
-// processes are SC_THREADs that take turns on the CPU; the CPU runs ahead of SystemC
-// time on a tlm_quantumkeeper (charge() is a few additions).  docs/t800.md.
+// processes are coroutines that take turns on the CPU's one SC_THREAD; the CPU runs
+// ahead of SystemC time on a tlm_quantumkeeper (charge() is a few additions).
+// docs/t800.md.
 //
 // Use (during elaboration, i.e. before sc_start):
 //   hw::t800::T800 w("w0", params);            // child modules w0.cpu, w0.link0..3

@@ -84,7 +84,7 @@ struct Params {
   std::uint32_t timer_cycles = 2;       // ldtimer
   std::uint32_t timer_wait_cycles = 30; // tin that deschedules
 
-  // Host: stack of the SystemC thread of every firmware process.
+  // Host: stack of the coroutine of every firmware process (mapped, touched on use).
   std::uint64_t stack_bytes = 512u << 10;
 };
 
