@@ -115,6 +115,15 @@ class cycle_skipper {
   // Call after e.process(t); never jumps to or past `limit`.
   void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
     if (++steps_ <= warmup) return;
+    // Every boundary within the margin: no jump can be made (a jump is bounded by the
+    // distance of each boundary that moves), so spare the snapshot.  Not jumping is
+    // always exact, only slower.
+    dist_.clear();
+    e.skip_distances(dist_);
+    std::uint64_t far = 0;
+    for (auto x : dist_)
+      if (x != never && x > far) far = x;
+    if (far <= E::skip_margin) return;
     key_.clear();
     e.skip_key(key_, t);
     auto it = seen_.find(key_);
@@ -163,7 +172,7 @@ class cycle_skipper {
   std::size_t steps_ = 0;
   std::uint64_t skipped_periods_ = 0;
   std::vector<std::int64_t> key_;
-  std::vector<std::uint64_t> per_c_;
+  std::vector<std::uint64_t> per_c_, dist_;
   std::unordered_map<std::vector<std::int64_t>, snap, vec_hash> seen_;
 };
 
