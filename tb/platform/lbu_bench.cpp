@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/source_dir.h"
+#include "machine_vs_native.h"
 #include "platform/config.h"
 #include "platform/machine.h"
 #include "render/native_renderer.h"
@@ -61,29 +62,9 @@ Outcome run_case(int res, std::vector<Override> overrides, render::Precision pre
   const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
   Outcome o{run_machine(config, sc, s, RunOptions{})};
   const MachineReport& rep = o.rep;
-  BOOST_REQUIRE(rep.finished);
-  // Exactness: every slot equals the native one, the statistics are the native ones.
-  const auto& a = rep.film.slots();
-  const auto& b = native.film.slots();
-  BOOST_REQUIRE_EQUAL(a.size(), b.size());
-  std::size_t wrong = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) wrong += !(a[i] == b[i]);
-  BOOST_TEST(wrong == 0u);
-  BOOST_TEST((rep.film.resolve_rgb8() == native.film.resolve_rgb8()));
-  const render::RayStats& n = native.report.stats;
-  BOOST_TEST(rep.rays.eye == n.eye);
-  BOOST_TEST(rep.rays.eye_hits == n.eye_hits);
-  BOOST_TEST(rep.rays.shadow == n.shadow);
-  BOOST_TEST(rep.rays.shadow_blocked == n.shadow_blocked);
-  BOOST_TEST(rep.rays.reflected == n.reflected);
-  BOOST_TEST(rep.rays.reflected_hits == n.reflected_hits);
-  BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
-  BOOST_TEST(rep.rays.cells_visited == n.cells_visited);
-  BOOST_TEST(rep.rays.contributions == n.contributions);
-  std::uint64_t spawned = 0, terminated = 0;
+  // Exactness: image, frame buffer, statistics and conservation as natively.
+  tb::check_machine_equals_native(rep, native);
   for (const auto& w : rep.run.workers) {
-    spawned += w.spawned;
-    terminated += w.terminated;
     o.given += w.lbu.rays_given + w.lbu.eyes_given;
     o.taken += w.lbu.rays_taken + w.lbu.eyes_taken;
     o.blocks += w.lbu.blocks_received;
@@ -94,8 +75,6 @@ Outcome run_case(int res, std::vector<Override> overrides, render::Precision pre
     o.peak = std::max(o.peak, w.lbu.cache_bytes_peak);
     o.borrowed_steps += w.lbu.borrowed_steps;
   }
-  BOOST_TEST(spawned == n.total_rays());
-  BOOST_TEST(spawned == terminated);
   // Every ray given arrived, every block sent was received.
   BOOST_TEST(o.given == o.taken);
   std::uint64_t each = 0;

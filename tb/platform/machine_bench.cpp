@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include "common/source_dir.h"
+#include "machine_vs_native.h"
 #include "platform/config.h"
 #include "platform/machine.h"
 #include "render/native_renderer.h"
@@ -56,39 +57,7 @@ void run_case(const std::string& scene_path, int res, const std::vector<Override
   const render::RenderResult native = render::render_native(sc, s);
   const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
   const MachineReport rep = run_machine(config, sc, s, RunOptions{});
-  BOOST_REQUIRE(rep.finished);
-  const auto& a = rep.film.slots();
-  const auto& b = native.film.slots();
-  BOOST_REQUIRE_EQUAL(a.size(), b.size());
-  std::size_t wrong = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) wrong += !(a[i] == b[i]);
-  BOOST_TEST(wrong == 0u);
-  BOOST_TEST((rep.film.resolve_rgb8() == native.film.resolve_rgb8()));
-  // The display's frame buffer and the workers' own copies agree.
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == rep.worker_film.slots()[i]);
-  BOOST_TEST(differ == 0u);
-  // The display wrote every pixel into hw/display's frame buffer, equal to the native image.
-  BOOST_TEST(rep.frame_unwritten == 0u);
-  BOOST_TEST((rep.frame_rgb == native.film.resolve_rgb8()));
-  const render::RayStats& n = native.report.stats;
-  BOOST_TEST(rep.rays.eye == n.eye);
-  BOOST_TEST(rep.rays.eye_hits == n.eye_hits);
-  BOOST_TEST(rep.rays.shadow == n.shadow);
-  BOOST_TEST(rep.rays.shadow_blocked == n.shadow_blocked);
-  BOOST_TEST(rep.rays.reflected == n.reflected);
-  BOOST_TEST(rep.rays.reflected_hits == n.reflected_hits);
-  BOOST_TEST(rep.rays.refracted == n.refracted);
-  BOOST_TEST(rep.rays.refracted_hits == n.refracted_hits);
-  BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
-  std::uint64_t spawned = 0, terminated = 0;
-  for (const auto& w : rep.run.workers) {
-    spawned += w.spawned;
-    terminated += w.terminated;
-  }
-  BOOST_TEST(spawned == n.total_rays());
-  BOOST_TEST(spawned == terminated);
-  BOOST_TEST(rep.simulated_ps > 0u);
+  tb::check_machine_equals_native(rep, native);
   BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, host " << rep.host_seconds << " s");
 }
 

@@ -1,0 +1,55 @@
+#pragma once
+// The one exactness check every whole-machine testbench makes: the machine's image and
+// ray statistics are the native renderer's, the display's frame buffer holds the native
+// image, and credit conservation closed the frame with no ray lost or counted twice.
+#include <boost/test/unit_test.hpp>
+
+#include "platform/machine.h"
+#include "render/native_renderer.h"
+
+namespace transray::tb {
+
+inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
+                                        const render::RenderResult& native) {
+  BOOST_REQUIRE(rep.finished);
+  const auto& a = rep.film.slots();
+  const auto& b = native.film.slots();
+  BOOST_REQUIRE_EQUAL(a.size(), b.size());
+  std::size_t wrong = 0, differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    wrong += !(a[i] == b[i]);
+    differ += !(a[i] == rep.worker_film.slots()[i]);
+  }
+  BOOST_TEST(wrong == 0u);
+  // The display's slots and the workers' own copies agree.
+  BOOST_TEST(differ == 0u);
+  const std::vector<std::uint8_t> image = native.film.resolve_rgb8();
+  BOOST_TEST((rep.film.resolve_rgb8() == image));
+  // With a display, it wrote every pixel into hw/display's frame buffer: the native image.
+  if (!rep.frame_rgb.empty()) {
+    BOOST_TEST(rep.frame_unwritten == 0u);
+    BOOST_TEST((rep.frame_rgb == image));
+  }
+  const render::RayStats& n = native.report.stats;
+  BOOST_TEST(rep.rays.eye == n.eye);
+  BOOST_TEST(rep.rays.eye_hits == n.eye_hits);
+  BOOST_TEST(rep.rays.shadow == n.shadow);
+  BOOST_TEST(rep.rays.shadow_blocked == n.shadow_blocked);
+  BOOST_TEST(rep.rays.reflected == n.reflected);
+  BOOST_TEST(rep.rays.reflected_hits == n.reflected_hits);
+  BOOST_TEST(rep.rays.refracted == n.refracted);
+  BOOST_TEST(rep.rays.refracted_hits == n.refracted_hits);
+  BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
+  BOOST_TEST(rep.rays.cells_visited == n.cells_visited);
+  BOOST_TEST(rep.rays.contributions == n.contributions);
+  std::uint64_t spawned = 0, terminated = 0;
+  for (const auto& w : rep.run.workers) {
+    spawned += w.spawned;
+    terminated += w.terminated;
+  }
+  BOOST_TEST(spawned == n.total_rays());
+  BOOST_TEST(spawned == terminated);
+  BOOST_TEST(rep.simulated_ps > 0u);
+}
+
+}  // namespace transray::tb
