@@ -11,10 +11,6 @@ namespace transray::fw {
 
 namespace {
 
-runtime::Ticks ticks(runtime::Context& ctx, double seconds) {
-  return std::max<runtime::Ticks>(
-      1, static_cast<runtime::Ticks>(seconds * static_cast<double>(runtime::ticks_per_second(ctx.priority()))));
-}
 
 // What resolving one pixel asks of the CPU: sum its slots (double-length integers on a
 // 32-bit transputer: two adds per channel and slot), then per channel a divide, two
@@ -63,7 +59,7 @@ class Display {
   }
 
   void run() {
-    const runtime::Ticks pause = ticks(ctx_, spec_.poll_seconds);
+    const runtime::Ticks pause = runtime::ticks_of(spec_.poll_seconds, ctx_.priority());
     const int n = static_cast<int>(spec_.worker_port.size());
     while (st_->slots_received < slot_count_) {
       std::uint64_t got_this_sweep = 0;

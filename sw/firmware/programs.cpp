@@ -18,10 +18,6 @@ void start_with(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
     detail::start_distributed<R, Fx>(proc, spec, setup, stats, sw);
 }
 
-runtime::Ticks ticks(runtime::Context& ctx, double seconds) {
-  return std::max<runtime::Ticks>(
-      1, static_cast<runtime::Ticks>(seconds * static_cast<double>(runtime::ticks_per_second(ctx.priority()))));
-}
 }  // namespace
 
 template <class R>
@@ -58,7 +54,7 @@ namespace {
 
 void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st) {
   ControlBus& bus = *spec.bus;
-  const runtime::Ticks period = ticks(ctx, spec.poll_seconds);
+  const runtime::Ticks period = runtime::ticks_of(spec.poll_seconds, ctx.priority());
   const bool balance = spec.lbu_config != nullptr && bus.workers() >= 2;
   LbuMasterState lbu(bus.workers());
   std::vector<std::uint32_t> loads(static_cast<std::size_t>(bus.workers()));
@@ -87,7 +83,7 @@ void farm_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st)
   std::uint32_t next = 0;
   std::vector<std::uint64_t> assigned(static_cast<std::size_t>(n), 0), done(static_cast<std::size_t>(n), 0);
   std::vector<std::uint32_t> last(static_cast<std::size_t>(n), 0);
-  const runtime::Ticks period = ticks(ctx, spec.poll_seconds);
+  const runtime::Ticks period = runtime::ticks_of(spec.poll_seconds, ctx.priority());
   for (;;) {
     bool idle = true;
     for (int w = 0; w < n; ++w) {

@@ -469,8 +469,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
 
 template <class R>
 void control_process(runtime::Context& ctx, WorkerState<R>& s) {
-  const runtime::Ticks period = std::max<runtime::Ticks>(
-      1, static_cast<runtime::Ticks>(s.spec.poll_seconds * runtime::ticks_per_second(ctx.priority())));
+  const runtime::Ticks period = runtime::ticks_of(s.spec.poll_seconds, ctx.priority());
   for (;;) {
     s.spec.control->publish_load(ctx, load::distributed(s.complete(), s.load(), s.lbu_done, s.lbu_empty_give));
     std::uint32_t word;
@@ -839,8 +838,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
   if (s.stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s.stats->db_bytes), runtime::Memory::external);
   accel::Mailbox mb(db.prim_count);
   std::vector<render::RayMessage<R>> stack;
-  const runtime::Ticks period = std::max<runtime::Ticks>(
-      1, static_cast<runtime::Ticks>(s.spec.poll_seconds * runtime::ticks_per_second(ctx.priority())));
+  const runtime::Ticks period = runtime::ticks_of(s.spec.poll_seconds, ctx.priority());
   const std::uint32_t slots = set.layout.slot_count();
   const std::uint32_t chunk_slots = std::max<std::uint32_t>(1, s.spec.chunk_slots);
   std::uint32_t completed = 0;

@@ -58,6 +58,12 @@ constexpr Ticks low_ticks_per_second = 15'625;      // 64 us
 constexpr Ticks ticks_per_second(Priority p) {
   return p == Priority::high ? high_ticks_per_second : low_ticks_per_second;
 }
+// A duration in the clock of priority p, truncated, but at least one tick (a poll period
+// or a pause must make time pass).
+inline Ticks ticks_of(double seconds, Priority p) {
+  const double t = seconds * static_cast<double>(ticks_per_second(p));
+  return t < 1.0 ? 1 : static_cast<Ticks>(t);
+}
 
 constexpr int link_count = 4;  // every transputer has exactly four links
 
