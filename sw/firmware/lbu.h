@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/poison.h"
 #include "firmware/protocol.h"
 #include "render/database.h"
 #include "runtime/runtime.h"
@@ -247,7 +248,7 @@ class BorrowCache {
     const int id = block_of_[static_cast<std::size_t>(sub)];
     Block& b = blocks_[static_cast<std::size_t>(id)];
     for (std::uint32_t q : b.prims)
-      if (--hold_[q] == 0 && !own_prim_[q]) poison(q);
+      if (--hold_[q] == 0 && !own_prim_[q]) poison_primitive(db, q);
     for (std::int32_t lin : b.cells) cell_block_[static_cast<std::size_t>(lin)] = -1;
     block_of_[static_cast<std::size_t>(sub)] = -1;
     bytes_ -= b.bytes;
@@ -297,18 +298,6 @@ class BorrowCache {
     blocks_.emplace_back();
     return static_cast<int>(blocks_.size() - 1);
   }
-  void poison(std::uint32_t q) {
-    auto fill = [](auto& v) { std::memset(static_cast<void*>(&v), 0xFF, sizeof(v)); };
-    if (q < db.sphere_end) {
-      fill(db.spheres[q]);
-    } else if (q < db.triangle_end) {
-      fill(db.triangles[q - db.sphere_end]);
-      if (q >= db.flat_end) fill(db.patch_normals[q - db.flat_end]);
-    } else {
-      fill(db.cones[q - db.triangle_end]);
-    }
-  }
-
   const render::Database<R>* own_;
   std::vector<char> own_prim_;
   std::vector<std::uint32_t> hold_;

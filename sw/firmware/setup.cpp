@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "accel/dda.h"
+#include "firmware/poison.h"
 #include "render/eye_rays.h"
 #include "render/native_renderer.h"
 
@@ -15,13 +16,6 @@ int effects_key(const scene::Effects& e, bool has_lights) {
   return (sh ? 8 : 0) | (hl ? 4 : 0) | (e.reflection ? 2 : 0) | (e.refraction ? 1 : 0);
 }
 
-namespace {
-template <class T>
-void poison(T& v) {
-  std::memset(static_cast<void*>(&v), 0xFF, sizeof(T));
-}
-}  // namespace
-
 template <class R>
 render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w) {
   render::Database<R> d = full;
@@ -29,15 +23,7 @@ render::Database<R> restrict_database(const render::Database<R>& full, const acc
   for (std::uint32_t p : map.primitives_of(w)) keep[p] = 1;
   for (std::uint32_t g : full.globals) keep[g] = 1;
   for (std::uint32_t p = 0; p < full.prim_count; ++p) {
-    if (keep[p]) continue;
-    if (p < full.sphere_end) {
-      poison(d.spheres[p]);
-    } else if (p < full.triangle_end) {
-      poison(d.triangles[p - full.sphere_end]);
-      if (p >= full.flat_end) poison(d.patch_normals[p - full.flat_end]);
-    } else {
-      poison(d.cones[p - full.triangle_end]);
-    }
+    if (!keep[p]) poison_primitive(d, p);
   }
   // Cell lists only for the cells of sub-regions this worker holds.
   const accel::CellTable& fc = full.grid.cells;
