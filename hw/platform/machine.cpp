@@ -20,6 +20,8 @@
 #include "switch/crossbar.h"
 #include "switch/fabric.h"
 #include "platform/frame_store_port.h"
+#include "render/database_shape.h"
+#include "render/kernel_ops.h"
 #include "render/native_renderer.h"
 #include "t800/t800.h"
 #include "trace/trace.h"
@@ -143,6 +145,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   auto* setup = new fw::SceneSetup<R>(fw::make_setup<R>(scene, settings, strategy, config.grid.rows,
                                                         config.grid.cols, so));
   check_databases_fit(config, setup->db_bytes);
+  rep.database = render::database_shape(*setup->full);
 
   // ---- elaboration (modules live until the process ends) ----
   Built b;
@@ -315,7 +318,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     rep.film = rep.worker_film;
   }
   rep.rays = fw::total_rays(rep.run);
-  rep.rays.intersection_tests = rep.rays.sphere_tests + rep.rays.triangle_tests + rep.rays.cone_tests;
+  render::finalise(rep.rays);  // intersection_tests and the op counts, as the native driver
   for (int n = 0; n < nodes; ++n) {
     auto& nd = b.node[static_cast<std::size_t>(n)];
     rep.worker_cpu.push_back(nd[0]->stats());

@@ -23,6 +23,7 @@
 #include "firmware/deploy.h"
 #include "platform/config.h"
 #include "render/film.h"
+#include "render/native_renderer.h"
 #include "render/settings.h"
 #include "scene/scene.h"
 
@@ -44,6 +45,7 @@ struct MachineReport {
   render::Film film{render::FilmLayout{}};   // from the display's frame buffer
   render::Film worker_film{render::FilmLayout{}};  // from the workers (cross-check)
   render::RayStats rays;
+  render::DatabaseShape database;  // the whole database's shape (the stats' grid, primitives)
   fw::MachineRun run;
   std::vector<runtime::ProcessorStats> worker_cpu;
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers

@@ -85,6 +85,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   render::RenderReport nr;
   nr.layout = rep.film.layout();
   nr.stats = rep.rays;
+  nr.database = rep.database;
   nr.effects = render::render_effects(scene, settings);
   nr.supersampling = nr.layout.spp > 1;
   nr.scene_polygons = scene.polygons.size();

@@ -118,16 +118,17 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
                   {"refraction", r.effects.refraction},
                   {"highlights", r.effects.highlights && r.effects.shadows},
                   {"supersampling", r.supersampling}};
-  j["grid"] = {{"resolution", r.grid_res},
-               {"subregions", r.grid_subregions},
-               {"cells", static_cast<std::int64_t>(r.grid_res[0]) * r.grid_res[1] * r.grid_res[2]},
-               {"items", r.grid_items},
-               {"global_primitives", r.globals}};
-  j["primitives"] = {{"spheres", r.spheres},
-                     {"triangles", r.triangles},
-                     {"patch_triangles", r.patch_triangles},
-                     {"cones", r.cones},
-                     {"total", r.spheres + r.triangles + r.patch_triangles + r.cones},
+  const DatabaseShape& d = r.database;
+  j["grid"] = {{"resolution", d.grid_res},
+               {"subregions", d.grid_subregions},
+               {"cells", static_cast<std::int64_t>(d.grid_res[0]) * d.grid_res[1] * d.grid_res[2]},
+               {"items", d.grid_items},
+               {"global_primitives", d.globals}};
+  j["primitives"] = {{"spheres", d.spheres},
+                     {"triangles", d.triangles},
+                     {"patch_triangles", d.patch_triangles},
+                     {"cones", d.cones},
+                     {"total", d.spheres + d.triangles + d.patch_triangles + d.cones},
                      {"scene_polygons", r.scene_polygons},
                      {"lights", r.lights}};
   json ops = json::object();

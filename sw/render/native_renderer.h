@@ -19,6 +19,16 @@
 
 namespace transray::render {
 
+// The shape of the (whole) database a frame was traced over: the stats JSON's "grid" and
+// "primitives".  The simulated machine reports its full database's shape, so both
+// drivers' documents agree (database_shape.h builds it).
+struct DatabaseShape {
+  std::array<std::int32_t, 3> grid_res{0, 0, 0}, grid_subregions{0, 0, 0};
+  std::uint64_t grid_items = 0;  // (primitive, cell) pairs
+  std::uint64_t spheres = 0, triangles = 0, patch_triangles = 0, cones = 0;
+  std::uint64_t globals = 0;  // primitives kept out of the grid (database.h)
+};
+
 // Everything the stats JSON reports that is not a ray counter.
 struct RenderReport {
   FilmLayout layout;
@@ -27,11 +37,8 @@ struct RenderReport {
   bool supersampling = false;
   double preprocess_seconds = 0, trace_seconds = 0;
   double trace_cpu_seconds = 0;  // process CPU time of the trace (robust on a busy machine)
-  std::array<std::int32_t, 3> grid_res{0, 0, 0}, grid_subregions{0, 0, 0};
-  std::uint64_t grid_items = 0;  // (primitive, cell) pairs
-  std::uint64_t spheres = 0, triangles = 0, patch_triangles = 0, cones = 0;
+  DatabaseShape database;
   std::uint64_t scene_polygons = 0, lights = 0;
-  std::uint64_t globals = 0;  // primitives kept out of the grid (database.h)
 };
 
 struct RenderResult {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "render/database.h"
+#include "render/database_shape.h"
 #include "render/eye_rays.h"
 #include "render/kernel.h"
 #include "render/native_trace.h"
@@ -125,16 +126,9 @@ void render_native_typed(const scene::Scene& scene, const RenderSettings& settin
   const auto t2 = clock::now();
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c2);
   report.trace_cpu_seconds = static_cast<double>(c2.tv_sec - c1.tv_sec) + 1e-9 * static_cast<double>(c2.tv_nsec - c1.tv_nsec);
-  report.globals = db.globals.size();
   report.preprocess_seconds = std::chrono::duration<double>(t1 - t0).count();
   report.trace_seconds = std::chrono::duration<double>(t2 - t1).count();
-  report.grid_res = db.grid.cells.res;
-  report.grid_subregions = db.grid.cells.sub;
-  report.grid_items = db.grid.cells.items.size();
-  report.spheres = db.spheres.size();
-  report.triangles = db.flat_end - db.sphere_end;
-  report.patch_triangles = db.triangle_end - db.flat_end;
-  report.cones = db.cones.size();
+  report.database = database_shape(db);
 }
 
 }  // namespace transray::render::detail

@@ -14,3 +14,9 @@ if(TARGET transray_hw_platform)
           lbu_cluster_ds_2x2)
   target_include_directories(platform_lbu PRIVATE ${PROJECT_SOURCE_DIR}/tb)
 endif()
+# The render command on the machine, end to end (PNG and stats against the native run's).
+if(TARGET transray)
+  add_test(NAME platform_render_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_machine_cli_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+endif()

@@ -137,10 +137,10 @@ BOOST_AUTO_TEST_CASE(global_primitives_do_not_change_the_image) {
     s.scene_path = name;
     render::resolve(s, sc);
     auto a = render::render_native(sc, s);
-    BOOST_TEST(a.report.globals > 0u);
+    BOOST_TEST(a.report.database.globals > 0u);
     s.grid_no_globals = true;
     auto b = render::render_native(sc, s);
-    BOOST_TEST(b.report.globals == 0u);
+    BOOST_TEST(b.report.database.globals == 0u);
     const auto ia = a.film.resolve_rgb8(), ib = b.film.resolve_rgb8();
     std::size_t differ = 0;
     for (std::size_t i = 0; i < ia.size(); ++i) differ += ia[i] != ib[i];

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# `transray render --arch` end to end: the machine's PNG and stats document against the
+# native run's (the same image; the native keys with the same values where they describe
+# the frame rather than the driver), the machine's own keys, and a refused configuration
+# that leaves nothing behind.
+set -u
+exe=$1
+scene=$2
+arch=$3
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# One top-level key of a pretty-printed stats document (scalar or whole object/array).
+block() {
+  awk -v k="$2" '
+    !p && index($0, "  \"" k "\":") == 1 { p = 1; print; if ($0 !~ /[{[]$/) exit; next }
+    p { print; if ($0 ~ /^  [}\]]/) exit }' "$1"
+}
+
+"$exe" render "$scene" --native --resolution 16x16 --out "$tmp/n.png" --stats "$tmp/n.json" >/dev/null
+check "native exit 0" "[ $? -eq 0 ]"
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/m.png" --stats "$tmp/m.json" \
+  --progress off >"$tmp/m.out"
+check "machine exit 0" "[ $? -eq 0 ]"
+check "same image" "cmp -s '$tmp/n.png' '$tmp/m.png'"
+check "summary names the image" "grep -q 'm.png' '$tmp/m.out'"
+
+for k in rays intersection_tests intersection_tests_by_kind cells_visited subregion_entries \
+         contributions effects grid primitives depth spp precision sampling; do
+  block "$tmp/n.json" "$k" >"$tmp/n.$k"
+  block "$tmp/m.json" "$k" >"$tmp/m.$k"
+  check "native has $k" "[ -s '$tmp/n.$k' ]"
+  check "machine $k equals native" "cmp -s '$tmp/n.$k' '$tmp/m.$k'"
+done
+check "primitives counted" "! grep -q '\"total\": 0' '$tmp/m.primitives'"
+check "grid described" "! grep -q '\"cells\": 0' '$tmp/m.grid'"
+block "$tmp/m.json" ops >"$tmp/m.ops"
+check "machine op counts" "grep -q '\"fp_mul\": [1-9]' '$tmp/m.ops'"
+for k in simulated_seconds host_seconds setup_seconds workers links messages conservation \
+         parallel_efficiency charged_work_seconds frame_finished machine; do
+  check "machine has $k" "grep -q '^  \"$k\":' '$tmp/m.json'"
+done
+check "native has no machine keys" "! grep -q '\"simulated_seconds\"' '$tmp/n.json'"
+
+# A configuration that cannot be built: exit 2, a message naming the field, no output.
+"$exe" render "$scene" --arch "$arch" --grid 0x2 --out "$tmp/bad.png" --stats "$tmp/bad.json" \
+  >"$tmp/bad.out" 2>"$tmp/bad.err"
+rc=$?
+check "bad grid exits 2" "[ $rc -eq 2 ]"
+check "bad grid names the field" "grep -q grid '$tmp/bad.err'"
+check "bad grid writes no image" "[ ! -e '$tmp/bad.png' ]"
+check "bad grid writes no stats" "[ ! -e '$tmp/bad.json' ]"
+
+exit $fail
