@@ -51,6 +51,41 @@ class ring {
   std::size_t head_ = 0;
 };
 
+// A vector of at most N elements in place (no allocation); push_back past N sets
+// overflow() and drops the element, so a caller can refuse to use a truncated value.
+template <class T, std::size_t N>
+class small_vec {
+ public:
+  small_vec() = default;
+  small_vec(const small_vec& o) { *this = o; }
+  small_vec& operator=(const small_vec& o) {  // only the used part (engines are copied often)
+    n_ = o.n_;
+    over_ = o.over_;
+    for (std::size_t i = 0; i < n_; ++i) v_[i] = o.v_[i];
+    return *this;
+  }
+  void clear() { n_ = 0; over_ = false; }
+  void push_back(T x) {
+    if (n_ < N) v_[n_++] = x;
+    else over_ = true;
+  }
+  std::size_t size() const { return n_; }
+  bool overflow() const { return over_; }
+  T& operator[](std::size_t i) { return v_[i]; }
+  const T& operator[](std::size_t i) const { return v_[i]; }
+  bool operator==(const small_vec& o) const {
+    if (n_ != o.n_ || over_ || o.over_) return false;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (v_[i] != o.v_[i]) return false;
+    return true;
+  }
+
+ private:
+  T v_[N];
+  std::size_t n_ = 0;
+  bool over_ = false;
+};
+
 // A send() or receive() call: it ends when the stream position reaches end_pos.
 struct request {
   std::uint64_t id;

@@ -11,6 +11,7 @@ constexpr std::uint64_t data_bits = 11, ack_bits = 2;
 os_engine::os_engine(const link_timing& t) : tm_(t) {}
 
 void os_engine::add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t) {
+  forget_probes();  // a period is only a period of autonomous evolution
   auto& s = d_[end];
   if (s.started == s.submitted) s.avail_since = t;
   s.submitted += n;
@@ -19,6 +20,7 @@ void os_engine::add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::u
 
 void os_engine::add_receive(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t,
                             step_output& out) {
+  forget_probes();
   auto& s = d_[1 - end];  // data for `end` travels in direction 1-end
   s.requested += n;
   s.recvs.push_back({id, s.requested, t});
@@ -192,6 +194,7 @@ void os_engine::jump(const run& r, std::uint64_t j) {
   auto& f = d_[r.d];
   auto& b = d_[1 - r.d];
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
+  forget_probes();
   const std::uint64_t m = j - r.k, by = m * r.P, s_j = r.s(j);
   f.started += m;
   f.acked += m;
@@ -223,6 +226,56 @@ void os_engine::jump(const run& r, std::uint64_t j) {
   closed_form_bytes_ += m;
 }
 
+// Periods between consecutive data starts on one wire.  Equal windows at two such
+// instants, with no input in between (add_send/add_receive forget the probes), mean the
+// evolution from the second is the evolution from the first shifted by dt, with every
+// counter higher by its change over the period, until a boundary comes within
+// skip_margin (the argument of cycle_skipper, docs/links.md section 5).  Probing only at
+// data starts finds a both-way stream's period after two packets, with no hash map.
+bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
+  bool jumped = false;
+  for (unsigned w = 0; w < 2 && !jumped; ++w) {
+    if (busy_until_[w] != now + data_bits * tm_.bit_ps || d_[w].started == 0 ||
+        !d_[w].awaiting_ack)
+      continue;  // no data packet started on w at this instant
+    probe& pr = probe_[w];
+    key_.clear();
+    window(key_, now);
+    if (key_.overflow()) continue;  // too much in flight to be a steady stream
+    dist_.clear();
+    distances(dist_);
+    if (pr.valid && pr.key == key_) {
+      const std::uint64_t dt = now - pr.t;
+      std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - now) / dt);
+      for (std::size_t i = 0; i < dist_.size() && m > 0; ++i) {
+        if (dist_[i] > pr.d[i]) m = 0;  // a boundary was crossed inside the period
+        const std::uint64_t per = pr.d[i] - dist_[i];
+        if (per == 0) continue;
+        m = std::min(m, dist_[i] > skip_margin ? (dist_[i] - skip_margin) / per : 0);
+      }
+      if (m > 0 && m != never) {
+        c_.clear();
+        counters(c_);
+        per_.resize(c_.size());
+        for (std::size_t i = 0; i < c_.size(); ++i) per_[i] = c_[i] - pr.c[i];
+        const std::uint64_t started = d_[0].started + d_[1].started;
+        skip_apply(m, per_, dt);
+        periodic_bytes_ += d_[0].started + d_[1].started - started;
+        jumped = true;  // skip_apply forgot the probes
+      }
+    }
+    if (!jumped) {
+      pr.valid = true;
+      pr.t = now;
+      pr.key = key_;
+      pr.d = dist_;
+      pr.c.clear();
+      counters(pr.c);
+    }
+  }
+  return jumped;
+}
+
 void os_engine::advance_before(std::uint64_t t) {
   cycle_skipper<os_engine> sk;
   run r;
@@ -234,7 +287,7 @@ void os_engine::advance_before(std::uint64_t t) {
       const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
       if (j > r.k) jump(r, j);
     } else if (!reference_) {
-      sk.after_step(*this, now, t);
+      if (!periodic_jump(now, t)) sk.after_step(*this, now, t);
     }
   }
 }
@@ -269,11 +322,12 @@ void os_engine::forecast(forecast_sink& out) {
       closed_form_bytes_ += r.last - r.k;
       return;  // after the run both directions are quiescent
     }
-    if (!reference_) sk.after_step(*this, now, never);
+    if (!reference_ && !periodic_jump(now, never)) sk.after_step(*this, now, never);
   }
 }
 
-void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
+template <class K>
+void os_engine::window(K& k, std::uint64_t now) const {
   for (const auto& s : d_) {
     k.push_back(static_cast<std::int64_t>(s.started - s.acked));
     k.push_back(s.awaiting_ack);
@@ -297,15 +351,17 @@ void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const 
   for (auto b : busy_until_) k.push_back(rel_time(b, now, true));
 }
 
-void os_engine::skip_counters(std::vector<std::uint64_t>& c) const {
-  for (const auto& s : d_) {
-    c.insert(c.end(), {s.started, s.acked, s.arrived, s.consumed, s.seen, s.acks_sent,
-                       s.st.bytes, s.st.busy_ps, s.st.data_chars, s.st.acks,
-                       s.st.last_delivery_ps});
-  }
+template <class C>
+void os_engine::counters(C& c) const {
+  for (const auto& s : d_)
+    for (std::uint64_t x : {s.started, s.acked, s.arrived, s.consumed, s.seen, s.acks_sent,
+                            s.st.bytes, s.st.busy_ps, s.st.data_chars, s.st.acks,
+                            s.st.last_delivery_ps})
+      c.push_back(x);
 }
 
-void os_engine::skip_distances(std::vector<std::uint64_t>& d) const {
+template <class D>
+void os_engine::distances(D& d) const {
   for (const auto& s : d_) {
     d.push_back(s.submitted - s.started);
     d.push_back(s.sends.empty() ? never : s.sends.front().end_pos - s.acked);
@@ -315,8 +371,13 @@ void os_engine::skip_distances(std::vector<std::uint64_t>& d) const {
   }
 }
 
+void os_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const { window(k, now); }
+void os_engine::skip_counters(std::vector<std::uint64_t>& c) const { counters(c); }
+void os_engine::skip_distances(std::vector<std::uint64_t>& d) const { distances(d); }
+
 void os_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per,
                            std::uint64_t dt) {
+  forget_probes();  // their times and counters are from before the jump
   std::size_t i = 0;
   const std::uint64_t by = m * dt;
   for (auto& s : d_) {

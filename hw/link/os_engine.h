@@ -40,7 +40,7 @@ class os_engine {
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
 
   // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
-  static constexpr std::uint64_t skip_margin = 8;
+  static constexpr std::uint64_t skip_margin = 2;
   void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
   void skip_counters(std::vector<std::uint64_t>& c) const;
   void skip_distances(std::vector<std::uint64_t>& d) const;
@@ -48,6 +48,8 @@ class os_engine {
   direction_stats stats(unsigned dir) const { return d_[dir].st; }
   // Data packets whose events were computed in closed form rather than stepped.
   std::uint64_t closed_form_bytes() const { return closed_form_bytes_; }
+  // Data packets jumped by periodic_jump (both-way runs).
+  std::uint64_t periodic_bytes() const { return periodic_bytes_; }
   // Reference mode: every event is stepped, no closed form and no period skipping (what
   // the fast paths are tested against, tb/link/link_closed_form_test).
   void set_reference(bool on) { reference_ = on; }
@@ -83,6 +85,13 @@ class os_engine {
     std::uint64_t s(std::uint64_t j) const { return s_k + (j - k) * P; }
   };
   bool steady_run(std::uint64_t now, run& r) const;
+  // Both-way (or any other) steady traffic: at each data-packet start on wire w, compare
+  // the window (skip_key) with the one at the previous data start on w; if it repeats,
+  // the engine is periodic with that period and whole periods are jumped exactly
+  // (skip_apply), bounded by `limit` and the boundary margins like the cycle_skipper.
+  // Returns true if it jumped.
+  bool periodic_jump(std::uint64_t now, std::uint64_t limit);
+  void forget_probes() { probe_[0].valid = probe_[1].valid = false; }
   bool steady_run_dir(unsigned d, std::uint64_t now, run& r) const;
   // Move to the state just after packet j (k < j <= last) started.
   void jump(const run& r, std::uint64_t j);
@@ -92,8 +101,28 @@ class os_engine {
   void consume(unsigned d, std::uint64_t t, step_output& out);
   void cover(unsigned d);
 
+  using key_buf = small_vec<std::int64_t, 96>;
+  using count_buf = small_vec<std::uint64_t, 24>;
+  struct probe {
+    bool valid = false;
+    std::uint64_t t = 0;
+    key_buf key;
+    count_buf c, d;
+  };
+  template <class K>
+  void window(K& k, std::uint64_t now) const;
+  template <class C>
+  void counters(C& c) const;
+  template <class D>
+  void distances(D& d) const;
+
   link_timing tm_;
   dir_state d_[2];
+  probe probe_[2];  // the state at the last data start on each wire (periodic_jump)
+  key_buf key_;  // scratch for periodic_jump
+  count_buf c_, dist_;
+  std::vector<std::uint64_t> per_;
+  std::uint64_t periodic_bytes_ = 0;
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t closed_form_bytes_ = 0;
   bool reference_ = false;

@@ -186,22 +186,18 @@ const link::link_if* fabric::path_link(int a) const {
 
 const std::string& fabric::device(int a) const { return ends_.at(a)->device; }
 
-// Output driven by input `in` of switch s: the unique one, else -1 (none, or a fan-out,
-// which is not a point-to-point path).
+// Follow the path leaving attachment a through the switches' current settings.  out_of_
+// (built by reroute) gives, per switch and input, the one output it drives (-1: none,
+// -2: a fan-out, which is not a point-to-point path), so a walk costs one look-up per hop
+// rather than a scan of every output.
 int fabric::walk(int a, unsigned& hops) const {
   int s = ends_[a]->sw, in = ends_[a]->port;
   hops = 0;
   std::size_t limit = 0;
   for (const auto& v : nodes_) limit += v.size();
   while (hops <= limit) {
-    const crossbar& x = *switches_[s];
-    int out = -1;
-    for (int o = 0; o < x.ports(); ++o) {
-      if (x.driver_of(o) != in) continue;
-      if (out >= 0) return -1;  // fan-out
-      out = o;
-    }
-    if (out < 0) return -1;
+    const int out = out_of_[s][in];
+    if (out < 0) return -1;  // nothing, or a fan-out
     ++hops;
     const node& n = nodes_[s][out];
     if (n.attach >= 0) return n.attach;
@@ -332,6 +328,17 @@ void fabric::deliver(pool_link& pl, unsigned e, const std::uint8_t* b, std::size
 }
 
 void fabric::reroute() {
+  out_of_.resize(switches_.size());
+  for (std::size_t s = 0; s < switches_.size(); ++s) {
+    const crossbar& x = *switches_[s];
+    out_of_[s].assign(static_cast<std::size_t>(x.ports()), -1);
+    for (int o = 0; o < x.ports(); ++o) {
+      const int in = x.driver_of(o);
+      if (in < 0) continue;
+      int& slot = out_of_[s][static_cast<std::size_t>(in)];
+      slot = slot == -1 ? o : -2;
+    }
+  }
   const int n = static_cast<int>(ends_.size());
   std::vector<int> to(n, -1);
   std::vector<unsigned> hops(n, 0);

@@ -121,6 +121,7 @@ class fabric : public sc_core::sc_module {
   std::vector<crossbar*> switches_;
   fabric_params params_;
   std::vector<std::vector<node>> nodes_;  // [switch][port]
+  std::vector<std::vector<int>> out_of_;  // [switch][input]: output it drives, -1/-2 (walk)
   std::vector<std::unique_ptr<port_end>> ends_;
   std::deque<pool_link> links_;  // deque: pool_link holds events (not movable)
   fabric_stats stats_;

@@ -26,4 +26,4 @@ set_tests_properties(link_bench_cli PROPERTIES TIMEOUT 120)
 transray_sc_bench(NAME link_closed_form_test SOURCES link_closed_form_test.cpp
   LIBS transray_hw_link
   CASES ray_frames_one_way reverse_traffic_mid_message late_receiver back_to_back_and_short
-        random_scripts)
+        random_scripts both_ways_offsets_and_lengths)

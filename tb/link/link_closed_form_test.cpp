@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
@@ -32,7 +33,7 @@ struct outcome {
   std::vector<std::uint64_t> done[2][2];  // completion times, per script entry
   std::vector<std::string> trail;         // statistics and buffered bytes at every call
   direction_stats st[2];
-  std::uint64_t closed_form_bytes = 0;
+  std::uint64_t closed_form_bytes = 0, periodic_bytes = 0;
 };
 
 outcome play(const link_timing& tm, const script& sc, bool reference) {
@@ -109,6 +110,7 @@ outcome play(const link_timing& tm, const script& sc, bool reference) {
   e.advance_before(never);
   for (unsigned d = 0; d < 2; ++d) o.st[d] = e.stats(d);
   o.closed_form_bytes = e.closed_form_bytes();
+  o.periodic_bytes = e.periodic_bytes();
   return o;
 }
 
@@ -128,6 +130,9 @@ std::string describe(const direction_stats& s) {
   return o.str();
 }
 
+// Data packets the fast runs jumped by periodic_jump (both-way runs), over all compare()s.
+std::uint64_t periodic_total = 0;
+
 // Returns the closed-form bytes of the fast run.
 std::uint64_t compare(const link_timing& tm, const script& sc, const std::string& what) {
   const outcome f = play(tm, sc, false), r = play(tm, sc, true);
@@ -145,6 +150,8 @@ std::uint64_t compare(const link_timing& tm, const script& sc, const std::string
       break;
     }
   BOOST_TEST(r.closed_form_bytes == 0u);
+  BOOST_TEST(r.periodic_bytes == 0u);
+  periodic_total += f.periodic_bytes;
   return f.closed_form_bytes;
 }
 
@@ -207,7 +214,10 @@ BOOST_AUTO_TEST_CASE(back_to_back_and_short) {
 BOOST_AUTO_TEST_CASE(random_scripts) {
   std::mt19937_64 rng(20261213);
   std::uint64_t fast = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  // TRANSRAY_LINK_TRIALS=N runs more (a longer hunt; the default keeps the case short)
+  const char* env = std::getenv("TRANSRAY_LINK_TRIALS");
+  const int trials = env ? std::atoi(env) : 300;
+  for (int trial = 0; trial < trials; ++trial) {
     const std::uint64_t T = std::uniform_int_distribution<std::uint64_t>(1, 4)(rng) * 50'000;
     const std::uint64_t prop = std::vector<std::uint64_t>{0, 1, 87'500, 3 * T}[rng() % 4];
     const double ack = std::vector<double>{0.0, 2.0, 5.5, 9.0}[rng() % 4];
@@ -234,4 +244,46 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
     fast += compare(tm, sc, "trial " + std::to_string(trial) + " T " + std::to_string(T) + " prop " + std::to_string(prop) + " ack " + std::to_string(ack) + " gap " + std::to_string(gap));
   }
   BOOST_TEST(fast > 10000u);  // the closed form did take over
+}
+
+// Both directions streaming at once (data one way while acks and data flow the other):
+// every pair of message lengths 1..N and 8/80/90 (a ray frame's header and body), end 1
+// starting at offsets on and off the bit grid (before, at and after end 0), with 0, 1 ps
+// and 1.75 / 3.5 bit propagation, and back-to-back frames both ways.  The periodic jump
+// must take over (else the test would pass by stepping).
+BOOST_AUTO_TEST_CASE(both_ways_offsets_and_lengths) {
+  periodic_total = 0;
+  std::vector<std::uint64_t> lengths;
+  for (std::uint64_t n = 1; n <= 12; ++n) lengths.push_back(n);
+  for (std::uint64_t n : {8u, 80u, 90u, 200u}) lengths.push_back(n);
+  for (std::uint64_t prop : {0ull, 1ull, 87'500ull, 175'000ull}) {
+    const link_timing tm = timing(50'000, prop, 5.5, 4.0);
+    for (std::uint64_t a : lengths)
+      for (std::uint64_t b : {1ull, 2ull, 7ull, 8ull, 80ull, 90ull, 200ull})
+        for (std::uint64_t off : {0ull, 1ull, 25'000ull, 574'999ull, 2'000'000ull, 13'312'345ull}) {
+          script sc;
+          add_stream(sc, 0, {a}, {a}, 0, 0);
+          add_stream(sc, 1, {b}, {b}, off, 0);
+          compare(tm, sc, "both ways " + std::to_string(a) + "/" + std::to_string(b) + " at " +
+                              std::to_string(off) + " prop " + std::to_string(prop));
+        }
+    script frames;  // ray frames both ways, end 1 a third of a byte behind
+    for (int i = 0; i < 10; ++i) {
+      add_stream(frames, 0, {8, 80}, {8, 80}, 0, 0);
+      add_stream(frames, 1, {8, 80}, {8, 80}, i == 0 ? 191'234 : 0, 0);
+    }
+    compare(tm, frames, "frames both ways prop " + std::to_string(prop));
+  }
+  // other timings: wire-bound (P = 11T), no gap, a long ack delay, a slow link
+  for (const link_timing& tm : {timing(100'000, 3, 2.0, 0.0), timing(50'000, 0, 9.0, 6.5),
+                                timing(200'000, 600'000, 5.5, 4.0), timing(50'000, 87'500, 0.0, 4.0)})
+    for (std::uint64_t a : {1ull, 5ull, 90ull, 300ull})
+      for (std::uint64_t off : {0ull, 1ull, 333'333ull, 5'000'000ull}) {
+        script sc;
+        add_stream(sc, 0, {a, 90}, {a, 90}, 0, 0);
+        add_stream(sc, 1, {90, a}, {90, a}, off, 1);
+        compare(tm, sc, "timing bit " + std::to_string(tm.bit_ps) + " both ways " +
+                            std::to_string(a) + " at " + std::to_string(off));
+      }
+  BOOST_TEST(periodic_total > 10000u);
 }
