@@ -125,3 +125,12 @@ BOOST_AUTO_TEST_CASE(os_receiver_late_by_a_fraction) {
 BOOST_AUTO_TEST_CASE(os_frames_with_pauses) {
   agree("os", 20'000'000, 900, 90, true, 2, 0, {5'000'000, 7'777'777, false});
 }
+// Both-way runs jumped by os_engine::periodic_jump at the message level: lengths 1, 2,
+// 89 and 2 x 88 both ways, end 1 starting 1 ps, 2.75 bit times, 12 bit times + 1 ps and
+// 1.23 us after end 0, 0 to 2 hops.
+BOOST_AUTO_TEST_CASE(os_both_ways_offsets) {
+  agree("os", 20'000'000, 1, 0, true, 0, 0, {1, 0, false});
+  agree("os", 20'000'000, 2, 0, true, 1, 0, {137'500, 0, false});
+  agree("os", 20'000'000, 89, 0, true, 0, 0, {600'001, 0, false});
+  agree("os", 10'000'000, 176, 88, true, 2, 0, {1'234'567, 0, false});
+}
