@@ -1,5 +1,6 @@
 #include "firmware/setup.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -16,32 +17,84 @@ int effects_key(const scene::Effects& e, bool has_lights) {
   return (sh ? 8 : 0) | (hl ? 4 : 0) | (e.reflection ? 2 : 0) | (e.refraction ? 1 : 0);
 }
 
+namespace {
+template <class T>
+T poisoned() {
+  T v;
+  std::memset(static_cast<void*>(&v), 0xFF, sizeof v);
+  return v;
+}
+
+// Copies the slots of the held primitives `held` (ascending) of one kind array into a
+// poisoned array of the same size.
+template <class T>
+void copy_held(const std::vector<T>& from, std::vector<T>& to, const std::vector<std::uint32_t>& held,
+               std::uint32_t begin, std::uint32_t end) {
+  to.assign(from.size(), poisoned<T>());
+  for (std::uint32_t p : held)
+    if (p >= begin && p < end) to[p - begin] = from[p - begin];
+}
+}  // namespace
+
+// Built field by field from the worker's regions: nothing of the full database is copied
+// that the worker does not hold (a copy of the whole database per worker made set-up and
+// host memory grow as workers x database: 1.2 s and 448 MB at 16x16, docs/machine.md).
 template <class R>
 render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w) {
-  render::Database<R> d = full;
+  // The held primitives: the region's and the global ones, ascending.
+  std::vector<std::uint32_t> held = map.primitives_of(w);
+  held.insert(held.end(), full.globals.begin(), full.globals.end());
+  std::sort(held.begin(), held.end());
+  held.erase(std::unique(held.begin(), held.end()), held.end());
   std::vector<char> keep(full.prim_count, 0);
-  for (std::uint32_t p : map.primitives_of(w)) keep[p] = 1;
-  for (std::uint32_t g : full.globals) keep[g] = 1;
-  for (std::uint32_t p = 0; p < full.prim_count; ++p) {
-    if (!keep[p]) poison_primitive(d, p);
-  }
-  // Cell lists only for the cells of sub-regions this worker holds.
+  for (std::uint32_t p : held) keep[p] = 1;
+
+  render::Database<R> d;
+  copy_held(full.spheres, d.spheres, held, 0, full.sphere_end);
+  copy_held(full.triangles, d.triangles, held, full.sphere_end, full.triangle_end);
+  copy_held(full.patch_normals, d.patch_normals, held, full.flat_end, full.triangle_end);
+  copy_held(full.cones, d.cones, held, full.triangle_end, full.prim_count);
+  d.material = full.material;  // a word per slot: the kernel finds a held primitive's material by number
+  d.materials = full.materials;
+  d.lights = full.lights;
+  d.background = full.background;
+  d.sphere_end = full.sphere_end;
+  d.flat_end = full.flat_end;
+  d.triangle_end = full.triangle_end;
+  d.prim_count = full.prim_count;
+  // d.source stays empty: only preprocess's error messages use it.
+  d.globals = full.globals;
+  d.world_origin = full.world_origin;
+  d.spawn = full.spawn;
+  d.grid.box = full.grid.box;
+  d.grid.planes = full.grid.planes;
+  d.grid.inv_cell = full.grid.inv_cell;
+  d.grid.pad = full.grid.pad;
   const accel::CellTable& fc = full.grid.cells;
   accel::CellTable& c = d.grid.cells;
+  c.res = fc.res;
+  c.sub = fc.sub;
+  c.block = fc.block;
+  c.stride = fc.stride;
+  c.sub_coord = fc.sub_coord;
+  // No skip table: the kernel then walks empty cells one by one, which reaches the same
+  // states with the same counts (accel/skip.h), so images, statistics and the charged
+  // work are unchanged; the table (8 bytes a cell) is a host aid the modelled firmware
+  // does not hold (database_bytes never counted it).
+  // Cell lists only for the cells of sub-regions this worker holds, in linear order.
   const std::int32_t n = fc.cell_count();
-  c.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
-  c.items.clear();
   std::vector<char> owned(static_cast<std::size_t>(fc.subregion_count()), 0);
   for (std::int32_t s = 0; s < fc.subregion_count(); ++s) owned[static_cast<std::size_t>(s)] = map.owns(w, s);
-  std::vector<char> held(static_cast<std::size_t>(n), 0);
+  std::vector<char> held_cell(static_cast<std::size_t>(n), 0);
   for (std::int32_t z = 0; z < fc.res[2]; ++z)
-    for (std::int32_t y = 0; y < fc.res[1]; ++y)
-      for (std::int32_t x = 0; x < fc.res[0]; ++x) {
-        const std::int32_t cell[3] = {x, y, z};
-        held[static_cast<std::size_t>(fc.linear(cell))] = owned[static_cast<std::size_t>(fc.subregion_of(cell))];
-      }
+    for (std::int32_t y = 0; y < fc.res[1]; ++y) {
+      const std::int32_t syz = fc.sub[0] * (fc.sub_coord[1][y] + fc.sub[1] * fc.sub_coord[2][z]);
+      for (std::int32_t x = 0; x < fc.res[0]; ++x)
+        held_cell[static_cast<std::size_t>(fc.linear(x, y, z))] = owned[static_cast<std::size_t>(fc.sub_coord[0][x] + syz)];
+    }
+  c.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
   for (std::int32_t lin = 0; lin < n; ++lin) {
-    if (held[static_cast<std::size_t>(lin)])
+    if (held_cell[static_cast<std::size_t>(lin)])
       for (const std::uint32_t* it = fc.cell_begin(lin); it != fc.cell_end(lin); ++it) {
         if (!keep[*it]) throw std::logic_error("restricted database: a cell's primitive is not in the region");
         c.items.push_back(*it);

@@ -61,7 +61,9 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
 // (replicated everywhere), the cell index of its own sub-regions only (other cells
 // empty).  Primitive numbers stay global (a ray message names the global primitive it
 // hit at launch); the slots of primitives the worker does not hold are poisoned (all
-// bits set: NaN), so touching one could never produce the native image.
+// bits set: NaN), so touching one could never produce the native image.  Built from the
+// regions alone (never a copy of the whole database) and without the grid's skip table
+// (the walk goes cell by cell there: same states, counts and charged work).
 template <class R>
 render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w);
 

@@ -3,3 +3,5 @@ target_include_directories(firmware_native_test PRIVATE ${PROJECT_SOURCE_DIR}/tb
 transray_unit_test(NAME firmware_routing_test SOURCES routing_test.cpp LIBS transray_firmware)
 transray_unit_test(NAME firmware_lbu_test SOURCES lbu_test.cpp LIBS transray_firmware)
 target_include_directories(firmware_lbu_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
+transray_unit_test(NAME firmware_setup_test SOURCES setup_test.cpp LIBS transray_firmware)
+target_include_directories(firmware_setup_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)

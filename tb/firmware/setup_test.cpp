@@ -1,0 +1,122 @@
+#define BOOST_TEST_MODULE firmware_setup
+#include <boost/test/unit_test.hpp>
+
+#include <cstring>
+
+#include "common/source_dir.h"
+#include "firmware/poison.h"
+#include "firmware/setup.h"
+#include "render/native_renderer.h"
+#include "scene/nff_reader.h"
+
+// A worker's restricted database is built from its regions alone; it must be exactly
+// what its definition says: the full database with every primitive it does not hold
+// poisoned and every cell outside its sub-regions emptied (the worker never gets a copy
+// of the whole database, so this is checked here against one made in the test).
+
+using namespace transray;
+
+namespace {
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+// The definition: copy, poison what is not held, keep only the owned cells' lists.
+template <class R>
+render::Database<R> by_definition(const render::Database<R>& full, const accel::RegionMap& map, int w) {
+  render::Database<R> d = full;
+  std::vector<char> keep(full.prim_count, 0);
+  for (std::uint32_t p : map.primitives_of(w)) keep[p] = 1;
+  for (std::uint32_t g : full.globals) keep[g] = 1;
+  for (std::uint32_t p = 0; p < full.prim_count; ++p)
+    if (!keep[p]) fw::poison_primitive(d, p);
+  const accel::CellTable& fc = full.grid.cells;
+  accel::CellTable& c = d.grid.cells;
+  c.items.clear();
+  c.offsets.assign(static_cast<std::size_t>(fc.cell_count()) + 1, 0);
+  for (std::int32_t z = 0, lin = 0; z < fc.res[2]; ++z)
+    for (std::int32_t y = 0; y < fc.res[1]; ++y)
+      for (std::int32_t x = 0; x < fc.res[0]; ++x, ++lin) {
+        const std::int32_t cell[3] = {x, y, z};
+        BOOST_REQUIRE_EQUAL(fc.linear(cell), lin);
+        if (map.owns(w, fc.subregion_of(cell))) c.items.insert(c.items.end(), fc.cell_begin(lin), fc.cell_end(lin));
+        c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
+      }
+  return d;
+}
+
+template <class R>
+void check_scene(const std::string& file, int rows, int cols, accel::RegionMode mode) {
+  const scene::Scene scene = scene::read_nff_file(tb::spd_dir() + "/" + file);
+  render::RenderSettings settings;
+  settings.width = settings.height = 8;
+  settings.resolution_given = true;
+  settings.precision = std::is_same_v<R, double> ? render::Precision::double_ : render::Precision::single_;
+  render::resolve(settings, scene);
+  fw::SetupOptions so;
+  so.regions.mode = mode;
+  const fw::SceneSetup<R> s = fw::make_setup<R>(scene, settings, fw::Strategy::distributed, rows, cols, so);
+  const render::Database<R>& full = *s.full;
+  BOOST_REQUIRE_EQUAL(s.slices.size(), static_cast<std::size_t>(rows * cols));
+  std::uint64_t items = 0;
+  for (int w = 0; w < rows * cols; ++w) {
+    BOOST_TEST_CONTEXT(file << " " << rows << "x" << cols << " worker " << w) {
+      const render::Database<R>& got = s.slices[static_cast<std::size_t>(w)];
+      const render::Database<R> want = by_definition(full, *s.regions, w);
+      BOOST_TEST(same_bytes(got.spheres, want.spheres));
+      BOOST_TEST(same_bytes(got.triangles, want.triangles));
+      BOOST_TEST(same_bytes(got.patch_normals, want.patch_normals));
+      BOOST_TEST(same_bytes(got.cones, want.cones));
+      BOOST_TEST(got.material == want.material);
+      BOOST_TEST(same_bytes(got.materials, want.materials));
+      BOOST_TEST(same_bytes(got.lights, want.lights));
+      BOOST_TEST(got.globals == want.globals);
+      BOOST_TEST((got.sphere_end == want.sphere_end && got.flat_end == want.flat_end &&
+                  got.triangle_end == want.triangle_end && got.prim_count == want.prim_count));
+      const accel::CellTable& a = got.grid.cells;
+      const accel::CellTable& b = want.grid.cells;
+      BOOST_TEST(a.offsets == b.offsets);
+      BOOST_TEST(a.items == b.items);
+      BOOST_TEST((a.res == b.res && a.sub == b.sub && a.block == b.block && a.stride == b.stride));
+      BOOST_TEST((a.sub_coord == b.sub_coord));
+      BOOST_TEST((got.grid.planes == want.grid.planes));
+      BOOST_TEST(std::memcmp(&got.grid.box, &want.grid.box, sizeof got.grid.box) == 0);
+      // No skip table on a worker (the walk is then cell by cell, with the same result).
+      BOOST_TEST(a.skip.empty());
+      // The modelled footprint: the held primitives (and their material words), the
+      // shared tables, the held cells' offsets and lists, the faces (never the skip table).
+      std::vector<char> keep(full.prim_count, 0);
+      for (std::uint32_t p : s.regions->primitives_of(w)) keep[p] = 1;
+      for (std::uint32_t g : full.globals) keep[g] = 1;
+      std::uint64_t bytes = 0;
+      for (std::uint32_t p = 0; p < full.prim_count; ++p) {
+        if (!keep[p]) continue;
+        bytes += 4 + (p < full.sphere_end     ? sizeof(rt::Sphere<R>)
+                      : p < full.flat_end     ? sizeof(rt::Triangle<R>)
+                      : p < full.triangle_end ? sizeof(rt::Triangle<R>) + sizeof(render::PatchNormals<R>)
+                                              : sizeof(rt::Cone<R>));
+      }
+      bytes += full.materials.size() * sizeof(render::ShadeMaterial<R>) +
+               full.lights.size() * sizeof(render::ShadeLight<R>) + 4 * full.globals.size();
+      std::uint64_t cells = 0;
+      for (std::size_t i = 1; i < b.offsets.size(); ++i) cells += b.offsets[i] != b.offsets[i - 1];
+      bytes += 4 * (cells + b.items.size());
+      for (const auto& pl : full.grid.planes) bytes += pl.size() * sizeof(R);
+      BOOST_TEST(s.db_bytes[static_cast<std::size_t>(w)] == bytes);
+      items += a.items.size();
+    }
+  }
+  // Every cell list of the full grid is held somewhere (at least once).
+  BOOST_TEST(items >= full.grid.cells.items.size());
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(restricted_databases_by_definition) {
+  check_scene<float>("balls-s1.nff", 2, 2, accel::RegionMode::uniform);
+  check_scene<float>("teapot-s2.nff", 3, 2, accel::RegionMode::adaptive);  // patches
+  check_scene<double>("rings-s2.nff", 4, 4, accel::RegionMode::uniform);   // cylinders (cones)
+  check_scene<float>("tetra-s2.nff", 1, 1, accel::RegionMode::uniform);
+}
