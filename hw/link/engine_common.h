@@ -18,6 +18,15 @@ constexpr std::uint64_t never = std::numeric_limits<std::uint64_t>::max();
 template <class T>
 class ring {
  public:
+  ring() = default;
+  ring(const ring& o) : v_(o.begin(), o.end()) {}
+  ring& operator=(const ring& o) {  // the live part only (head_ may be 64+ deep)
+    if (this != &o) {
+      v_.assign(o.begin(), o.end());
+      head_ = 0;
+    }
+    return *this;
+  }
   bool empty() const { return head_ == v_.size(); }
   std::size_t size() const { return v_.size() - head_; }
   T& front() { return v_[head_]; }

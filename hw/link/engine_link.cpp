@@ -1,3 +1,5 @@
+// sc_spawn (the completion methods of non-blocking calls) needs the dynamic-process API.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
 #include "link/engine_link.h"
 
 #include <algorithm>
@@ -45,6 +47,42 @@ class engine_link<Engine>::end_port : public link_end_if {
     l_.payload_[1 - e_].pop(data, n);
   }
 
+  bool nonblocking() const override { return !l_.character_; }
+  bool start_send(const std::uint8_t* data, std::size_t n, link_callback& done) override {
+    if (n == 0 || l_.character_ || send_q_.next != send_q_.serving) return false;
+    ++send_q_.next;  // the ticket, handed back by complete()
+    l_.payload_[e_].push(data, n);
+    l_.busy_[e_]->write(true);
+    waiter& w = l_.async_[e_][0];
+    w.cb = &done;
+    w.n = n;
+    l_.input(true, e_, n, &w);
+    return true;
+  }
+
+  bool start_receive(std::uint8_t* data, std::size_t n, link_callback& done) override {
+    if (n == 0 || l_.character_ || recv_q_.next != recv_q_.serving) return false;
+    ++recv_q_.next;
+    waiter& w = l_.async_[e_][1];
+    w.cb = &done;
+    w.rdata = data;
+    w.n = n;
+    l_.input(false, e_, n, &w);
+    return true;
+  }
+
+  // A non-blocking call's completion: what send()/receive() do after their wait.
+  void complete(unsigned kind, waiter& w) {
+    if (kind == 0) {
+      l_.busy_[e_]->write(false);
+      release(send_q_);
+    } else {
+      l_.payload_[1 - e_].pop(w.rdata, w.n);
+      release(recv_q_);
+    }
+    w.cb->link_complete();
+  }
+
   std::size_t available() const override {
     l_.scratch_ = l_.main_;
     l_.scratch_.advance_before(now_ps() + 1);
@@ -59,15 +97,17 @@ class engine_link<Engine>::end_port : public link_end_if {
     std::uint64_t next = 0, serving = 0;
     sc_core::sc_event turn;
   };
+  // Hands the end to the next caller; the notification only when one is waiting (an
+  // empty delta notification per call showed in profiles, and wakes nobody).
+  static void release(queue& q) {
+    if (++q.serving != q.next) q.turn.notify(sc_core::SC_ZERO_TIME);
+  }
   struct ticket {
     explicit ticket(queue& q) : q_(q) {
       const auto mine = q_.next++;
       while (q_.serving != mine) sc_core::wait(q_.turn);
     }
-    ~ticket() {
-      ++q_.serving;
-      q_.turn.notify(sc_core::SC_ZERO_TIME);
-    }
+    ~ticket() { release(q_); }
     queue& q_;
   };
   engine_link& l_;
@@ -90,6 +130,16 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
   if (character_) {
     SC_HAS_PROCESS(engine_link);
     SC_THREAD(stepper);
+  } else {
+    for (unsigned e = 0; e < 2; ++e)
+      for (unsigned k = 0; k < 2; ++k) {
+        sc_core::sc_spawn_options o;
+        o.spawn_method();
+        o.dont_initialize();
+        o.set_sensitivity(&async_[e][k].ev);
+        sc_core::sc_spawn([this, e, k] { async_done(e, k); },
+                          sc_core::sc_gen_unique_name(k == 0 ? "send_done" : "receive_done"), &o);
+      }
   }
   if (p.trace)
     for (unsigned d = 0; d < 2; ++d)
@@ -127,15 +177,18 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::find(std::uint64_t id
 
 template <class Engine>
 typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, unsigned end,
-                                                                 std::uint64_t n) {
+                                                                 std::uint64_t n, waiter* use) {
   const std::uint64_t now = now_ps();
   main_.prepare_input(now);
-  if (free_.empty()) {
-    pool_.push_back(std::make_unique<waiter>());
-    free_.push_back(pool_.back().get());
+  waiter* w = use;
+  if (!w) {
+    if (free_.empty()) {
+      pool_.push_back(std::make_unique<waiter>());
+      free_.push_back(pool_.back().get());
+    }
+    w = free_.back();
+    free_.pop_back();
   }
-  waiter* w = free_.back();
-  free_.pop_back();
   w->id = next_id_++;
   w->done = false;
   w->notified_at = never;
@@ -166,6 +219,18 @@ void engine_link<Engine>::wait_for(waiter* w) {
   active_.erase(std::find(active_.begin(), active_.end(), w));
   w->ev.cancel();  // a stale notification must not wake the next user of this waiter
   free_.push_back(w);
+}
+
+// The event of a non-blocking call fired: at message fidelity forecast events fire only
+// when final, so the call is complete (the same bookkeeping as wait_for, then the end's).
+template <class Engine>
+void engine_link<Engine>::async_done(unsigned end, unsigned kind) {
+  waiter& w = async_[end][kind];
+  w.done = true;
+  ++events_[w.dir];
+  active_.erase(std::find(active_.begin(), active_.end(), &w));
+  w.ev.cancel();
+  ends_[end]->complete(kind, w);
 }
 
 // Completions at `now` found while applying an input need no wait at all.

@@ -50,6 +50,10 @@ class engine_link : public sc_core::sc_module, public link_if {
     std::uint64_t notified_at = never;  // absolute time of the pending forecast notification
     bool done = false;
     unsigned dir = 0;
+    // start_send/start_receive: called back from the slot's method (async_done)
+    link_callback* cb = nullptr;
+    std::uint8_t* rdata = nullptr;
+    std::size_t n = 0;
   };
   // Bytes in flight in one direction: a vector with a read index, storage reused.
   struct byte_fifo {
@@ -60,7 +64,8 @@ class engine_link : public sc_core::sc_module, public link_if {
   };
 
   waiter* find(std::uint64_t id);
-  waiter* input(bool is_send, unsigned end, std::uint64_t n);
+  waiter* input(bool is_send, unsigned end, std::uint64_t n, waiter* use = nullptr);
+  void async_done(unsigned end, unsigned kind);
   void wait_for(waiter* w);
   void handle(const step_output& out, std::uint64_t now, bool immediate);
   void forecast();
@@ -80,6 +85,9 @@ class engine_link : public sc_core::sc_module, public link_if {
   // their callers); waiters are pooled so their sc_events are made once.
   std::vector<waiter*> active_, free_;
   std::vector<std::unique_ptr<waiter>> pool_;
+  // Message fidelity: one waiter per end and kind (0 send, 1 receive) for non-blocking
+  // calls, each with a method process sensitive to its event (no thread per call).
+  waiter async_[2][2];
   byte_fifo payload_[2];  // bytes in flight, per direction
   sc_core::sc_event stepper_wake_;
   sc_core::sc_event error_ev_[2];

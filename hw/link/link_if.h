@@ -87,6 +87,15 @@ struct direction_stats {
   std::uint64_t last_delivery_ps = 0;  // time the last payload byte reached end 1-d
 };
 
+// Called back when a transfer started with start_send/start_receive completes.
+class link_callback {
+ public:
+  virtual ~link_callback() = default;
+  // sc_time_stamp() is the time send()/receive() would have returned; the bytes of a
+  // receive are in place.  Runs in a kernel method process: it must not wait().
+  virtual void link_complete() = 0;
+};
+
 // One end of a link.  Blocking calls, to be made from an SC_THREAD; send and receive may
 // run concurrently (and in both directions at once).  Several concurrent callers of the
 // same call on the same end are served one after another, in call order.
@@ -103,6 +112,20 @@ class link_end_if : public virtual sc_core::sc_interface {
   // Notified whenever a byte arrives at this end while no receive() is waiting for it
   // (for ALT guards on link channels).
   virtual const sc_core::sc_event& data_arrived_event() const = 0;
+  // Non-blocking send/receive (optional; the T800's link DMA engines use it so that a
+  // transfer needs no thread of its own).  Starts the call at the current time exactly
+  // as send()/receive() would, and calls `done` when it would have returned; `data` must
+  // stay valid until then.  Returns false, doing nothing, when this end has no such path
+  // (bit fidelity, switched ends) or a call of that kind is in progress on it: use the
+  // blocking call then.
+  // Whether this end has the non-blocking path at all (fixed at construction).
+  virtual bool nonblocking() const { return false; }
+  virtual bool start_send(const std::uint8_t* /*data*/, std::size_t /*n*/, link_callback& /*done*/) {
+    return false;
+  }
+  virtual bool start_receive(std::uint8_t* /*data*/, std::size_t /*n*/, link_callback& /*done*/) {
+    return false;
+  }
 };
 
 class link_if {

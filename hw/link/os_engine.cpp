@@ -232,34 +232,73 @@ void os_engine::jump(const run& r, std::uint64_t j) {
 // counter higher by its change over the period, until a boundary comes within
 // skip_margin (the argument of cycle_skipper, docs/links.md section 5).  Probing only at
 // data starts finds a both-way stream's period after two packets, with no hash map.
+// The general skipper snapshots only at data-packet starts: any steady pattern that moves
+// data has them, and a snapshot (hashed, allocated) at every step of traffic that never
+// repeats was the largest cost of the message fidelity in machine runs.
+bool os_engine::data_started(std::uint64_t now) const {
+  for (unsigned w = 0; w < 2; ++w)
+    if (busy_until_[w] == now + data_bits * tm_.bit_ps && d_[w].awaiting_ack) return true;
+  return false;
+}
+
+void os_engine::quick_key(std::int64_t (&q)[6], std::uint64_t now) const {
+  for (unsigned d = 0; d < 2; ++d) {
+    const auto& s = d_[d];
+    q[3 * d] = rel_time(busy_until_[d], now, true);
+    q[3 * d + 1] = rel_time(s.ack_arrival, now, false);
+    q[3 * d + 2] = static_cast<std::int64_t>((s.started - s.acked) | (s.seen_q.size() << 8) |
+                                             (s.arrive_q.size() << 16) |
+                                             ((s.arrived - s.consumed) << 24));
+  }
+}
+
 bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
   bool jumped = false;
   for (unsigned w = 0; w < 2 && !jumped; ++w) {
     if (busy_until_[w] != now + data_bits * tm_.bit_ps || d_[w].started == 0 ||
         !d_[w].awaiting_ack)
       continue;  // no data packet started on w at this instant
+    // both directions busy: one-way runs are steady_run's, other patterns the skipper's
+    const dir_state& b = d_[1 - w];
+    if (b.started == b.submitted && !b.awaiting_ack) continue;
     probe& pr = probe_[w];
-    key_.clear();
-    window(key_, now);
-    if (key_.overflow()) continue;  // too much in flight to be a steady stream
-    dist_.clear();
-    distances(dist_);
-    if (pr.valid && pr.key == key_) {
+    // A cheap part of the window first: the full snapshot is only taken once it repeats
+    // (machine traffic rarely repeats, and a full window per data start cost more than
+    // the jumps saved there).
+    std::int64_t q[6];
+    quick_key(q, now);
+    const bool quick_repeat = pr.quick_valid && std::equal(q, q + 6, pr.quick);
+    std::copy(q, q + 6, pr.quick);
+    pr.quick_valid = true;
+    if (!quick_repeat) {
+      pr.valid = false;
+      continue;
+    }
+    w_.dist.clear();
+    distances(w_.dist);
+    std::uint64_t far = 0;  // no jump of 2+ periods unless some boundary is this far
+    for (std::size_t i = 0; i < w_.dist.size(); ++i)
+      if (w_.dist[i] != never && w_.dist[i] > far) far = w_.dist[i];
+    if (far < skip_margin + 2) continue;
+    w_.key.clear();
+    window(w_.key, now);
+    if (w_.key.overflow()) continue;  // too much in flight to be a steady stream
+    if (pr.valid && pr.key == w_.key) {
       const std::uint64_t dt = now - pr.t;
       std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - now) / dt);
-      for (std::size_t i = 0; i < dist_.size() && m > 0; ++i) {
-        if (dist_[i] > pr.d[i]) m = 0;  // a boundary was crossed inside the period
-        const std::uint64_t per = pr.d[i] - dist_[i];
+      for (std::size_t i = 0; i < w_.dist.size() && m > 0; ++i) {
+        if (w_.dist[i] > pr.d[i]) m = 0;  // a boundary was crossed inside the period
+        const std::uint64_t per = pr.d[i] - w_.dist[i];
         if (per == 0) continue;
-        m = std::min(m, dist_[i] > skip_margin ? (dist_[i] - skip_margin) / per : 0);
+        m = std::min(m, w_.dist[i] > skip_margin ? (w_.dist[i] - skip_margin) / per : 0);
       }
       if (m > 0 && m != never) {
-        c_.clear();
-        counters(c_);
-        per_.resize(c_.size());
-        for (std::size_t i = 0; i < c_.size(); ++i) per_[i] = c_[i] - pr.c[i];
+        w_.c.clear();
+        counters(w_.c);
+        w_.per.resize(w_.c.size());
+        for (std::size_t i = 0; i < w_.c.size(); ++i) w_.per[i] = w_.c[i] - pr.c[i];
         const std::uint64_t started = d_[0].started + d_[1].started;
-        skip_apply(m, per_, dt);
+        skip_apply(m, w_.per, dt);
         periodic_bytes_ += d_[0].started + d_[1].started - started;
         jumped = true;  // skip_apply forgot the probes
       }
@@ -267,8 +306,8 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
     if (!jumped) {
       pr.valid = true;
       pr.t = now;
-      pr.key = key_;
-      pr.d = dist_;
+      pr.key = w_.key;
+      pr.d = w_.dist;
       pr.c.clear();
       counters(pr.c);
     }
@@ -280,14 +319,14 @@ void os_engine::advance_before(std::uint64_t t) {
   cycle_skipper<os_engine> sk;
   run r;
   for (std::uint64_t now = next_time(); now < t; now = next_time()) {
-    tmp_.clear();
-    process(now, tmp_);
+    w_.tmp.clear();
+    process(now, w_.tmp);
     if (steady_run(now, r)) {
       // the last packet start before t, no further than the end of the run
       const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
       if (j > r.k) jump(r, j);
     } else if (!reference_) {
-      if (!periodic_jump(now, t)) sk.after_step(*this, now, t);
+      if (!periodic_jump(now, t) && data_started(now)) sk.after_step(*this, now, t);
     }
   }
 }
@@ -301,10 +340,10 @@ void os_engine::forecast(forecast_sink& out) {
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
   run r;
   for (std::uint64_t now = next_time(); now != never; now = next_time()) {
-    tmp_.clear();
-    process(now, tmp_);
-    for (const auto& c : tmp_.done) out.done.push_back(c);
-    for (unsigned e : tmp_.buffered) out.buffered(e, now);
+    w_.tmp.clear();
+    process(now, w_.tmp);
+    for (const auto& c : w_.tmp.done) out.done.push_back(c);
+    for (unsigned e : w_.tmp.buffered) out.buffered(e, now);
     if (steady_run(now, r)) {
       const auto& f = d_[r.d];
       for (const auto& s : f.sends) {
@@ -322,7 +361,8 @@ void os_engine::forecast(forecast_sink& out) {
       closed_form_bytes_ += r.last - r.k;
       return;  // after the run both directions are quiescent
     }
-    if (!reference_ && !periodic_jump(now, never)) sk.after_step(*this, now, never);
+    if (!reference_ && !periodic_jump(now, never) && data_started(now))
+      sk.after_step(*this, now, never);
   }
 }
 

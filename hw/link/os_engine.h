@@ -91,7 +91,9 @@ class os_engine {
   // (skip_apply), bounded by `limit` and the boundary margins like the cycle_skipper.
   // Returns true if it jumped.
   bool periodic_jump(std::uint64_t now, std::uint64_t limit);
-  void forget_probes() { probe_[0].valid = probe_[1].valid = false; }
+  void forget_probes() {
+    for (auto& p : probe_) p.valid = p.quick_valid = false;
+  }
   bool steady_run_dir(unsigned d, std::uint64_t now, run& r) const;
   // Move to the state just after packet j (k < j <= last) started.
   void jump(const run& r, std::uint64_t j);
@@ -104,11 +106,15 @@ class os_engine {
   using key_buf = small_vec<std::int64_t, 96>;
   using count_buf = small_vec<std::uint64_t, 24>;
   struct probe {
-    bool valid = false;
+    bool valid = false;  // key, c, d hold a full snapshot
     std::uint64_t t = 0;
+    std::int64_t quick[6] = {};  // cheap part of the window, at the last data start
+    bool quick_valid = false;
     key_buf key;
     count_buf c, d;
   };
+  void quick_key(std::int64_t (&q)[6], std::uint64_t now) const;
+  bool data_started(std::uint64_t now) const;  // a data packet started on a wire at now
   template <class K>
   void window(K& k, std::uint64_t now) const;
   template <class C>
@@ -119,14 +125,23 @@ class os_engine {
   link_timing tm_;
   dir_state d_[2];
   probe probe_[2];  // the state at the last data start on each wire (periodic_jump)
-  key_buf key_;  // scratch for periodic_jump
-  count_buf c_, dist_;
-  std::vector<std::uint64_t> per_;
+  // Working storage of process/periodic_jump: not state, so a copy of the engine (made
+  // for every forecast) leaves it out.
+  struct scratch_space {
+    step_output tmp;
+    key_buf key;
+    count_buf c, dist;
+    std::vector<std::uint64_t> per;
+    scratch_space() = default;
+    scratch_space(const scratch_space&) {}
+    scratch_space& operator=(const scratch_space&) { return *this; }
+  };
+  mutable scratch_space w_;
   std::uint64_t periodic_bytes_ = 0;
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t closed_form_bytes_ = 0;
   bool reference_ = false;
-  step_output tmp_;  // reused step buffer
+
 };
 
 }  // namespace transray::hw::link

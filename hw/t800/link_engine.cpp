@@ -1,4 +1,11 @@
+// sc_spawn (the watcher method, made at bind time) needs the dynamic-process API.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
 #include "t800/link_engine.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
 
 namespace transray::hw::t800 {
 
@@ -7,13 +14,32 @@ using namespace sc_core;
 LinkEngine::LinkEngine(sc_module_name name, int index, LinkEngineClient& client)
     : sc_module(name), in("in"), index_(index), client_(client) {
   in.register_b_transport(this, &LinkEngine::b_transport);
+  out_done_.e = in_done_.e = this;
+  out_done_.out = true;
   SC_HAS_PROCESS(LinkEngine);
-  SC_THREAD(out_thread);
-  SC_THREAD(in_thread);
-  SC_THREAD(watch_thread);
+  SC_METHOD(start_out);
+  sensitive << out_ev_;
+  dont_initialize();
+  SC_METHOD(start_in);
+  sensitive << in_ev_;
+  dont_initialize();
 }
 
-void LinkEngine::bind(link::link_end_if& end) { end_ = &end; }
+// The watcher is a method sensitive to the link's data_arrived_event, made once the end is
+// known (an unbound link has none: nothing can arrive).
+void LinkEngine::bind(link::link_end_if& end) {
+  end_ = &end;
+  nonblocking_ = end.nonblocking();
+  sc_spawn_options o;
+  o.spawn_method();
+  o.dont_initialize();
+  o.set_sensitivity(&end.data_arrived_event());
+  sc_spawn([this] { watch(); }, sc_gen_unique_name("watch"), &o);
+  if (!nonblocking_) {  // DMA threads only for ends that need blocking calls
+    sc_spawn([this] { out_thread(); }, sc_gen_unique_name("out_thread"));
+    sc_spawn([this] { in_thread(); }, sc_gen_unique_name("in_thread"));
+  }
+}
 
 // Tracked from data_arrived_event rather than asking available() on every ALT: the
 // link model may have to forecast to answer it.
@@ -50,51 +76,93 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   j.process = tag ? tag->process : nullptr;
   j.pending = true;
   if (!out) pending_ = recheck_ = false;  // the receive takes what has arrived
-  (out ? out_ev_ : in_ev_).notify(delay);
+  if (nonblocking_)
+    (out ? out_ev_ : in_ev_).notify(delay);
+  else
+    (out ? out_thread_ev_ : in_thread_ev_).notify(delay);
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
+}
+
+void LinkEngine::start_out() {
+  out_job_.t0 = sc_time_stamp().value();
+  if (out_job_.n == 0) return out_finished();
+  if (!end_->start_send(out_job_.data, out_job_.n, out_done_))
+    throw std::logic_error(std::string(name()) + ": the link end refused a non-blocking send "
+                           "(another caller is using it)");
+}
+
+void LinkEngine::start_in() {
+  in_job_.t0 = sc_time_stamp().value();
+  if (in_job_.n == 0) return in_finished();
+  if (!end_->start_receive(in_job_.data, in_job_.n, in_done_))
+    throw std::logic_error(std::string(name()) + ": the link end refused a non-blocking receive "
+                           "(another caller is using it)");
+}
+
+namespace {
+// TRANSRAY_LINK_JOURNAL=FILE: one line per finished transfer (completion ps, engine,
+// out/in, start ps, bytes), to compare the link traffic of two runs.  Off by default.
+std::FILE* journal() {
+  static std::FILE* f = [] {
+    const char* path = std::getenv("TRANSRAY_LINK_JOURNAL");
+    return path && *path ? std::fopen(path, "w") : nullptr;
+  }();
+  return f;
+}
+void log_transfer(const char* who, bool out, std::uint64_t t0, std::size_t n) {
+  if (std::FILE* f = journal())
+    std::fprintf(f, "%llu %s %s %llu %zu\n", (unsigned long long)sc_time_stamp().value(), who,
+                 out ? "out" : "in", (unsigned long long)t0, n);
+}
+}  // namespace
+
+void LinkEngine::out_finished() {
+  log_transfer(name(), true, out_job_.t0, out_job_.n);
+  counters_.busy_out_ps += sc_time_stamp().value() - out_job_.t0;
+  ++counters_.messages_out;
+  counters_.bytes_out += out_job_.n;
+  out_job_.pending = false;
+  client_.link_done(index_, true, out_job_.process, out_job_.n);
+}
+
+void LinkEngine::in_finished() {
+  log_transfer(name(), false, in_job_.t0, in_job_.n);
+  counters_.busy_in_ps += sc_time_stamp().value() - in_job_.t0;
+  ++counters_.messages_in;
+  counters_.bytes_in += in_job_.n;
+  in_job_.pending = false;
+  pending_ = false;
+  recheck_ = true;  // bytes of the next message may already be buffered
+  client_.link_done(index_, false, in_job_.process, in_job_.n);
 }
 
 void LinkEngine::out_thread() {
   for (;;) {
-    wait(out_ev_);
-    const sc_time t0 = sc_time_stamp();
+    wait(out_thread_ev_);
+    if (!nonblocking_) out_job_.t0 = sc_time_stamp().value();  // else start_out set it
     if (out_job_.n) end_->send(out_job_.data, out_job_.n);
-    counters_.busy_out_ps += (sc_time_stamp() - t0).value();
-    ++counters_.messages_out;
-    counters_.bytes_out += out_job_.n;
-    out_job_.pending = false;
-    client_.link_done(index_, true, out_job_.process, out_job_.n);
+    out_finished();
   }
 }
 
 void LinkEngine::in_thread() {
   for (;;) {
-    wait(in_ev_);
-    const sc_time t0 = sc_time_stamp();
+    wait(in_thread_ev_);
+    if (!nonblocking_) in_job_.t0 = sc_time_stamp().value();
     if (in_job_.n) end_->receive(in_job_.data, in_job_.n);
-    counters_.busy_in_ps += (sc_time_stamp() - t0).value();
-    ++counters_.messages_in;
-    counters_.bytes_in += in_job_.n;
-    in_job_.pending = false;
-    pending_ = false;
-    recheck_ = true;  // bytes of the next message may already be buffered
-    client_.link_done(index_, false, in_job_.process, in_job_.n);
+    in_finished();
   }
 }
 
-void LinkEngine::watch_thread() {
-  // Never bound: nothing arrives.  Park rather than return: the kernel's removal of a
-  // terminated thread scans the process list (quadratic over thousands of engines).
-  if (!end_)
-    for (;;) sc_core::wait(never_);
-  for (;;) {
-    wait(end_->data_arrived_event());
-    if (in_job_.pending) continue;  // a receive is posted and will take it
-    pending_ = true;
-    if (armed_) {
-      armed_ = false;
-      client_.link_data_arrived(index_);
-    }
+void LinkEngine::watch() {
+  if (in_job_.pending) return;  // a receive is posted and will take it
+  pending_ = true;
+  if (std::FILE* f = journal())
+    std::fprintf(f, "%llu %s arrived %d\n", (unsigned long long)sc_time_stamp().value(), name(),
+                 armed_ ? 1 : 0);
+  if (armed_) {
+    armed_ = false;
+    client_.link_data_arrived(index_);
   }
 }
 

@@ -56,24 +56,40 @@ class LinkEngine : public sc_core::sc_module {
     std::size_t n = 0;
     void* process = nullptr;
     bool pending = false;
+    std::uint64_t t0 = 0;  // when the transfer started
+  };
+  // Completion of a non-blocking transfer (link_end_if::start_send / start_receive).
+  struct Done : link::link_callback {
+    LinkEngine* e = nullptr;
+    bool out = false;
+    void link_complete() override { out ? e->out_finished() : e->in_finished(); }
   };
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  // Transfers start at the CPU's local time in a method (start_out/start_in) over the
+  // link's non-blocking calls; a link end that has none (bit fidelity, switched ends)
+  // gets the blocking call from a thread (out_thread/in_thread), woken only then.
+  void start_out();
+  void start_in();
+  void out_finished();
+  void in_finished();
   void out_thread();
   void in_thread();
-  void watch_thread();
+  void watch();
 
   int index_;
   LinkEngineClient& client_;
   link::link_end_if* end_ = nullptr;
   Job out_job_, in_job_;
-  sc_core::sc_event out_ev_, in_ev_;
-  sc_core::sc_event never_;  // never notified (parks the watcher of an unbound link)
+  sc_core::sc_event out_ev_, in_ev_;              // start at the CPU's local time
+  sc_core::sc_event out_thread_ev_, in_thread_ev_;  // hand the job to the blocking thread
+  Done out_done_, in_done_;
   bool armed_ = false;
   bool pending_ = false;  // a byte is held at the link with no in() posted
   // A receive completed and bytes of the next message may already have been buffered
   // during it (the watcher ignores arrivals while a receive is posted): ask the link
   // (link_end_if::available(), which may have to forecast) only if an ALT looks.
   bool recheck_ = false;
+  bool nonblocking_ = false;  // the bound end has start_send/start_receive
   Counters counters_;
 };
 
