@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -452,7 +453,18 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                 {"bytes", link_bytes},
                 {"busiest", busiest_name},
                 {"busiest_utilisation", busiest}};
+  // Hops: frames the routers passed on and their credit frames, and the messages the
+  // workers and routers sent on their links (a frame is a header and a body message).
+  std::uint64_t routed = 0, credit = 0, link_messages = 0;
+  for (const auto& node : r.run.switches)
+    for (const fw::SwitchStats& s : node) routed += s.frames_routed, credit += s.credit_frames;
+  for (const auto& cpus : {std::cref(r.worker_cpu), std::cref(r.router_cpu)})
+    for (const runtime::ProcessorStats& c : cpus.get())
+      for (int l = 0; l < runtime::link_count; ++l) link_messages += c.link_messages_out[l];
   j["messages"] = {{"ray_and_report_frames", frames},
+                   {"router_frames_routed", routed},
+                   {"router_credit_frames", credit},
+                   {"link_messages", link_messages},
                    {"forwarded_rays", forwarded},
                    {"reports", reports},
                    {"control_bus_sweeps", r.run.master.sweeps},

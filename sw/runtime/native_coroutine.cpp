@@ -5,6 +5,9 @@
 
 #include <cstdint>
 #include <cstring>
+#include <map>
+#include <mutex>
+#include <vector>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -50,21 +53,63 @@ namespace transray::runtime {
 
 namespace {
 thread_local NativeCoroutine* starting = nullptr;  // handed to entry() on first switch
+
+std::size_t page_bytes() {
+  static const std::size_t p = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  return p;
+}
+
+// Stacks come from arenas of kArena stacks of one size (one mapping, a guard page below
+// each stack) and go back to a free list of their size when a coroutine ends, for the
+// next one: a machine of 768 transputers makes some 7 000 coroutines, and a mapping plus
+// a guard change for each was a system call pair per process at set-up (and an unmap at
+// the end).  Only touched pages cost memory (MAP_NORESERVE), so a reused stack keeps
+// what its previous coroutine touched and a fresh one costs the pages it uses.
+constexpr std::size_t kArena = 32;
+struct StackPool {
+  std::mutex m;
+  std::map<std::size_t, std::vector<void*>> free;  // by mapping size (guard + usable)
+};
+StackPool& pool() {
+  static StackPool* p = new StackPool;  // never destroyed: coroutines may outlive statics
+  return *p;
+}
+}  // namespace
+
+void* NativeCoroutine::take_stack(std::size_t bytes) {
+  StackPool& p = pool();
+  std::lock_guard<std::mutex> lock(p.m);
+  std::vector<void*>& f = p.free[bytes];
+  if (f.empty()) {
+    void* a = mmap(nullptr, bytes * kArena, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE,
+                   -1, 0);
+    if (a == MAP_FAILED)
+      throw std::runtime_error("native runtime: cannot map " + std::to_string(kArena) + " process stacks of " +
+                               std::to_string(bytes) + " bytes");
+    for (std::size_t i = kArena; i-- > 0;) {
+      char* s = static_cast<char*>(a) + i * bytes;
+      if (mprotect(s, page_bytes(), PROT_NONE) != 0)
+        throw std::runtime_error("native runtime: cannot protect a process stack's guard page");
+      f.push_back(s);
+    }
+  }
+  void* s = f.back();
+  f.pop_back();
+  return s;
+}
+
+void NativeCoroutine::give_stack(void* stack, std::size_t bytes) {
+  StackPool& p = pool();
+  std::lock_guard<std::mutex> lock(p.m);
+  p.free[bytes].push_back(stack);
 }
 
 NativeCoroutine::NativeCoroutine(std::size_t stack_bytes, std::function<void()> body)
     : body_(std::move(body)) {
-  const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  const std::size_t page = page_bytes();
   const std::size_t usable = (stack_bytes + page - 1) / page * page;
   map_bytes_ = usable + page;  // + guard page at the low end (stacks grow down)
-  map_ = mmap(nullptr, map_bytes_, PROT_READ | PROT_WRITE,
-              MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-  if (map_ == MAP_FAILED) {
-    map_ = nullptr;
-    throw std::runtime_error("native runtime: cannot map a " + std::to_string(map_bytes_) +
-                             "-byte process stack");
-  }
-  mprotect(map_, page, PROT_NONE);
+  map_ = take_stack(map_bytes_);
   char* top = static_cast<char*>(map_) + map_bytes_;
 #if defined(__x86_64__)
   // Initial frame for transray_runtime_switch: default x87 CW and MXCSR, zero
@@ -89,7 +134,7 @@ NativeCoroutine::NativeCoroutine(std::size_t stack_bytes, std::function<void()> 
 }
 
 NativeCoroutine::~NativeCoroutine() {
-  if (map_) munmap(map_, map_bytes_);
+  if (map_) give_stack(map_, map_bytes_);
 }
 
 void NativeCoroutine::entry() { starting->run_body(); }

@@ -1,7 +1,8 @@
 #pragma once
 // A stackful coroutine for the native runtime's cooperative scheduler: each firmware
-// process gets its own stack and runs until it blocks.  The stack is an anonymous
-// mapping with a guard page, so an overflow faults instead of corrupting.
+// process gets its own stack and runs until it blocks.  The stack has a guard page below
+// it, so an overflow faults instead of corrupting; stacks are carved from shared arenas
+// and reused after their coroutine is destroyed (only touched pages cost memory).
 // On x86-64 the switch is a few instructions (callee-saved registers, MXCSR and the x87
 // control word) with no system call; swapcontext's signal-mask syscalls made each switch
 // cost microseconds in sandboxed containers.  Elsewhere it falls back to ucontext.
@@ -35,6 +36,8 @@ class NativeCoroutine {
  private:
   static void entry();
   void run_body();
+  static void* take_stack(std::size_t bytes);  // guard page + usable, from the pool
+  static void give_stack(void* stack, std::size_t bytes);
 
 #if defined(__x86_64__)
   void* sp_ = nullptr;         // the coroutine's saved stack pointer

@@ -1,12 +1,18 @@
 #define BOOST_TEST_MODULE runtime_native
 #include <boost/test/unit_test.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
 #include <cstring>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
 
+#include "runtime/native_coroutine.h"
 #include "runtime/native_machine.h"
 
 using namespace transray::runtime;
@@ -315,4 +321,54 @@ BOOST_AUTO_TEST_CASE(high_priority_runs_first) {
   });
   BOOST_TEST(m.run().finished);
   BOOST_TEST(log == (std::vector<std::string>{"high", "high2", "low"}));
+}
+
+// Coroutine stacks come from shared arenas and are reused: many coroutines in turn (more
+// than an arena holds), each using a few pages of stack, all run to the right result.
+namespace {
+// Recursion with a 512-byte frame that stays live across the call (no tail call).
+int deep(int n, volatile char* prev = nullptr) {
+  volatile char pad[512];
+  pad[0] = static_cast<char>(n + (prev ? prev[0] : 0));
+  if (n == 0) return pad[0];
+  const int r = deep(n - 1, pad);
+  return r + pad[0] % 7;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(coroutine_stacks_are_reused) {
+  const int expect = deep(60);
+  for (int round = 0; round < 3; ++round) {
+    std::vector<std::unique_ptr<NativeCoroutine>> cs;
+    std::vector<int> got(100, -1);
+    for (int i = 0; i < 100; ++i)
+      cs.push_back(std::make_unique<NativeCoroutine>(64 * 1024, [&got, i] { got[static_cast<std::size_t>(i)] = deep(60) + i; }));
+    for (auto& c : cs) c->resume();
+    for (int i = 0; i < 100; ++i) {
+      BOOST_TEST(cs[static_cast<std::size_t>(i)]->finished());
+      BOOST_TEST(got[static_cast<std::size_t>(i)] == expect + i);
+    }
+  }
+}
+
+// The guard page below a pooled stack still stops an overflow (in a child process: the
+// fault ends it with SIGSEGV; without the guard it would run into the neighbouring stack).
+BOOST_AUTO_TEST_CASE(coroutine_stack_overflow_faults) {
+  std::vector<std::unique_ptr<NativeCoroutine>> neighbours;  // the arena around the child's stack is in use
+  for (int i = 0; i < 3; ++i) neighbours.push_back(std::make_unique<NativeCoroutine>(64 * 1024, [] {}));
+  const pid_t child = fork();
+  BOOST_REQUIRE(child >= 0);
+  if (child == 0) {
+    std::signal(SIGSEGV, SIG_DFL);  // not Boost.Test's handler: die of the fault
+    std::signal(SIGBUS, SIG_DFL);
+    // 200 frames of 512+ bytes: some 40 KB beyond the 64 KB stack, into the guard page
+    // (or, without it, into a neighbouring stack of the same arena).
+    NativeCoroutine c(64 * 1024, [] { deep(200); });
+    c.resume();
+    _exit(0);  // only without a guard page
+  }
+  int status = 0;
+  BOOST_REQUIRE(waitpid(child, &status, 0) == child);
+  BOOST_TEST(WIFSIGNALED(status));
+  if (WIFSIGNALED(status)) BOOST_TEST((WTERMSIG(status) == SIGSEGV || WTERMSIG(status) == SIGBUS));
 }
