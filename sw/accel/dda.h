@@ -74,8 +74,11 @@ inline int argmin3(const R t[3]) {
 }
 }  // namespace detail
 
+namespace detail {
+// dda_setup with the reciprocals 1/d already computed (dda_begin's slab test needs them
+// first): the same setup, bit for bit.
 template <class R>
-inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
+inline void dda_setup_inv(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, const R inv_d[3], DdaSetup<R>& s) {
   const CellTable& ct = g.cells;
   unsigned octant = 0;
   for (int a = 0; a < 3; ++a) {
@@ -83,7 +86,7 @@ inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup
     s.origin[a] = ray.origin[a];
     // Zero, NaN, and a component so small that 1/d overflows (it moves the ray by nothing
     // over any finite t; (plane - o) * inf could be 0 * inf = NaN): the axis never steps.
-    const R inv = R(1) / d;
+    const R inv = inv_d[a];
     const bool moves = std::fabs(inv) <= std::numeric_limits<R>::max();
     const bool up = d > R(0);
     const int32_t step = moves ? (up ? 1 : -1) : 0;
@@ -101,42 +104,56 @@ inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup
   const std::size_t n = static_cast<std::size_t>(ct.cell_count());
   s.skip = ct.skip.size() == 8 * n ? ct.skip.data() + octant * n : nullptr;
 }
+}  // namespace detail
+
+template <class R>
+inline void dda_setup(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s) {
+  const R inv[3] = {R(1) / ray.direction[0], R(1) / ray.direction[1], R(1) / ray.direction[2]};
+  detail::dda_setup_inv(g, ray, t_max, inv, s);
+}
 
 // Enters the grid.  Returns false if the ray misses the (padded) box within [0, t_max],
-// has a zero or non-finite direction, or a non-finite origin.  On success st is the first
-// cell and t_enter the parameter where the ray enters it (0 if the origin is inside).
-// The box test is conservative: t_far is enlarged by pbrt's 1 + 2*gamma(3).
+// has a zero or non-finite direction, or a non-finite origin (s and t_enter are then
+// unspecified).  On success s is dda_setup's, st is the first cell and t_enter the
+// parameter where the ray enters it (0 if the origin is inside).  The box test is
+// conservative: t_far is enlarged by pbrt's 1 + 2*gamma(3).  The slab test comes first
+// and needs only the reciprocals, so a ray that misses the box (most eye rays of a
+// small object, shadow rays from a global floor) pays nothing for the rest of the setup.
 template <class R>
 inline bool dda_begin(const Grid<R>& g, const rt::Ray<R>& ray, R t_max, DdaSetup<R>& s,
                       DdaState<R>& st, R& t_enter) {
-  dda_setup(g, ray, t_max, s);
   const R inf = std::numeric_limits<R>::infinity();
-  if (s.step[0] == 0 && s.step[1] == 0 && s.step[2] == 0) return false;
+  const R big = std::numeric_limits<R>::max();
   if (!(t_max >= R(0))) return false;
   constexpr R u = std::numeric_limits<R>::epsilon() / 2;
   constexpr R grow = R(1) + R(2) * (R(3) * u / (R(1) - R(3) * u));
+  const R inv[3] = {R(1) / ray.direction[0], R(1) / ray.direction[1], R(1) / ray.direction[2]};
   R t0 = R(0), t1 = t_max;
   R tn[3];
+  bool moves_any = false;
   for (int a = 0; a < 3; ++a) {
-    const R o = s.origin[a];
+    const R o = ray.origin[a];
     if (!(o == o) || o == inf || o == -inf) return false;
-    if (!(std::fabs(ray.direction[a]) <= std::numeric_limits<R>::max())) return false;  // NaN or inf
+    if (!(std::fabs(ray.direction[a]) <= big)) return false;  // NaN or inf
     const int32_t n = g.cells.res[a];
     const R lo = g.planes[a][0], hi = g.planes[a][n];
-    if (s.step[a] == 0) {
+    if (!(std::fabs(inv[a]) <= big)) {  // the axis never steps (dda_setup's rule)
       if (o < lo || o > hi) return false;
       tn[a] = -inf;
       continue;
     }
-    R a_near = detail::plane_t(lo, o, s.inv_dir[a]);
-    R a_far = detail::plane_t(hi, o, s.inv_dir[a]);
-    if (s.step[a] < 0) { const R tmp = a_near; a_near = a_far; a_far = tmp; }
+    moves_any = true;
+    R a_near = detail::plane_t(lo, o, inv[a]);
+    R a_far = detail::plane_t(hi, o, inv[a]);
+    if (ray.direction[a] < R(0)) { const R tmp = a_near; a_near = a_far; a_far = tmp; }
     a_far *= grow;
     tn[a] = a_near;
     if (a_near > t0) t0 = a_near;
     if (a_far < t1) t1 = a_far;
     if (!(t0 <= t1)) return false;
   }
+  if (!moves_any) return false;
+  detail::dda_setup_inv(g, ray, t_max, inv, s);
   t_enter = t0;
   for (int a = 0; a < 3; ++a) {
     const int32_t n = g.cells.res[a];

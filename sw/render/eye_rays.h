@@ -3,6 +3,7 @@
 // the simulated machine shoots exactly the native renderer's rays.
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "render/camera.h"
 #include "render/film.h"
@@ -53,5 +54,55 @@ inline RayMessage<R> eye_ray(const CameraFrame& cam, const FilmLayout& layout, s
   m.depth = 1;
   return m;
 }
+
+// The eye rays of a frame without jitter (spp 1, or the SPD corners), from per-column
+// and per-row tables built once: CameraFrame::direction(x, y) is
+// (forward + ((x - cx) pitch) right) + ((cy - y) pitch) up, normalised, and the two
+// bracketed terms depend on x alone and on y alone, so ray(slot) is bit for bit
+// eye_ray(cam, layout, slot, 0, seed) at a fraction of the work (no division of the
+// slot index, 6 multiplications and 6 additions fewer).  Jittered layouts must use
+// eye_ray (the position then depends on the sample).
+class EyeRayTable {
+ public:
+  EyeRayTable(const CameraFrame& cam, const FilmLayout& layout) : width_(layout.slot_width()) {
+    const std::uint32_t sw = layout.slot_width(), sh = layout.slot_height();
+    col_.resize(sw);
+    row_.resize(sh);
+    for (std::uint32_t x = 0; x < sw; ++x) {
+      double px, py;
+      sample_position(layout, x, 0, 0, px, py);
+      col_[x] = cam.forward + ((px - cam.cx) * cam.pitch) * cam.right;
+    }
+    for (std::uint32_t y = 0; y < sh; ++y) {
+      double px, py;
+      sample_position(layout, y * sw, 0, 0, px, py);
+      row_[y] = ((cam.cy - py) * cam.pitch) * cam.up;
+    }
+  }
+  static bool applies(const FilmLayout& layout) { return layout.corners || layout.spp == 1; }
+
+  // The eye ray of slot (x, y) = y * slot_width + x.
+  template <class R>
+  RayMessage<R> ray(std::uint32_t x, std::uint32_t y) const {
+    const rt::dvec3 v = col_[x] + row_[y];
+    const rt::dvec3 d = v / glm::length(v);
+    RayMessage<R> m;
+    m.origin = rt::Vec3<R>(R(0), R(0), R(0));
+    m.direction = rt::Vec3<R>(static_cast<R>(d.x), static_cast<R>(d.y), static_cast<R>(d.z));
+    m.weight = rt::Vec3<R>(R(1), R(1), R(1));
+    m.t_max = std::numeric_limits<R>::infinity();
+    m.dda = {};
+    m.global_b1 = m.global_b2 = R(0);
+    m.global_prim = no_prim;
+    m.slot = y * width_ + x;
+    m.kind = RayKind::eye;
+    m.depth = 1;
+    return m;
+  }
+
+ private:
+  std::uint32_t width_;
+  std::vector<rt::dvec3> col_, row_;
+};
 
 }  // namespace transray::render

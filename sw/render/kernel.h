@@ -318,15 +318,18 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   for (;;) {
     ++st.cells_visited;
     bool crossed;
-    const std::int32_t room = found ? 0 : accel::dda_room(setup, linear);
-    if (room >= 2) {
+    // room: 0 for a cell with primitives, else the size of its empty forward box.
+    const std::int32_t room = accel::dda_room(setup, linear);
+    if (room >= 2 && !found) {
       // Empty-space skipping (accel/skip.h): the same walk, state and counters, in one jump.
       const accel::DdaStep k = accel::dda_jump<Sink::all_local>(db.grid, setup, room, cell, linear, tn, left,
                                                                  st.cells_visited, st.subregion_entries);
       if (k == accel::DdaStep::end) break;
       crossed = k == accel::DdaStep::new_subregion;
     } else {
-      if (shadow) {
+      if (room != 0) {
+        // An empty cell (the table says so): nothing to test.
+      } else if (shadow) {
         if (detail::test_cell<true>(db, pr, linear, mb, best, st)) {
           ++st.shadow_blocked;
           return;

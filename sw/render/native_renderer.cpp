@@ -1,5 +1,7 @@
 #include "render/native_renderer.h"
 
+#include <chrono>
+
 #include <nlohmann/json.hpp>
 
 #include "render/kernel.h"
@@ -59,7 +61,12 @@ scene::Effects render_effects(const scene::Scene& scene, const RenderSettings& s
 }
 
 RenderResult render_native(const scene::Scene& scene, const RenderSettings& settings) {
+  // The film (one zeroed 24-byte slot per pixel or corner: 6.3 MB at 512x512) is set-up:
+  // allocating and first touching it is counted in preprocess_seconds, so the trace
+  // timer holds the tracing only (docs/benchmarks.md says what each timer covers).
+  const auto f0 = std::chrono::steady_clock::now();
   RenderResult out{Film(film_layout(settings)), RenderReport{}};
+  const double film_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
   RenderReport& r = out.report;
   r.layout = out.film.layout();
   r.effects = render_effects(scene, settings);
@@ -70,6 +77,7 @@ RenderResult render_native(const scene::Scene& scene, const RenderSettings& sett
     detail::render_native_typed<float>(scene, settings, out.film, r);
   else
     detail::render_native_typed<double>(scene, settings, out.film, r);
+  r.preprocess_seconds += film_seconds;
   finalise(r.stats);
   return out;
 }

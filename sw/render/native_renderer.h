@@ -35,6 +35,10 @@ struct RenderReport {
   RayStats stats;
   scene::Effects effects;
   bool supersampling = false;
+  // preprocess_seconds: the database (rendering space, triangulation, grid, skip table)
+  // and the film's allocation and zeroing.  trace_seconds: camera frame, every eye ray
+  // and its ray tree, contributions into the film.  Neither holds reading the scene file
+  // or writing the image and statistics.
   double preprocess_seconds = 0, trace_seconds = 0;
   double trace_cpu_seconds = 0;  // process CPU time of the trace (robust on a busy machine)
   DatabaseShape database;

@@ -47,6 +47,10 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
   std::atomic<std::uint32_t> next_tile{0};
   const int nthreads = std::max(1, std::min<int>(settings.threads, static_cast<int>(tiles)));
   std::vector<RayStats> per_thread(static_cast<std::size_t>(nthreads));
+  // Without jitter every slot has one eye ray, from the per-row/column table (the same
+  // messages as eye_ray, eye_rays.h).
+  const bool table = EyeRayTable::applies(layout);
+  const EyeRayTable eyes = table ? EyeRayTable(cam, layout) : EyeRayTable(cam, FilmLayout{});
 
   auto worker = [&](int ti) {
     RayStats st;
@@ -63,7 +67,7 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
         for (std::uint32_t x = x0; x < x1; ++x) {
           const std::uint32_t slot = y * sw + x;
           for (std::uint32_t s = 0; s < samples; ++s) {
-            RayMessage<R> eye = eye_ray<R>(cam, layout, slot, s, settings.seed);
+            RayMessage<R> eye = table ? eyes.ray<R>(x, y) : eye_ray<R>(cam, layout, slot, s, settings.seed);
             launch<R, Fx>(db, params, eye, sink, st);
             while (!stack.empty()) {
               RayMessage<R> m = stack.back();

@@ -392,6 +392,21 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(resumed_copy_continues_identically, R, reals) {
     std::memcpy(&st2, msg, sizeof st2);
     DdaSetup<R> s2;
     accel::dda_resume(g, r, t_max, s2);
+    // dda_begin builds its setup after the slab test (from the reciprocals it already
+    // has): it must be dda_setup's, field for field.
+    for (int a = 0; a < 3; ++a) {
+      BOOST_REQUIRE(std::memcmp(&s.origin[a], &s2.origin[a], sizeof(R)) == 0);
+      BOOST_REQUIRE(std::memcmp(&s.dir[a], &s2.dir[a], sizeof(R)) == 0);
+      BOOST_REQUIRE(std::memcmp(&s.inv_dir[a], &s2.inv_dir[a], sizeof(R)) == 0);
+      BOOST_REQUIRE(s.step[a] == s2.step[a]);
+      BOOST_REQUIRE(s.face[a] == s2.face[a]);
+      BOOST_REQUIRE(s.stop[a] == s2.stop[a]);
+      BOOST_REQUIRE(s.dlinear[a] == s2.dlinear[a]);
+      BOOST_REQUIRE(s.crossing[a] == s2.crossing[a]);
+      BOOST_REQUIRE(s.sub[a] == s2.sub[a]);
+    }
+    BOOST_REQUIRE(s.skip == s2.skip);
+    BOOST_REQUIRE(std::memcmp(&s.t_max, &s2.t_max, sizeof(R)) == 0);
     // The cell alone is enough: the restored state is the same bits.
     const DdaState<R> st3 = accel::dda_restore(g, s2, st2.cell);
     BOOST_REQUIRE(std::memcmp(&st3, &st2, sizeof st3) == 0);

@@ -2,6 +2,8 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <utility>
 
 #include "common/source_dir.h"
 #include "render/camera.h"
@@ -116,4 +118,52 @@ BOOST_AUTO_TEST_CASE(spd_corner_rays) {
   render::sample_position(l, 19, 0, 0, x, y);
   BOOST_TEST(x == 3.5);
   BOOST_TEST(y == 2.5);
+}
+
+// The native renderer's eye-ray table (eye_rays.h) must give exactly eye_ray's messages:
+// the machine shoots eye_ray, and the images must agree bit for bit.
+template <class R>
+void check_eye_table(const CameraFrame& f, const render::FilmLayout& layout) {
+  BOOST_REQUIRE(render::EyeRayTable::applies(layout));
+  const render::EyeRayTable table(f, layout);
+  const std::uint32_t sw = layout.slot_width(), sh = layout.slot_height();
+  std::uint32_t checked = 0;
+  for (std::uint32_t y = 0; y < sh; ++y)
+    for (std::uint32_t x = 0; x < sw; ++x) {
+      const render::RayMessage<R> a = table.ray<R>(x, y);
+      const render::RayMessage<R> b = render::eye_ray<R>(f, layout, y * sw + x, 0, 7);
+      BOOST_REQUIRE(std::memcmp(&a.direction, &b.direction, sizeof a.direction) == 0);
+      BOOST_REQUIRE(std::memcmp(&a.origin, &b.origin, sizeof a.origin) == 0);
+      BOOST_REQUIRE(std::memcmp(&a.weight, &b.weight, sizeof a.weight) == 0);
+      BOOST_REQUIRE(a.slot == b.slot);
+      BOOST_REQUIRE(a.t_max == b.t_max);
+      BOOST_REQUIRE(a.kind == b.kind);
+      BOOST_REQUIRE(a.depth == b.depth);
+      BOOST_REQUIRE(a.global_prim == b.global_prim);
+      ++checked;
+    }
+  BOOST_TEST(checked == layout.slot_count());
+}
+
+BOOST_AUTO_TEST_CASE(eye_ray_table_equals_eye_ray) {
+  const scene::Camera cams[] = {cam({1, 2, 3}, {4, -1, 7}, {0, 0, 1}, 45),
+                                cam({0.3, -7, 1e3}, {0, 0, 0}, {0.2, 3, 0.1}, 33.3),  // up not orthogonal
+                                cam({0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 90)};
+  for (const scene::Camera& c : cams)
+    for (auto wh : {std::pair<int, int>{37, 23}, {16, 16}, {1, 5}}) {
+      render::FilmLayout centres;
+      centres.width = wh.first;
+      centres.height = wh.second;
+      render::FilmLayout corners = centres;
+      corners.corners = true;
+      const CameraFrame f = CameraFrame::from_scene(c, wh.first, wh.second);
+      check_eye_table<float>(f, centres);
+      check_eye_table<double>(f, centres);
+      check_eye_table<float>(f, corners);
+      check_eye_table<double>(f, corners);
+    }
+  render::FilmLayout jittered;
+  jittered.width = jittered.height = 4;
+  jittered.spp = 4;
+  BOOST_TEST(!render::EyeRayTable::applies(jittered));
 }
