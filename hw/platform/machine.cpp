@@ -75,12 +75,16 @@ class HwBus : public fw::ControlBus {
 
  private:
   std::uint32_t access(int w, tlm::tlm_command cmd, std::uint32_t reg, std::uint32_t value) {
-    tlm::tlm_generic_payload gp;
+    // One payload for every access (the master's accesses are sequential): constructing
+    // one allocates its extension array, and a 16x16 frame makes some 190 000 accesses.
+    tlm::tlm_generic_payload& gp = gp_;
     gp.set_command(cmd);
     gp.set_address(reg);
     gp.set_data_ptr(reinterpret_cast<unsigned char*>(&value));
     gp.set_data_length(4);
     gp.set_streaming_width(4);
+    gp.set_byte_enable_ptr(nullptr);
+    gp.set_dmi_allowed(false);
     gp.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     t_[static_cast<std::size_t>(w)]->in.get_base_export()->b_transport(gp, delay);
@@ -91,6 +95,7 @@ class HwBus : public fw::ControlBus {
   }
   std::vector<ctrlbus::worker_target*> t_;
   std::uint64_t cycles_;
+  tlm::tlm_generic_payload gp_;
 };
 
 link::link_params link_params_of(const Config& c) {
