@@ -154,9 +154,10 @@ namespace transray::hw::link {
 template <class E>
 class cycle_skipper {
  public:
-  static constexpr std::size_t warmup = 64, max_snapshots = 4096;
+  static constexpr std::size_t warmup = E::skip_warmup, max_snapshots = 4096;
 
-  // Call after e.process(t); never jumps to or past `limit`.
+  // Call after e.process(t) (the OS engine only at data starts: its skip_warmup counts
+  // those); never jumps to or past `limit`.
   void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
     if (++steps_ <= warmup) return;
     // Every boundary within the margin: no jump can be made (a jump is bounded by the

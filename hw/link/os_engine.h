@@ -41,6 +41,7 @@ class os_engine {
 
   // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
   static constexpr std::uint64_t skip_margin = 2;
+  static constexpr std::size_t skip_warmup = 16;  // data starts before the skipper looks
   void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
   void skip_counters(std::vector<std::uint64_t>& c) const;
   void skip_distances(std::vector<std::uint64_t>& d) const;
