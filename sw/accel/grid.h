@@ -41,8 +41,8 @@ struct CellTable {
   // cells from c toward octant o (clipped to the grid) holds no primitive; 0 for a
   // non-empty cell.  A function of the cell lists only: build_grid fills it; make_grid
   // leaves it all 0 (no skipping); whoever rewrites the lists of the full grid must call
-  // compute_skip.  Restricted copies (firmware) keep the full grid's table: a walk on a
-  // worker never jumps out of the sub-region it is in, whose lists are the full ones.
+  // compute_skip.  Restricted databases (firmware/setup.cpp) leave it empty: their walks
+  // go cell by cell, which reaches the same states with the same counts.
   std::vector<uint8_t> skip;
 
   int32_t cell_count() const { return res[0] * res[1] * res[2]; }
