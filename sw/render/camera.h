@@ -48,10 +48,12 @@ struct CameraFrame {
   }
 
   // Unit direction of the ray through image point (x, y), in double.
-  rt::dvec3 direction(double x, double y) const {
-    rt::dvec3 d = forward + ((x - cx) * pitch) * right + ((cy - y) * pitch) * up;
-    return d / glm::length(d);
-  }
+  rt::dvec3 direction(double x, double y) const { return unit(column_term(x) + row_term(y)); }
+  // The two halves of direction(): one depends on x alone, the other on y alone (eye_rays.h
+  // tabulates them; the sum is evaluated in this order either way, so the bits agree).
+  rt::dvec3 column_term(double x) const { return forward + ((x - cx) * pitch) * right; }
+  rt::dvec3 row_term(double y) const { return ((cy - y) * pitch) * up; }
+  static rt::dvec3 unit(const rt::dvec3& d) { return d / glm::length(d); }
 };
 
 // Jitter of sample `sample` of pixel `pixel`: a counter-based hash of (pixel, sample,
