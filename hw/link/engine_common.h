@@ -2,6 +2,7 @@
 // Types shared by the protocol engines (os_engine, ds_engine): plain C++ discrete-event
 // models of a link's exact timing, integer ps, no SystemC.  The message and character
 // fidelities drive an engine; the bit fidelity re-implements the same rules on wires.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -11,6 +12,24 @@
 namespace transray::hw::link {
 
 constexpr std::uint64_t never = std::numeric_limits<std::uint64_t>::max();
+
+// The rule of a periodic jump (cycle_skipper, os_engine::periodic_jump): how many whole
+// periods of dt ps, from t, can be applied at once.  `now_d` are the distances of the
+// counters to their next boundaries now, `then_d` one period earlier; none of the jumped
+// periods may reach `limit` or bring a distance within `margin` of its boundary, and 0
+// if a boundary was crossed inside the period (a distance grew).
+template <class Now, class Then>
+std::uint64_t periods_to_jump(std::uint64_t t, std::uint64_t dt, std::uint64_t limit, const Now& now_d,
+                              const Then& then_d, std::uint64_t margin) {
+  std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - t) / dt);
+  for (std::size_t i = 0; i < now_d.size() && m > 0; ++i) {
+    if (now_d[i] > then_d[i]) return 0;
+    const std::uint64_t per = then_d[i] - now_d[i];
+    if (per == 0) continue;
+    m = std::min(m, now_d[i] > margin ? (now_d[i] - margin) / per : 0);
+  }
+  return m;
+}
 
 // FIFO on a vector: pop_front moves a head index, the storage is reused once empty, and
 // copy-assignment reuses capacity (engines are copied for forecasts on the hot path, so
@@ -183,13 +202,7 @@ class cycle_skipper {
     }
     const snap& a = it->second;
     const std::uint64_t dt = t - a.t;
-    std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - t) / dt);
-    for (std::size_t i = 0; i < cur.d.size() && m > 0; ++i) {
-      if (cur.d[i] > a.d[i]) m = 0;  // a boundary was crossed inside the period
-      const std::uint64_t per = a.d[i] - cur.d[i];
-      if (per == 0) continue;
-      m = std::min(m, cur.d[i] > E::skip_margin ? (cur.d[i] - E::skip_margin) / per : 0);
-    }
+    const std::uint64_t m = periods_to_jump(t, dt, limit, cur.d, a.d, E::skip_margin);
     if (m == 0 || m == never) {
       it->second = std::move(cur);
       return;

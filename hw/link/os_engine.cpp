@@ -285,13 +285,7 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
     if (w_.key.overflow()) continue;  // too much in flight to be a steady stream
     if (pr.valid && pr.key == w_.key) {
       const std::uint64_t dt = now - pr.t;
-      std::uint64_t m = dt == 0 ? 0 : (limit == never ? never : (limit - 1 - now) / dt);
-      for (std::size_t i = 0; i < w_.dist.size() && m > 0; ++i) {
-        if (w_.dist[i] > pr.d[i]) m = 0;  // a boundary was crossed inside the period
-        const std::uint64_t per = pr.d[i] - w_.dist[i];
-        if (per == 0) continue;
-        m = std::min(m, w_.dist[i] > skip_margin ? (w_.dist[i] - skip_margin) / per : 0);
-      }
+      const std::uint64_t m = periods_to_jump(now, dt, limit, w_.dist, pr.d, skip_margin);
       if (m > 0 && m != never) {
         w_.c.clear();
         counters(w_.c);
