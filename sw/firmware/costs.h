@@ -29,6 +29,9 @@ inline constexpr rt::OpCounts shade = rt::cost::make({{Op::fp_add, 20}, {Op::fp_
 inline constexpr rt::OpCounts spawn = rt::cost::box_hit + rt::cost::make({{Op::fp_add, 12},
     {Op::fp_mul, 14}, {Op::fp_div, 1}, {Op::fp_sqrt, 1}, {Op::int_alu, 10}, {Op::branch, 6},
     {Op::local_store, 20}});
+// Eye coverage look-up (render/eye_coverage.h): the slot's bit.
+inline constexpr rt::OpCounts coverage_check = rt::cost::make({{Op::int_alu, 4}, {Op::db_load, 1},
+    {Op::branch, 1}});
 // Eye ray: camera direction in double, normalise, convert.
 inline constexpr rt::OpCounts eye = rt::cost::make({{Op::fp_add, 10}, {Op::fp_mul, 12},
     {Op::fp_div, 3}, {Op::fp_sqrt, 1}, {Op::int_alu, 8}, {Op::local_store, 12}});
@@ -47,6 +50,8 @@ inline render::RayStats stats_diff(const render::RayStats& a, const render::RayS
   d.cone_tests = a.cone_tests - b.cone_tests; d.cells_visited = a.cells_visited - b.cells_visited;
   d.subregion_entries = a.subregion_entries - b.subregion_entries;
   d.contributions = a.contributions - b.contributions;
+  d.coverage_checks = a.coverage_checks - b.coverage_checks;
+  d.eye_culled = a.eye_culled - b.eye_culled;
   for (std::size_t i = 0; i < rt::op_count; ++i) d.ops.n[i] = a.ops.n[i] - b.ops.n[i];
   return d;
 }
@@ -68,6 +73,7 @@ inline rt::OpCounts kernel_ops(const render::RayStats& d, std::uint64_t process_
   const std::uint64_t spawned = d.shadow + d.reflected + d.refracted;
   o += cost::spawn * spawned;
   o += cost::eye * eye_rays;
+  o += cost::coverage_check * d.coverage_checks;
   return o;
 }
 

@@ -145,12 +145,17 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   s.camera = render::CameraFrame::from_scene(scene.camera, layout.width, layout.height);
   s.layout = layout;
   s.kernel = render::kernel_params(settings);  // depth and the --spd glass rule, as native
+  // The eye coverage (render/eye_coverage.h), as native: every worker holds the table.
+  if (settings.eye_coverage)
+    s.kernel.eye_cover = std::make_shared<const render::EyeCoverage>(
+        render::EyeCoverage::build(full->grid, s.camera, layout));
+  const std::uint64_t cover_bytes = s.kernel.eye_cover ? s.kernel.eye_cover->modelled_bytes() : 0;
   s.seed = settings.seed;
   s.samples = layout.corners ? 1u : static_cast<std::uint32_t>(layout.spp);
   s.fx_key = effects_key(render::render_effects(scene, settings), !full->lights.empty());
   const int workers = rows * cols;
   if (strategy == Strategy::farm) {
-    s.db_bytes.assign(static_cast<std::size_t>(workers), database_bytes(*full));
+    s.db_bytes.assign(static_cast<std::size_t>(workers), database_bytes(*full) + cover_bytes);
     return s;
   }
   s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::Torus{rows, cols}, options.regions);
@@ -159,7 +164,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
     std::vector<char> keep(full->prim_count, 0);
     for (std::uint32_t p : s.regions->primitives_of(w)) keep[p] = 1;
     for (std::uint32_t g : full->globals) keep[g] = 1;
-    s.db_bytes.push_back(database_bytes(s.slices.back(), &keep));
+    s.db_bytes.push_back(database_bytes(s.slices.back(), &keep) + cover_bytes);
   }
   // Slot owners: the home of the sub-region where the slot's first eye ray enters the
   // grid, so eye rays start on the worker that traces them; rays that miss the grid,

@@ -32,12 +32,14 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <type_traits>
 
 #include "accel/dda.h"
 #include "accel/mailbox.h"
 #include "accel/skip.h"
 #include "render/database.h"
+#include "render/eye_coverage.h"
 #include "render/stats.h"
 #include "rt/intersect.h"
 #include "rt/spawn.h"
@@ -82,6 +84,9 @@ struct KernelParams {
   // counts (reflected 304643, refracted 207564) are only reached this way.  Needs the
   // kernel instantiated with Reflect (render_effects() says so).
   bool glass_reflects = false;
+  // The frame's eye-ray coverage (eye_coverage.h), or null: eye rays of unmarked slots
+  // are finished at launch without walking the grid (same image, counts and tests).
+  std::shared_ptr<const EyeCoverage> eye_cover;
 };
 
 namespace detail {
@@ -264,7 +269,13 @@ inline void launch(const Database<R>& db, const KernelParams& params, RayMessage
     }
   }
   accel::DdaSetup<R> setup;
-  if (!detail::enter_grid(db.grid, ray, m.t_max, setup, m.dda)) {
+  bool culled = false;
+  if (m.kind == RayKind::eye && params.eye_cover) {
+    ++st.coverage_checks;
+    culled = !params.eye_cover->may_hit(m.slot);
+    st.eye_culled += culled;
+  }
+  if (culled || !detail::enter_grid(db.grid, ray, m.t_max, setup, m.dda)) {
     if (m.global_prim != no_prim)
       shade<R, Fx>(db, params, m, detail::Hit<R>{m.t_max, m.global_prim, m.global_b1, m.global_b2}, sink, st);
     else

@@ -25,6 +25,8 @@ const rt::OpCounts shade_light = make({{Op::fp_add, 8}, {Op::fp_mul, 15}, {Op::f
     {Op::local_load, 12}, {Op::local_store, 12}});
 const rt::OpCounts shade_highlight = make({{Op::fp_add, 8}, {Op::fp_mul, 12}, {Op::fp_div, 2},
     {Op::fp_cmp, 2}, {Op::branch, 2}, {Op::local_load, 4}});
+// Eye coverage (eye_coverage.h): the slot's bit, one load, shift, mask and branch.
+const rt::OpCounts coverage_check = make({{Op::int_alu, 4}, {Op::db_load, 1}, {Op::branch, 1}});
 const rt::OpCounts contribution = make({{Op::fp_mul, 3}, {Op::fp_cmp, 3}, {Op::branch, 3},
     {Op::int_alu, 9}, {Op::local_load, 3}, {Op::local_store, 3}});
 }  // namespace cost
@@ -32,9 +34,11 @@ const rt::OpCounts contribution = make({{Op::fp_mul, 3}, {Op::fp_cmp, 3}, {Op::b
 rt::OpCounts kernel_ops(const RayStats& s) {
   namespace k = rt::cost;
   rt::OpCounts o{};
-  const std::uint64_t launched = s.total_rays();
+  // Eye rays culled by the coverage never set up a DDA: they cost their look-up only.
+  const std::uint64_t launched = s.total_rays() - s.eye_culled;
   o += cost::dda_setup * (launched + s.processed);  // dda_begin runs dda_setup too
   o += cost::dda_enter * launched;
+  o += cost::coverage_check * s.coverage_checks;
   o += k::prepare_ray * s.prepared;
   o += cost::dda_cell * s.cells_visited;
   o += cost::mailbox_check * (s.intersection_tests - s.global_tests + s.mailbox_skips);

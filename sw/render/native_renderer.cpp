@@ -35,7 +35,8 @@ bool operator==(const RayStats& a, const RayStats& b) {
          a.highlights == b.highlights && a.processed == b.processed && a.prepared == b.prepared &&
          a.light_samples == b.light_samples && a.shaded[0] == b.shaded[0] &&
          a.shaded[1] == b.shaded[1] && a.shaded[2] == b.shaded[2] &&
-         a.spawn_normals == b.spawn_normals && a.ops == b.ops;
+         a.spawn_normals == b.spawn_normals && a.coverage_checks == b.coverage_checks &&
+         a.eye_culled == b.eye_culled && a.ops == b.ops;
 }
 
 FilmLayout film_layout(const RenderSettings& s) {
@@ -116,10 +117,12 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
                  {"mailbox_skips", s.mailbox_skips}, {"highlights", s.highlights},
                  {"processed", s.processed},         {"prepared", s.prepared},
                  {"light_samples", s.light_samples},   {"spawn_normals", s.spawn_normals},
+                 {"coverage_checks", s.coverage_checks}, {"eye_culled", s.eye_culled},
                  {"shaded", {{"sphere", s.shaded[0]}, {"triangle", s.shaded[1]}, {"cone", s.shaded[2]}}}};
   j["preprocess_seconds"] = r.preprocess_seconds;
   j["trace_seconds"] = r.trace_seconds;
   j["trace_cpu_seconds"] = r.trace_cpu_seconds;
+  j["eye_coverage_seconds"] = r.eye_coverage_seconds;
   j["rays_per_second"] = r.trace_seconds > 0 ? static_cast<double>(s.total_rays()) / r.trace_seconds : 0.0;
   j["effects"] = {{"shadows", r.effects.shadows},
                   {"reflection", r.effects.reflection},

@@ -41,6 +41,7 @@ struct RenderReport {
   // or writing the image and statistics.
   double preprocess_seconds = 0, trace_seconds = 0;
   double trace_cpu_seconds = 0;  // process CPU time of the trace (robust on a busy machine)
+  double eye_coverage_seconds = 0;  // of trace_seconds: building the frame's eye coverage
   DatabaseShape database;
   std::uint64_t scene_polygons = 0, lights = 0;
 };

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <ctime>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -36,9 +37,10 @@ constexpr std::uint32_t tile_size = 16;
 
 template <class R, class Fx>
 void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSettings& settings,
-                 Film& film, RayStats& total) {
+                 std::shared_ptr<const EyeCoverage> cover, Film& film, RayStats& total) {
   const FilmLayout& layout = film.layout();
-  const KernelParams params = kernel_params(settings);
+  KernelParams params = kernel_params(settings);
+  params.eye_cover = std::move(cover);
   const std::uint32_t sw = layout.slot_width(), sh = layout.slot_height();
   const std::uint32_t tiles_x = (sw + tile_size - 1) / tile_size;
   const std::uint32_t tiles_y = (sh + tile_size - 1) / tile_size;
@@ -90,15 +92,16 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
 }
 
 template <class R, bool S, bool H, bool Rf, bool Rr>
-void trace_with(const Database<R>& db, const CameraFrame& cam, const RenderSettings& s, Film& f,
-                RayStats& st) {
-  trace_frame<R, Effects<S, H, Rf, Rr>>(db, cam, s, f, st);
+void trace_with(const Database<R>& db, const CameraFrame& cam, const RenderSettings& s,
+                std::shared_ptr<const EyeCoverage> cover, Film& f, RayStats& st) {
+  trace_frame<R, Effects<S, H, Rf, Rr>>(db, cam, s, std::move(cover), f, st);
 }
 
 // One instantiation per effect combination; chosen once per frame.
 template <class R>
 void trace_dispatch(const Database<R>& db, const CameraFrame& cam, const RenderSettings& s,
-                    const scene::Effects& e, Film& f, RayStats& st) {
+                    std::shared_ptr<const EyeCoverage> cover, const scene::Effects& e, Film& f,
+                    RayStats& st) {
   const bool sh = e.shadows && !db.lights.empty();
   const bool hl = sh && e.highlights;
   const int key = (sh ? 8 : 0) | (hl ? 4 : 0) | (e.reflection ? 2 : 0) | (e.refraction ? 1 : 0);
@@ -106,7 +109,7 @@ void trace_dispatch(const Database<R>& db, const CameraFrame& cam, const RenderS
 #define TRANSRAY_CASE(k)                                                             \
   case k:                                                                            \
     trace_with<R, ((k) & 8) != 0, ((k) & 4) != 0, ((k) & 2) != 0, ((k) & 1) != 0>( \
-        db, cam, s, f, st);                                                          \
+        db, cam, s, std::move(cover), f, st);                                        \
     break;
     TRANSRAY_CASE(0) TRANSRAY_CASE(1) TRANSRAY_CASE(2) TRANSRAY_CASE(3)
     TRANSRAY_CASE(8) TRANSRAY_CASE(9) TRANSRAY_CASE(10) TRANSRAY_CASE(11)
@@ -126,7 +129,12 @@ void render_native_typed(const scene::Scene& scene, const RenderSettings& settin
   timespec c1{}, c2{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
   const CameraFrame cam = CameraFrame::from_scene(scene.camera, film.layout().width, film.layout().height);
-  trace_dispatch<R>(db, cam, settings, report.effects, film, report.stats);
+  // The eye coverage depends on the camera and the image: built per frame, in the trace.
+  std::shared_ptr<const EyeCoverage> cover;
+  if (settings.eye_coverage)
+    cover = std::make_shared<const EyeCoverage>(EyeCoverage::build(db.grid, cam, film.layout()));
+  report.eye_coverage_seconds = std::chrono::duration<double>(clock::now() - t1).count();
+  trace_dispatch<R>(db, cam, settings, std::move(cover), report.effects, film, report.stats);
   const auto t2 = clock::now();
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c2);
   report.trace_cpu_seconds = static_cast<double>(c2.tv_sec - c1.tv_sec) + 1e-9 * static_cast<double>(c2.tv_nsec - c1.tv_nsec);

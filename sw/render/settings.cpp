@@ -69,6 +69,9 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
       ->check(CLI::Range(1, 1024));
   app.add_flag("--no-globals", s.grid_no_globals,
                "keep huge primitives in the grid too (tuning; same image)");
+  app.add_flag("--no-eye-coverage{false}", s.eye_coverage,
+               "walk every eye ray through the grid, even where no non-empty cell can be met "
+               "(same image, ray counts and tests; only the walk's own counters change)");
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

@@ -28,6 +28,8 @@ struct RayStats {
   std::uint64_t subregion_entries = 0;           // mailbox resets (entries into a sub-region)
   std::uint64_t contributions = 0;               // (slot, rgb) contributions emitted
   std::uint64_t spawn_normals = 0;               // hits whose normal was normalised for spawning
+  std::uint64_t coverage_checks = 0;             // eye rays looked up in the eye coverage
+  std::uint64_t eye_culled = 0;                  // of those, finished without entering the grid
   rt::OpCounts ops;                              // charged kernel costs
 
   RayStats& operator+=(const RayStats& o) {
@@ -50,6 +52,8 @@ struct RayStats {
     subregion_entries += o.subregion_entries;
     contributions += o.contributions;
     spawn_normals += o.spawn_normals;
+    coverage_checks += o.coverage_checks;
+    eye_culled += o.eye_culled;
     ops += o.ops;
     return *this;
   }

@@ -104,6 +104,9 @@ void check_scene(const std::string& file, int rows, int cols, accel::RegionMode 
       for (std::size_t i = 1; i < b.offsets.size(); ++i) cells += b.offsets[i] != b.offsets[i - 1];
       bytes += 4 * (cells + b.items.size());
       for (const auto& pl : full.grid.planes) bytes += pl.size() * sizeof(R);
+      // The eye coverage (render/eye_coverage.h): a bit per slot, when it is on.
+      BOOST_REQUIRE(s.kernel.eye_cover);
+      bytes += s.kernel.eye_cover->all() ? 0 : (s.layout.slot_count() + 7) / 8;
       BOOST_TEST(s.db_bytes[static_cast<std::size_t>(w)] == bytes);
       items += a.items.size();
     }
