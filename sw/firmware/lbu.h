@@ -267,17 +267,31 @@ class BorrowCache {
     accel::CellTable& c = db.grid.cells;
     const std::int32_t n = oc.cell_count();
     c.items.clear();
-    c.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (std::int32_t lin = 0; lin < n; ++lin) {
-      const int b = cell_block_[static_cast<std::size_t>(lin)];
+    c.offsets.resize(static_cast<std::size_t>(n) + 1);
+    c.offsets[0] = 0;
+    // Runs of own cells are copied whole and their offsets shifted by one constant (a
+    // cell at a time cost a vector insert per cell, for every cell of the grid, on every
+    // take); held cells come from their blocks.  The same table either way.
+    const int* cb = cell_block_.data();
+    std::int32_t lin = 0;
+    while (lin < n) {
+      const int b = cb[lin];
       if (b >= 0) {
         const Block& blk = blocks_[static_cast<std::size_t>(b)];
         const std::uint32_t e = cell_entry_[static_cast<std::size_t>(lin)];
         c.items.insert(c.items.end(), blk.items.begin() + blk.offsets[e], blk.items.begin() + blk.offsets[e + 1]);
-      } else {
-        c.items.insert(c.items.end(), oc.cell_begin(lin), oc.cell_end(lin));
+        c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
+        ++lin;
+        continue;
       }
-      c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
+      std::int32_t end = lin + 1;
+      while (end < n && cb[end] < 0) ++end;
+      const std::uint32_t* oo = oc.offsets.data();
+      const std::uint32_t delta = static_cast<std::uint32_t>(c.items.size()) - oo[lin];  // mod 2^32
+      c.items.insert(c.items.end(), oc.items.data() + oo[lin], oc.items.data() + oo[end]);
+      std::uint32_t* no = c.offsets.data();
+      for (std::int32_t k = lin; k < end; ++k) no[k + 1] = oo[k + 1] + delta;
+      lin = end;
     }
     return static_cast<std::size_t>(n);
   }

@@ -57,7 +57,60 @@ bool holds_like_full(const render::Database<float>& db, const render::Database<f
   return true;
 }
 
+// The whole cell table of a worker holding `held` beside its own: those sub-regions'
+// cells as in the full grid, every other cell as in its own restricted database.
+bool table_is(const render::Database<float>& db, const render::Database<float>& own,
+              const render::Database<float>& full, const std::vector<std::int32_t>& held) {
+  const accel::CellTable& c = db.grid.cells;
+  const std::int32_t n = own.grid.cells.cell_count();
+  if (c.offsets.size() != static_cast<std::size_t>(n) + 1 || c.offsets[0] != 0 ||
+      c.offsets.back() != c.items.size())
+    return false;
+  std::vector<char> from_full(static_cast<std::size_t>(n), 0);
+  for (std::int32_t s : held)
+    for (std::int32_t lin : fw::lbu::cells_of(full.grid.cells, s)) from_full[static_cast<std::size_t>(lin)] = 1;
+  for (std::int32_t lin = 0; lin < n; ++lin) {
+    const accel::CellTable& e = from_full[static_cast<std::size_t>(lin)] ? full.grid.cells : own.grid.cells;
+    if (c.cell_end(lin) - c.cell_begin(lin) != e.cell_end(lin) - e.cell_begin(lin)) return false;
+    if (!std::equal(e.cell_begin(lin), e.cell_end(lin), c.cell_begin(lin))) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+BOOST_FIXTURE_TEST_CASE(cell_table_after_installs_and_evictions, Fixture) {
+  const render::Database<float>& full = *setup.full;
+  const accel::RegionMap& map = *setup.regions;
+  // Two non-empty sub-regions of worker 0 that worker 1 does not hold: runs of own cells
+  // before, between and after the held ones.
+  std::vector<std::int32_t> subs;
+  for (std::int32_t s : map.subregions_of(0))
+    if (!map.owns(1, s) && !full.grid.cells.primitives_of_subregion(s).empty() && subs.size() < 2)
+      subs.push_back(s);
+  BOOST_REQUIRE(subs.size() == 2u);
+  const render::Database<float>& own = setup.slices[1];
+  std::vector<char> mine(own.prim_count, 0);
+  for (std::uint32_t p : map.primitives_of(1)) mine[p] = 1;
+  for (std::uint32_t g : own.globals) mine[g] = 1;
+  fw::lbu::BorrowCache<float> cache(own, mine, full.grid.cells.subregion_count());
+  for (std::size_t k = 0; k < subs.size(); ++k) {
+    const std::vector<std::uint8_t> bytes = fw::lbu::serialise_subregion(setup.slices[0], subs[k]);
+    void* mem = std::malloc(bytes.size());
+    std::memcpy(mem, bytes.data(), bytes.size());
+    cache.install(mem, bytes.size(), k + 1, "w1");
+  }
+  BOOST_TEST(cache.commit() == static_cast<std::size_t>(own.grid.cells.cell_count()));
+  BOOST_TEST(table_is(cache.db, own, full, subs));
+  std::free(cache.evict(subs[0]));
+  cache.commit();
+  BOOST_TEST(table_is(cache.db, own, full, {subs[1]}));
+  std::free(cache.evict(subs[1]));
+  cache.commit();
+  BOOST_TEST(table_is(cache.db, own, full, {}));
+  BOOST_TEST((cache.db.grid.cells.offsets == own.grid.cells.offsets));
+  BOOST_TEST((cache.db.grid.cells.items == own.grid.cells.items));
+}
 
 BOOST_FIXTURE_TEST_CASE(borrowed_subregion_is_the_native_one, Fixture) {
   const render::Database<float>& full = *setup.full;
