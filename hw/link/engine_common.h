@@ -38,6 +38,8 @@ template <class T>
 class ring {
  public:
   ring() = default;
+  ring(ring&&) noexcept = default;
+  ring& operator=(ring&&) noexcept = default;
   ring(const ring& o) : v_(o.begin(), o.end()) {}
   ring& operator=(const ring& o) {  // the live part only (head_ may be 64+ deep)
     if (this != &o) {

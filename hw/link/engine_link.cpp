@@ -84,6 +84,7 @@ class engine_link<Engine>::end_port : public link_end_if {
   }
 
   std::size_t available() const override {
+    l_.forecast_fresh_ = false;
     l_.scratch_ = l_.main_;
     l_.scratch_.advance_before(now_ps() + 1);
     return l_.scratch_.available(e_);
@@ -179,7 +180,13 @@ template <class Engine>
 typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, unsigned end,
                                                                  std::uint64_t n, waiter* use) {
   const std::uint64_t now = now_ps();
-  main_.prepare_input(now);
+  if constexpr (std::is_same_v<Engine, os_engine>) {
+    if (forecast_fresh_) main_.prepare_input_from(scratch_, now);  // no input since it ran
+    else main_.prepare_input(now);
+  } else {
+    main_.prepare_input(now);
+  }
+  forecast_fresh_ = false;
   waiter* w = use;
   if (!w) {
     if (free_.empty()) {
@@ -257,6 +264,7 @@ void engine_link<Engine>::forecast() {
   scratch_ = main_;
   sink_.clear();
   scratch_.forecast(sink_);
+  forecast_fresh_ = true;
   for (waiter* w : active_) {
     if (w->done) continue;
     std::uint64_t at = never;
@@ -312,6 +320,7 @@ void engine_link<Engine>::stepper() {
 
 template <class Engine>
 direction_stats engine_link<Engine>::stats(unsigned dir) const {
+  forecast_fresh_ = false;
   scratch_ = main_;
   scratch_.advance_before(now_ps() + 1);
   direction_stats s = scratch_.stats(dir & 1u);
@@ -322,6 +331,7 @@ direction_stats engine_link<Engine>::stats(unsigned dir) const {
 template <class Engine>
 std::uint64_t engine_link<Engine>::closed_form_bytes() const {
   if constexpr (std::is_same_v<Engine, os_engine>) {
+    forecast_fresh_ = false;
     scratch_ = main_;
     scratch_.advance_before(now_ps() + 1);
     return scratch_.closed_form_bytes();

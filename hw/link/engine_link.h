@@ -76,6 +76,8 @@ class engine_link : public sc_core::sc_module, public link_if {
   Engine main_;
   Engine shadow_;           // character fidelity: the engine the stepper walks
   mutable Engine scratch_;  // copies for forecasts and queries (reused storage)
+  // scratch_ holds the last forecast and no input came since (os_engine::prepare_input_from).
+  mutable bool forecast_fresh_ = false;
   forecast_sink sink_;
   step_output out_;
   bool character_;

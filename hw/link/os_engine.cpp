@@ -309,20 +309,44 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
   return jumped;
 }
 
+void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk) {
+  run r;
+  if (steady_run(now, r)) {
+    // the last packet start before t, no further than the end of the run
+    const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
+    if (j > r.k) jump(r, j);
+  } else if (!reference_) {
+    if (!periodic_jump(now, t) && data_started(now)) sk.after_step(*this, now, t);
+  }
+}
+
 void os_engine::advance_before(std::uint64_t t) {
   cycle_skipper<os_engine> sk;
-  run r;
   for (std::uint64_t now = next_time(); now < t; now = next_time()) {
     w_.tmp.clear();
     process(now, w_.tmp);
-    if (steady_run(now, r)) {
-      // the last packet start before t, no further than the end of the run
-      const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
-      if (j > r.k) jump(r, j);
-    } else if (!reference_) {
-      if (!periodic_jump(now, t) && data_started(now)) sk.after_step(*this, now, t);
-    }
+    after_process(now, t, sk);
   }
+}
+
+void os_engine::prepare_input_from(os_engine& f, std::uint64_t t) {
+  const std::uint64_t stop = f.forecast_stop_;
+  if (stop == never || stop >= t) return advance_before(t);
+  // f's counters of jumped bytes count its closed-form completions, which this state
+  // has not jumped yet; its periodic jumps are part of the state taken.
+  const std::uint64_t cf = closed_form_bytes_;
+  for (unsigned d = 0; d < 2; ++d) std::swap(d_[d], f.d_[d]);
+  std::swap(busy_until_, f.busy_until_);
+  std::swap(periodic_bytes_, f.periodic_bytes_);
+  closed_form_bytes_ = cf;
+  forget_probes();  // f's describe its own path to the same state
+  f.forecast_stop_ = never;
+  ++adoptions_;
+  cycle_skipper<os_engine> sk;
+  // Returned at a steady run: finish that instant as advance_before would (the jump).
+  // Ran out of events: the instant was finished (nothing can follow it).
+  if (f.forecast_steady_) after_process(stop, t, sk);
+  advance_before(t);
 }
 
 // Completion times in a steady run, from packet k on (packets j in [k, last] start at
@@ -333,9 +357,12 @@ void os_engine::forecast(forecast_sink& out) {
   cycle_skipper<os_engine> sk;
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
   run r;
+  forecast_stop_ = never;
+  forecast_steady_ = false;
   for (std::uint64_t now = next_time(); now != never; now = next_time()) {
     w_.tmp.clear();
     process(now, w_.tmp);
+    forecast_stop_ = now;
     for (const auto& c : w_.tmp.done) out.done.push_back(c);
     for (unsigned e : w_.tmp.buffered) out.buffered(e, now);
     if (steady_run(now, r)) {
@@ -353,6 +380,7 @@ void os_engine::forecast(forecast_sink& out) {
       }
       if (f.requested <= r.last) out.buffered(1 - r.d, r.s(f.requested) + data_bits * T + p);
       closed_form_bytes_ += r.last - r.k;
+      forecast_steady_ = true;
       return;  // after the run both directions are quiescent
     }
     if (!reference_ && !periodic_jump(now, never) && data_started(now))

@@ -36,6 +36,13 @@ class os_engine {
   // Bring the engine to the point where a call made at time t is applied (decisions at
   // t see calls made at t).
   void prepare_input(std::uint64_t t) { advance_before(t); }
+  // The same, from `f`: a copy of this engine that ran forecast() with no input since.
+  // Its state at the last instant the forecast processed is this engine's state at that
+  // instant (the jumps are exact), so if that instant is before t the state is taken
+  // from f (swapped: f is left with this engine's old state) and only the rest is
+  // stepped; otherwise this is prepare_input(t).  The same state either way, without
+  // stepping the transfer twice (once to forecast it, once to catch up with it).
+  void prepare_input_from(os_engine& f, std::uint64_t t);
 
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
 
@@ -51,6 +58,8 @@ class os_engine {
   std::uint64_t closed_form_bytes() const { return closed_form_bytes_; }
   // Data packets jumped by periodic_jump (both-way runs).
   std::uint64_t periodic_bytes() const { return periodic_bytes_; }
+  // prepare_input_from calls that took the forecast's state.
+  std::uint64_t adoptions() const { return adoptions_; }
   // Reference mode: every event is stepped, no closed form and no period skipping (what
   // the fast paths are tested against, tb/link/link_closed_form_test).
   void set_reference(bool on) { reference_ = on; }
@@ -96,6 +105,8 @@ class os_engine {
     for (auto& p : probe_) p.valid = p.quick_valid = false;
   }
   bool steady_run_dir(unsigned d, std::uint64_t now, run& r) const;
+  // advance_before's work after process(now): a steady jump, a periodic one, the skipper.
+  void after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk);
   // Move to the state just after packet j (k < j <= last) started.
   void jump(const run& r, std::uint64_t j);
 
@@ -113,6 +124,22 @@ class os_engine {
     bool quick_valid = false;
     key_buf key;
     count_buf c, d;
+    probe() = default;
+    probe(const probe& o) { *this = o; }
+    // The snapshot only when it is valid (every input forgets the probes, and the engine
+    // is copied for every forecast): nothing reads key, c or d unless valid.
+    probe& operator=(const probe& o) {
+      valid = o.valid;
+      t = o.t;
+      std::copy(o.quick, o.quick + 6, quick);
+      quick_valid = o.quick_valid;
+      if (valid) {
+        key = o.key;
+        c = o.c;
+        d = o.d;
+      }
+      return *this;
+    }
   };
   void quick_key(std::int64_t (&q)[6], std::uint64_t now) const;
   bool data_started(std::uint64_t now) const;  // a data packet started on a wire at now
@@ -142,6 +169,11 @@ class os_engine {
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t closed_form_bytes_ = 0;
   bool reference_ = false;
+  // forecast(): the last instant it processed (never: none), and whether it returned at
+  // a steady run (its state is then just after process(forecast_stop_), before the jump).
+  std::uint64_t forecast_stop_ = never;
+  std::uint64_t adoptions_ = 0;
+  bool forecast_steady_ = false;
 
 };
 

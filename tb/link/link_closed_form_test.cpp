@@ -33,11 +33,15 @@ struct outcome {
   std::vector<std::uint64_t> done[2][2];  // completion times, per script entry
   std::vector<std::string> trail;         // statistics and buffered bytes at every call
   direction_stats st[2];
-  std::uint64_t closed_form_bytes = 0, periodic_bytes = 0;
+  std::uint64_t closed_form_bytes = 0, periodic_bytes = 0, adoptions = 0;
 };
 
-outcome play(const link_timing& tm, const script& sc, bool reference) {
+// adopt: catch up from the last forecast's copy when no input came since, as engine_link
+// does (os_engine::prepare_input_from).
+outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt = false) {
   os_engine e(tm);
+  os_engine f(tm);
+  bool fresh = false;
   e.set_reference(reference);
   outcome o;
   struct slot {
@@ -53,9 +57,10 @@ outcome play(const link_timing& tm, const script& sc, bool reference) {
   step_output out;
   forecast_sink sink;
   auto reforecast = [&] {
-    os_engine f = e;
+    f = e;
     sink.clear();
     f.forecast(sink);
+    fresh = adopt;
     for (auto& row : s)
       for (auto& sl : row) {
         if (!sl.busy || sl.immediate) continue;
@@ -83,7 +88,9 @@ outcome play(const link_timing& tm, const script& sc, bool reference) {
       for (unsigned k = 0; k < 2; ++k) {
         auto& sl = s[end][k];
         if (sl.busy || sl.issue_at != t) continue;
-        e.prepare_input(t);
+        if (fresh) e.prepare_input_from(f, t);
+        else e.prepare_input(t);
+        fresh = false;
         o.trail.push_back(std::to_string(t) + ": " + describe(e.stats(0)) + " / " +
                           describe(e.stats(1)) + " / available " +
                           std::to_string(e.available(0)) + " " + std::to_string(e.available(1)));
@@ -111,6 +118,7 @@ outcome play(const link_timing& tm, const script& sc, bool reference) {
   for (unsigned d = 0; d < 2; ++d) o.st[d] = e.stats(d);
   o.closed_form_bytes = e.closed_form_bytes();
   o.periodic_bytes = e.periodic_bytes();
+  o.adoptions = e.adoptions();
   return o;
 }
 
@@ -132,23 +140,33 @@ std::string describe(const direction_stats& s) {
 
 // Data packets the fast runs jumped by periodic_jump (both-way runs), over all compare()s.
 std::uint64_t periodic_total = 0;
+// Catch-ups that took a forecast's state instead of stepping, over all compare()s.
+std::uint64_t adoption_total = 0;
 
 // Returns the closed-form bytes of the fast run.
 std::uint64_t compare(const link_timing& tm, const script& sc, const std::string& what) {
-  const outcome f = play(tm, sc, false), r = play(tm, sc, true);
-  for (unsigned end = 0; end < 2; ++end)
-    for (unsigned k = 0; k < 2; ++k) {
-      BOOST_TEST(f.done[end][k].size() == sc.q[end][k].size(), what << " end " << end << " kind " << k << ": unfinished calls");
-      BOOST_TEST(f.done[end][k] == r.done[end][k], what << " end " << end << " kind " << k);
-    }
-  for (unsigned d = 0; d < 2; ++d)
-    BOOST_TEST(describe(f.st[d]) == describe(r.st[d]), what << " dir " << d);
-  BOOST_TEST(f.trail == r.trail, what << ": statistics along the way");
-  for (std::size_t i = 0; i < std::min(f.trail.size(), r.trail.size()); ++i)
-    if (f.trail[i] != r.trail[i]) {
-      BOOST_TEST_MESSAGE("first difference:\n  fast " << f.trail[i] << "\n  ref  " << r.trail[i]);
-      break;
-    }
+  const outcome fast = play(tm, sc, false), r = play(tm, sc, true);
+  const outcome adopted = play(tm, sc, false, true);
+  for (const outcome* fp : {&fast, &adopted}) {
+    const outcome& f = *fp;
+    const std::string how = what + (fp == &fast ? " (fast)" : " (fast, catching up from forecasts)");
+    for (unsigned end = 0; end < 2; ++end)
+      for (unsigned k = 0; k < 2; ++k) {
+        BOOST_TEST(f.done[end][k].size() == sc.q[end][k].size(), how << " end " << end << " kind " << k << ": unfinished calls");
+        BOOST_TEST(f.done[end][k] == r.done[end][k], how << " end " << end << " kind " << k);
+      }
+    for (unsigned d = 0; d < 2; ++d)
+      BOOST_TEST(describe(f.st[d]) == describe(r.st[d]), how << " dir " << d);
+    BOOST_TEST(f.trail == r.trail, how << ": statistics along the way");
+    for (std::size_t i = 0; i < std::min(f.trail.size(), r.trail.size()); ++i)
+      if (f.trail[i] != r.trail[i]) {
+        BOOST_TEST_MESSAGE("first difference:\n  fast " << f.trail[i] << "\n  ref  " << r.trail[i]);
+        break;
+      }
+  }
+  const outcome& f = fast;
+  adoption_total += adopted.adoptions;
+  BOOST_TEST(fast.adoptions == 0u);
   BOOST_TEST(r.closed_form_bytes == 0u);
   BOOST_TEST(r.periodic_bytes == 0u);
   periodic_total += f.periodic_bytes;
@@ -214,6 +232,7 @@ BOOST_AUTO_TEST_CASE(back_to_back_and_short) {
 BOOST_AUTO_TEST_CASE(random_scripts) {
   std::mt19937_64 rng(20261213);
   std::uint64_t fast = 0;
+  adoption_total = 0;
   // TRANSRAY_LINK_TRIALS=N runs more (a longer hunt; the default keeps the case short)
   const char* env = std::getenv("TRANSRAY_LINK_TRIALS");
   const int trials = env ? std::atoi(env) : 300;
@@ -244,6 +263,7 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
     fast += compare(tm, sc, "trial " + std::to_string(trial) + " T " + std::to_string(T) + " prop " + std::to_string(prop) + " ack " + std::to_string(ack) + " gap " + std::to_string(gap));
   }
   BOOST_TEST(fast > 10000u);  // the closed form did take over
+  BOOST_TEST(adoption_total > 100u, "catch-ups from a forecast: " << adoption_total);
 }
 
 // Both directions streaming at once (data one way while acks and data flow the other):
