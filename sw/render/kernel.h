@@ -318,25 +318,55 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   // instead of two table loads per step.  m.dda is written back only when the ray is
   // handed on.
   const accel::CellTable& ct = db.grid.cells;
-  std::int32_t cell[3] = {m.dda.cell[0], m.dda.cell[1], m.dda.cell[2]};
+  // The walk registers as scalars (c*, t*, l*: cell, next crossing and sub-region
+  // countdown per axis), so they stay in machine registers: each axis has its own copy of
+  // the step below (the axis is a constant in it), and only a jump spills them to arrays.
+  std::int32_t c0 = m.dda.cell[0], c1 = m.dda.cell[1], c2 = m.dda.cell[2];
   std::int32_t linear = m.dda.linear;
-  R tn[3] = {m.dda.t_next[0], m.dda.t_next[1], m.dda.t_next[2]};
-  std::int32_t left[3];
-  for (int a = 0; a < 3; ++a) {
-    const std::int32_t blk = ct.block[a], sc = setup.sub[a][cell[a]];
-    left[a] = setup.step[a] > 0 ? (sc + 1) * blk - cell[a] : cell[a] - sc * blk + 1;
+  R t0 = m.dda.t_next[0], t1 = m.dda.t_next[1], t2 = m.dda.t_next[2];
+  std::int32_t l0, l1, l2;
+  {
+    std::int32_t left[3];
+    const std::int32_t cell[3] = {c0, c1, c2};
+    for (int a = 0; a < 3; ++a) {
+      const std::int32_t blk = ct.block[a], sc = setup.sub[a][cell[a]];
+      left[a] = setup.step[a] > 0 ? (sc + 1) * blk - cell[a] : cell[a] - sc * blk + 1;
+    }
+    l0 = left[0];
+    l1 = left[1];
+    l2 = left[2];
   }
+  // One cell step along axis A (the walk's exit tests first): 0 the walk ends, 1 the next
+  // cell is in the same sub-region, 2 in a new one.
+  auto step_along = [&](auto axis, std::int32_t& c, R& t, std::int32_t& l) -> int {
+    constexpr int a = decltype(axis)::value;
+    if (found && best.t <= t) return 0;  // the hit lies in this cell (t <= its exit)
+    if (t > setup.t_max) return 0;       // t_max inside this cell
+    const std::int32_t next = c + setup.step[a];
+    if (next == setup.stop[a]) return 0;  // left the grid
+    c = next;
+    linear += setup.dlinear[a];
+    t = accel::detail::plane_t(setup.crossing[a][next], setup.origin[a], setup.inv_dir[a]);
+    if (--l != 0) return 1;
+    l = ct.block[a];
+    return 2;
+  };
   for (;;) {
     ++st.cells_visited;
-    bool crossed;
+    int k;
     // room: 0 for a cell with primitives, else the size of its empty forward box.
     const std::int32_t room = accel::dda_room(setup, linear);
     if (room >= 2 && !found) {
       // Empty-space skipping (accel/skip.h): the same walk, state and counters, in one jump.
-      const accel::DdaStep k = accel::dda_jump<Sink::all_local>(db.grid, setup, room, cell, linear, tn, left,
+      std::int32_t cell[3] = {c0, c1, c2}, left[3] = {l0, l1, l2};
+      R tn[3] = {t0, t1, t2};
+      const accel::DdaStep j = accel::dda_jump<Sink::all_local>(db.grid, setup, room, cell, linear, tn, left,
                                                                  st.cells_visited, st.subregion_entries);
-      if (k == accel::DdaStep::end) break;
-      crossed = k == accel::DdaStep::new_subregion;
+      if (j == accel::DdaStep::end) break;
+      c0 = cell[0], c1 = cell[1], c2 = cell[2];
+      t0 = tn[0], t1 = tn[1], t2 = tn[2];
+      l0 = left[0], l1 = left[1], l2 = left[2];
+      k = j == accel::DdaStep::new_subregion ? 2 : 1;
     } else {
       if (room != 0) {
         // An empty cell (the table says so): nothing to test.
@@ -350,27 +380,24 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
         detail::test_cell<false>(db, pr, linear, mb, best, st);
         if (best.t != before) found = true;
       }
-      const int a = accel::detail::argmin3(tn);
-      if (found && best.t <= tn[a]) break;  // the hit lies in this cell (t <= its exit)
-      if (tn[a] > setup.t_max) break;       // t_max inside this cell
-      const std::int32_t c = cell[a] + setup.step[a];
-      if (c == setup.stop[a]) break;        // left the grid
-      cell[a] = c;
-      linear += setup.dlinear[a];
-      tn[a] = accel::detail::plane_t(setup.crossing[a][c], setup.origin[a], setup.inv_dir[a]);
-      crossed = --left[a] == 0;
-      if (crossed) left[a] = ct.block[a];
+      // accel::detail::argmin3's order: the lowest axis wins ties.
+      if (t0 <= t1)
+        k = t0 <= t2 ? step_along(std::integral_constant<int, 0>{}, c0, t0, l0)
+                     : step_along(std::integral_constant<int, 2>{}, c2, t2, l2);
+      else
+        k = t1 <= t2 ? step_along(std::integral_constant<int, 1>{}, c1, t1, l1)
+                     : step_along(std::integral_constant<int, 2>{}, c2, t2, l2);
+      if (k == 0) break;
     }
-    if (crossed) {
+    if (k == 2) {
       // A new sub-region.  Allocation-independent: the same reset and the same dropped
       // candidate whether or not it is on this processor (a forwarded ray gets both from
       // process() on the receiving side).
       if constexpr (!Sink::all_local) {
+        const std::int32_t cell[3] = {c0, c1, c2};
         if (!sink.local(ct.subregion_of(cell))) {
-          for (int k = 0; k < 3; ++k) {
-            m.dda.cell[k] = cell[k];
-            m.dda.t_next[k] = tn[k];
-          }
+          m.dda.cell[0] = c0, m.dda.cell[1] = c1, m.dda.cell[2] = c2;
+          m.dda.t_next[0] = t0, m.dda.t_next[1] = t1, m.dda.t_next[2] = t2;
           m.dda.linear = linear;
           sink.forward(m);
           return;
