@@ -109,6 +109,28 @@ BOOST_AUTO_TEST_CASE(render_writes_png_and_stats) {
   BOOST_TEST(d.entries() == 2u);  // no temporary files left behind
 }
 
+BOOST_AUTO_TEST_CASE(no_eye_coverage_flag_keeps_the_image_and_walks_every_eye_ray) {
+  TempDir d;
+  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 48x40 --out ";
+  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
+  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
+                 " --no-eye-coverage > /dev/null") == 0);
+  auto load = [&](const char* name) {
+    std::ifstream is(d.path / name);
+    return nlohmann::json::parse(is);
+  };
+  const nlohmann::json a = load("a.json"), b = load("b.json");
+  int w = 0, h = 0;
+  BOOST_TEST((transray::render::read_png((d.path / "a.png").string(), w, h) ==
+              transray::render::read_png((d.path / "b.png").string(), w, h)));
+  BOOST_TEST(a["rays"] == b["rays"]);
+  BOOST_TEST(a["intersection_tests"] == b["intersection_tests"]);
+  BOOST_TEST(a["kernel"]["eye_culled"].get<std::uint64_t>() > 0u);
+  BOOST_TEST(b["kernel"]["eye_culled"].get<std::uint64_t>() == 0u);
+  BOOST_TEST(b["kernel"]["coverage_checks"].get<std::uint64_t>() == 0u);
+  BOOST_TEST(a["cells_visited"].get<std::uint64_t>() < b["cells_visited"].get<std::uint64_t>());
+}
+
 BOOST_AUTO_TEST_CASE(unwritable_output_exits_1_without_leftovers) {
   TempDir d;
   const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err3_" + std::to_string(::getpid()));
