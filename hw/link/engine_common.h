@@ -157,9 +157,126 @@ struct forecast_sink {
 
 }  // namespace transray::hw::link
 
-#include <unordered_map>
 
 namespace transray::hw::link {
+
+// Jumping whole periods of a steady transfer, exactly.
+//
+// An engine's state splits into a small "window" (what is in flight, credit, buffer
+// fill, times relative to now: skip_key) and monotonic counters (skip_counters).  Its
+// behaviour depends on how far the counters are from the next boundary (end of a send,
+// end of a receive, an EOP, the end of the submitted data: skip_distances) only when
+// that distance is small (below E::skip_margin).  So if the window repeats after dt ps,
+// the engine is periodic until a distance gets near its boundary, and m periods can be
+// applied at once (counters += m * per-period change, every time += m * dt) with the same
+// result as processing them one by one.  This makes the message fidelity O(1)-ish per
+// transfer however long it is.
+// The snapshots of a cycle_skipper: window -> (time, counters, distances), in flat pooled
+// storage with open addressing.  An engine keeps one and lends it to each skipper (the
+// map of vectors it replaces cost a few allocations per snapshot, on every forecast).
+class skip_table {
+ public:
+  // Forget every snapshot, keeping the storage.
+  void reset() {
+    entries_.clear();
+    keys_.clear();
+    cd_.clear();
+    if (++gen_ == 0) {  // wrapped: stamps of old generations could match again
+      for (auto& s : index_) s.gen = 0;
+      gen_ = 1;
+    }
+  }
+  std::size_t size() const { return entries_.size(); }
+  // Index of the snapshot with this window, or -1.
+  long find(const std::vector<std::int64_t>& key) const {
+    if (index_.empty()) return -1;
+    const std::uint64_t h = hash(key);
+    const std::size_t mask = index_.size() - 1;
+    for (std::size_t i = h & mask;; i = (i + 1) & mask) {
+      const slot& s = index_[i];
+      if (s.gen != gen_) return -1;
+      const entry& e = entries_[s.at];
+      if (e.hash == h && e.key_n == key.size() &&
+          std::equal(key.begin(), key.end(), keys_.begin() + static_cast<std::ptrdiff_t>(e.key_at)))
+        return static_cast<long>(s.at);
+    }
+  }
+  void insert(const std::vector<std::int64_t>& key, std::uint64_t t, const std::vector<std::uint64_t>& c,
+              const std::vector<std::uint64_t>& d) {
+    if (2 * (entries_.size() + 1) > index_.size()) grow();
+    entry e;
+    e.hash = hash(key);
+    e.key_at = keys_.size();
+    e.key_n = key.size();
+    keys_.insert(keys_.end(), key.begin(), key.end());
+    e.cd_at = cd_.size();
+    e.c_n = c.size();
+    e.d_n = d.size();
+    cd_.insert(cd_.end(), c.begin(), c.end());
+    cd_.insert(cd_.end(), d.begin(), d.end());
+    e.t = t;
+    entries_.push_back(e);
+    place(entries_.size() - 1);
+  }
+  // Replace snapshot i's time, counters and distances (same window).
+  void update(long i, std::uint64_t t, const std::vector<std::uint64_t>& c, const std::vector<std::uint64_t>& d) {
+    entry& e = entries_[static_cast<std::size_t>(i)];
+    if (c.size() != e.c_n || d.size() != e.d_n) {  // not seen with the engines here; stay exact
+      e.cd_at = cd_.size();
+      e.c_n = c.size();
+      e.d_n = d.size();
+      cd_.resize(cd_.size() + c.size() + d.size());
+    }
+    e.t = t;
+    std::copy(c.begin(), c.end(), cd_.begin() + static_cast<std::ptrdiff_t>(e.cd_at));
+    std::copy(d.begin(), d.end(), cd_.begin() + static_cast<std::ptrdiff_t>(e.cd_at + e.c_n));
+  }
+  std::uint64_t time(long i) const { return entries_[static_cast<std::size_t>(i)].t; }
+  const std::uint64_t* counters(long i) const { return cd_.data() + entries_[static_cast<std::size_t>(i)].cd_at; }
+  std::size_t counter_count(long i) const { return entries_[static_cast<std::size_t>(i)].c_n; }
+  const std::uint64_t* distances(long i) const {
+    const entry& e = entries_[static_cast<std::size_t>(i)];
+    return cd_.data() + e.cd_at + e.c_n;
+  }
+  std::size_t distance_count(long i) const { return entries_[static_cast<std::size_t>(i)].d_n; }
+
+  // The skipper's working buffers (reused like the snapshots).
+  std::vector<std::int64_t> key;
+  std::vector<std::uint64_t> per_c, dist, cur_c, then_d;
+
+ private:
+  struct entry {
+    std::uint64_t hash = 0, t = 0;
+    std::size_t key_at = 0, key_n = 0, cd_at = 0, c_n = 0, d_n = 0;
+  };
+  struct slot {
+    std::uint32_t gen = 0;
+    std::uint32_t at = 0;
+  };
+  static std::uint64_t hash(const std::vector<std::int64_t>& v) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (auto x : v) h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull;
+    return h ^ (h >> 29);
+  }
+  void place(std::size_t at) {
+    const std::size_t mask = index_.size() - 1;
+    for (std::size_t i = entries_[at].hash & mask;; i = (i + 1) & mask)
+      if (index_[i].gen != gen_) {
+        index_[i] = {gen_, static_cast<std::uint32_t>(at)};
+        return;
+      }
+  }
+  void grow() {
+    index_.assign(std::max<std::size_t>(64, 2 * index_.size()), slot{});
+    gen_ = 1;
+    for (std::size_t k = 0; k < entries_.size(); ++k) place(k);
+  }
+  std::vector<entry> entries_;
+  std::vector<std::int64_t> keys_;
+  std::vector<std::uint64_t> cd_;
+  std::vector<slot> index_;  // size a power of two, at most half full
+  std::uint32_t gen_ = 1;
+};
 
 // Jumping whole periods of a steady transfer, exactly.
 //
@@ -177,6 +294,17 @@ class cycle_skipper {
  public:
   static constexpr std::size_t warmup = E::skip_warmup, max_snapshots = 4096;
 
+  cycle_skipper() : seen_(own_), key_(own_.key), per_c_(own_.per_c), dist_(own_.dist), cur_c_(own_.cur_c), then_d_(own_.then_d) {}
+  // Snapshots kept in `storage` (reset here): no allocation once it has grown.  One
+  // skipper at a time per storage.
+  explicit cycle_skipper(skip_table& storage)
+      : seen_(storage), key_(storage.key), per_c_(storage.per_c), dist_(storage.dist),
+        cur_c_(storage.cur_c), then_d_(storage.then_d) {
+    seen_.reset();
+  }
+  cycle_skipper(const cycle_skipper&) = delete;
+  cycle_skipper& operator=(const cycle_skipper&) = delete;
+
   // Call after e.process(t) (the OS engine only at data starts: its skip_warmup counts
   // those); never jumps to or past `limit`.
   void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
@@ -192,48 +320,37 @@ class cycle_skipper {
     if (far <= E::skip_margin) return;
     key_.clear();
     e.skip_key(key_, t);
-    auto it = seen_.find(key_);
-    snap cur;
-    cur.t = t;
-    e.skip_counters(cur.c);
-    e.skip_distances(cur.d);
-    if (it == seen_.end()) {
-      if (seen_.size() >= max_snapshots) seen_.clear();
-      seen_.emplace(key_, std::move(cur));
+    const long it = seen_.find(key_);
+    cur_c_.clear();
+    e.skip_counters(cur_c_);
+    if (it < 0) {
+      if (seen_.size() >= max_snapshots) seen_.reset();
+      seen_.insert(key_, t, cur_c_, dist_);
       return;
     }
-    const snap& a = it->second;
-    const std::uint64_t dt = t - a.t;
-    const std::uint64_t m = periods_to_jump(t, dt, limit, cur.d, a.d, E::skip_margin);
+    const std::uint64_t dt = t - seen_.time(it);
+    then_d_.assign(seen_.distances(it), seen_.distances(it) + seen_.distance_count(it));
+    const std::uint64_t m = periods_to_jump(t, dt, limit, dist_, then_d_, E::skip_margin);
     if (m == 0 || m == never) {
-      it->second = std::move(cur);
+      seen_.update(it, t, cur_c_, dist_);
       return;
     }
-    per_c_.resize(cur.c.size());
-    for (std::size_t i = 0; i < cur.c.size(); ++i) per_c_[i] = cur.c[i] - a.c[i];
+    const std::uint64_t* a = seen_.counters(it);
+    per_c_.resize(cur_c_.size());
+    for (std::size_t i = 0; i < cur_c_.size(); ++i) per_c_[i] = cur_c_[i] - a[i];
     e.skip_apply(m, per_c_, dt);
     skipped_periods_ += m;
-    seen_.clear();
+    seen_.reset();
   }
   std::uint64_t skipped_periods() const { return skipped_periods_; }
 
  private:
-  struct vec_hash {
-    std::size_t operator()(const std::vector<std::int64_t>& v) const {
-      std::uint64_t h = 1469598103934665603ull;
-      for (auto x : v) h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull;
-      return static_cast<std::size_t>(h);
-    }
-  };
-  struct snap {
-    std::uint64_t t = 0;
-    std::vector<std::uint64_t> c, d;
-  };
   std::size_t steps_ = 0;
   std::uint64_t skipped_periods_ = 0;
-  std::vector<std::int64_t> key_;
-  std::vector<std::uint64_t> per_c_, dist_;
-  std::unordered_map<std::vector<std::int64_t>, snap, vec_hash> seen_;
+  skip_table own_;
+  skip_table& seen_;
+  std::vector<std::int64_t>& key_;
+  std::vector<std::uint64_t>&per_c_, &dist_, &cur_c_, &then_d_;
 };
 
 // Process every event before `limit`, calling on_step(t, out) after each instant and

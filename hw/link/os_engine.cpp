@@ -6,6 +6,13 @@ namespace transray::hw::link {
 
 namespace {
 constexpr std::uint64_t data_bits = 11, ack_bits = 2;
+// The cycle_skipper's snapshots, shared by every engine (one skipper runs at a time):
+// warm in the cache, and no allocation once grown.  Storage per engine cost more in
+// cache misses than the allocations it saved.
+skip_table& skip_storage() {
+  thread_local skip_table t;
+  return t;
+}
 }
 
 os_engine::os_engine(const link_timing& t) : tm_(t) {}
@@ -321,7 +328,7 @@ void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<
 }
 
 void os_engine::advance_before(std::uint64_t t) {
-  cycle_skipper<os_engine> sk;
+  cycle_skipper<os_engine> sk(skip_storage());
   for (std::uint64_t now = next_time(); now < t; now = next_time()) {
     w_.tmp.clear();
     process(now, w_.tmp);
@@ -342,7 +349,7 @@ void os_engine::prepare_input_from(os_engine& f, std::uint64_t t) {
   forget_probes();  // f's describe its own path to the same state
   f.forecast_stop_ = never;
   ++adoptions_;
-  cycle_skipper<os_engine> sk;
+  cycle_skipper<os_engine> sk(skip_storage());
   // Returned at a steady run: finish that instant as advance_before would (the jump).
   // Ran out of events: the instant was finished (nothing can follow it).
   if (f.forecast_steady_) after_process(stop, t, sk);
@@ -354,7 +361,7 @@ void os_engine::prepare_input_from(os_engine& f, std::uint64_t t) {
 // if that packet is covered; a receive ending with packet e-1 when it arrives,
 // s_{e-1} + 11T + p.  Packet `requested`, if it is sent, arrives with nobody receiving it.
 void os_engine::forecast(forecast_sink& out) {
-  cycle_skipper<os_engine> sk;
+  cycle_skipper<os_engine> sk(skip_storage());
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
   run r;
   forecast_stop_ = never;
