@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "link/link_if.h"
@@ -294,14 +295,11 @@ class cycle_skipper {
  public:
   static constexpr std::size_t warmup = E::skip_warmup, max_snapshots = 4096;
 
-  cycle_skipper() : seen_(own_), key_(own_.key), per_c_(own_.per_c), dist_(own_.dist), cur_c_(own_.cur_c), then_d_(own_.then_d) {}
-  // Snapshots kept in `storage` (reset here): no allocation once it has grown.  One
-  // skipper at a time per storage.
-  explicit cycle_skipper(skip_table& storage)
-      : seen_(storage), key_(storage.key), per_c_(storage.per_c), dist_(storage.dist),
-        cur_c_(storage.cur_c), then_d_(storage.then_d) {
-    seen_.reset();
-  }
+  cycle_skipper() = default;  // storage of its own, made when first needed
+  // Snapshots kept in `storage`: no allocation once it has grown.  One skipper at a
+  // time per storage; it is reset when this skipper first needs it (most runs never do,
+  // and a skipper is made for every forecast and catch-up).
+  explicit cycle_skipper(skip_table& storage) : store_(&storage) {}
   cycle_skipper(const cycle_skipper&) = delete;
   cycle_skipper& operator=(const cycle_skipper&) = delete;
 
@@ -309,6 +307,18 @@ class cycle_skipper {
   // those); never jumps to or past `limit`.
   void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
     if (++steps_ <= warmup) return;
+    if (!started_) {
+      started_ = true;
+      if (!store_) {
+        own_ = std::make_unique<skip_table>();
+        store_ = own_.get();
+      }
+      store_->reset();
+    }
+    skip_table& seen_ = *store_;
+    std::vector<std::int64_t>& key_ = seen_.key;
+    std::vector<std::uint64_t>&per_c_ = seen_.per_c, &dist_ = seen_.dist, &cur_c_ = seen_.cur_c,
+    &then_d_ = seen_.then_d;
     // Every boundary within the margin: no jump can be made (a jump is bounded by the
     // distance of each boundary that moves), so spare the snapshot.  Not jumping is
     // always exact, only slower.
@@ -347,10 +357,9 @@ class cycle_skipper {
  private:
   std::size_t steps_ = 0;
   std::uint64_t skipped_periods_ = 0;
-  skip_table own_;
-  skip_table& seen_;
-  std::vector<std::int64_t>& key_;
-  std::vector<std::uint64_t>&per_c_, &dist_, &cur_c_, &then_d_;
+  bool started_ = false;
+  std::unique_ptr<skip_table> own_;  // the default constructor's storage
+  skip_table* store_ = nullptr;
 };
 
 // Process every event before `limit`, calling on_step(t, out) after each instant and

@@ -85,9 +85,9 @@ class engine_link<Engine>::end_port : public link_end_if {
 
   std::size_t available() const override {
     l_.forecast_fresh_ = false;
-    l_.scratch_ = l_.main_;
-    l_.scratch_.advance_before(now_ps() + 1);
-    return l_.scratch_.available(e_);
+    *l_.scratch_ = *l_.main_;
+    l_.scratch_->advance_before(now_ps() + 1);
+    return l_.scratch_->available(e_);
   }
   const sc_core::sc_event& data_arrived_event() const override { return arrived_; }
 
@@ -122,9 +122,9 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
     : sc_core::sc_module(nm),
       p_(p),
       t_(t),
-      main_(make_engine<Engine>(t, p)),
-      shadow_(main_),
-      scratch_(main_),
+      eng0_(make_engine<Engine>(t, p)),
+      shadow_(eng0_),
+      eng1_(eng0_),
       character_(p.level == fidelity::character) {
   ends_[0] = std::make_unique<end_port>(*this, 0);
   ends_[1] = std::make_unique<end_port>(*this, 1);
@@ -181,10 +181,16 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
                                                                  std::uint64_t n, waiter* use) {
   const std::uint64_t now = now_ps();
   if constexpr (std::is_same_v<Engine, os_engine>) {
-    if (forecast_fresh_) main_.prepare_input_from(scratch_, now);  // no input since it ran
-    else main_.prepare_input(now);
+    // No input since the forecast ran, and it got past now: the forecast copy becomes the
+    // engine (the two swap places, no state is copied).
+    if (forecast_fresh_ && scratch_->forecast_reaches(now)) {
+      scratch_->take_over(*main_, now);
+      std::swap(main_, scratch_);
+    } else {
+      main_->prepare_input(now);
+    }
   } else {
-    main_.prepare_input(now);
+    main_->prepare_input(now);
   }
   forecast_fresh_ = false;
   waiter* w = use;
@@ -203,12 +209,12 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
   active_.push_back(w);
   out_.clear();
   if (is_send)
-    main_.add_send(end, w->id, n, now);
+    main_->add_send(end, w->id, n, now);
   else
-    main_.add_receive(end, w->id, n, now, out_);
+    main_->add_receive(end, w->id, n, now, out_);
   handle(out_, now, true);
   if (character_) {
-    shadow_ = main_;
+    shadow_ = *main_;
     stepper_wake_.notify(sc_core::SC_ZERO_TIME);
   } else {
     forecast();
@@ -261,9 +267,9 @@ void engine_link<Engine>::handle(const step_output& out, std::uint64_t now, bool
 template <class Engine>
 void engine_link<Engine>::forecast() {
   const std::uint64_t now = now_ps();
-  scratch_ = main_;
+  *scratch_ = *main_;
   sink_.clear();
-  scratch_.forecast(sink_);
+  scratch_->forecast(sink_);
   forecast_fresh_ = true;
   for (waiter* w : active_) {
     if (w->done) continue;
@@ -321,9 +327,9 @@ void engine_link<Engine>::stepper() {
 template <class Engine>
 direction_stats engine_link<Engine>::stats(unsigned dir) const {
   forecast_fresh_ = false;
-  scratch_ = main_;
-  scratch_.advance_before(now_ps() + 1);
-  direction_stats s = scratch_.stats(dir & 1u);
+  *scratch_ = *main_;
+  scratch_->advance_before(now_ps() + 1);
+  direction_stats s = scratch_->stats(dir & 1u);
   s.kernel_events = events_[dir & 1u];
   return s;
 }
@@ -332,9 +338,9 @@ template <class Engine>
 std::uint64_t engine_link<Engine>::closed_form_bytes() const {
   if constexpr (std::is_same_v<Engine, os_engine>) {
     forecast_fresh_ = false;
-    scratch_ = main_;
-    scratch_.advance_before(now_ps() + 1);
-    return scratch_.closed_form_bytes();
+    *scratch_ = *main_;
+    scratch_->advance_before(now_ps() + 1);
+    return scratch_->closed_form_bytes();
   } else {
     return 0;
   }

@@ -73,10 +73,14 @@ class engine_link : public sc_core::sc_module, public link_if {
 
   link_params p_;
   link_timing t_;
-  Engine main_;
-  Engine shadow_;           // character fidelity: the engine the stepper walks
-  mutable Engine scratch_;  // copies for forecasts and queries (reused storage)
-  // scratch_ holds the last forecast and no input came since (os_engine::prepare_input_from).
+  Engine eng0_;
+  Engine shadow_;  // character fidelity: the engine the stepper walks
+  Engine eng1_;
+  // The engine, and the copy for forecasts and queries (reused storage): eng0_ and eng1_,
+  // which trade places when the engine takes a forecast's state (os_engine::take_over).
+  Engine* main_ = &eng0_;
+  Engine* scratch_ = &eng1_;
+  // scratch_ holds the last forecast and no input came since (os_engine::take_over).
   mutable bool forecast_fresh_ = false;
   forecast_sink sink_;
   step_output out_;

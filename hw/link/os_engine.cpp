@@ -156,7 +156,11 @@ void os_engine::process(std::uint64_t t, step_output& out) {
 }
 
 bool os_engine::steady_run(std::uint64_t now, run& r) const {
-  return !reference_ && (steady_run_dir(0, now, r) || steady_run_dir(1, now, r));
+  if (reference_) return false;
+  // steady_run_dir's first test, here: a run starts only where a data packet just started
+  const std::uint64_t busy = now + data_bits * tm_.bit_ps;
+  return (busy_until_[0] == busy && steady_run_dir(0, now, r)) ||
+         (busy_until_[1] == busy && steady_run_dir(1, now, r));
 }
 
 // The state just after process(now) in which wire d started data packet k, checked field
@@ -337,22 +341,24 @@ void os_engine::advance_before(std::uint64_t t) {
 }
 
 void os_engine::prepare_input_from(os_engine& f, std::uint64_t t) {
-  const std::uint64_t stop = f.forecast_stop_;
-  if (stop == never || stop >= t) return advance_before(t);
-  // f's counters of jumped bytes count its closed-form completions, which this state
-  // has not jumped yet; its periodic jumps are part of the state taken.
-  const std::uint64_t cf = closed_form_bytes_;
-  for (unsigned d = 0; d < 2; ++d) std::swap(d_[d], f.d_[d]);
-  std::swap(busy_until_, f.busy_until_);
-  std::swap(periodic_bytes_, f.periodic_bytes_);
-  closed_form_bytes_ = cf;
-  forget_probes();  // f's describe its own path to the same state
-  f.forecast_stop_ = never;
-  ++adoptions_;
+  if (!f.forecast_reaches(t)) return advance_before(t);
+  f.take_over(*this, t);
+  *this = f;
+}
+
+void os_engine::take_over(const os_engine& old, std::uint64_t t) {
+  const std::uint64_t stop = forecast_stop_;
+  // This copy counted its closed-form completions, which the state has not jumped yet;
+  // its periodic jumps are part of the state.
+  closed_form_bytes_ = old.closed_form_bytes_;
+  adoptions_ = old.adoptions_ + 1;
+  forget_probes();  // they describe the forecast's path to this state
+  forecast_stop_ = never;
   cycle_skipper<os_engine> sk(skip_storage());
   // Returned at a steady run: finish that instant as advance_before would (the jump).
   // Ran out of events: the instant was finished (nothing can follow it).
-  if (f.forecast_steady_) after_process(stop, t, sk);
+  if (forecast_steady_) after_process(stop, t, sk);
+  forecast_steady_ = false;
   advance_before(t);
 }
 

@@ -43,6 +43,11 @@ class os_engine {
   // stepped; otherwise this is prepare_input(t).  The same state either way, without
   // stepping the transfer twice (once to forecast it, once to catch up with it).
   void prepare_input_from(os_engine& f, std::uint64_t t);
+  // The same in two steps, for a caller that keeps both engines and swaps their roles:
+  // whether this engine (a forecast copy, no input since) got past t, and then, on it,
+  // become the engine `old` would be after prepare_input(t).
+  bool forecast_reaches(std::uint64_t t) const { return forecast_stop_ != never && forecast_stop_ < t; }
+  void take_over(const os_engine& old, std::uint64_t t);
 
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
 
