@@ -271,28 +271,35 @@ class BorrowCache {
     c.offsets[0] = 0;
     // Runs of own cells are copied whole and their offsets shifted by one constant (a
     // cell at a time cost a vector insert per cell, for every cell of the grid, on every
-    // take); held cells come from their blocks.  The same table either way.
-    const int* cb = cell_block_.data();
-    std::int32_t lin = 0;
-    while (lin < n) {
-      const int b = cb[lin];
-      if (b >= 0) {
-        const Block& blk = blocks_[static_cast<std::size_t>(b)];
-        const std::uint32_t e = cell_entry_[static_cast<std::size_t>(lin)];
-        c.items.insert(c.items.end(), blk.items.begin() + blk.offsets[e], blk.items.begin() + blk.offsets[e + 1]);
-        c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
-        ++lin;
-        continue;
-      }
-      std::int32_t end = lin + 1;
-      while (end < n && cb[end] < 0) ++end;
-      const std::uint32_t* oo = oc.offsets.data();
-      const std::uint32_t delta = static_cast<std::uint32_t>(c.items.size()) - oo[lin];  // mod 2^32
-      c.items.insert(c.items.end(), oc.items.data() + oo[lin], oc.items.data() + oo[end]);
+    // take); the held cells, found from the blocks (a few, sorted here), come from their
+    // blocks.  The same table either way.
+    held_.clear();
+    for (std::size_t b = 0; b < blocks_.size(); ++b)
+      if (blocks_[b].mem)
+        for (std::size_t k = 0; k < blocks_[b].cells.size(); ++k)
+          held_.push_back({blocks_[b].cells[k]});
+    std::sort(held_.begin(), held_.end(), [](const HeldCell& a, const HeldCell& b) { return a.lin < b.lin; });
+    const std::uint32_t* oo = oc.offsets.data();
+    auto own_run = [&](std::int32_t from, std::int32_t to) {  // cells [from, to) from the own table
+      if (from >= to) return;
+      const std::uint32_t delta = static_cast<std::uint32_t>(c.items.size()) - oo[from];  // mod 2^32
+      c.items.insert(c.items.end(), oc.items.data() + oo[from], oc.items.data() + oo[to]);
       std::uint32_t* no = c.offsets.data();
-      for (std::int32_t k = lin; k < end; ++k) no[k + 1] = oo[k + 1] + delta;
-      lin = end;
+      for (std::int32_t k = from; k < to; ++k) no[k + 1] = oo[k + 1] + delta;
+    };
+    std::int32_t lin = 0;
+    for (const HeldCell& h : held_) {
+      const std::size_t l = static_cast<std::size_t>(h.lin);
+      // listed twice, or not in force: the index says what the cell holds
+      if (h.lin < lin || cell_block_[l] < 0) continue;
+      own_run(lin, h.lin);
+      const Block& blk = blocks_[static_cast<std::size_t>(cell_block_[l])];
+      const std::uint32_t e = cell_entry_[l];
+      c.items.insert(c.items.end(), blk.items.begin() + blk.offsets[e], blk.items.begin() + blk.offsets[e + 1]);
+      c.offsets[static_cast<std::size_t>(h.lin) + 1] = static_cast<std::uint32_t>(c.items.size());
+      lin = h.lin + 1;
     }
+    own_run(lin, n);
     return static_cast<std::size_t>(n);
   }
 
@@ -312,6 +319,10 @@ class BorrowCache {
     blocks_.emplace_back();
     return static_cast<int>(blocks_.size() - 1);
   }
+  struct HeldCell {
+    std::int32_t lin;
+  };
+  std::vector<HeldCell> held_;  // commit()'s list of held cells (storage reused)
   const render::Database<R>* own_;
   std::vector<char> own_prim_;
   std::vector<std::uint32_t> hold_;
