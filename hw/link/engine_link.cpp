@@ -35,9 +35,9 @@ class engine_link<Engine>::end_port : public link_end_if {
     if (n == 0) return;
     ticket t(send_q_);
     l_.payload_[e_].push(data, n);
-    if (!l_.character_) l_.busy_[e_]->write(true);
+    if (!l_.character_ && l_.traced_) l_.busy_[e_]->write(true);
     l_.wait_for(l_.input(true, e_, n));
-    if (!l_.character_) l_.busy_[e_]->write(false);
+    if (!l_.character_ && l_.traced_) l_.busy_[e_]->write(false);
   }
 
   void receive(std::uint8_t* data, std::size_t n) override {
@@ -52,7 +52,7 @@ class engine_link<Engine>::end_port : public link_end_if {
     if (n == 0 || l_.character_ || send_q_.next != send_q_.serving) return false;
     ++send_q_.next;  // the ticket, handed back by complete()
     l_.payload_[e_].push(data, n);
-    l_.busy_[e_]->write(true);
+    if (l_.traced_) l_.busy_[e_]->write(true);
     waiter& w = l_.async_[e_][0];
     w.cb = &done;
     w.n = n;
@@ -74,7 +74,7 @@ class engine_link<Engine>::end_port : public link_end_if {
   // A non-blocking call's completion: what send()/receive() do after their wait.
   void complete(unsigned kind, waiter& w) {
     if (kind == 0) {
-      l_.busy_[e_]->write(false);
+      if (l_.traced_) l_.busy_[e_]->write(false);
       release(send_q_);
     } else {
       l_.payload_[1 - e_].pop(w.rdata, w.n);
@@ -150,6 +150,17 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
 
 template <class Engine>
 engine_link<Engine>::~engine_link() = default;
+
+// Tracing is set up before the first sc_start (hw/trace), so whether a busy signal is
+// traced is known here.
+template <class Engine>
+void engine_link<Engine>::start_of_simulation() {
+  traced_ = false;
+  if (p_.trace)
+    for (unsigned d = 0; d < 2; ++d)
+      traced_ = traced_ || trace::trace_service::instance().matches(
+                               std::string(sc_core::sc_module::name()) + ".busy" + std::to_string(d));
+}
 
 template <class Engine>
 void engine_link<Engine>::byte_fifo::push(const std::uint8_t* p, std::size_t n) {

@@ -85,6 +85,11 @@ class engine_link : public sc_core::sc_module, public link_if {
   forecast_sink sink_;
   step_output out_;
   bool character_;
+  // The busy signals are for tracing only: at message fidelity they are written only
+  // when traced (each write cost an update request and a delta notification nobody
+  // waits for, on every call).  Decided in start_of_simulation.
+  bool traced_ = true;
+  void start_of_simulation() override;
   std::unique_ptr<end_port> ends_[2];
   std::uint64_t next_id_ = 1;
   // Calls in progress (at most one send and one receive per end, the ends serialise
