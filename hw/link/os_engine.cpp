@@ -246,6 +246,13 @@ void os_engine::jump(const run& r, std::uint64_t j) {
 // The general skipper snapshots only at data-packet starts: any steady pattern that moves
 // data has them, and a snapshot (hashed, allocated) at every step of traffic that never
 // repeats was the largest cost of the message fidelity in machine runs.
+// A data packet started on a wire at now: steady_run, periodic_jump and (through
+// data_started) the skipper all need one, and each tests this first.
+bool os_engine::data_start_at(std::uint64_t now) const {
+  const std::uint64_t b = now + data_bits * tm_.bit_ps;
+  return busy_until_[0] == b || busy_until_[1] == b;
+}
+
 bool os_engine::data_started(std::uint64_t now) const {
   for (unsigned w = 0; w < 2; ++w)
     if (busy_until_[w] == now + data_bits * tm_.bit_ps && d_[w].awaiting_ack) return true;
@@ -321,6 +328,7 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
 }
 
 void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk) {
+  if (!data_start_at(now)) return;  // what each of the three below tests first
   run r;
   if (steady_run(now, r)) {
     // the last packet start before t, no further than the end of the run
@@ -378,6 +386,7 @@ void os_engine::forecast(forecast_sink& out) {
     forecast_stop_ = now;
     for (const auto& c : w_.tmp.done) out.done.push_back(c);
     for (unsigned e : w_.tmp.buffered) out.buffered(e, now);
+    if (!data_start_at(now)) continue;  // what each of the three below tests first
     if (steady_run(now, r)) {
       const auto& f = d_[r.d];
       for (const auto& s : f.sends) {

@@ -148,6 +148,7 @@ class os_engine {
   };
   void quick_key(std::int64_t (&q)[6], std::uint64_t now) const;
   bool data_started(std::uint64_t now) const;  // a data packet started on a wire at now
+  bool data_start_at(std::uint64_t now) const;  // the wire test of the three fast paths
   template <class K>
   void window(K& k, std::uint64_t now) const;
   template <class C>
