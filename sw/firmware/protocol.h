@@ -22,7 +22,7 @@ struct FrameHeader {
   FrameType type = FrameType::credit;
   std::uint8_t cls = 0;      // dateline class of the hop the frame is on (0 or 1)
   std::uint8_t dim = 0;      // 0: X ring (row), 1: Y ring (column), of that hop
-  std::uint8_t credits = 0;  // credit frames: buffers returned
+  std::uint8_t credits = 0;  // buffers freed downstream, returned with any frame (credit_count)
   std::uint16_t dest = 0;    // destination worker
   std::uint16_t bytes = 0;   // body bytes that follow
 };
@@ -67,18 +67,32 @@ struct Frame {
   std::size_t wire_bytes() const { return sizeof(FrameHeader) + h.bytes; }
 };
 
-// Credits owed upstream on one port, per buffer class: if any, moves up to 255 of them
-// (class 1 first) into a credit frame `f` and returns true.  Used by every sender that
-// returns credit (routers and workers), so both follow the same rule.
+// Flow-control credits ride in every frame's header: `credits` holds the buffers of class
+// 0 (low nibble) and class 1 (high nibble) the sender returns to the receiver.  A sender
+// attaches what it owes on that link to each ray or report frame it sends, and sends a
+// credit frame (a header alone) only when it has no frame ready for that link and a
+// credit frame is due: half the buffers of a class owed (credit_frame_due).  That keeps
+// the torus deadlock-free: a sender is blocked only when all `buffers` of the class are
+// occupied or owed downstream, and occupied buffers always drain (the channel dependency
+// graph is acyclic, docs/machine.md), so the owed count reaches the batch and goes back.
+// Used by every sender (routers and workers), so both follow the same rule.
+constexpr int max_credits_per_frame = 15;
+inline int credit_batch(int buffers) { return buffers > 1 ? (buffers + 1) / 2 : 1; }
+inline bool credit_frame_due(int owed0, int owed1, int batch) { return owed0 >= batch || owed1 >= batch; }
+inline int credit_count(const FrameHeader& h, int cls) { return cls ? h.credits >> 4 : h.credits & 15; }
+inline void attach_credits(int& owed0, int& owed1, FrameHeader& h) {
+  const int c0 = owed0 < max_credits_per_frame ? owed0 : max_credits_per_frame;
+  const int c1 = owed1 < max_credits_per_frame ? owed1 : max_credits_per_frame;
+  h.credits = static_cast<std::uint8_t>(c0 | (c1 << 4));
+  owed0 -= c0;
+  owed1 -= c1;
+}
+// Credits owed and nothing else to send on the link: a credit frame `f`.
 inline bool take_credit_frame(int& owed0, int& owed1, Frame& f) {
   if (owed0 <= 0 && owed1 <= 0) return false;
-  const int c = owed1 > 0 ? 1 : 0;
-  int& owed = c ? owed1 : owed0;
   f.h = FrameHeader{};
   f.h.type = FrameType::credit;
-  f.h.cls = static_cast<std::uint8_t>(c);
-  f.h.credits = static_cast<std::uint8_t>(owed < 255 ? owed : 255);
-  owed -= f.h.credits;
+  attach_credits(owed0, owed1, f.h);
   return true;
 }
 

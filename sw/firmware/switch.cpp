@@ -42,6 +42,7 @@ struct SwitchState {
   std::vector<std::deque<Held>> q[2];   // per class, per output port
   std::vector<int> credit[2];           // credits held for the receiver's class buffers
   std::vector<int> owed[2];             // credits to return upstream, per input port
+  int credit_batch = 1;                 // owed credits that make a credit frame due (protocol.h)
   std::vector<int> port_of_kind;        // Port -> index
   std::uint64_t queued = 0;
 };
@@ -52,7 +53,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
   for (;;) {
     for (std::size_t i = 0; i < n; ++i) {
       g[i] = runtime::Guard::input(*s.from_in[i]);
-      const bool ready = s.owed[0][i] > 0 || s.owed[1][i] > 0 ||
+      const bool ready = credit_frame_due(s.owed[0][i], s.owed[1][i], s.credit_batch) ||
                          (!s.q[1][i].empty() && s.credit[1][i] > 0) ||
                          (!s.q[0][i].empty() && s.credit[0][i] > 0);
       g[n + i] = runtime::Guard::input(*s.req[i], ready);
@@ -61,10 +62,9 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
     if (k < n) {
       Frame f;
       ctx.in(*s.from_in[k], f);
-      if (f.h.type == FrameType::credit) {
-        s.credit[f.h.cls & 1][k] += f.h.credits;
-        continue;
-      }
+      s.credit[0][k] += credit_count(f.h, 0);
+      s.credit[1][k] += credit_count(f.h, 1);
+      if (f.h.type == FrameType::credit) continue;
       const bool injected = s.spec.ports[k].kind == Port::worker;
       const Hop hop = route(s.spec.role, s.spec.at, f.h.dest, f.h.cls, f.h.dim, injected);
       const int out = s.port_of_kind[static_cast<int>(hop.port)];
@@ -84,16 +84,19 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       std::uint8_t want;
       ctx.in(*s.req[j], want);
       Frame f;
-      if (take_credit_frame(s.owed[0][j], s.owed[1][j], f)) {
-        if (s.stats) ++s.stats->credit_frames;
-      } else {
-        const int c = (!s.q[1][j].empty() && s.credit[1][j] > 0) ? 1 : 0;
+      const bool c1 = !s.q[1][j].empty() && s.credit[1][j] > 0;
+      if (c1 || (!s.q[0][j].empty() && s.credit[0][j] > 0)) {
+        const int c = c1 ? 1 : 0;
         Held h = s.q[c][j].front();
         s.q[c][j].pop_front();
         --s.queued;
         --s.credit[c][j];
         ++s.owed[h.in_cls][h.in_port];
         f = h.f;
+        attach_credits(s.owed[0][j], s.owed[1][j], f.h);  // the credit rides along
+      } else {
+        take_credit_frame(s.owed[0][j], s.owed[1][j], f);  // `ready`: a credit frame is due
+        if (s.stats) ++s.stats->credit_frames;
       }
       if (s.stats) {
         ++s.stats->port_frames_out[j];
@@ -118,6 +121,7 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     s->req.push_back(&proc.make_channel(spec.name + ".req." + port_name(spec.ports[i].kind)));
     s->give.push_back(&proc.make_channel(spec.name + ".give." + port_name(spec.ports[i].kind)));
   }
+  s->credit_batch = credit_batch(spec.buffers_per_class);
   for (int c = 0; c < 2; ++c) {
     s->q[c].resize(n);
     s->credit[c].assign(n, spec.buffers_per_class);

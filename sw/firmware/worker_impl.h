@@ -279,17 +279,17 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
     g.push_back(runtime::Guard::input(*s.lbu_req));
     g.push_back(runtime::Guard::input(*s.work_req, !s.work.empty() || s.stopping));
     for (std::size_t i = 0; i < n; ++i) {
-      const bool ready = s.owed[0][i] > 0 || s.owed[1][i] > 0 || (!s.outq[i].empty() && s.credit[i] > 0);
+      const bool ready = credit_frame_due(s.owed[0][i], s.owed[1][i], credit_batch(s.spec.buffers_per_class)) ||
+                         (!s.outq[i].empty() && s.credit[i] > 0);
       g.push_back(runtime::Guard::input(*s.out_req[i], ready));
     }
     const std::size_t k = ctx.alt(g.data(), g.size());
     if (k < n) {  // a frame from the network
       Frame f;
       ctx.in(*s.from_in[k], f);
-      if (f.h.type == FrameType::credit) {
-        s.credit[k] += f.h.credits;
-        continue;
-      }
+      // The router's input from us has class-0 buffers only (injection is class 0).
+      s.credit[k] += credit_count(f.h, 0);
+      if (f.h.type == FrameType::credit) continue;
       ++s.owed[f.h.cls & 1][k];  // we always consume: the buffer is free at once
       ++s.stats->frames_received;
       if (f.h.type == FrameType::ray) {
@@ -333,11 +333,13 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       std::uint8_t b;
       ctx.in(*s.out_req[j], b);
       Frame f;
-      if (take_credit_frame(s.owed[0][j], s.owed[1][j], f)) {
-      } else {
+      if (!s.outq[j].empty() && s.credit[j] > 0) {
         f = s.outq[j].front();
         s.outq[j].pop_front();
         --s.credit[j];
+        attach_credits(s.owed[0][j], s.owed[1][j], f.h);  // the credit rides along
+      } else {
+        take_credit_frame(s.owed[0][j], s.owed[1][j], f);  // `ready`: a credit frame is due
       }
       ctx.out(*s.out_give[j], f);
     }

@@ -37,7 +37,8 @@ struct LbuSeen {
 
 template <class R>
 LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
-                      accel::RegionMode mode = accel::RegionMode::uniform, bool lbu = false) {
+                      accel::RegionMode mode = accel::RegionMode::uniform, bool lbu = false,
+                      int buffers_per_class = 4) {
   fw::SetupOptions so;
   so.regions.mode = mode;
   const fw::SceneSetup<R> setup = fw::make_setup<R>(ref.scene, ref.settings, strategy, rows, cols, so);
@@ -47,6 +48,7 @@ LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int
   p.routers = routers;
   p.chunk_slots = 7;  // odd, so chunks straddle rows
   p.native_lbu = lbu;
+  p.buffers_per_class = buffers_per_class;
   const fw::NativeRunOutput out = fw::run_native(setup, p);
   BOOST_TEST(out.run.master.finished);
   // Exactness: every slot's fixed-point sum, hence every pixel, equals the native one.
@@ -120,6 +122,18 @@ BOOST_AUTO_TEST_CASE(routers_one_and_none_on_small_tori) {
   check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 0);
   check_machine<float>(ref, fw::Strategy::distributed, 1, 4, 0);
   check_machine<float>(ref, fw::Strategy::distributed, 3, 1, 1);
+}
+
+// Credits ride in frame headers and a credit frame waits for half a class's buffers
+// (protocol.h): with one, two and three buffers per class the torus still drains.
+BOOST_AUTO_TEST_CASE(few_buffers_per_class_still_finish) {
+  const Reference ref = reference(spd("balls-s1.nff"), 20);
+  for (int b : {1, 2, 3})
+    BOOST_TEST_CONTEXT("buffers_per_class " << b) {
+      check_machine<float>(ref, fw::Strategy::distributed, 4, 4, 2, accel::RegionMode::uniform, false, b);
+      check_machine<float>(ref, fw::Strategy::distributed, 3, 3, 2, accel::RegionMode::uniform, false, b);
+      check_machine<float>(ref, fw::Strategy::distributed, 2, 2, 1, accel::RegionMode::uniform, false, b);
+    }
 }
 
 BOOST_AUTO_TEST_CASE(region_boundaries_faces_edges_corners) {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "firmware/credit.h"
+#include "firmware/protocol.h"
 #include "firmware/routing.h"
 
 using namespace transray::fw;
@@ -85,6 +86,30 @@ BOOST_AUTO_TEST_CASE(dateline_class_only_after_the_wrap_link) {
   BOOST_TEST(p[0].cls == 0);      // leaves 6 in class 0
   BOOST_TEST(p[1].cls == 1);      // the wrap hop 7 -> 0 is class 1
   BOOST_TEST(p[2].cls == 1);
+}
+
+BOOST_AUTO_TEST_CASE(flow_control_credits_ride_in_headers) {
+  FrameHeader h;
+  int owed0 = 3, owed1 = 20;
+  attach_credits(owed0, owed1, h);
+  BOOST_TEST(credit_count(h, 0) == 3);
+  BOOST_TEST(credit_count(h, 1) == max_credits_per_frame);
+  BOOST_TEST(owed0 == 0);
+  BOOST_TEST(owed1 == 20 - max_credits_per_frame);
+  Frame f;
+  BOOST_TEST(take_credit_frame(owed0, owed1, f));
+  BOOST_TEST((f.h.type == FrameType::credit));
+  BOOST_TEST(f.h.bytes == 0);
+  BOOST_TEST(credit_count(f.h, 0) == 0);
+  BOOST_TEST(credit_count(f.h, 1) == 20 - max_credits_per_frame);
+  BOOST_TEST(!take_credit_frame(owed0, owed1, f));
+  // A credit frame is due at half the buffers of a class (at once with one or two).
+  BOOST_TEST(credit_batch(1) == 1);
+  BOOST_TEST(credit_batch(2) == 1);
+  BOOST_TEST(credit_batch(4) == 2);
+  BOOST_TEST(credit_batch(5) == 3);
+  BOOST_TEST(!credit_frame_due(1, 1, 2));
+  BOOST_TEST(credit_frame_due(0, 2, 2));
 }
 
 BOOST_AUTO_TEST_CASE(credit_splits_are_exact) {

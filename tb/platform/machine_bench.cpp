@@ -80,6 +80,12 @@ BOOST_AUTO_TEST_CASE(eye_inside_scene_box) { run_case("", 16, {{"--grid", "2x3"}
 BOOST_AUTO_TEST_CASE(adaptive_regions) { run_case(spd("balls-s2.nff"), 12, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}); }
 BOOST_AUTO_TEST_CASE(one_router_per_node) { run_case(shipped("flake1.nff"), 12, {{"--routers", "1"}}); }
 BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 12, {{"--routers", "0"}}); }
+// One ray buffer per class: every credit must come back, by header or by credit frame
+// (sw/firmware/protocol.h), or the ring deadlocks (a run that never sends a credit frame
+// does, on this ring).
+BOOST_AUTO_TEST_CASE(one_buffer_per_class_1x4) {
+  run_case(spd("balls-s1.nff"), 16, {{"--grid", "1x4"}, {"--set", "router.buffers_per_class=1"}});
+}
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
