@@ -30,14 +30,23 @@ void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime:
 
 namespace {
 
+// The router's frames live in one buffer pool in its memory; its processes pass 2-byte
+// buffer numbers over their soft channels (a T800 C router passes pointers), so a frame
+// is copied only by the link DMA engines, never word by word by the CPU.  Pool size:
+// per port at most 2 x buffers_per_class frames queued (the credits bound them), one
+// being output, one being input and one on its way to the switch.
+using Slot = std::uint16_t;
+
 struct Held {
-  Frame f;
+  Slot slot;
   std::uint8_t in_port, in_cls;
 };
 
 struct SwitchState {
   SwitchSpec spec;
   SwitchStats* stats;
+  std::vector<Frame> pool;
+  std::vector<Slot> free_slots;
   std::vector<runtime::Channel*> from_in, req, give;
   std::vector<std::deque<Held>> q[2];   // per class, per output port
   std::vector<int> credit[2];           // credits held for the receiver's class buffers
@@ -45,7 +54,43 @@ struct SwitchState {
   int credit_batch = 1;                 // owed credits that make a credit frame due (protocol.h)
   std::vector<int> port_of_kind;        // Port -> index
   std::uint64_t queued = 0;
+
+  Slot take_slot(runtime::Context& ctx) {
+    if (free_slots.empty()) throw runtime::RuntimeError(ctx.name() + ": router buffer pool exhausted");
+    const Slot s = free_slots.back();
+    free_slots.pop_back();
+    return s;
+  }
+  void give_back(Slot s) { free_slots.push_back(s); }
 };
+
+// in.<port> / out.<port> of a router: the link protocol of link_input_process and
+// link_output_process (header, then body), into and out of pool buffers.
+void router_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_switch,
+                          SwitchState& s) {
+  for (;;) {
+    const Slot slot = s.take_slot(ctx);
+    Frame& f = s.pool[slot];
+    ctx.in(link, &f.h, sizeof f.h);
+    if (f.h.bytes > max_body) throw runtime::RuntimeError(ctx.name() + ": frame body too long");
+    if (f.h.bytes) ctx.in(link, f.body, f.h.bytes);
+    ctx.out(to_switch, slot);
+  }
+}
+
+void router_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
+                           runtime::Channel& give, SwitchState& s) {
+  const std::uint8_t want = 1;
+  for (;;) {
+    ctx.out(request, want);
+    Slot slot;
+    ctx.in(give, slot);
+    const Frame& f = s.pool[slot];
+    ctx.out(link, &f.h, sizeof f.h);
+    if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
+    s.give_back(slot);
+  }
+}
 
 void switch_process(runtime::Context& ctx, SwitchState& s) {
   const std::size_t n = s.spec.ports.size();
@@ -60,18 +105,22 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
     }
     const std::size_t k = ctx.alt(g.data(), g.size());
     if (k < n) {
-      Frame f;
-      ctx.in(*s.from_in[k], f);
+      Slot slot;
+      ctx.in(*s.from_in[k], slot);
+      const Frame& f = s.pool[slot];
       s.credit[0][k] += credit_count(f.h, 0);
       s.credit[1][k] += credit_count(f.h, 1);
-      if (f.h.type == FrameType::credit) continue;
+      if (f.h.type == FrameType::credit) {
+        s.give_back(slot);
+        continue;
+      }
       const bool injected = s.spec.ports[k].kind == Port::worker;
       const Hop hop = route(s.spec.role, s.spec.at, f.h.dest, f.h.cls, f.h.dim, injected);
       const int out = s.port_of_kind[static_cast<int>(hop.port)];
       if (out < 0) throw runtime::RuntimeError(ctx.name() + ": no port " + port_name(hop.port));
-      Held h{f, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(f.h.cls & 1)};
-      h.f.h.cls = hop.cls;
-      h.f.h.dim = hop.dim;
+      const Held h{slot, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(f.h.cls & 1)};
+      s.pool[slot].h.cls = hop.cls;
+      s.pool[slot].h.dim = hop.dim;
       s.q[hop.cls][static_cast<std::size_t>(out)].push_back(h);
       ++s.queued;
       if (s.stats) {
@@ -83,26 +132,27 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       const std::size_t j = k - n;
       std::uint8_t want;
       ctx.in(*s.req[j], want);
-      Frame f;
+      Slot slot;
       const bool c1 = !s.q[1][j].empty() && s.credit[1][j] > 0;
       if (c1 || (!s.q[0][j].empty() && s.credit[0][j] > 0)) {
         const int c = c1 ? 1 : 0;
-        Held h = s.q[c][j].front();
+        const Held h = s.q[c][j].front();
         s.q[c][j].pop_front();
         --s.queued;
         --s.credit[c][j];
         ++s.owed[h.in_cls][h.in_port];
-        f = h.f;
-        attach_credits(s.owed[0][j], s.owed[1][j], f.h);  // the credit rides along
+        slot = h.slot;
+        attach_credits(s.owed[0][j], s.owed[1][j], s.pool[slot].h);  // the credit rides along
       } else {
-        take_credit_frame(s.owed[0][j], s.owed[1][j], f);  // `ready`: a credit frame is due
+        slot = s.take_slot(ctx);
+        take_credit_frame(s.owed[0][j], s.owed[1][j], s.pool[slot]);  // `ready`: a credit frame is due
         if (s.stats) ++s.stats->credit_frames;
       }
       if (s.stats) {
         ++s.stats->port_frames_out[j];
-        s.stats->port_bytes_out[j] += f.wire_bytes();
+        s.stats->port_bytes_out[j] += s.pool[slot].wire_bytes();
       }
-      ctx.out(*s.give[j], f);
+      ctx.out(*s.give[j], slot);
     }
   }
 }
@@ -122,6 +172,10 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     s->give.push_back(&proc.make_channel(spec.name + ".give." + port_name(spec.ports[i].kind)));
   }
   s->credit_batch = credit_batch(spec.buffers_per_class);
+  const std::size_t pool = n * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
+  if (pool > 0xffff) throw runtime::RuntimeError(spec.name + ": router buffer pool too large");
+  s->pool.resize(pool);
+  for (std::size_t i = pool; i-- > 0;) s->free_slots.push_back(static_cast<Slot>(i));
   for (int c = 0; c < 2; ++c) {
     s->q[c].resize(n);
     s->credit[c].assign(n, spec.buffers_per_class);
@@ -137,9 +191,9 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     runtime::Channel* req = s->req[i];
     runtime::Channel* give = s->give[i];
     proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from); });
+               [p, from, s](runtime::Context& ctx) { router_input_process(ctx, *p.in, *from, *s); });
     proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give); });
+               [p, req, give, s](runtime::Context& ctx) { router_output_process(ctx, *p.out, *req, *give, *s); });
   }
   proc.spawn(runtime::Priority::high, spec.name + ".switch",
              [s](runtime::Context& ctx) { switch_process(ctx, *s); });
