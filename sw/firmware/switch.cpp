@@ -1,41 +1,19 @@
 #include "firmware/switch.h"
 
+#include "firmware/frame_pool.h"
+
 #include <algorithm>
 #include <deque>
 #include <memory>
 
 namespace transray::fw {
 
-void link_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_owner) {
-  Frame f;
-  for (;;) {
-    ctx.in(link, &f.h, sizeof f.h);
-    if (f.h.bytes > max_body) throw runtime::RuntimeError(ctx.name() + ": frame body too long");
-    if (f.h.bytes) ctx.in(link, f.body, f.h.bytes);
-    ctx.out(to_owner, f);
-  }
-}
-
-void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
-                         runtime::Channel& give) {
-  Frame f;
-  const std::uint8_t want = 1;
-  for (;;) {
-    ctx.out(request, want);
-    ctx.in(give, f);
-    ctx.out(link, &f.h, sizeof f.h);
-    if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
-  }
-}
-
 namespace {
 
-// The router's frames live in one buffer pool in its memory; its processes pass 2-byte
-// buffer numbers over their soft channels (a T800 C router passes pointers), so a frame
-// is copied only by the link DMA engines, never word by word by the CPU.  Pool size:
-// per port at most 2 x buffers_per_class frames queued (the credits bound them), one
-// being output, one being input and one on its way to the switch.
-using Slot = std::uint16_t;
+// The router's frames live in its FramePool (frame_pool.h), sized by the credit bound: per
+// port at most 2 x buffers_per_class frames queued, one being output, one being input
+// and one on its way to the switch.
+using Slot = FramePool::Slot;
 
 struct Held {
   Slot slot;
@@ -45,8 +23,7 @@ struct Held {
 struct SwitchState {
   SwitchSpec spec;
   SwitchStats* stats;
-  std::vector<Frame> pool;
-  std::vector<Slot> free_slots;
+  FramePool pool;
   std::vector<runtime::Channel*> from_in, req, give;
   std::vector<std::deque<Held>> q[2];   // per class, per output port
   std::vector<int> credit[2];           // credits held for the receiver's class buffers
@@ -54,43 +31,7 @@ struct SwitchState {
   int credit_batch = 1;                 // owed credits that make a credit frame due (protocol.h)
   std::vector<int> port_of_kind;        // Port -> index
   std::uint64_t queued = 0;
-
-  Slot take_slot(runtime::Context& ctx) {
-    if (free_slots.empty()) throw runtime::RuntimeError(ctx.name() + ": router buffer pool exhausted");
-    const Slot s = free_slots.back();
-    free_slots.pop_back();
-    return s;
-  }
-  void give_back(Slot s) { free_slots.push_back(s); }
 };
-
-// in.<port> / out.<port> of a router: the link protocol of link_input_process and
-// link_output_process (header, then body), into and out of pool buffers.
-void router_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_switch,
-                          SwitchState& s) {
-  for (;;) {
-    const Slot slot = s.take_slot(ctx);
-    Frame& f = s.pool[slot];
-    ctx.in(link, &f.h, sizeof f.h);
-    if (f.h.bytes > max_body) throw runtime::RuntimeError(ctx.name() + ": frame body too long");
-    if (f.h.bytes) ctx.in(link, f.body, f.h.bytes);
-    ctx.out(to_switch, slot);
-  }
-}
-
-void router_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
-                           runtime::Channel& give, SwitchState& s) {
-  const std::uint8_t want = 1;
-  for (;;) {
-    ctx.out(request, want);
-    Slot slot;
-    ctx.in(give, slot);
-    const Frame& f = s.pool[slot];
-    ctx.out(link, &f.h, sizeof f.h);
-    if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
-    s.give_back(slot);
-  }
-}
 
 void switch_process(runtime::Context& ctx, SwitchState& s) {
   const std::size_t n = s.spec.ports.size();
@@ -111,7 +52,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       s.credit[0][k] += credit_count(f.h, 0);
       s.credit[1][k] += credit_count(f.h, 1);
       if (f.h.type == FrameType::credit) {
-        s.give_back(slot);
+        s.pool.give_back(slot);
         continue;
       }
       const bool injected = s.spec.ports[k].kind == Port::worker;
@@ -144,7 +85,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
         slot = h.slot;
         attach_credits(s.owed[0][j], s.owed[1][j], s.pool[slot].h);  // the credit rides along
       } else {
-        slot = s.take_slot(ctx);
+        slot = s.pool.take();
         take_credit_frame(s.owed[0][j], s.owed[1][j], s.pool[slot]);  // `ready`: a credit frame is due
         if (s.stats) ++s.stats->credit_frames;
       }
@@ -160,9 +101,8 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
 }  // namespace
 
 void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats) {
-  auto s = std::make_shared<SwitchState>();
-  s->spec = spec;
-  s->stats = stats;
+  const std::size_t pool = spec.ports.size() * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
+  auto s = std::make_shared<SwitchState>(SwitchState{spec, stats, FramePool(spec.name, pool, false)});
   const std::size_t n = spec.ports.size();
   s->port_of_kind.assign(16, -1);
   for (std::size_t i = 0; i < n; ++i) {
@@ -172,10 +112,6 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     s->give.push_back(&proc.make_channel(spec.name + ".give." + port_name(spec.ports[i].kind)));
   }
   s->credit_batch = credit_batch(spec.buffers_per_class);
-  const std::size_t pool = n * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
-  if (pool > 0xffff) throw runtime::RuntimeError(spec.name + ": router buffer pool too large");
-  s->pool.resize(pool);
-  for (std::size_t i = pool; i-- > 0;) s->free_slots.push_back(static_cast<Slot>(i));
   for (int c = 0; c < 2; ++c) {
     s->q[c].resize(n);
     s->credit[c].assign(n, spec.buffers_per_class);
@@ -191,9 +127,9 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     runtime::Channel* req = s->req[i];
     runtime::Channel* give = s->give[i];
     proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { router_input_process(ctx, *p.in, *from, *s); });
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); });
     proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { router_output_process(ctx, *p.out, *req, *give, *s); });
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); });
   }
   proc.spawn(runtime::Priority::high, spec.name + ".switch",
              [s](runtime::Context& ctx) { switch_process(ctx, *s); });

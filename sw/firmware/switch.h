@@ -3,7 +3,8 @@
 // network frames, run on each router transputer (and on the worker itself when a node
 // has no router).  Processes, all at high priority so routing never waits for rays
 // being traced:
-//   in.<port>   inputs a frame from its link and hands it to the switch;
+//   in.<port>   inputs a frame from its link into a pool buffer and hands the buffer's
+//               number to the switch (frame_pool.h);
 //   out.<port>  asks the switch for the next frame for its link and outputs it;
 //   switch      routes frames (routing.h), queues them per output and class, holds
 //               the credits of every downstream buffer class and returns credits
@@ -43,10 +44,5 @@ struct SwitchSpec {
 
 // Spawns the switch's processes on `proc`; `stats` (may be null) is updated live.
 void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats);
-
-// The two link processes, shared with the worker's own network end.
-void link_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_owner);
-void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
-                         runtime::Channel& give);
 
 }  // namespace transray::fw

@@ -23,6 +23,7 @@
 
 #include "firmware/costs.h"
 #include "firmware/credit.h"
+#include "firmware/frame_pool.h"
 #include "firmware/lbu.h"
 #include "firmware/programs.h"
 #include "render/eye_rays.h"
@@ -97,7 +98,8 @@ struct WorkerState {
   const render::Database<R>* db;
   // mux state
   std::deque<Work<R>> work;
-  std::vector<std::deque<Frame>> outq;
+  FramePool pool{"worker", 0, true};  // frames in and out (frame_pool.h); outq holds numbers
+  std::vector<std::deque<FramePool::Slot>> outq;
   std::vector<int> credit;           // class-0 credits of the router's input from us
   std::vector<int> owed[2];          // credits to return per port and class
   std::unordered_map<std::uint32_t, std::uint32_t> slot_index;
@@ -165,7 +167,9 @@ void enqueue_frame(WorkerState<R>& s, const Frame& f) {
   const Port p = injection_port(s.spec.routers, s.spec.at, f.h.dest);
   const int i = s.port_index(s.spec.routers == 0 ? Port::router_x : p);
   if (i < 0) throw runtime::RuntimeError(s.spec.name + ": no network port " + port_name(p));
-  s.outq[static_cast<std::size_t>(i)].push_back(f);
+  const FramePool::Slot slot = s.pool.take();
+  s.pool[slot] = f;
+  s.outq[static_cast<std::size_t>(i)].push_back(slot);
   ++s.stats->frames_sent;
 }
 
@@ -285,11 +289,15 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
     }
     const std::size_t k = ctx.alt(g.data(), g.size());
     if (k < n) {  // a frame from the network
-      Frame f;
-      ctx.in(*s.from_in[k], f);
+      FramePool::Slot slot;
+      ctx.in(*s.from_in[k], slot);
+      const Frame& f = s.pool[slot];
       // The router's input from us has class-0 buffers only (injection is class 0).
       s.credit[k] += credit_count(f.h, 0);
-      if (f.h.type == FrameType::credit) continue;
+      if (f.h.type == FrameType::credit) {
+        s.pool.give_back(slot);
+        continue;
+      }
       ++s.owed[f.h.cls & 1][k];  // we always consume: the buffer is free at once
       ++s.stats->frames_received;
       if (f.h.type == FrameType::ray) {
@@ -300,6 +308,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       } else {
         apply_report(s, f.get<ReportBody>());
       }
+      s.pool.give_back(slot);
     } else if (k == n) {  // results of a kernel step
       Results<R>* r;
       ctx.in(*s.results, r);
@@ -332,16 +341,17 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       const std::size_t j = k - n - 4;
       std::uint8_t b;
       ctx.in(*s.out_req[j], b);
-      Frame f;
+      FramePool::Slot slot;
       if (!s.outq[j].empty() && s.credit[j] > 0) {
-        f = s.outq[j].front();
+        slot = s.outq[j].front();
         s.outq[j].pop_front();
         --s.credit[j];
-        attach_credits(s.owed[0][j], s.owed[1][j], f.h);  // the credit rides along
+        attach_credits(s.owed[0][j], s.owed[1][j], s.pool[slot].h);  // the credit rides along
       } else {
-        take_credit_frame(s.owed[0][j], s.owed[1][j], f);  // `ready`: a credit frame is due
+        slot = s.pool.take();
+        take_credit_frame(s.owed[0][j], s.owed[1][j], s.pool[slot]);  // `ready`: a credit frame is due
       }
-      ctx.out(*s.out_give[j], f);
+      ctx.out(*s.out_give[j], slot);
     }
   }
 }
@@ -781,9 +791,9 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
     const SwitchPort p = s->spec.net[i];
     runtime::Channel *from = s->from_in[i], *req = s->out_req[i], *give = s->out_give[i];
     proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from); });
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); });
     proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give); });
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); });
   }
   proc.spawn(runtime::Priority::high, spec.name + ".mux", [s](runtime::Context& ctx) {
     // The database lives in the worker's external memory.
