@@ -324,18 +324,10 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   std::int32_t c0 = m.dda.cell[0], c1 = m.dda.cell[1], c2 = m.dda.cell[2];
   std::int32_t linear = m.dda.linear;
   R t0 = m.dda.t_next[0], t1 = m.dda.t_next[1], t2 = m.dda.t_next[2];
-  std::int32_t l0, l1, l2;
-  {
-    std::int32_t left[3];
-    const std::int32_t cell[3] = {c0, c1, c2};
-    for (int a = 0; a < 3; ++a) {
-      const std::int32_t blk = ct.block[a], sc = setup.sub[a][cell[a]];
-      left[a] = setup.step[a] > 0 ? (sc + 1) * blk - cell[a] : cell[a] - sc * blk + 1;
-    }
-    l0 = left[0];
-    l1 = left[1];
-    l2 = left[2];
-  }
+  auto countdown = [&](int a, std::int32_t c) {
+    return accel::detail::block_left(ct, setup.sub[a], setup.step[a], a, c);
+  };
+  std::int32_t l0 = countdown(0, c0), l1 = countdown(1, c1), l2 = countdown(2, c2);
   // One cell step along axis A (the walk's exit tests first): 0 the walk ends, 1 the next
   // cell is in the same sub-region, 2 in a new one.
   auto step_along = [&](auto axis, std::int32_t& c, R& t, std::int32_t& l) -> int {
