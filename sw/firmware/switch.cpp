@@ -1,10 +1,10 @@
 #include "firmware/switch.h"
 
-#include "firmware/frame_pool.h"
-
 #include <algorithm>
 #include <deque>
 #include <memory>
+
+#include "firmware/frame_pool.h"
 
 namespace transray::fw {
 
@@ -101,9 +101,9 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
 }  // namespace
 
 void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats) {
-  const std::size_t pool = spec.ports.size() * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
-  auto s = std::make_shared<SwitchState>(SwitchState{spec, stats, FramePool(spec.name, pool, false)});
   const std::size_t n = spec.ports.size();
+  const std::size_t pool = n * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
+  auto s = std::make_shared<SwitchState>(SwitchState{spec, stats, FramePool(spec.name, pool, false)});
   s->port_of_kind.assign(16, -1);
   for (std::size_t i = 0; i < n; ++i) {
     s->port_of_kind[static_cast<int>(spec.ports[i].kind)] = static_cast<int>(i);
