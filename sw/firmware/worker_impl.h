@@ -471,9 +471,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
       s.cache->touch(w.bsub, ++s.lbu_clock);
     }
     // Price the step: the kernel's work plus packing what it produced.
-    const render::RayStats d = stats_diff(after, before);
-    const rt::OpCounts ops = kernel_ops(d, processed ? 1 : 0, w.kind == 1 ? 1 : 0);
-    ctx.charge(ops);
+    ctx.charge(step_ops(after - before, w.kind == 1 ? 1 : 0));
     Results<R>* rp = &res;
     ctx.out(*s.results, rp);
   }
@@ -882,13 +880,12 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
           render::process<R, Fx>(db, set.kernel, m, mb, sink, s.stats->rays);
           ++steps;
         }
-        const render::RayStats d = stats_diff(s.stats->rays, before);
         const std::uint64_t launched = s.stats->rays.total_rays() - before.total_rays();
         s.stats->spawned += launched;
         s.stats->terminated += launched;  // every ray of the tree ended on this worker
         s.stats->rays_processed += steps + 1;
         ++s.stats->eye_launched;
-        ctx.charge(kernel_ops(d, steps, 1));
+        ctx.charge(step_ops(s.stats->rays - before, 1));
       }
       s.for_display.push_back(v);
       s.stats->finished.push_back(v);

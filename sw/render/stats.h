@@ -60,6 +60,39 @@ struct RayStats {
   std::uint64_t total_rays() const { return eye + shadow + reflected + refracted; }
 };
 
+// a - b, field by field: the work between two snapshots of one processor's counters
+// (the firmware charges each kernel step's difference).
+inline RayStats operator-(const RayStats& a, const RayStats& b) {
+  RayStats d;
+  d.eye = a.eye - b.eye; d.eye_hits = a.eye_hits - b.eye_hits;
+  d.shadow = a.shadow - b.shadow; d.shadow_blocked = a.shadow_blocked - b.shadow_blocked;
+  d.reflected = a.reflected - b.reflected; d.reflected_hits = a.reflected_hits - b.reflected_hits;
+  d.refracted = a.refracted - b.refracted; d.refracted_hits = a.refracted_hits - b.refracted_hits;
+  d.total_internal_reflections = a.total_internal_reflections - b.total_internal_reflections;
+  d.intersection_tests = a.intersection_tests - b.intersection_tests;
+  d.sphere_tests = a.sphere_tests - b.sphere_tests;
+  d.triangle_tests = a.triangle_tests - b.triangle_tests;
+  d.cone_tests = a.cone_tests - b.cone_tests;
+  d.sphere_hits = a.sphere_hits - b.sphere_hits;
+  d.triangle_hits = a.triangle_hits - b.triangle_hits;
+  d.cone_hits = a.cone_hits - b.cone_hits;
+  d.global_tests = a.global_tests - b.global_tests;
+  d.mailbox_skips = a.mailbox_skips - b.mailbox_skips;
+  d.highlights = a.highlights - b.highlights;
+  d.processed = a.processed - b.processed;
+  d.prepared = a.prepared - b.prepared;
+  d.light_samples = a.light_samples - b.light_samples;
+  for (int i = 0; i < 3; ++i) d.shaded[i] = a.shaded[i] - b.shaded[i];
+  d.cells_visited = a.cells_visited - b.cells_visited;
+  d.subregion_entries = a.subregion_entries - b.subregion_entries;
+  d.contributions = a.contributions - b.contributions;
+  d.spawn_normals = a.spawn_normals - b.spawn_normals;
+  d.coverage_checks = a.coverage_checks - b.coverage_checks;
+  d.eye_culled = a.eye_culled - b.eye_culled;
+  for (std::size_t i = 0; i < rt::op_count; ++i) d.ops.n[i] = a.ops.n[i] - b.ops.n[i];
+  return d;
+}
+
 bool operator==(const RayStats& a, const RayStats& b);
 
 }  // namespace transray::render

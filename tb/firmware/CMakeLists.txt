@@ -5,3 +5,5 @@ transray_unit_test(NAME firmware_lbu_test SOURCES lbu_test.cpp LIBS transray_fir
 target_include_directories(firmware_lbu_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
 transray_unit_test(NAME firmware_setup_test SOURCES setup_test.cpp LIBS transray_firmware)
 target_include_directories(firmware_setup_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
+transray_unit_test(NAME firmware_costs_test SOURCES costs_test.cpp LIBS transray_firmware)
+target_include_directories(firmware_costs_test PRIVATE ${PROJECT_SOURCE_DIR}/tb)
