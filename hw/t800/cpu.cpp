@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "trace/trace.h"
+
 namespace transray::hw::t800 {
 
 using namespace sc_core;
@@ -58,6 +60,7 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
       face_(std::make_unique<Face>(*this)) {
   if (sc_get_time_resolution() != sc_time(1, SC_PS))
     throw std::logic_error("t800: the model needs the SystemC time resolution of 1 ps");
+  trace::trace_service::instance().add(busy_sig_);
   for (int i = 0; i < runtime::link_count; ++i) {
     engines_[i] = engines ? engines[i] : nullptr;
     link_out_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".out",
@@ -299,9 +302,12 @@ void Cpu::cpu_thread() {
   }
 }
 
+void Cpu::start_of_simulation() { busy_traced_ = trace::trace_service::instance().matches(busy_sig_.name()); }
+
 void Cpu::idle() {
   const std::uint64_t from = local_ps_;
   if (local_ps_ > now_sc_ps()) wait(ps(local_ps_ - now_sc_ps()));  // catch up first
+  if (busy_traced_) busy_sig_.write(false);
   for (;;) {
     if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
     release_timers();
@@ -313,6 +319,7 @@ void Cpu::idle() {
       wait(wakeup_ev_);
   }
   st_.idle_ps += local_ps_ - from;
+  if (busy_traced_) busy_sig_.write(true);
   fresh_.clear();  // seen as soon as they happened (or when the CPU caught up)
   qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();

@@ -158,6 +158,10 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::exception_ptr failure() const { return failure_; }
   std::vector<std::string> unfinished() const;
   std::vector<ProcessTime> process_times() const;
+  // "<cpu>.busy" in a VCD (hw/trace): true while a process runs, false while the CPU
+  // waits.  Exact: both edges fall where the CPU's local time equals SystemC time (it
+  // catches up before it idles, and wakes at SystemC time); written only when traced.
+  const sc_core::sc_signal<bool>& busy_signal() const { return busy_sig_; }
 
   // --- used by Process --------------------------------------------------------------
   // Advance the CPU's time by `cycles` (the whole fast path of charge()).
@@ -233,6 +237,9 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   Process* interrupted_ = nullptr;  // low process pre-empted by high priority
   Process* current_ = nullptr;      // nullptr: idle (the CPU thread waits)
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
+  sc_core::sc_signal<bool> busy_sig_{"busy"};
+  bool busy_traced_ = false;        // decided at start_of_simulation (hw/trace)
+  void start_of_simulation() override;
   std::priority_queue<TimerEntry, std::vector<TimerEntry>, std::greater<TimerEntry>> timers_;
   std::uint64_t timer_seq_ = 0;
   // Processes readied by a link engine since the CPU last looked, with the time.

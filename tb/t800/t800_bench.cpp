@@ -1,5 +1,6 @@
 // T800 model testbenches: scheduler, cost model, decoupling.  One ctest entry a case
 // (SystemC elaborates once per process).
+#define SC_INCLUDE_DYNAMIC_PROCESSES  // sc_spawn (busy_signal_edges watches a signal)
 #include <boost/test/unit_test.hpp>
 
 #include <chrono>
@@ -10,8 +11,13 @@
 
 #include <systemc>
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "rt/kernel_costs.h"
 #include "t800/t800.h"
+#include "trace/trace.h"
 
 using namespace transray;
 using namespace transray::hw::t800;
@@ -56,6 +62,51 @@ BOOST_AUTO_TEST_CASE(clock_periods) {
   });
   sc_core::sc_start();
   BOOST_TEST(t == 1000u * 33333u);
+}
+
+// The CPU's busy signal (traced as "<t800>.cpu.busy"): rises when a process starts,
+// falls when the CPU idles, at the CPU's own times (its local time equals SystemC time
+// at both edges).
+BOOST_AUTO_TEST_CASE(busy_signal_edges) {
+  namespace fs = std::filesystem;
+  const fs::path vcd = fs::temp_directory_path() / ("t800_busy_" + std::to_string(::getpid()) + ".vcd");
+  auto& trace = hw::trace::trace_service::instance();
+  trace.open(vcd.string(), "w.cpu.busy");
+  T800 w("w", quiet());
+  const Params& P = w.params();
+  auto* sig = dynamic_cast<sc_core::sc_signal<bool>*>(sc_core::sc_find_object("w.cpu.busy"));
+  BOOST_REQUIRE(sig);
+  std::vector<std::pair<std::uint64_t, bool>> edges;
+  sc_core::sc_spawn_options o;
+  o.spawn_method();
+  o.set_sensitivity(&sig->value_changed_event());
+  o.dont_initialize();
+  sc_core::sc_spawn([&] { edges.push_back({sc_core::sc_time_stamp().value(), sig->read()}); }, "watch", &o);
+  std::uint64_t ran_until = 0, woke = 0, ended = 0;
+  const runtime::Ticks deadline = 1000;  // high-priority ticks: 1 us each
+  w.processor().spawn(Priority::high, "p", [&](Context& c) {
+    c.charge_cycles(1000);
+    ran_until = c.now_ps();
+    c.wait_until(deadline);
+    woke = c.now_ps();
+    c.charge_cycles(500);
+    ended = c.now_ps();
+  });
+  sc_core::sc_start();
+  trace.close();
+  const std::uint64_t cyc = cycle_ps(P);
+  BOOST_REQUIRE(edges.size() == 4u);
+  BOOST_TEST((edges[0] == std::pair<std::uint64_t, bool>{0, true}));
+  BOOST_TEST(!edges[1].second);
+  BOOST_TEST(edges[1].first >= ran_until);  // the timer wait instruction, then idle
+  BOOST_TEST(edges[1].first <= ran_until + 200 * cyc);
+  BOOST_TEST((edges[2] == std::pair<std::uint64_t, bool>{deadline * 1'000'000, true}));
+  BOOST_TEST(woke > edges[2].first);  // the resume is charged after the CPU wakes
+  BOOST_TEST(!edges[3].second);
+  BOOST_TEST(edges[3].first >= ended);
+  BOOST_TEST(edges[3].first <= ended + 200 * cyc);
+  BOOST_TEST(fs::file_size(vcd) > 0u);
+  fs::remove(vcd);
 }
 
 // A high process woken by its timer pre-empts a CPU-bound low one at once (timers are
