@@ -1,6 +1,9 @@
 # One executable, `transray`; every app/*_command.cpp is a subcommand.
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
-add_executable(transray main.cpp ${command_sources})
+# The sweep's planner, process runner and report writers (app/sweep/).
+file(GLOB sweep_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp)
+add_executable(transray main.cpp ${command_sources} ${sweep_sources})
+target_include_directories(transray PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(transray PRIVATE SystemC::systemc CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Link every library layer that exists (each sw/ and hw/ folder defines one).
 foreach(lib transray_scene transray_rt transray_accel transray_runtime transray_render

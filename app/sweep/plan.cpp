@@ -1,0 +1,79 @@
+#include "sweep/plan.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace transray::app::sweep {
+
+bool is_render_option(const std::string& name) {
+  static const char* const names[] = {"arch",      "grid",  "strategy", "routers", "link",
+                                      "link-rate", "fidelity", "resolution", "spp", "depth",
+                                      "precision", "seed",  "threads"};
+  return std::find(std::begin(names), std::end(names), name) != std::end(names);
+}
+
+Axis parse_axis(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--vary " + spec + ": expected NAME=VALUE1,VALUE2,...");
+  Axis a;
+  a.name = spec.substr(0, eq);
+  if (a.name.rfind("--", 0) == 0) a.name.erase(0, 2);  // --vary --grid=... reads the same
+  a.render_option = is_render_option(a.name);
+  std::string rest = spec.substr(eq + 1);
+  std::size_t from = 0;
+  for (;;) {
+    const auto comma = rest.find(',', from);
+    const std::string v = rest.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    if (v.empty()) throw std::invalid_argument("--vary " + spec + ": empty value (expected NAME=VALUE1,VALUE2,...)");
+    a.values.push_back(v);
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return a;
+}
+
+std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
+  if (axes.empty()) throw std::invalid_argument("nothing to sweep: give at least one --vary NAME=V1,V2,...");
+  std::size_t n = 1;
+  for (const Axis& a : axes) {
+    n *= a.values.size();
+    if (n > max_points)
+      throw std::invalid_argument("more than " + std::to_string(max_points) + " points: narrow the --vary axes");
+  }
+  std::vector<Point> points(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t rest = i;
+    points[i].values.resize(axes.size());
+    for (std::size_t k = axes.size(); k-- > 0;) {
+      points[i].values[k] = axes[k].values[rest % axes[k].values.size()];
+      rest /= axes[k].values.size();
+    }
+  }
+  return points;
+}
+
+std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p) {
+  std::vector<std::string> args;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (axes[k].render_option) {
+      args.push_back("--" + axes[k].name);
+      args.push_back(p.values[k]);
+    } else {
+      args.push_back("--set");
+      args.push_back(axes[k].name + "=" + p.values[k]);
+    }
+  }
+  return args;
+}
+
+std::string point_label(const std::vector<Axis>& axes, const Point& p) {
+  std::string s;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (k) s += ' ';
+    s += axes[k].name + "=" + p.values[k];
+  }
+  return s;
+}
+
+}  // namespace transray::app::sweep

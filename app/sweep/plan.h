@@ -1,0 +1,38 @@
+#pragma once
+// The points of a design-space sweep (`transray sweep`): the cartesian product of the
+// --vary axes, in command-line order with the LAST axis varying fastest, and the
+// `transray render` command line of each point.
+#include <string>
+#include <vector>
+
+namespace transray::app::sweep {
+
+// One --vary NAME=V1,V2,...: NAME is a `transray render` option without its dashes
+// (grid, link-rate, spp, ...; passed as --NAME V) or any machine field (passed as
+// --set NAME=V, which the machine's configuration checks).
+struct Axis {
+  std::string name;
+  std::vector<std::string> values;
+  bool render_option = false;  // --NAME V rather than --set NAME=V
+};
+
+// Parses "NAME=V1,V2,..."; throws std::invalid_argument naming what was expected.
+Axis parse_axis(const std::string& spec);
+
+// Names that are `transray render` options rather than machine fields.
+bool is_render_option(const std::string& name);
+
+struct Point {
+  std::vector<std::string> values;  // one per axis
+};
+
+// Every combination, the last axis fastest.  Throws if there are none or too many.
+std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points = 10000);
+
+// The render arguments of one point (after `transray render SCENE`).
+std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p);
+
+// "grid=2x2 link-rate=10e6": how a point is named in progress lines and errors.
+std::string point_label(const std::vector<Axis>& axes, const Point& p);
+
+}  // namespace transray::app::sweep

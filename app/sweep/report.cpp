@@ -1,0 +1,187 @@
+#include "sweep/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+namespace transray::app::sweep {
+
+const std::vector<std::string>& default_metrics() {
+  static const std::vector<std::string> m = {
+      "simulated_seconds",     "parallel_efficiency",   "charged_work_seconds", "rays.total",
+      "messages.link_messages", "links.busiest_utilisation", "trace_seconds",   "host_seconds"};
+  return m;
+}
+
+std::string metric_text(const nlohmann::json& doc, const std::string& path) {
+  const nlohmann::json* j = &doc;
+  std::size_t from = 0;
+  for (;;) {
+    const auto dot = path.find('.', from);
+    const std::string key = path.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!j->is_object() || !j->contains(key)) return "";
+    j = &(*j)[key];
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  if (j->is_number_integer() || j->is_number_unsigned()) return j->dump();
+  if (j->is_number_float()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", j->get<double>());
+    return buf;
+  }
+  if (j->is_string()) return j->get<std::string>();
+  if (j->is_boolean()) return j->get<bool>() ? "true" : "false";
+  return j->dump();  // an object or array: its JSON
+}
+
+namespace {
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::vector<std::string> header(const Table& t) {
+  std::vector<std::string> h{"point"};
+  for (const Axis& a : t.axes) h.push_back(a.name);
+  for (const std::string& m : t.metrics) h.push_back(m);
+  h.push_back("image");
+  h.push_back("point_wall_seconds");
+  return h;
+}
+
+std::vector<std::string> cells(const Table& t, std::size_t i) {
+  const Row& r = t.rows[i];
+  std::vector<std::string> c{std::to_string(i + 1)};
+  for (const std::string& v : r.point.values) c.push_back(v);
+  for (const std::string& v : r.metrics) c.push_back(v);
+  c.push_back(r.image);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", r.host_seconds);
+  c.push_back(buf);
+  return c;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+bool number(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(v);
+}
+
+}  // namespace
+
+std::string to_csv(const Table& t) {
+  std::ostringstream o;
+  auto line = [&o](const std::vector<std::string>& v) {
+    for (std::size_t k = 0; k < v.size(); ++k) o << (k ? "," : "") << csv_cell(v[k]);
+    o << "\n";
+  };
+  line(header(t));
+  for (std::size_t i = 0; i < t.rows.size(); ++i) line(cells(t, i));
+  return o.str();
+}
+
+std::string to_markdown(const Table& t) {
+  std::ostringstream o;
+  const auto h = header(t);
+  o << "|";
+  for (const auto& c : h) o << " " << c << " |";
+  o << "\n|";
+  for (std::size_t k = 0; k < h.size(); ++k) o << "---|";
+  o << "\n";
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    o << "|";
+    for (const auto& c : cells(t, i)) o << " " << c << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string to_svg(const Table& t, const std::string& metric) {
+  const auto mi = static_cast<std::size_t>(std::find(t.metrics.begin(), t.metrics.end(), metric) - t.metrics.begin());
+  const Axis& x_axis = t.axes.front();
+  // One series per combination of the other axes, in first-seen order.
+  std::vector<std::string> series_names;
+  std::map<std::string, std::vector<std::pair<std::size_t, double>>> series;
+  double y_max = 0;
+  for (const Row& r : t.rows) {
+    double v;
+    if (mi >= r.metrics.size() || !number(r.metrics[mi], v)) continue;
+    std::string name;
+    for (std::size_t k = 1; k < t.axes.size(); ++k) name += (k > 1 ? " " : "") + t.axes[k].name + "=" + r.point.values[k];
+    if (!series.count(name)) series_names.push_back(name);
+    const auto xi = static_cast<std::size_t>(
+        std::find(x_axis.values.begin(), x_axis.values.end(), r.point.values[0]) - x_axis.values.begin());
+    series[name].push_back({xi, v});
+    y_max = std::max(y_max, v);
+  }
+  if (!(y_max > 0)) y_max = 1;
+  // A "nice" top for the y axis: 1, 2 or 5 times a power of ten, at least the maximum.
+  const double mag = std::pow(10.0, std::floor(std::log10(y_max)));
+  double top = mag;
+  for (double f : {1.0, 2.0, 5.0, 10.0})
+    if (f * mag >= y_max) {
+      top = f * mag;
+      break;
+    }
+  const double W = 720, H = 440, L = 90, R = 200, T = 40, B = 60;
+  const double pw = W - L - R, ph = H - T - B;
+  const std::size_t nx = x_axis.values.size();
+  auto X = [&](std::size_t i) { return L + (nx > 1 ? pw * static_cast<double>(i) / static_cast<double>(nx - 1) : pw / 2); };
+  auto Y = [&](double v) { return T + ph * (1 - v / top); };
+  static const char* const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                        "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << L << "\" y=\"22\" font-size=\"14\">" << xml_escape(metric) << " against "
+    << xml_escape(x_axis.name) << "</text>\n";
+  for (int k = 0; k <= 5; ++k) {
+    const double v = top * k / 5, y = Y(v);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    o << "<line x1=\"" << L << "\" y1=\"" << y << "\" x2=\"" << L + pw << "\" y2=\"" << y
+      << "\" stroke=\"#ddd\"/>\n<text x=\"" << L - 6 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << buf
+      << "</text>\n";
+  }
+  for (std::size_t i = 0; i < nx; ++i)
+    o << "<text x=\"" << X(i) << "\" y=\"" << T + ph + 18 << "\" text-anchor=\"middle\">" << xml_escape(x_axis.values[i])
+      << "</text>\n";
+  o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << xml_escape(x_axis.name)
+    << "</text>\n<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
+    << "\" fill=\"none\" stroke=\"black\"/>\n";
+  for (std::size_t s = 0; s < series_names.size(); ++s) {
+    const char* c = colours[s % (sizeof colours / sizeof *colours)];
+    auto pts = series[series_names[s]];
+    std::sort(pts.begin(), pts.end());
+    o << "<polyline fill=\"none\" stroke=\"" << c << "\" stroke-width=\"2\" points=\"";
+    for (const auto& [xi, v] : pts) o << X(xi) << "," << Y(v) << " ";
+    o << "\"/>\n";
+    for (const auto& [xi, v] : pts) o << "<circle cx=\"" << X(xi) << "\" cy=\"" << Y(v) << "\" r=\"3\" fill=\"" << c << "\"/>\n";
+    if (!series_names[s].empty())
+      o << "<text x=\"" << L + pw + 12 << "\" y=\"" << T + 14 + 18 * static_cast<double>(s) << "\" fill=\"" << c << "\">"
+        << xml_escape(series_names[s]) << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace transray::app::sweep

@@ -1,0 +1,40 @@
+#pragma once
+// The results of a sweep: one row per point (its axis values, the chosen metrics read
+// from its stats JSON, whether its image equals the first point's, its host time), as
+// CSV, as a Markdown table, and as an SVG line plot of one metric against the first axis
+// (one line per combination of the other axes).
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sweep/plan.h"
+
+namespace transray::app::sweep {
+
+// The default metric columns: what an architect compares first.  Keys a document lacks
+// (a native run has no simulated_seconds) are left blank.
+const std::vector<std::string>& default_metrics();
+
+// A dotted path into a stats document ("rays.total"), as text; "" if absent.
+std::string metric_text(const nlohmann::json& doc, const std::string& path);
+
+struct Row {
+  Point point;
+  std::vector<std::string> metrics;  // one per metric, "" if absent
+  std::string image;                 // "same" or "differs" (against the first point)
+  double host_seconds = 0;           // wall time of the point's process
+};
+
+struct Table {
+  std::vector<Axis> axes;
+  std::vector<std::string> metrics;
+  std::vector<Row> rows;
+};
+
+std::string to_csv(const Table& t);
+std::string to_markdown(const Table& t);
+// `metric` must be one of t.metrics; rows whose value is blank or not a number are left out.
+std::string to_svg(const Table& t, const std::string& metric);
+
+}  // namespace transray::app::sweep

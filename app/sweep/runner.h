@@ -1,0 +1,28 @@
+#pragma once
+// Runs the points of a sweep as child processes, at most `jobs` at a time.  Each point
+// is its own process because SystemC elaborates once per process; on the host's cores
+// they run side by side (the simulation itself is single-threaded).
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace transray::app::sweep {
+
+struct Job {
+  std::vector<std::string> argv;  // argv[0] is the executable
+  std::string log_path;           // the child's stdout and stderr
+};
+
+// Exit status of a child: its exit code, or 128 + signal.
+using Finished = std::function<void(std::size_t job, int status, double host_seconds)>;
+
+// Starts jobs in order, keeps up to `jobs` running, calls `done` as each ends (in the
+// caller's thread).  Stops starting new ones after the first failure (non-zero status)
+// and waits for those running.  Returns the first failure's status, or 0.
+int run_jobs(const std::vector<Job>& work, unsigned jobs, const Finished& done);
+
+// This executable, for re-running it as a child.
+std::string self_executable();
+
+}  // namespace transray::app::sweep

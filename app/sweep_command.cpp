@@ -1,0 +1,206 @@
+// `transray sweep SCENE --vary NAME=V1,V2,... [...] [-- RENDER-OPTIONS]`: a design-space
+// sweep.  Renders the scene once per combination of the --vary axes (each point its own
+// `transray render` process, several at a time), then tables the chosen metrics of every
+// point's stats as CSV and Markdown, says whether each image equals the first point's,
+// and plots one metric against the first axis as SVG.  Everything goes into --dir only
+// when every point has succeeded; a failed point stops the sweep with its message and
+// leaves nothing behind.  Exit 0, 2 for bad input (the sweep's own or a point's), 1 else.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "sweep/plan.h"
+#include "sweep/report.h"
+#include "sweep/runner.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace transray::app::sweep;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream is(p, std::ios::binary);
+  std::stringstream ss;
+  ss << is.rdbuf();
+  return ss.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream os(p, std::ios::binary);
+  os << text;
+  if (!os) throw std::runtime_error("cannot write " + p.string());
+}
+
+int run_sweep(int argc, char** argv) {
+  CLI::App app{"Design-space sweep: render SCENE once per combination of the --vary axes and table the results",
+               argv[0]};
+  std::string scene, dir, arch, plot;
+  std::vector<std::string> vary_specs, metrics, render_args;
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  app.add_option("SCENE", scene, "NFF scene file")->required();
+  app.add_option("RENDER-OPTIONS", render_args, "after --: passed to every `transray render` (e.g. --resolution 64x64)");
+  app.add_option("--vary", vary_specs,
+                 "NAME=V1,V2,...: an axis; NAME is a render option (grid, link-rate, fidelity, spp, ...) or any "
+                 "machine field (router.buffers_per_class, t800.clock_hz, ...); repeat for more axes")
+      ->required();
+  app.add_option("--arch", arch, "machine description for every point (omit for native runs)");
+  app.add_option("--dir", dir, "output folder (must not exist or be empty; default sweep-<scene>)");
+  app.add_option("--jobs,-j", jobs, "points run at once (default: the host's cores)")->check(CLI::Range(1u, 256u));
+  app.add_option("--metric", metrics, "a stats key to table (dotted path, e.g. kernel.eye_culled); repeatable; "
+                                      "replaces the default columns");
+  app.add_option("--plot", plot, "the metric to plot (default: the first metric present)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  Table table;
+  std::vector<Point> points;
+  try {
+    for (const std::string& s : vary_specs) table.axes.push_back(parse_axis(s));
+    points = expand(table.axes);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "transray sweep: " << e.what() << "\n";
+    return 2;
+  }
+  table.metrics = metrics.empty() ? default_metrics() : metrics;
+  if (!plot.empty() && std::find(table.metrics.begin(), table.metrics.end(), plot) == table.metrics.end())
+    table.metrics.push_back(plot);
+  if (!fs::exists(scene)) {
+    std::cerr << "transray sweep: " << scene << ": no such scene file\n";
+    return 2;
+  }
+  if (dir.empty()) dir = "sweep-" + fs::path(scene).stem().string();
+  const fs::path out = fs::absolute(dir);
+  std::error_code ec;
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out))) {
+    std::cerr << "transray sweep: " << dir << " exists and is not an empty folder (choose another --dir)\n";
+    return 2;
+  }
+  // Everything is written here first and moved to `out` when the sweep has succeeded.
+  const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial / "points");
+  auto abandon = [&partial] {
+    std::error_code e;
+    fs::remove_all(partial, e);
+  };
+
+  std::vector<Job> work;
+  std::string self;
+  try {
+    self = self_executable();
+  } catch (const std::exception& e) {
+    std::cerr << "transray sweep: " << e.what() << "\n";
+    abandon();
+    return 1;
+  }
+  auto point_file = [&partial](std::size_t i, const char* ext) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%03zu.%s", i + 1, ext);
+    return (partial / "points" / name).string();
+  };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Job j;
+    j.argv = {self, "render", scene};
+    if (!arch.empty()) {
+      j.argv.push_back("--arch");
+      j.argv.push_back(arch);
+    }
+    for (std::string& a : point_arguments(table.axes, points[i])) j.argv.push_back(std::move(a));
+    for (const std::string& a : render_args) j.argv.push_back(a);
+    for (const char* o : {"--out", "--stats"}) {
+      j.argv.push_back(o);
+      j.argv.push_back(point_file(i, o[2] == 'o' ? "png" : "json"));
+    }
+    if (!arch.empty()) {
+      j.argv.push_back("--progress");
+      j.argv.push_back("off");
+    }
+    j.log_path = point_file(i, "log");
+    work.push_back(std::move(j));
+  }
+
+  std::cout << "transray sweep: " << points.size() << " points of " << scene << ", " << jobs << " at a time -> "
+            << dir << "\n";
+  table.rows.resize(points.size());
+  std::size_t finished = 0;
+  int failed_job = -1;
+  int status = 0;
+  try {
+    status = run_jobs(work, jobs, [&](std::size_t i, int st, double secs) {
+      Row& r = table.rows[i];
+      r.point = points[i];
+      r.host_seconds = secs;
+      ++finished;
+      if (st != 0) {
+        if (failed_job < 0) failed_job = static_cast<int>(i);
+        return;
+      }
+      nlohmann::json doc;
+      try {
+        doc = nlohmann::json::parse(read_file(point_file(i, "json")));
+      } catch (const std::exception&) {
+      }
+      for (const std::string& m : table.metrics) r.metrics.push_back(metric_text(doc, m));
+      std::cout << "[" << finished << "/" << points.size() << "] " << point_label(table.axes, points[i]);
+      for (std::size_t k = 0; k < table.metrics.size() && k < 3; ++k)
+        if (!r.metrics[k].empty()) std::cout << ", " << table.metrics[k] << " " << r.metrics[k];
+      char wall[32];
+      std::snprintf(wall, sizeof wall, ", %.1f s", secs);
+      std::cout << wall << std::endl;
+    });
+  } catch (const std::exception& e) {
+    std::cerr << "transray sweep: " << e.what() << "\n";
+    abandon();
+    return 1;
+  }
+  if (status != 0) {
+    const std::size_t i = static_cast<std::size_t>(failed_job);
+    std::cerr << "transray sweep: point " << i + 1 << " (" << point_label(table.axes, points[i]) << ") failed (exit "
+              << status << "); nothing written. Its output:\n"
+              << read_file(work[i].log_path);
+    abandon();
+    return status == 2 ? 2 : 1;
+  }
+  const std::string first_png = read_file(point_file(0, "png"));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    table.rows[i].image = read_file(point_file(i, "png")) == first_png ? "same" : "differs";
+  if (plot.empty())
+    for (const std::string& m : table.metrics)
+      if (!table.rows.front().metrics.empty() &&
+          !table.rows.front().metrics[static_cast<std::size_t>(&m - table.metrics.data())].empty()) {
+        plot = m;
+        break;
+      }
+  try {
+    write_file(partial / "sweep.csv", to_csv(table));
+    write_file(partial / "sweep.md", to_markdown(table));
+    if (!plot.empty()) write_file(partial / "sweep.svg", to_svg(table, plot));
+    if (fs::exists(out)) fs::remove(out);  // an empty folder
+    fs::rename(partial, out);
+  } catch (const std::exception& e) {
+    std::cerr << "transray sweep: " << e.what() << "\n";
+    abandon();
+    return 1;
+  }
+  std::cout << to_markdown(table) << "table: " << dir << "/sweep.csv, " << dir << "/sweep.md"
+            << (plot.empty() ? "" : ", plot of " + plot + ": " + dir + "/sweep.svg")
+            << "; per point: " << dir << "/points/NNN.{png,json,log}\n";
+  return 0;
+}
+
+const transray::app::RegisterCommand reg{"sweep", "design-space sweep: render once per combination of --vary axes, "
+                                                  "table and plot the results",
+                                         &run_sweep};
+}  // namespace

@@ -1,0 +1,12 @@
+# The `transray sweep` command: its planner and report writers (unit), and the command end
+# to end on a small machine.
+transray_unit_test(NAME app_sweep
+  SOURCES sweep_test.cpp ${PROJECT_SOURCE_DIR}/app/sweep/plan.cpp ${PROJECT_SOURCE_DIR}/app/sweep/report.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app)
+if(TARGET transray)
+  add_test(NAME app_sweep_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+  set_tests_properties(app_sweep_cli PROPERTIES TIMEOUT 300)
+endif()

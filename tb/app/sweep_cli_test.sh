@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# `transray sweep` end to end on a small machine: the table has a row per point with the
+# machine's figures, every image equals the first (the machine's parameters do not change
+# the image), slower links take longer, and bad input leaves nothing behind.
+set -u
+exe=$1
+scene=$2
+arch=$3
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+"$exe" sweep "$scene" --arch "$arch" --vary grid=1x2,2x2 --vary link-rate=5e6,20e6 --jobs 2 \
+  --dir "$tmp/s" -- --resolution 16x16 >"$tmp/out"
+check "sweep exit 0" "[ $? -eq 0 ]"
+csv=$tmp/s/sweep.csv
+check "csv written" "[ -s '$csv' ]"
+check "markdown written" "[ -s '$tmp/s/sweep.md' ]"
+check "plot written" "grep -q '<polyline' '$tmp/s/sweep.svg'"
+check "header" "head -1 '$csv' | grep -q '^point,grid,link-rate,simulated_seconds,'"
+check "a row per point" "[ \$(wc -l < '$csv') -eq 5 ]"
+check "every image the same" "[ \$(grep -c ',same,' '$csv') -eq 4 ]"
+check "point files" "[ -s '$tmp/s/points/004.json' ] && [ -s '$tmp/s/points/004.png' ]"
+check "no partial folder left" "! ls -d '$tmp'/s.partial-* 2>/dev/null | grep -q ."
+# simulated_seconds (column 4) is larger at 5 Mbit/s than at 20 Mbit/s on each grid.
+check "slower links take longer" "awk -F, 'NR > 1 { t[\$2 \" \" \$3] = \$4 } END {
+  exit !(t[\"1x2 5e6\"] > t[\"1x2 20e6\"] && t[\"2x2 5e6\"] > t[\"2x2 20e6\"] && t[\"2x2 20e6\"] > 0) }' '$csv'"
+check "summary names the table" "grep -q 'sweep.csv' '$tmp/out'"
+
+"$exe" sweep "$scene" --arch "$arch" --vary no.such.field=1,2 --dir "$tmp/bad" -- --resolution 16x16 \
+  >/dev/null 2>"$tmp/err"
+check "bad field exits 2" "[ $? -eq 2 ]"
+check "bad field named" "grep -q 'no.such.field' '$tmp/err'"
+check "bad field writes nothing" "[ ! -e '$tmp/bad' ] && ! ls -d '$tmp'/bad.partial-* 2>/dev/null | grep -q ."
+
+"$exe" sweep "$scene" --vary grid --dir "$tmp/bad2" >/dev/null 2>"$tmp/err"
+check "malformed axis exits 2" "[ $? -eq 2 ]"
+check "malformed axis explained" "grep -q 'expected NAME=VALUE1,VALUE2' '$tmp/err'"
+
+before=$(ls "$tmp/s" | wc -l)
+"$exe" sweep "$scene" --arch "$arch" --vary grid=1x1 --dir "$tmp/s" >/dev/null 2>"$tmp/err"
+check "existing folder refused" "[ $? -eq 2 ] && grep -q 'not an empty folder' '$tmp/err'"
+check "existing folder untouched" "[ \$(ls '$tmp/s' | wc -l) -eq $before ] && [ -s '$csv' ]"
+
+exit $fail

@@ -1,0 +1,78 @@
+#define BOOST_TEST_MODULE app_sweep
+#include <boost/test/unit_test.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sweep/plan.h"
+#include "sweep/report.h"
+
+using namespace transray::app::sweep;
+
+BOOST_AUTO_TEST_CASE(axes_parse_and_route_to_options_or_fields) {
+  const Axis g = parse_axis("grid=2x2,4x4");
+  BOOST_TEST(g.name == "grid");
+  BOOST_TEST((g.values == std::vector<std::string>{"2x2", "4x4"}));
+  BOOST_TEST(g.render_option);
+  const Axis f = parse_axis("router.buffers_per_class=2,4,8");
+  BOOST_TEST(!f.render_option);
+  BOOST_TEST(f.values.size() == 3u);
+  BOOST_TEST(parse_axis("--link-rate=5e6").render_option);  // leading dashes are the same name
+  BOOST_TEST(parse_axis("--link-rate=5e6").name == "link-rate");
+  for (const char* bad : {"grid", "=2x2", "grid=", "grid=2x2,,4x4", "grid=2x2,"})
+    BOOST_CHECK_THROW(parse_axis(bad), std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(points_are_the_product_with_the_last_axis_fastest) {
+  const std::vector<Axis> axes{parse_axis("grid=1x1,2x2"), parse_axis("t800.clock_hz=20e6,25e6,30e6")};
+  const std::vector<Point> p = expand(axes);
+  BOOST_REQUIRE(p.size() == 6u);
+  BOOST_TEST((p[0].values == std::vector<std::string>{"1x1", "20e6"}));
+  BOOST_TEST((p[1].values == std::vector<std::string>{"1x1", "25e6"}));
+  BOOST_TEST((p[3].values == std::vector<std::string>{"2x2", "20e6"}));
+  BOOST_TEST((p[5].values == std::vector<std::string>{"2x2", "30e6"}));
+  BOOST_TEST((point_arguments(axes, p[4]) ==
+              std::vector<std::string>{"--grid", "2x2", "--set", "t800.clock_hz=25e6"}));
+  BOOST_TEST(point_label(axes, p[4]) == "grid=2x2 t800.clock_hz=25e6");
+  BOOST_CHECK_THROW(expand({}), std::invalid_argument);
+  BOOST_CHECK_THROW(expand(axes, 5), std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(metrics_are_read_by_dotted_path) {
+  const auto doc = nlohmann::json::parse(R"({"simulated_seconds": 0.25, "rays": {"total": 42},
+                                             "precision": "float", "frame_finished": true})");
+  BOOST_TEST(metric_text(doc, "simulated_seconds") == "0.25");
+  BOOST_TEST(metric_text(doc, "rays.total") == "42");
+  BOOST_TEST(metric_text(doc, "precision") == "float");
+  BOOST_TEST(metric_text(doc, "frame_finished") == "true");
+  BOOST_TEST(metric_text(doc, "rays.eye") == "");
+  BOOST_TEST(metric_text(doc, "rays.total.x") == "");
+  BOOST_TEST(metric_text(doc, "nothing") == "");
+}
+
+BOOST_AUTO_TEST_CASE(tables_and_plot) {
+  Table t;
+  t.axes = {parse_axis("grid=1x1,2x2"), parse_axis("link-rate=5e6,20e6")};
+  t.metrics = {"simulated_seconds", "precision"};
+  const auto points = expand(t.axes);
+  const char* sim[] = {"0.4", "0.3", "0.2", ""};  // the last point lacks the key
+  for (std::size_t i = 0; i < points.size(); ++i)
+    t.rows.push_back(Row{points[i], {sim[i], "a,\"b\""}, i == 0 ? "same" : "differs", 1.5});
+  const std::string csv = to_csv(t);
+  BOOST_TEST(csv.find("point,grid,link-rate,simulated_seconds,precision,image,point_wall_seconds\n") == 0u);
+  BOOST_TEST(csv.find("\n2,1x1,20e6,0.3,\"a,\"\"b\"\"\",differs,1.50\n") != std::string::npos);
+  BOOST_TEST(csv.find("\n4,2x2,20e6,,") != std::string::npos);
+  const std::string md = to_markdown(t);
+  BOOST_TEST(md.find("| 3 | 2x2 | 5e6 | 0.2 |") != std::string::npos);
+  const std::string svg = to_svg(t, "simulated_seconds");
+  // Two series (one per link rate), the blank value left out: 2 + 1 points.
+  std::size_t lines = 0, dots = 0;
+  for (std::size_t at = 0; (at = svg.find("<polyline", at)) != std::string::npos; ++at) ++lines;
+  for (std::size_t at = 0; (at = svg.find("<circle", at)) != std::string::npos; ++at) ++dots;
+  BOOST_TEST(lines == 2u);
+  BOOST_TEST(dots == 3u);
+  BOOST_TEST(svg.find("link-rate=20e6") != std::string::npos);
+}
