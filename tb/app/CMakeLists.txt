@@ -10,3 +10,10 @@ if(TARGET transray)
             ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
   set_tests_properties(app_sweep_cli PROPERTIES TIMEOUT 300)
 endif()
+# The SystemC floor benchmark runs and reports its three figures (values are host timings:
+# printed, never asserted).
+if(TARGET transray)
+  add_test(NAME app_bench_systemc COMMAND transray bench-systemc --events 1000 --pending 16)
+  set_tests_properties(app_bench_systemc PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"delta_thread_ns\".*\"thread_wakes\": 1000.*\"timed_thread_ns\"")
+endif()
