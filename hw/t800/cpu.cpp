@@ -1,5 +1,7 @@
 #include "t800/cpu.h"
 
+#include <alloca.h>
+
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -76,6 +78,14 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
   limit_ps_ = next_sync_ps_;
   SC_HAS_PROCESS(Cpu);
   SC_THREAD(cpu_thread);  // the CPU starts idle
+  // Cache colour of the thread's stack: SystemC maps thread stacks of its default 256 KiB
+  // back to back, so the hot top of every CPU's stack had the same address bits up to
+  // bit 17 (the same set in every cache level) and 768 CPUs evicted each other's at
+  // every resume.  One page more moves each next stack's top to another page colour,
+  // and cpu_thread starts its frames a few lines lower (NativeCoroutine::colour_offset).
+  set_stack_size(kThreadStackBytes);
+  static std::uint32_t cpus = 0;
+  stack_colour_ = runtime::NativeCoroutine::colour_offset(cpus++);
 }
 
 Cpu::~Cpu() {
@@ -289,6 +299,8 @@ void Cpu::add_timer(Process* p, std::uint64_t deadline_ps) {
 // The CPU's only SystemC thread: idle until a process is ready, then resume processes
 // until none is (each one picks its successor in switch_from).
 void Cpu::cpu_thread() {
+  void* colour = alloca(stack_colour_);  // never touched: it only moves the frames below
+  asm volatile("" : : "r"(colour) : "memory");
   for (;;) {
     idle();
     while (Process* p = current_) {

@@ -250,6 +250,8 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   // when the interrupted process resumes.
   std::uint64_t rewind_debt_ = 0;
   std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
+  static constexpr std::size_t kThreadStackBytes = 0x41000;  // SystemC's default + a page
+  std::size_t stack_colour_ = 0;    // bytes cpu_thread leaves unused at its stack's top
   std::uint64_t next_id_ = 0;
 
   runtime::MemoryUsage usage_[2];

@@ -3,6 +3,8 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -115,7 +117,11 @@ NativeCoroutine::NativeCoroutine(std::size_t stack_bytes, std::function<void()> 
   // Initial frame for transray_runtime_switch: default x87 CW and MXCSR, zero
   // registers, return address entry().  sp % 16 == 0 so that entry() starts with
   // rsp % 16 == 8, as after a call.
-  auto* frame = reinterpret_cast<std::uint64_t*>(top - 96);
+  // Below a cache colour offset (colour_offset; at most a quarter of the stack).
+  static std::atomic<std::uint32_t> made{0};
+  const std::size_t colour =
+      std::min(colour_offset(made.fetch_add(1, std::memory_order_relaxed)), usable / 4 / 64 * 64);
+  auto* frame = reinterpret_cast<std::uint64_t*>(top - colour - 96);
   std::memset(frame, 0, 96);
   frame[0] = 0x037F;  // x87 control word (low 16 bits)
   frame[1] = 0x1F80;  // MXCSR (low 32 bits)

@@ -7,6 +7,7 @@
 // control word) with no system call; swapcontext's signal-mask syscalls made each switch
 // cost microseconds in sandboxed containers.  Elsewhere it falls back to ucontext.
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <utility>
@@ -32,6 +33,12 @@ class NativeCoroutine {
   bool started() const { return started_; }
   // The exception that ended the body, if any (taken: returns it once).
   std::exception_ptr take_error() { return std::exchange(error_, nullptr); }
+
+  // Where the k-th stack starts below its page-aligned top: 0..63 cache lines, spread
+  // by a hash of k.  Stacks are page aligned (and SystemC's thread stacks 256 KiB
+  // apart), so without it the hot top of every stack maps to the same cache sets and a
+  // machine of thousands of processes evicts them from each other on every switch.
+  static std::size_t colour_offset(std::uint32_t k) { return ((k * 2654435761u) >> 26) * 64; }
 
  private:
   static void entry();
