@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "link/link_if.h"
@@ -32,54 +33,72 @@ std::uint64_t periods_to_jump(std::uint64_t t, std::uint64_t dt, std::uint64_t l
   return m;
 }
 
-// FIFO on a vector: pop_front moves a head index, the storage is reused once empty, and
-// copy-assignment reuses capacity (engines are copied for forecasts on the hot path, so
-// std::deque's per-copy block allocations showed up in profiles).
-template <class T>
+// FIFO with room for N elements in place: the engines' queues hold one or two entries,
+// and a forecast copies the whole engine on every call, so a heap buffer per queue was
+// one more cold cache line per queue per copy (and std::deque's block allocations were
+// worse).  Past N it moves to a heap buffer, which is kept for reuse; once empty it is
+// back in place.  Copy-assignment copies only the live part.
+template <class T, std::size_t N = 4>
 class ring {
+  static_assert(std::is_trivially_copyable_v<T>, "ring copies its elements as bytes");
+
  public:
   ring() = default;
-  ring(ring&&) noexcept = default;
-  ring& operator=(ring&&) noexcept = default;
-  ring(const ring& o) : v_(o.begin(), o.end()) {}
-  ring& operator=(const ring& o) {  // the live part only (head_ may be 64+ deep)
+  ring(const ring& o) { *this = o; }
+  ring& operator=(const ring& o) {
     if (this != &o) {
-      v_.assign(o.begin(), o.end());
+      const std::size_t n = o.size();
+      heap_ = n > N;
+      if (heap_ && big_.size() < n) big_.resize(n);
+      std::copy(o.begin(), o.end(), data());
       head_ = 0;
+      tail_ = static_cast<std::uint32_t>(n);
     }
     return *this;
   }
-  bool empty() const { return head_ == v_.size(); }
-  std::size_t size() const { return v_.size() - head_; }
-  T& front() { return v_[head_]; }
-  const T& front() const { return v_[head_]; }
-  T& back() { return v_.back(); }
-  const T& back() const { return v_.back(); }
+  bool empty() const { return head_ == tail_; }
+  std::size_t size() const { return tail_ - head_; }
+  T& front() { return data()[head_]; }
+  const T& front() const { return data()[head_]; }
+  T& back() { return data()[tail_ - 1]; }
+  const T& back() const { return data()[tail_ - 1]; }
   void push_back(const T& x) {
-    if (head_ > 0 && head_ == v_.size()) clear();
-    if (head_ >= 64 && 2 * head_ >= v_.size()) {
-      v_.erase(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(head_));
-      head_ = 0;
-    }
-    v_.push_back(x);
+    if (tail_ == capacity()) make_room();
+    data()[tail_++] = x;
   }
   void pop_front() {
-    if (++head_ == v_.size()) clear();
+    if (++head_ == tail_) clear();
   }
   void clear() {
-    v_.clear();
-    head_ = 0;
+    head_ = tail_ = 0;
+    heap_ = false;
   }
-  typename std::vector<T>::iterator begin() { return v_.begin() + static_cast<std::ptrdiff_t>(head_); }
-  typename std::vector<T>::iterator end() { return v_.end(); }
-  typename std::vector<T>::const_iterator begin() const {
-    return v_.begin() + static_cast<std::ptrdiff_t>(head_);
-  }
-  typename std::vector<T>::const_iterator end() const { return v_.end(); }
+  T* begin() { return data() + head_; }
+  T* end() { return data() + tail_; }
+  const T* begin() const { return data() + head_; }
+  const T* end() const { return data() + tail_; }
 
  private:
-  std::vector<T> v_;
-  std::size_t head_ = 0;
+  T* data() { return heap_ ? big_.data() : inl_; }
+  const T* data() const { return heap_ ? big_.data() : inl_; }
+  std::size_t capacity() const { return heap_ ? big_.size() : N; }
+  void make_room() {
+    const std::size_t n = size();
+    if (head_ > 0 && 2 * n <= capacity()) {  // slide the live part down
+      std::copy(begin(), end(), data());
+    } else {  // to a heap buffer twice as large (the live part, from wherever it is)
+      std::vector<T> b(std::max<std::size_t>(2 * capacity(), std::max<std::size_t>(big_.size(), 2 * N)));
+      std::copy(begin(), end(), b.data());
+      big_.swap(b);
+      heap_ = true;
+    }
+    head_ = 0;
+    tail_ = static_cast<std::uint32_t>(n);
+  }
+  std::uint32_t head_ = 0, tail_ = 0;
+  bool heap_ = false;
+  T inl_[N];
+  std::vector<T> big_;
 };
 
 // A vector of at most N elements in place (no allocation); push_back past N sets

@@ -73,16 +73,16 @@ class os_engine {
  private:
   struct dir_state {
     // sender, end d
-    ring<request> sends;
+    ring<request, 2> sends;  // at most one call per end at a time (the ends serialise)
     std::uint64_t submitted = 0, started = 0, acked = 0;
     bool awaiting_ack = false;
     std::uint64_t next_data_ok = 0;  // gap after the last ack
     std::uint64_t avail_since = 0;   // when started < submitted last became true
     std::uint64_t ack_arrival = never;
     // data packets in flight on wire d (times at the receiver)
-    ring<std::uint64_t> seen_q, arrive_q;
+    ring<std::uint64_t, 4> seen_q, arrive_q;
     // receiver, end 1-d
-    ring<request> recvs;
+    ring<request, 2> recvs;
     std::uint64_t requested = 0, arrived = 0, consumed = 0;
     std::uint64_t seen = 0, acks_sent = 0;
     std::uint64_t t_seen = never;        // start-bit time of the byte awaiting its ack
