@@ -85,13 +85,18 @@ std::uint64_t os_engine::next_time() const {
   return t;
 }
 
+// One pass handles every event at t that exists when it starts: the arrivals and seen
+// bits (phases 1-3) only change what the wire decisions (phase 4) read, and a decision
+// on one wire changes nothing the other wire's decision reads.  So another pass can find
+// something only if a decision scheduled an event at t itself (zero propagation delay:
+// the start bit is seen at once); the loop runs again only then (it used to run a
+// second pass always, to find nothing: a third of the link model's steps).
 void os_engine::process(std::uint64_t t, step_output& out) {
   for (;;) {
-    bool any = false;
+    bool again = false;
     for (unsigned d = 0; d < 2; ++d) {  // acks arriving at senders
       auto& s = d_[d];
       if (s.ack_arrival == t) {
-        any = true;
         s.ack_arrival = never;
         s.awaiting_ack = false;
         ++s.acked;
@@ -106,7 +111,6 @@ void os_engine::process(std::uint64_t t, step_output& out) {
     for (unsigned d = 0; d < 2; ++d) {  // bytes arriving at receivers
       auto& s = d_[d];
       while (!s.arrive_q.empty() && s.arrive_q.front() == t) {
-        any = true;
         s.arrive_q.pop_front();
         ++s.arrived;
         ++s.st.bytes;
@@ -119,7 +123,6 @@ void os_engine::process(std::uint64_t t, step_output& out) {
     for (unsigned d = 0; d < 2; ++d) {  // start bits seen by receivers
       auto& s = d_[d];
       while (!s.seen_q.empty() && s.seen_q.front() == t) {
-        any = true;
         s.seen_q.pop_front();
         ++s.seen;
         s.t_seen = t;
@@ -129,7 +132,6 @@ void os_engine::process(std::uint64_t t, step_output& out) {
     }
     for (unsigned w = 0; w < 2; ++w) {  // wire decisions
       if (decision_time(w) != t) continue;
-      any = true;
       auto& rev = d_[1 - w];  // ack for the reverse direction
       auto& fwd = d_[w];
       if (rev.ack_ready_at <= t) {
@@ -137,6 +139,7 @@ void os_engine::process(std::uint64_t t, step_output& out) {
         rev.t_seen = never;
         ++rev.acks_sent;
         rev.ack_arrival = t + ack_bits * tm_.bit_ps + tm_.prop_ps;
+        again = again || rev.ack_arrival == t;
         busy_until_[w] = t + ack_bits * tm_.bit_ps;
         ++fwd.st.acks;
         fwd.st.busy_ps += ack_bits * tm_.bit_ps;
@@ -145,13 +148,14 @@ void os_engine::process(std::uint64_t t, step_output& out) {
         fwd.awaiting_ack = true;
         fwd.seen_q.push_back(t + tm_.prop_ps);
         fwd.arrive_q.push_back(t + data_bits * tm_.bit_ps + tm_.prop_ps);
+        again = again || tm_.prop_ps == 0 || fwd.arrive_q.back() == t;
         busy_until_[w] = t + data_bits * tm_.bit_ps;
         ++fwd.st.data_chars;
         fwd.st.busy_ps += data_bits * tm_.bit_ps;
       }
       out.wire_started.push_back(w);
     }
-    if (!any) break;
+    if (!again) break;
   }
 }
 
