@@ -177,8 +177,9 @@ void Cpu::note_fresh() {
   fresh_.clear();
 }
 
-// Called by the running process (on its coroutine): hand the CPU to the next process,
-// or to idle, and suspend until the CPU thread resumes this one.
+// Called by the running process (on its coroutine): hand the CPU to the next process
+// (switching straight to its coroutine) or to idle (back to the CPU thread), until this
+// one is resumed.
 void Cpu::switch_from(Process* self, SwitchKind kind) {
   note_fresh();
   end_segment();
@@ -199,7 +200,12 @@ void Cpu::switch_from(Process* self, SwitchKind kind) {
     current_ = nullptr;
   }
   if (self->wait == Wait::finished) return;  // the coroutine ends
-  self->co->suspend();  // back in cpu_thread, which resumes current_
+  if (runtime::NativeCoroutine::direct_transfer && current_) {
+    running_ = current_;
+    self->co->transfer(*current_->co);  // straight on to the next process
+  } else {
+    self->co->suspend();  // back in cpu_thread, which resumes current_ or idles
+  }
 }
 
 void Cpu::block(Process* self, Wait w, const runtime::Channel* ch) {
@@ -304,10 +310,12 @@ void Cpu::cpu_thread() {
   for (;;) {
     idle();
     while (Process* p = current_) {
-      p->co->resume();
-      if (p->co->finished()) {
-        std::exception_ptr e = p->co->take_error();  // only sc_unwind_exception gets here
-        p->co.reset();                               // free the stack
+      running_ = p;
+      p->co->resume();  // p and those it hands the CPU to (switch_from), until one ends or none is ready
+      Process* r = running_;
+      if (r->co->finished()) {
+        std::exception_ptr e = r->co->take_error();  // only sc_unwind_exception gets here
+        r->co.reset();                               // free the stack
         if (e) std::rethrow_exception(e);
       }
     }

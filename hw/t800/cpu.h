@@ -5,9 +5,9 @@
 // Execution model.  The CPU is one SC_THREAD (cpu_thread); every firmware process is a
 // user-level coroutine (runtime::NativeCoroutine, own stack) that the CPU thread
 // resumes.  Exactly one process runs at a time; when it blocks, is pre-empted or
-// timesliced it picks its successor (current_) and suspends back to the CPU thread,
-// which resumes that one: a switch between processes of one T800 is two stack swaps,
-// with no SystemC event.  The CPU's time (local_ps_) runs ahead of SystemC time:
+// timesliced it picks its successor (current_) and switches straight to its coroutine
+// (NativeCoroutine::transfer), or back to the CPU thread when none is ready: a switch
+// between processes of one T800 is one stack swap, with no SystemC event.  The CPU's time (local_ps_) runs ahead of SystemC time:
 // charging only adds to it.  The running process calls sc_core::wait() itself (from its
 // coroutine stack, on behalf of the CPU thread) when local time passes the next
 // quantum boundary; with nothing ready the CPU thread waits for external events and
@@ -236,6 +236,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   ReadyQueue ready_[2];
   Process* interrupted_ = nullptr;  // low process pre-empted by high priority
   Process* current_ = nullptr;      // nullptr: idle (the CPU thread waits)
+  Process* running_ = nullptr;      // whose coroutine the host thread is on (cpu_thread)
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
   sc_core::sc_signal<bool> busy_sig_{"busy"};
   bool busy_traced_ = false;        // decided at start_of_simulation (hw/trace)

@@ -179,6 +179,18 @@ void NativeCoroutine::resume() {
 #endif
 }
 
+void NativeCoroutine::transfer(NativeCoroutine& next) {
+#if defined(__x86_64__)
+  next.caller_sp_ = caller_sp_;
+  next.started_ = true;
+  starting = &next;
+  transray_runtime_switch(&sp_, next.sp_);
+#else
+  (void)next;
+  throw std::logic_error("NativeCoroutine::transfer: not on this architecture (direct_transfer)");
+#endif
+}
+
 void NativeCoroutine::suspend() {
 #if defined(__x86_64__)
   transray_runtime_switch(&sp_, caller_sp_);

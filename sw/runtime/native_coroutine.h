@@ -28,6 +28,15 @@ class NativeCoroutine {
   void resume();
   // From inside the coroutine: back to whoever resumed it.
   void suspend();
+  // From inside the coroutine: straight on to `next` (suspended or not started, of the
+  // same resumer), which suspends back to whoever resumed this one.  One stack switch
+  // instead of suspend() and the resumer's resume(next).  Only where direct_transfer.
+  void transfer(NativeCoroutine& next);
+#if defined(__x86_64__)
+  static constexpr bool direct_transfer = true;
+#else
+  static constexpr bool direct_transfer = false;
+#endif
 
   bool finished() const { return finished_; }
   bool started() const { return started_; }
