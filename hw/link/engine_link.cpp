@@ -278,10 +278,17 @@ void engine_link<Engine>::handle(const step_output& out, std::uint64_t now, bool
 template <class Engine>
 void engine_link<Engine>::forecast() {
   const std::uint64_t now = now_ps();
-  *scratch_ = *main_;
   sink_.clear();
-  scratch_->forecast(sink_);
-  forecast_fresh_ = true;
+  if (main_->next_time() == never) {
+    // Nothing will happen without another call (a receive posted on a quiet link, say):
+    // the forecast would copy the engine to find nothing, and leave a copy whose state
+    // no later input could take (os_engine::forecast_reaches is false for it).
+    forecast_fresh_ = false;
+  } else {
+    *scratch_ = *main_;
+    scratch_->forecast(sink_);
+    forecast_fresh_ = true;
+  }
   for (waiter* w : active_) {
     if (w->done) continue;
     std::uint64_t at = never;
