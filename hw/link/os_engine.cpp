@@ -62,13 +62,14 @@ void os_engine::consume(unsigned d, std::uint64_t t, step_output& out) {
   }
 }
 
-std::uint64_t os_engine::data_ready(unsigned d) const {
+// Both are on every step's path (next_time, process): inlined, they save a call each.
+inline __attribute__((always_inline)) std::uint64_t os_engine::data_ready(unsigned d) const {
   const auto& s = d_[d];
   if (s.started >= s.submitted || s.awaiting_ack) return never;
   return std::max(s.next_data_ok, s.avail_since);
 }
 
-std::uint64_t os_engine::decision_time(unsigned w) const {
+inline __attribute__((always_inline)) std::uint64_t os_engine::decision_time(unsigned w) const {
   std::uint64_t c = std::min(d_[1 - w].ack_ready_at, data_ready(w));
   return c == never ? never : std::max(c, busy_until_[w]);
 }
