@@ -53,9 +53,9 @@ class Cpu::Face final : public runtime::Processor {
 
 Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p, LinkEngine* const* engines)
     : sc_module(name),
+      cycle_ps_(t800::cycle_ps(p)),
       params_(p),
       pname_(processor_name),
-      cycle_ps_(t800::cycle_ps(p)),
       slice_ps_(p.timeslice_ticks * ps_per_us),
       table_(cycle_table(p)),
       copy_word_cycles_(t800::copy_word_cycles(p)),
@@ -500,7 +500,7 @@ std::vector<std::string> Cpu::unfinished() const {
 // ---- Process: the Context a firmware process sees ------------------------------------
 
 Process::Process(Cpu& c, std::uint64_t i, Priority p, std::string n, runtime::ProcessBody b)
-    : cpu(c), id(i), prio(p), name_(c.pname() + "." + n), body(std::move(b)) {
+    : cpu(c), prio(p), id(i), name_(c.pname() + "." + n), body(std::move(b)) {
   auto* tag = new LinkJobTag;
   tag->process = this;
   trans.set_extension(tag);  // owned (and freed) by the payload

@@ -108,21 +108,22 @@ class Process final : public runtime::Context {
   void thread_main();
   std::uint64_t deadline_ps(runtime::Ticks t) const;
 
+  // What the scheduler touches on every switch first, in two cache lines; the rest after.
   Cpu& cpu;
-  std::uint64_t id;
+  std::unique_ptr<runtime::NativeCoroutine> co;  // released when the process finishes
   runtime::Priority prio;
-  std::string name_;
-  runtime::ProcessBody body;
-  runtime::Precision precision_ = runtime::Precision::single_length;
   Wait wait = Wait::none;
+  bool queued = false;
+  runtime::Precision precision_ = runtime::Precision::single_length;
   const runtime::Channel* wait_ch = nullptr;
   std::uint64_t gen = 0;  // bumped whenever the process becomes ready (stale timers)
-  bool queued = false;
   Process* ready_next = nullptr;        // intrusive ready-queue link
   std::uint64_t slice_deadline_ps = 0;  // kept across a pre-emption
   std::uint64_t busy_ps = 0;            // CPU time of this process (incl. switches into it)
   tlm::tlm_generic_payload trans;       // for link transfers
-  std::unique_ptr<runtime::NativeCoroutine> co;  // released when the process finishes
+  std::uint64_t id;
+  std::string name_;
+  runtime::ProcessBody body;
 };
 
 // FIFO of ready processes, linked through Process::ready_next (no allocation).
@@ -145,6 +146,24 @@ struct ReadyQueue {
 };
 
 class Cpu : public sc_core::sc_module, public LinkEngineClient {
+  // What every charge and switch touches, first and together (two cache lines; spread
+  // through the object they were half a dozen, cold on every visit to a CPU of a large
+  // machine).
+ public:
+  std::uint64_t local_ps_ = 0;
+ private:
+  std::uint64_t limit_ps_ = 0;
+  std::uint64_t next_sync_ps_ = 0;
+  std::uint64_t cycle_ps_;
+  Process* current_ = nullptr;      // nullptr: idle (the CPU thread waits)
+  Process* running_ = nullptr;      // whose coroutine the host thread is on (cpu_thread)
+  Process* interrupted_ = nullptr;  // low process pre-empted by high priority
+  ReadyQueue ready_[2];
+  std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
+  // Low work already charged beyond the instant the clock was wound back to; added
+  // when the interrupted process resumes.
+  std::uint64_t rewind_debt_ = 0;
+
  public:
   tlm_utils::simple_initiator_socket<Cpu> link_socket[runtime::link_count];
 
@@ -188,7 +207,6 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   const Params& params() const { return params_; }
   Process* current() const { return current_; }
 
-  std::uint64_t local_ps_ = 0;
   runtime::ProcessorStats st_;
   LinkEngine* engines_[runtime::link_count];
 
@@ -221,22 +239,15 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
 
   Params params_;
   std::string pname_;
-  std::uint64_t cycle_ps_;
   std::uint64_t slice_ps_;
   CycleTable table_;
   std::uint32_t copy_word_cycles_;
   QuantumKeeper qk_;
-  std::uint64_t limit_ps_ = 0;
-  std::uint64_t next_sync_ps_ = 0;
 
   std::unique_ptr<Face> face_;
   std::vector<std::unique_ptr<Process>> procs_;
   std::vector<std::unique_ptr<SoftChannel>> channels_;
   std::unique_ptr<LinkChannel> link_out_[runtime::link_count], link_in_[runtime::link_count];
-  ReadyQueue ready_[2];
-  Process* interrupted_ = nullptr;  // low process pre-empted by high priority
-  Process* current_ = nullptr;      // nullptr: idle (the CPU thread waits)
-  Process* running_ = nullptr;      // whose coroutine the host thread is on (cpu_thread)
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
   sc_core::sc_signal<bool> busy_sig_{"busy"};
   bool busy_traced_ = false;        // decided at start_of_simulation (hw/trace)
@@ -247,10 +258,6 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::vector<std::pair<Process*, std::uint64_t>> fresh_;
   void note_fresh();
   bool fresh_high() const;
-  // Low work already charged beyond the instant the clock was wound back to; added
-  // when the interrupted process resumes.
-  std::uint64_t rewind_debt_ = 0;
-  std::uint64_t seg_start_ps_ = 0;  // start of the current run segment
   static constexpr std::size_t kThreadStackBytes = 0x41000;  // SystemC's default + a page
   std::size_t stack_colour_ = 0;    // bytes cpu_thread leaves unused at its stack's top
   std::uint64_t next_id_ = 0;

@@ -12,7 +12,7 @@ namespace transray::hw::t800 {
 using namespace sc_core;
 
 LinkEngine::LinkEngine(sc_module_name name, int index, LinkEngineClient& client)
-    : sc_module(name), in("in"), index_(index), client_(client) {
+    : sc_module(name), index_(index), client_(client), in("in") {
   in.register_b_transport(this, &LinkEngine::b_transport);
   out_done_.e = in_done_.e = this;
   out_done_.out = true;

@@ -33,8 +33,6 @@ class LinkEngineClient {
 
 class LinkEngine : public sc_core::sc_module {
  public:
-  tlm_utils::simple_target_socket<LinkEngine> in;  // from the CPU
-
   LinkEngine(sc_core::sc_module_name name, int index, LinkEngineClient& client);
   void bind(link::link_end_if& end);
   bool bound() const { return end_ != nullptr; }
@@ -76,13 +74,8 @@ class LinkEngine : public sc_core::sc_module {
   void in_thread();
   void watch();
 
+  // What a transfer touches, together ahead of the socket (1 KiB) and the events.
   int index_;
-  LinkEngineClient& client_;
-  link::link_end_if* end_ = nullptr;
-  Job out_job_, in_job_;
-  sc_core::sc_event out_ev_, in_ev_;              // start at the CPU's local time
-  sc_core::sc_event out_thread_ev_, in_thread_ev_;  // hand the job to the blocking thread
-  Done out_done_, in_done_;
   bool armed_ = false;
   bool pending_ = false;  // a byte is held at the link with no in() posted
   // A receive completed and bytes of the next message may already have been buffered
@@ -90,7 +83,18 @@ class LinkEngine : public sc_core::sc_module {
   // (link_end_if::available(), which may have to forecast) only if an ALT looks.
   bool recheck_ = false;
   bool nonblocking_ = false;  // the bound end has start_send/start_receive
+  LinkEngineClient& client_;
+  link::link_end_if* end_ = nullptr;
+  Job out_job_, in_job_;
   Counters counters_;
+  Done out_done_, in_done_;
+
+ public:
+  tlm_utils::simple_target_socket<LinkEngine> in;  // from the CPU
+
+ private:
+  sc_core::sc_event out_ev_, in_ev_;              // start at the CPU's local time
+  sc_core::sc_event out_thread_ev_, in_thread_ev_;  // hand the job to the blocking thread
 };
 
 }  // namespace transray::hw::t800
