@@ -201,6 +201,15 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
       main_->prepare_input(now);
     }
   } else {
+    // A DS input at t comes after the instant's own events (prepare_input runs them).  At
+    // character fidelity the stepper may not have run this instant yet: run it here, on
+    // the stepper's engine, so its completions reach their callers (taking the engine
+    // from main_ would drop them: a send finishing at the very instant a receive is
+    // posted on the other end never returned), and continue from that state.
+    if (character_) {
+      while (shadow_.next_time() <= now) step_shadow(shadow_.next_time());
+      *main_ = shadow_;
+    }
     main_->prepare_input(now);
   }
   forecast_fresh_ = false;
@@ -310,7 +319,6 @@ void engine_link<Engine>::forecast() {
 
 template <class Engine>
 void engine_link<Engine>::stepper() {
-  step_output o;
   for (;;) {
     std::uint64_t now = now_ps();
     std::uint64_t t = shadow_.next_time();
@@ -322,16 +330,7 @@ void engine_link<Engine>::stepper() {
     }
     now = now_ps();
     unsigned ev_dir = 0;
-    while (shadow_.next_time() == now) {
-      o.clear();
-      shadow_.process(now, o);
-      handle(o, now, false);
-      for (unsigned w : o.wire_started) {
-        busy_[w]->write(true);
-        busy_clear_[w] = shadow_.busy_until(w);
-        ev_dir = w;
-      }
-    }
+    while (shadow_.next_time() == now) ev_dir = step_shadow(now);
     for (unsigned w = 0; w < 2; ++w) {
       if (busy_clear_[w] <= now) {
         busy_[w]->write(false);
@@ -340,6 +339,23 @@ void engine_link<Engine>::stepper() {
     }
     ++events_[ev_dir];
   }
+}
+
+// One event of the stepper's engine at `now` (character fidelity): its completions and
+// arrivals go to the callers, its wire starts to the busy signals.  Returns the last
+// wire started (the direction the stepper's activation is counted in), or 0.
+template <class Engine>
+unsigned engine_link<Engine>::step_shadow(std::uint64_t now) {
+  unsigned dir = 0;
+  step_out_.clear();
+  shadow_.process(now, step_out_);
+  handle(step_out_, now, false);
+  for (unsigned w : step_out_.wire_started) {
+    busy_[w]->write(true);
+    busy_clear_[w] = shadow_.busy_until(w);
+    dir = w;
+  }
+  return dir;
 }
 
 template <class Engine>

@@ -70,6 +70,7 @@ class engine_link : public sc_core::sc_module, public link_if {
   void handle(const step_output& out, std::uint64_t now, bool immediate);
   void forecast();
   void stepper();
+  unsigned step_shadow(std::uint64_t now);
 
   link_params p_;
   link_timing t_;
@@ -84,6 +85,7 @@ class engine_link : public sc_core::sc_module, public link_if {
   mutable bool forecast_fresh_ = false;
   forecast_sink sink_;
   step_output out_;
+  step_output step_out_;  // the stepper's (character fidelity)
   bool character_;
   // The busy signals are for tracing only: at message fidelity they are written only
   // when traced (each write cost an update request and a delta notification nobody

@@ -19,4 +19,9 @@ if(TARGET transray)
   add_test(NAME platform_render_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_machine_cli_test.sh $<TARGET_FILE:transray>
             ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+  # OS and DS links at message and character fidelity finish the frame with the native image.
+  add_test(NAME platform_link_matrix
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/link_matrix_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+  set_tests_properties(platform_link_matrix PROPERTIES TIMEOUT 600)
 endif()
