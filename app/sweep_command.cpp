@@ -4,7 +4,9 @@
 // point's stats as CSV and Markdown, says whether each image equals the first point's,
 // and plots one metric against the first axis as SVG.  Everything goes into --dir only
 // when every point has succeeded; a failed point stops the sweep with its message and
-// leaves nothing behind.  Exit 0, 2 for bad input (the sweep's own or a point's), 1 else.
+// leaves nothing behind (exit 2 for bad input, the sweep's own or a point's, 1 else) --
+// unless --keep-going, which tables a failed point's status (a machine the configuration
+// refuses, say) and goes on (exit 0 if any point ran).
 #include <unistd.h>
 
 #include <cstdio>
@@ -58,6 +60,9 @@ int run_sweep(int argc, char** argv) {
   app.add_option("--metric", metrics, "a stats key to table (dotted path, e.g. kernel.eye_culled); repeatable; "
                                       "replaces the default columns");
   app.add_option("--plot", plot, "the metric to plot (default: the first metric present)");
+  bool keep_going = false;
+  app.add_flag("--keep-going,-k", keep_going,
+               "table a failed point (e.g. a configuration the machine refuses) and go on");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -138,13 +143,19 @@ int run_sweep(int argc, char** argv) {
   int failed_job = -1;
   int status = 0;
   try {
-    status = run_jobs(work, jobs, [&](std::size_t i, int st, double secs) {
+    status = run_jobs(work, jobs, keep_going, [&](std::size_t i, int st, double secs) {
       Row& r = table.rows[i];
       r.point = points[i];
       r.host_seconds = secs;
       ++finished;
       if (st != 0) {
         if (failed_job < 0) failed_job = static_cast<int>(i);
+        std::string first = read_file(work[i].log_path);
+        first = first.substr(0, first.find('\n'));
+        r.status = "exit " + std::to_string(st) + ": " + first;
+        r.metrics.assign(table.metrics.size(), "");
+        std::cout << "[" << finished << "/" << points.size() << "] " << point_label(table.axes, points[i])
+                  << ": " << r.status << std::endl;
         return;
       }
       nlohmann::json doc;
@@ -165,7 +176,9 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
-  if (status != 0) {
+  std::size_t ran = 0;
+  for (const Row& r : table.rows) ran += r.status == "ok";
+  if (status != 0 && (!keep_going || ran == 0)) {
     const std::size_t i = static_cast<std::size_t>(failed_job);
     std::cerr << "transray sweep: point " << i + 1 << " (" << point_label(table.axes, points[i]) << ") failed (exit "
               << status << "); nothing written. Its output:\n"
@@ -173,16 +186,28 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return status == 2 ? 2 : 1;
   }
-  const std::string first_png = read_file(point_file(0, "png"));
-  for (std::size_t i = 0; i < points.size(); ++i)
-    table.rows[i].image = read_file(point_file(i, "png")) == first_png ? "same" : "differs";
+  // Images against the first point that ran.
+  std::string first_png;
+  bool have_first = false;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (table.rows[i].status != "ok") {
+      table.rows[i].image = "-";
+      continue;
+    }
+    const std::string png = read_file(point_file(i, "png"));
+    if (!have_first) {
+      first_png = png;
+      have_first = true;
+    }
+    table.rows[i].image = png == first_png ? "same" : "differs";
+  }
   if (plot.empty())
-    for (const std::string& m : table.metrics)
-      if (!table.rows.front().metrics.empty() &&
-          !table.rows.front().metrics[static_cast<std::size_t>(&m - table.metrics.data())].empty()) {
-        plot = m;
-        break;
-      }
+    for (std::size_t k = 0; k < table.metrics.size() && plot.empty(); ++k)
+      for (const Row& r : table.rows)
+        if (r.status == "ok" && !r.metrics[k].empty()) {
+          plot = table.metrics[k];
+          break;
+        }
   try {
     write_file(partial / "sweep.csv", to_csv(table));
     write_file(partial / "sweep.md", to_markdown(table));
@@ -194,6 +219,8 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
+  if (ran < points.size())
+    std::cout << points.size() - ran << " of " << points.size() << " points failed (see the status column)\n";
   std::cout << to_markdown(table) << "table: " << dir << "/sweep.csv, " << dir << "/sweep.md"
             << (plot.empty() ? "" : ", plot of " + plot + ": " + dir + "/sweep.svg")
             << "; per point: " << dir << "/points/NNN.{png,json,log}\n";

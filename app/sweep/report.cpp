@@ -51,6 +51,7 @@ std::vector<std::string> header(const Table& t) {
   for (const Axis& a : t.axes) h.push_back(a.name);
   for (const std::string& m : t.metrics) h.push_back(m);
   h.push_back("image");
+  h.push_back("status");
   h.push_back("point_wall_seconds");
   return h;
 }
@@ -61,6 +62,7 @@ std::vector<std::string> cells(const Table& t, std::size_t i) {
   for (const std::string& v : r.point.values) c.push_back(v);
   for (const std::string& v : r.metrics) c.push_back(v);
   c.push_back(r.image);
+  c.push_back(r.status);
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", r.host_seconds);
   c.push_back(buf);
@@ -108,7 +110,11 @@ std::string to_markdown(const Table& t) {
   o << "\n";
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     o << "|";
-    for (const auto& c : cells(t, i)) o << " " << c << " |";
+    for (auto c : cells(t, i)) {
+      for (char& ch : c)
+        if (ch == '|') ch = '/';
+      o << " " << c << " |";
+    }
     o << "\n";
   }
   return o.str();

@@ -1,6 +1,7 @@
 #pragma once
 // The results of a sweep: one row per point (its axis values, the chosen metrics read
-// from its stats JSON, whether its image equals the first point's, its host time), as
+// from its stats JSON, whether its image equals the first point's, its status and host
+// time), as
 // CSV, as a Markdown table, and as an SVG line plot of one metric against the first axis
 // (one line per combination of the other axes).
 #include <string>
@@ -22,7 +23,8 @@ std::string metric_text(const nlohmann::json& doc, const std::string& path);
 struct Row {
   Point point;
   std::vector<std::string> metrics;  // one per metric, "" if absent
-  std::string image;                 // "same" or "differs" (against the first point)
+  std::string status = "ok";         // "ok", or "exit N: <the point's first error line>"
+  std::string image;                 // "same" or "differs" (against the first point that ran)
   double host_seconds = 0;           // wall time of the point's process
 };
 

@@ -43,7 +43,7 @@ pid_t spawn(const Job& j) {
 
 }  // namespace
 
-int run_jobs(const std::vector<Job>& work, unsigned jobs, const Finished& done) {
+int run_jobs(const std::vector<Job>& work, unsigned jobs, bool keep_going, const Finished& done) {
   using clock = std::chrono::steady_clock;
   struct Running {
     std::size_t job;
@@ -54,7 +54,7 @@ int run_jobs(const std::vector<Job>& work, unsigned jobs, const Finished& done) 
   int failure = 0;
   if (jobs == 0) jobs = 1;
   while (next < work.size() || !running.empty()) {
-    while (failure == 0 && next < work.size() && running.size() < jobs) {
+    while ((keep_going || failure == 0) && next < work.size() && running.size() < jobs) {
       running[spawn(work[next])] = Running{next, clock::now()};
       ++next;
     }

@@ -18,9 +18,10 @@ struct Job {
 using Finished = std::function<void(std::size_t job, int status, double host_seconds)>;
 
 // Starts jobs in order, keeps up to `jobs` running, calls `done` as each ends (in the
-// caller's thread).  Stops starting new ones after the first failure (non-zero status)
-// and waits for those running.  Returns the first failure's status, or 0.
-int run_jobs(const std::vector<Job>& work, unsigned jobs, const Finished& done);
+// caller's thread).  Unless `keep_going`, stops starting new ones after the first
+// failure (non-zero status) and waits for those running.  Returns the first failure's
+// status, or 0.
+int run_jobs(const std::vector<Job>& work, unsigned jobs, bool keep_going, const Finished& done);
 
 // This executable, for re-running it as a child.
 std::string self_executable();

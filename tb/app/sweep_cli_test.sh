@@ -38,6 +38,15 @@ check "bad field writes nothing" "[ ! -e '$tmp/bad' ] && ! ls -d '$tmp'/bad.part
 check "malformed axis exits 2" "[ $? -eq 2 ]"
 check "malformed axis explained" "grep -q 'expected NAME=VALUE1,VALUE2' '$tmp/err'"
 
+# --keep-going tables a point the machine refuses (no routers on a 3x3 torus: a worker
+# would need six links) and runs the rest.
+"$exe" sweep "$scene" --arch "$arch" --vary grid=2x2,3x3 --vary routers=0 --keep-going --dir "$tmp/k" \
+  -- --resolution 16x16 >"$tmp/kout" 2>&1
+check "keep-going exit 0" "[ $? -eq 0 ]"
+check "keep-going tables both" "[ \$(wc -l < '$tmp/k/sweep.csv') -eq 3 ]"
+check "refused point's status" "grep -q '^2,3x3,0,.*,-,\"exit 2: .*links' '$tmp/k/sweep.csv'"
+check "the other ran" "grep -q '^1,2x2,0,0\\.[0-9]*,.*,same,ok,' '$tmp/k/sweep.csv'"
+
 before=$(ls "$tmp/s" | wc -l)
 "$exe" sweep "$scene" --arch "$arch" --vary grid=1x1 --dir "$tmp/s" >/dev/null 2>"$tmp/err"
 check "existing folder refused" "[ $? -eq 2 ] && grep -q 'not an empty folder' '$tmp/err'"

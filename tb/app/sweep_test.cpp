@@ -60,13 +60,14 @@ BOOST_AUTO_TEST_CASE(tables_and_plot) {
   const auto points = expand(t.axes);
   const char* sim[] = {"0.4", "0.3", "0.2", ""};  // the last point lacks the key
   for (std::size_t i = 0; i < points.size(); ++i)
-    t.rows.push_back(Row{points[i], {sim[i], "a,\"b\""}, i == 0 ? "same" : "differs", 1.5});
+    t.rows.push_back(Row{points[i], {sim[i], "a,\"b\""}, i == 2 ? "exit 2: a|b" : "ok", i == 0 ? "same" : "differs", 1.5});
   const std::string csv = to_csv(t);
-  BOOST_TEST(csv.find("point,grid,link-rate,simulated_seconds,precision,image,point_wall_seconds\n") == 0u);
-  BOOST_TEST(csv.find("\n2,1x1,20e6,0.3,\"a,\"\"b\"\"\",differs,1.50\n") != std::string::npos);
+  BOOST_TEST(csv.find("point,grid,link-rate,simulated_seconds,precision,image,status,point_wall_seconds\n") == 0u);
+  BOOST_TEST(csv.find("\n2,1x1,20e6,0.3,\"a,\"\"b\"\"\",differs,ok,1.50\n") != std::string::npos);
   BOOST_TEST(csv.find("\n4,2x2,20e6,,") != std::string::npos);
   const std::string md = to_markdown(t);
   BOOST_TEST(md.find("| 3 | 2x2 | 5e6 | 0.2 |") != std::string::npos);
+  BOOST_TEST(md.find("| exit 2: a/b |") != std::string::npos);  // a '|' would split the cell
   const std::string svg = to_svg(t, "simulated_seconds");
   // Two series (one per link rate), the blank value left out: 2 + 1 points.
   std::size_t lines = 0, dots = 0;
