@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -60,6 +61,10 @@ int run_sweep(int argc, char** argv) {
   app.add_option("--metric", metrics, "a stats key to table (dotted path, e.g. kernel.eye_culled); repeatable; "
                                       "replaces the default columns");
   app.add_option("--plot", plot, "the metric to plot (default: the first metric present)");
+  bool check_native = false;
+  app.add_flag("--check-native", check_native,
+               "also render each point's image natively and say whether the point's image, ray counts and "
+               "intersection tests equal the native run's (the simulated machine's promise)");
   bool keep_going = false;
   app.add_flag("--keep-going,-k", keep_going,
                "table a failed point (e.g. a configuration the machine refuses) and go on");
@@ -96,6 +101,7 @@ int run_sweep(int argc, char** argv) {
   const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
   fs::remove_all(partial, ec);
   fs::create_directories(partial / "points");
+  if (check_native) fs::create_directories(partial / "native");
   auto abandon = [&partial] {
     std::error_code e;
     fs::remove_all(partial, e);
@@ -135,6 +141,35 @@ int run_sweep(int argc, char** argv) {
     j.log_path = point_file(i, "log");
     work.push_back(std::move(j));
   }
+  // --check-native: one native render per distinct set of render options (machine
+  // options dropped), run in the same pool after the points.
+  std::vector<std::size_t> native_of(points.size(), 0);
+  std::map<std::vector<std::string>, std::size_t> native_index;
+  auto native_file = [&partial](std::size_t k, const char* ext) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%03zu.%s", k + 1, ext);
+    return (partial / "native" / name).string();
+  };
+  if (check_native) {
+    table.native_column = true;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      std::vector<std::string> args = point_arguments(table.axes, points[i]);
+      args.insert(args.end(), render_args.begin(), render_args.end());
+      const std::vector<std::string> nat = native_arguments(args);
+      auto [it, fresh] = native_index.emplace(nat, native_index.size());
+      native_of[i] = it->second;
+      if (!fresh) continue;
+      Job j;
+      j.argv = {self, "render", scene};
+      j.argv.insert(j.argv.end(), nat.begin(), nat.end());
+      for (const char* o : {"--out", "--stats"}) {
+        j.argv.push_back(o);
+        j.argv.push_back(native_file(it->second, o[2] == 'o' ? "png" : "json"));
+      }
+      j.log_path = native_file(it->second, "log");
+      work.push_back(std::move(j));
+    }
+  }
 
   std::cout << "transray sweep: " << points.size() << " points of " << scene << ", " << jobs << " at a time -> "
             << dir << "\n";
@@ -144,6 +179,10 @@ int run_sweep(int argc, char** argv) {
   int status = 0;
   try {
     status = run_jobs(work, jobs, keep_going, [&](std::size_t i, int st, double secs) {
+      if (i >= points.size()) {  // a native reference run
+        if (st != 0 && failed_job < 0) failed_job = static_cast<int>(i);
+        return;
+      }
       Row& r = table.rows[i];
       r.point = points[i];
       r.host_seconds = secs;
@@ -178,10 +217,11 @@ int run_sweep(int argc, char** argv) {
   }
   std::size_t ran = 0;
   for (const Row& r : table.rows) ran += r.status == "ok";
-  if (status != 0 && (!keep_going || ran == 0)) {
+  if (status != 0 && (!keep_going || ran == 0 || static_cast<std::size_t>(failed_job) >= points.size())) {
     const std::size_t i = static_cast<std::size_t>(failed_job);
-    std::cerr << "transray sweep: point " << i + 1 << " (" << point_label(table.axes, points[i]) << ") failed (exit "
-              << status << "); nothing written. Its output:\n"
+    const std::string what = i < points.size() ? "point " + std::to_string(i + 1) + " (" + point_label(table.axes, points[i]) + ")"
+                                               : "a native reference run";
+    std::cerr << "transray sweep: " << what << " failed (exit " << status << "); nothing written. Its output:\n"
               << read_file(work[i].log_path);
     abandon();
     return status == 2 ? 2 : 1;
@@ -201,6 +241,26 @@ int run_sweep(int argc, char** argv) {
     }
     table.rows[i].image = png == first_png ? "same" : "differs";
   }
+  if (check_native)
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Row& r = table.rows[i];
+      if (r.status != "ok") {
+        r.native = "-";
+        continue;
+      }
+      const std::size_t k = native_of[i];
+      std::string diff;
+      if (read_file(point_file(i, "png")) != read_file(native_file(k, "png"))) diff += "image ";
+      nlohmann::json a, b;
+      try {
+        a = nlohmann::json::parse(read_file(point_file(i, "json")));
+        b = nlohmann::json::parse(read_file(native_file(k, "json")));
+      } catch (const std::exception&) {
+      }
+      for (const char* key : {"rays", "intersection_tests"})
+        if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
+      r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
+    }
   if (plot.empty())
     for (std::size_t k = 0; k < table.metrics.size() && plot.empty(); ++k)
       for (const Row& r : table.rows)

@@ -67,6 +67,25 @@ std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Po
   return args;
 }
 
+std::vector<std::string> native_arguments(const std::vector<std::string>& args) {
+  static const char* const machine[] = {"--arch", "--set",     "--grid",     "--strategy", "--routers", "--link",
+                                        "--link-rate", "--fidelity", "--vcd", "--trace",    "--progress"};
+  auto is_machine = [](const std::string& a) {
+    const std::string name = a.substr(0, a.find('='));
+    return std::find(std::begin(machine), std::end(machine), name) != std::end(machine);
+  };
+  std::vector<std::string> out{"--native"};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (is_machine(args[i])) {
+      if (args[i].find('=') == std::string::npos) ++i;  // its value is the next argument
+      continue;
+    }
+    if (args[i] == "--native") continue;
+    out.push_back(args[i]);
+  }
+  return out;
+}
+
 std::string point_label(const std::vector<Axis>& axes, const Point& p) {
   std::string s;
   for (std::size_t k = 0; k < axes.size(); ++k) {

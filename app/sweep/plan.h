@@ -32,6 +32,12 @@ std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points 
 // The render arguments of one point (after `transray render SCENE`).
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p);
 
+// The arguments of the native render of the same image: `args` (a point's render
+// arguments) without the machine's options (--arch, --set, --grid, --strategy, --routers,
+// --link, --link-rate, --fidelity, --vcd, --trace, --progress, each with its value),
+// with --native.
+std::vector<std::string> native_arguments(const std::vector<std::string>& args);
+
 // "grid=2x2 link-rate=10e6": how a point is named in progress lines and errors.
 std::string point_label(const std::vector<Axis>& axes, const Point& p);
 

@@ -51,6 +51,7 @@ std::vector<std::string> header(const Table& t) {
   for (const Axis& a : t.axes) h.push_back(a.name);
   for (const std::string& m : t.metrics) h.push_back(m);
   h.push_back("image");
+  if (t.native_column) h.push_back("native");
   h.push_back("status");
   h.push_back("point_wall_seconds");
   return h;
@@ -62,6 +63,7 @@ std::vector<std::string> cells(const Table& t, std::size_t i) {
   for (const std::string& v : r.point.values) c.push_back(v);
   for (const std::string& v : r.metrics) c.push_back(v);
   c.push_back(r.image);
+  if (t.native_column) c.push_back(r.native);
   c.push_back(r.status);
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", r.host_seconds);

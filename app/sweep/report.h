@@ -25,6 +25,7 @@ struct Row {
   std::vector<std::string> metrics;  // one per metric, "" if absent
   std::string status = "ok";         // "ok", or "exit N: <the point's first error line>"
   std::string image;                 // "same" or "differs" (against the first point that ran)
+  std::string native;                // --check-native: "same", or what differs from the native run
   double host_seconds = 0;           // wall time of the point's process
 };
 
@@ -32,6 +33,7 @@ struct Table {
   std::vector<Axis> axes;
   std::vector<std::string> metrics;
   std::vector<Row> rows;
+  bool native_column = false;  // --check-native
 };
 
 std::string to_csv(const Table& t);

@@ -11,7 +11,7 @@ check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-"$exe" sweep "$scene" --arch "$arch" --vary grid=1x2,2x2 --vary link-rate=5e6,20e6 --jobs 2 \
+"$exe" sweep "$scene" --arch "$arch" --vary grid=1x2,2x2 --vary link-rate=5e6,20e6 --jobs 2 --check-native \
   --dir "$tmp/s" -- --resolution 16x16 >"$tmp/out"
 check "sweep exit 0" "[ $? -eq 0 ]"
 csv=$tmp/s/sweep.csv
@@ -20,7 +20,8 @@ check "markdown written" "[ -s '$tmp/s/sweep.md' ]"
 check "plot written" "grep -q '<polyline' '$tmp/s/sweep.svg'"
 check "header" "head -1 '$csv' | grep -q '^point,grid,link-rate,simulated_seconds,'"
 check "a row per point" "[ \$(wc -l < '$csv') -eq 5 ]"
-check "every image the same" "[ \$(grep -c ',same,' '$csv') -eq 4 ]"
+check "every image the same, and the native one" "[ \$(grep -c ',same,same,ok,' '$csv') -eq 4 ]"
+check "one native run for the four points" "[ -s '$tmp/s/native/001.png' ] && [ ! -e '$tmp/s/native/002.png' ]"
 check "point files" "[ -s '$tmp/s/points/004.json' ] && [ -s '$tmp/s/points/004.png' ]"
 check "no partial folder left" "! ls -d '$tmp'/s.partial-* 2>/dev/null | grep -q ."
 # simulated_seconds (column 4) is larger at 5 Mbit/s than at 20 Mbit/s on each grid.

@@ -41,6 +41,12 @@ BOOST_AUTO_TEST_CASE(points_are_the_product_with_the_last_axis_fastest) {
   BOOST_CHECK_THROW(expand(axes, 5), std::invalid_argument);
 }
 
+BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
+  const std::vector<std::string> args{"--grid", "2x2", "--set", "link.rate=5e6", "--spp", "4", "--fidelity=bit",
+                                      "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native"};
+  BOOST_TEST((native_arguments(args) == std::vector<std::string>{"--native", "--spp", "4", "--resolution", "16x16"}));
+}
+
 BOOST_AUTO_TEST_CASE(metrics_are_read_by_dotted_path) {
   const auto doc = nlohmann::json::parse(R"({"simulated_seconds": 0.25, "rays": {"total": 42},
                                              "precision": "float", "frame_finished": true})");
@@ -59,8 +65,15 @@ BOOST_AUTO_TEST_CASE(tables_and_plot) {
   t.metrics = {"simulated_seconds", "precision"};
   const auto points = expand(t.axes);
   const char* sim[] = {"0.4", "0.3", "0.2", ""};  // the last point lacks the key
-  for (std::size_t i = 0; i < points.size(); ++i)
-    t.rows.push_back(Row{points[i], {sim[i], "a,\"b\""}, i == 2 ? "exit 2: a|b" : "ok", i == 0 ? "same" : "differs", 1.5});
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Row r;
+    r.point = points[i];
+    r.metrics = {sim[i], "a,\"b\""};
+    r.status = i == 2 ? "exit 2: a|b" : "ok";
+    r.image = i == 0 ? "same" : "differs";
+    r.host_seconds = 1.5;
+    t.rows.push_back(r);
+  }
   const std::string csv = to_csv(t);
   BOOST_TEST(csv.find("point,grid,link-rate,simulated_seconds,precision,image,status,point_wall_seconds\n") == 0u);
   BOOST_TEST(csv.find("\n2,1x1,20e6,0.3,\"a,\"\"b\"\"\",differs,ok,1.50\n") != std::string::npos);
