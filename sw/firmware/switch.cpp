@@ -26,8 +26,14 @@ struct SwitchState {
   FramePool pool;
   std::vector<runtime::Channel*> from_in, req, give;
   std::vector<std::deque<Held>> q[2];   // per class, per output port
-  std::vector<int> credit[2];           // credits held for the receiver's class buffers
-  std::vector<int> owed[2];             // credits to return upstream, per input port
+  // What the guards read on every pass, per port in one place (the deques and four
+  // vectors it replaces were a dozen cold cache lines per pass on a large machine).
+  struct PortState {
+    int credit[2] = {0, 0};  // credits held for the receiver's class buffers
+    int owed[2] = {0, 0};    // credits to return upstream (this port as an input)
+    std::uint32_t queued[2] = {0, 0};  // q[c][port].size()
+  };
+  std::vector<PortState> port;
   int credit_batch = 1;                 // owed credits that make a credit frame due (protocol.h)
   std::vector<int> port_of_kind;        // Port -> index
   std::uint64_t queued = 0;
@@ -39,9 +45,9 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
   for (;;) {
     for (std::size_t i = 0; i < n; ++i) {
       g[i] = runtime::Guard::input(*s.from_in[i]);
-      const bool ready = credit_frame_due(s.owed[0][i], s.owed[1][i], s.credit_batch) ||
-                         (!s.q[1][i].empty() && s.credit[1][i] > 0) ||
-                         (!s.q[0][i].empty() && s.credit[0][i] > 0);
+      const SwitchState::PortState& ps = s.port[i];
+      const bool ready = credit_frame_due(ps.owed[0], ps.owed[1], s.credit_batch) ||
+                         (ps.queued[1] > 0 && ps.credit[1] > 0) || (ps.queued[0] > 0 && ps.credit[0] > 0);
       g[n + i] = runtime::Guard::input(*s.req[i], ready);
     }
     const std::size_t k = ctx.alt(g.data(), g.size());
@@ -49,8 +55,8 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       Slot slot;
       ctx.in(*s.from_in[k], slot);
       const Frame& f = s.pool[slot];
-      s.credit[0][k] += credit_count(f.h, 0);
-      s.credit[1][k] += credit_count(f.h, 1);
+      s.port[k].credit[0] += credit_count(f.h, 0);
+      s.port[k].credit[1] += credit_count(f.h, 1);
       if (f.h.type == FrameType::credit) {
         s.pool.give_back(slot);
         continue;
@@ -63,6 +69,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       s.pool[slot].h.cls = hop.cls;
       s.pool[slot].h.dim = hop.dim;
       s.q[hop.cls][static_cast<std::size_t>(out)].push_back(h);
+      ++s.port[static_cast<std::size_t>(out)].queued[hop.cls];
       ++s.queued;
       if (s.stats) {
         ++s.stats->frames_routed;
@@ -74,19 +81,21 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       std::uint8_t want;
       ctx.in(*s.req[j], want);
       Slot slot;
-      const bool c1 = !s.q[1][j].empty() && s.credit[1][j] > 0;
-      if (c1 || (!s.q[0][j].empty() && s.credit[0][j] > 0)) {
+      SwitchState::PortState& ps = s.port[j];
+      const bool c1 = ps.queued[1] > 0 && ps.credit[1] > 0;
+      if (c1 || (ps.queued[0] > 0 && ps.credit[0] > 0)) {
         const int c = c1 ? 1 : 0;
         const Held h = s.q[c][j].front();
         s.q[c][j].pop_front();
+        --ps.queued[c];
         --s.queued;
-        --s.credit[c][j];
-        ++s.owed[h.in_cls][h.in_port];
+        --ps.credit[c];
+        ++s.port[h.in_port].owed[h.in_cls];
         slot = h.slot;
-        attach_credits(s.owed[0][j], s.owed[1][j], s.pool[slot].h);  // the credit rides along
+        attach_credits(ps.owed[0], ps.owed[1], s.pool[slot].h);  // the credit rides along
       } else {
         slot = s.pool.take();
-        take_credit_frame(s.owed[0][j], s.owed[1][j], s.pool[slot]);  // `ready`: a credit frame is due
+        take_credit_frame(ps.owed[0], ps.owed[1], s.pool[slot]);  // `ready`: a credit frame is due
         if (s.stats) ++s.stats->credit_frames;
       }
       if (s.stats) {
@@ -112,11 +121,9 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     s->give.push_back(&proc.make_channel(spec.name + ".give." + port_name(spec.ports[i].kind)));
   }
   s->credit_batch = credit_batch(spec.buffers_per_class);
-  for (int c = 0; c < 2; ++c) {
-    s->q[c].resize(n);
-    s->credit[c].assign(n, spec.buffers_per_class);
-    s->owed[c].assign(n, 0);
-  }
+  for (int c = 0; c < 2; ++c) s->q[c].resize(n);
+  s->port.resize(n);
+  for (auto& ps : s->port) ps.credit[0] = ps.credit[1] = spec.buffers_per_class;
   if (stats) {
     stats->port_frames_out.assign(n, 0);
     stats->port_bytes_out.assign(n, 0);
