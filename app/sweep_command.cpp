@@ -144,6 +144,7 @@ int run_sweep(int argc, char** argv) {
   // --check-native: one native render per distinct set of render options (machine
   // options dropped), run in the same pool after the points.
   std::vector<std::size_t> native_of(points.size(), 0);
+  std::vector<int> native_status;  // per native run: its exit status
   std::map<std::vector<std::string>, std::size_t> native_index;
   auto native_file = [&partial](std::size_t k, const char* ext) {
     char name[32];
@@ -171,6 +172,7 @@ int run_sweep(int argc, char** argv) {
     }
   }
 
+  native_status.assign(native_index.size(), 0);
   std::cout << "transray sweep: " << points.size() << " points of " << scene << ", " << jobs << " at a time -> "
             << dir << "\n";
   table.rows.resize(points.size());
@@ -180,6 +182,7 @@ int run_sweep(int argc, char** argv) {
   try {
     status = run_jobs(work, jobs, keep_going, [&](std::size_t i, int st, double secs) {
       if (i >= points.size()) {  // a native reference run
+        native_status[i - points.size()] = st;
         if (st != 0 && failed_job < 0) failed_job = static_cast<int>(i);
         return;
       }
@@ -217,7 +220,7 @@ int run_sweep(int argc, char** argv) {
   }
   std::size_t ran = 0;
   for (const Row& r : table.rows) ran += r.status == "ok";
-  if (status != 0 && (!keep_going || ran == 0 || static_cast<std::size_t>(failed_job) >= points.size())) {
+  if (status != 0 && (!keep_going || ran == 0)) {
     const std::size_t i = static_cast<std::size_t>(failed_job);
     const std::string what = i < points.size() ? "point " + std::to_string(i + 1) + " (" + point_label(table.axes, points[i]) + ")"
                                                : "a native reference run";
@@ -249,6 +252,10 @@ int run_sweep(int argc, char** argv) {
         continue;
       }
       const std::size_t k = native_of[i];
+      if (native_status[k] != 0) {  // --keep-going past a failed native run
+        r.native = "native run failed (exit " + std::to_string(native_status[k]) + ")";
+        continue;
+      }
       std::string diff;
       if (read_file(point_file(i, "png")) != read_file(native_file(k, "png"))) diff += "image ";
       nlohmann::json a, b;
