@@ -6,10 +6,8 @@ set -u
 exe=$1
 scene=$2
 arch=$3
-fail=0
-check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+# shellcheck source=../common/cli_check.sh
+source "$(dirname "$0")/../common/cli_check.sh"
 
 "$exe" sweep "$scene" --arch "$arch" --vary grid=1x2,2x2 --vary link-rate=5e6,20e6 --jobs 2 --check-native \
   --dir "$tmp/s" -- --resolution 16x16 >"$tmp/out"

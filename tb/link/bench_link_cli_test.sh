@@ -3,10 +3,8 @@
 # fidelities agree, bad options exit 2 without leaving a VCD behind.
 set -u
 exe=$1
-fail=0
-check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+# shellcheck source=../common/cli_check.sh
+source "$(dirname "$0")/../common/cli_check.sh"
 
 for f in message character bit; do
   "$exe" bench-link --protocol ds --rate 100000000 --bytes 1000 --bidirectional --hops 2 \

@@ -7,10 +7,8 @@ set -u
 exe=$1
 scene=$2
 arch=$3
-fail=0
-check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+# shellcheck source=../common/cli_check.sh
+source "$(dirname "$0")/../common/cli_check.sh"
 
 # One top-level key of a pretty-printed stats document (scalar or whole object/array).
 block() {

@@ -1,0 +1,7 @@
+# Sourced by the end-to-end shell tests (tb/*/*_test.sh): `check NAME CONDITION` records a
+# failure and goes on (the test exits with $fail), and $tmp is a scratch folder removed on
+# exit.
+fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; fi; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
