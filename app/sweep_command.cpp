@@ -92,13 +92,13 @@ int run_sweep(int argc, char** argv) {
   }
   if (dir.empty()) dir = "sweep-" + fs::path(scene).stem().string();
   const fs::path out = fs::absolute(dir);
-  std::error_code ec;
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out))) {
     std::cerr << "transray sweep: " << dir << " exists and is not an empty folder (choose another --dir)\n";
     return 2;
   }
   // Everything is written here first and moved to `out` when the sweep has succeeded.
   const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
+  std::error_code ec;
   fs::remove_all(partial, ec);
   fs::create_directories(partial / "points");
   if (check_native) fs::create_directories(partial / "native");
@@ -116,11 +116,19 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
-  auto point_file = [&partial](std::size_t i, const char* ext) {
+  // points/NNN.ext and native/NNN.ext (NNN counts from 001), and the render arguments
+  // that write a run's image and statistics there.
+  auto run_file = [&partial](const char* folder, std::size_t i, const char* ext) {
     char name[32];
     std::snprintf(name, sizeof name, "%03zu.%s", i + 1, ext);
-    return (partial / "points" / name).string();
+    return (partial / folder / name).string();
   };
+  auto add_outputs = [&run_file](Job& j, const char* folder, std::size_t i) {
+    j.argv.insert(j.argv.end(), {"--out", run_file(folder, i, "png"), "--stats", run_file(folder, i, "json")});
+    j.log_path = run_file(folder, i, "log");
+  };
+  auto point_file = [&run_file](std::size_t i, const char* ext) { return run_file("points", i, ext); };
+  auto native_file = [&run_file](std::size_t k, const char* ext) { return run_file("native", k, ext); };
   for (std::size_t i = 0; i < points.size(); ++i) {
     Job j;
     j.argv = {self, "render", scene};
@@ -130,15 +138,11 @@ int run_sweep(int argc, char** argv) {
     }
     for (std::string& a : point_arguments(table.axes, points[i])) j.argv.push_back(std::move(a));
     for (const std::string& a : render_args) j.argv.push_back(a);
-    for (const char* o : {"--out", "--stats"}) {
-      j.argv.push_back(o);
-      j.argv.push_back(point_file(i, o[2] == 'o' ? "png" : "json"));
-    }
+    add_outputs(j, "points", i);
     if (!arch.empty()) {
       j.argv.push_back("--progress");
       j.argv.push_back("off");
     }
-    j.log_path = point_file(i, "log");
     work.push_back(std::move(j));
   }
   // --check-native: one native render per distinct set of render options (machine
@@ -146,11 +150,6 @@ int run_sweep(int argc, char** argv) {
   std::vector<std::size_t> native_of(points.size(), 0);
   std::vector<int> native_status;  // per native run: its exit status
   std::map<std::vector<std::string>, std::size_t> native_index;
-  auto native_file = [&partial](std::size_t k, const char* ext) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%03zu.%s", k + 1, ext);
-    return (partial / "native" / name).string();
-  };
   if (check_native) {
     table.native_column = true;
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -163,11 +162,7 @@ int run_sweep(int argc, char** argv) {
       Job j;
       j.argv = {self, "render", scene};
       j.argv.insert(j.argv.end(), nat.begin(), nat.end());
-      for (const char* o : {"--out", "--stats"}) {
-        j.argv.push_back(o);
-        j.argv.push_back(native_file(it->second, o[2] == 'o' ? "png" : "json"));
-      }
-      j.log_path = native_file(it->second, "log");
+      add_outputs(j, "native", it->second);
       work.push_back(std::move(j));
     }
   }
@@ -230,19 +225,16 @@ int run_sweep(int argc, char** argv) {
     return status == 2 ? 2 : 1;
   }
   // Images against the first point that ran.
-  std::string first_png;
-  bool have_first = false;
+  std::vector<std::string> pngs(points.size());
+  const std::string* first_png = nullptr;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (table.rows[i].status != "ok") {
       table.rows[i].image = "-";
       continue;
     }
-    const std::string png = read_file(point_file(i, "png"));
-    if (!have_first) {
-      first_png = png;
-      have_first = true;
-    }
-    table.rows[i].image = png == first_png ? "same" : "differs";
+    pngs[i] = read_file(point_file(i, "png"));
+    if (!first_png) first_png = &pngs[i];
+    table.rows[i].image = pngs[i] == *first_png ? "same" : "differs";
   }
   if (check_native)
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -257,7 +249,7 @@ int run_sweep(int argc, char** argv) {
         continue;
       }
       std::string diff;
-      if (read_file(point_file(i, "png")) != read_file(native_file(k, "png"))) diff += "image ";
+      if (pngs[i] != read_file(native_file(k, "png"))) diff += "image ";
       nlohmann::json a, b;
       try {
         a = nlohmann::json::parse(read_file(point_file(i, "json")));
