@@ -161,6 +161,13 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
 
 void ds_engine::prepare_input(std::uint64_t t) { advance_before(t + 1); }
 
+void ds_engine::prepare_input(std::uint64_t t, unsigned& buffered_now) {
+  run_engine(*this, t + 1, true, tmp_, [&](std::uint64_t at, const step_output& o) {
+    if (at == t)
+      for (unsigned e : o.buffered) buffered_now |= 1u << e;
+  });
+}
+
 void ds_engine::forecast(forecast_sink& out) {
   run_engine(*this, never, true, tmp_, [&](std::uint64_t t, const step_output& o) {
     for (const auto& c : o.done) out.done.push_back(c);

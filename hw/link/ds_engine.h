@@ -31,6 +31,10 @@ class ds_engine {
   void forecast(forecast_sink& out);
   // Bring the engine to the point where a call made at time t is applied.
   void prepare_input(std::uint64_t t);
+  // The same; bit e of `buffered_now` is set if a byte arrived at end e at t itself with
+  // no receive waiting (its data-arrived notice is due now: no forecast reported it when
+  // an earlier byte was still waiting, and the call may take that one).
+  void prepare_input(std::uint64_t t, unsigned& buffered_now);
 
   std::size_t available(unsigned end) const;
 

@@ -57,6 +57,7 @@ class engine_link<Engine>::end_port : public link_end_if {
     w.cb = &done;
     w.n = n;
     l_.input(true, e_, n, &w);
+    if (w.done) l_.async_done(e_, 0);  // complete at once, as send() returns without waiting
     return true;
   }
 
@@ -68,6 +69,10 @@ class engine_link<Engine>::end_port : public link_end_if {
     w.rdata = data;
     w.n = n;
     l_.input(false, e_, n, &w);
+    // Everything had arrived: done before returning, in the caller's own evaluation, as
+    // receive() returns without waiting (a notification would complete it a delta later
+    // than at character fidelity, and the T800 reacts to that order).
+    if (w.done) l_.async_done(e_, 1);
     return true;
   }
 
@@ -209,8 +214,17 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
     if (character_) {
       while (shadow_.next_time() <= now) step_shadow(shadow_.next_time());
       *main_ = shadow_;
+      main_->prepare_input(now);
+    } else {
+      // A byte that arrived at this very instant with no receive waiting is due its
+      // notice now, as at character fidelity (the stepper's catch-up above gives it):
+      // the last forecast reported only the first waiting byte, and this call may change
+      // what the end's user does with it (a receive taking the bytes before it).
+      unsigned buffered_now = 0;
+      main_->prepare_input(now, buffered_now);
+      for (unsigned e = 0; e < 2; ++e)
+        if ((buffered_now >> e & 1u) && arrived_at_[e] != now) arrived_now_[e] = now;
     }
-    main_->prepare_input(now);
   }
   forecast_fresh_ = false;
   waiter* w = use;
@@ -274,7 +288,8 @@ void engine_link<Engine>::handle(const step_output& out, std::uint64_t now, bool
     if (!w || w->done) continue;
     if (immediate || character_) {
       w->done = true;
-      w->ev.notify(sc_core::SC_ZERO_TIME);
+      // a non-blocking call done at once is completed by start_send/start_receive
+      if (!(immediate && w->cb)) w->ev.notify(sc_core::SC_ZERO_TIME);
     }
   }
   for (unsigned e : out.buffered) ends_[e]->arrived_.notify(sc_core::SC_ZERO_TIME);
@@ -311,10 +326,23 @@ void engine_link<Engine>::forecast() {
     w->notified_at = at;
     if (at != never) w->ev.notify(ps(at - now));
   }
+  // The notice of each end follows the forecast too: an sc_event keeps the earlier of two
+  // timed notifications, so one left over from an older forecast (the byte it was for is
+  // now taken by a receive posted since) would swallow the one due for the first byte
+  // after that receive, which then had its notice only with the next input (a character
+  // or more late; an ALT on the link woke that much later).
   for (unsigned e = 0; e < 2; ++e) {
-    if (sink_.first_buffered[e] != never)
-      ends_[e]->arrived_.notify(ps(sink_.first_buffered[e] - now));
+    std::uint64_t& cur = arrived_at_[e];
+    if (cur != never && cur <= now) cur = never;  // fired (timed notifications of now have)
+    const std::uint64_t at = sink_.first_buffered[e];
+    if (at == cur) continue;
+    if (cur != never) ends_[e]->arrived_.cancel();
+    cur = at;
+    if (at != never) ends_[e]->arrived_.notify(ps(at - now));
   }
+  // Notices due now (input above) go after any cancel, which would take them too.
+  for (unsigned e = 0; e < 2; ++e)
+    if (arrived_now_[e] == now) ends_[e]->arrived_.notify(sc_core::SC_ZERO_TIME);
 }
 
 template <class Engine>

@@ -110,6 +110,10 @@ class engine_link : public sc_core::sc_module, public link_if {
   busy_signal busy0_{"busy0"}, busy1_{"busy1"};
   busy_signal* busy_[2] = {&busy0_, &busy1_};
   std::uint64_t busy_clear_[2] = {never, never};
+  // Message fidelity: when each end's pending data-arrived notice fires (never: none).
+  std::uint64_t arrived_at_[2] = {never, never};
+  // ... and the instant a notice of a byte arrived at that instant was given (see input).
+  std::uint64_t arrived_now_[2] = {never, never};
   std::uint64_t events_[2] = {0, 0};
 };
 

@@ -17,7 +17,9 @@ transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
         ds_1_byte ds_7_bytes_hops2 ds_1000_bytes ds_both_ways_hops0 ds_both_ways_hops2_chunks
         ds_inexact_bit_period ds_long_both_ways os_long_both_ways ds_late_receivers
         os_late_receivers os_frames_zero_length_calls os_reverse_starts_mid_message
-        os_receiver_late_by_a_fraction os_frames_with_pauses os_both_ways_offsets)
+        os_receiver_late_by_a_fraction os_frames_with_pauses os_both_ways_offsets
+        ds_notice_after_early_receive ds_receive_at_an_arrival_instant ds_frames_both_ways_scripted
+        os_notice_after_early_receive os_receive_at_an_arrival_instant os_frames_both_ways_scripted)
 # bench-link end to end (runs the transray executable).
 add_test(NAME link_bench_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_link_cli_test.sh $<TARGET_FILE:transray>)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "link_scenario.h"
+#include "link_script.h"
 
 using namespace transray::hw::link;
 
@@ -64,7 +65,57 @@ void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint
   BOOST_TEST(m.find(" ok") != std::string::npos);
 }
 
+// Scripted use (link_script.h): "proto rate hops fidelity ops...".
+std::string run_script_child(const std::string& script) {
+  char self[4096];
+  const auto n = readlink("/proc/self/exe", self, sizeof self - 1);
+  BOOST_REQUIRE(n > 0);
+  self[n] = 0;
+  const std::string real = "TRANSRAY_LINK_SCRIPT='" + script + "' '" + self +
+                           "' --run_test=script_child --log_level=nothing 2>&1";
+  std::FILE* f = popen(real.c_str(), "r");
+  BOOST_REQUIRE(f);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int rc = pclose(f);
+  BOOST_TEST(rc == 0, "child failed: " << script << "\n" << out);
+  const auto pos = out.find("RESULT ");
+  BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << script << "\n" << out);
+  return out.substr(pos, out.find('\n', pos) - pos);
+}
+
+// The three fidelities give the same report for the script; returns it.
+std::string agree_script(const char* proto, std::uint64_t rate, unsigned hops, const std::string& ops) {
+  std::ostringstream head;
+  head << proto << ' ' << rate << ' ' << hops << ' ';
+  const std::string m = run_script_child(head.str() + "message " + ops);
+  const std::string c = run_script_child(head.str() + "character " + ops);
+  const std::string b = run_script_child(head.str() + "bit " + ops);
+  BOOST_TEST_MESSAGE(proto << " script " << ops << ": " << m);
+  BOOST_TEST(m == c, "message vs character, " << ops << "\n  " << m << "\n  " << c);
+  BOOST_TEST(c == b, "character vs bit, " << ops << "\n  " << c << "\n  " << b);
+  BOOST_TEST(m.find(" ok") != std::string::npos);
+  return m;
+}
+
 }  // namespace
+
+BOOST_AUTO_TEST_CASE(script_child) {
+  const char* env = std::getenv("TRANSRAY_LINK_SCRIPT");
+  if (!env) return;
+  std::istringstream in(env);
+  std::string proto, fid;
+  transray::tb::link_script s;
+  in >> proto >> s.p.rate_bps >> s.p.hops >> fid;
+  BOOST_REQUIRE(parse_protocol(proto, s.p.proto));
+  BOOST_REQUIRE(parse_fidelity(fid, s.p.level));
+  std::string rest;
+  std::getline(in, rest);
+  BOOST_REQUIRE(transray::tb::parse_script_ops(rest, s));
+  std::printf("RESULT %s\n", transray::tb::run_link_script(s).c_str());
+  std::fflush(stdout);
+}
 
 // Child: run the scenario named in the environment and print its completion times.
 BOOST_AUTO_TEST_CASE(child) {
@@ -133,4 +184,54 @@ BOOST_AUTO_TEST_CASE(os_both_ways_offsets) {
   agree("os", 20'000'000, 2, 0, true, 1, 0, {137'500, 0, false});
   agree("os", 20'000'000, 89, 0, true, 0, 0, {600'001, 0, false});
   agree("os", 10'000'000, 176, 88, true, 2, 0, {1'234'567, 0, false});
+}
+
+// Scripted uses the way the T800's link engines make them (link_script.h): the first
+// notice after each receive, completions at once in the caller's own delta cycle.
+// A receive posted before the first byte arrives takes 8 of 16 bytes: byte 8's notice
+// (970 ns) is the first after it.  The message level kept the notice of the first
+// forecast (byte 0, 170 ns, now taken by the receive) and an sc_event keeps the earlier of
+// two timed notifications, so byte 8 had none.
+BOOST_AUTO_TEST_CASE(ds_notice_after_early_receive) {
+  const auto r = agree_script("ds", 100'000'000, 0, "S0 0:16 R1 @50000:8 2000000:8");
+  BOOST_TEST(r.find("N1: 970000 ") != std::string::npos, r);
+}
+// Header (8) and body (80) back to back; the header's receive is posted at 1290 ns, the
+// instant body byte 2 arrives, and completes at once (the header is buffered): in the
+// caller's delta cycle (the message level's non-blocking path took one more, and the
+// T800 saw its in() finish after work it did at that instant), and body byte 2's notice
+// is due at 1290 ns (the message level's catch-up swallowed it: 1390 ns, one character
+// late).
+BOOST_AUTO_TEST_CASE(ds_receive_at_an_arrival_instant) {
+  const auto r = agree_script("ds", 100'000'000, 0, "S0 0:8 0:80 R1 @1290000:8 1000000:80");
+  BOOST_TEST(r.find("R1: 1290000= ") != std::string::npos, r);
+  BOOST_TEST(r.find("A1: 3 ") != std::string::npos, r);
+  BOOST_TEST(r.find("N1: 170000 1290000 ") != std::string::npos, r);
+}
+// Ray-frame traffic both ways (header 8 + body 80, three frames each way), receivers
+// posting the header's receive late by 0, 1 ps, half a character and 3.3 us, the body's
+// at once; end 1 starts mid-frame.  Hops 0 and 2.
+BOOST_AUTO_TEST_CASE(ds_frames_both_ways_scripted) {
+  for (unsigned hops : {0u, 2u}) {
+    agree_script("ds", 100'000'000, hops,
+                 "S0 0:8 0:80 0:8 0:80 0:8 0:80 S1 @4321000:8 0:80 0:8 0:80 0:8 0:80 "
+                 "R1 0:8 0:80 1:8 0:80 3300000:8 0:80 R0 @50000:8 0:80 5000:8 0:80 0:8 0:80");
+    agree_script("ds", 20'000'000, hops,
+                 "S0 0:8 0:80 1000000:8 0:80 S1 0:8 0:80 0:8 0:80 "
+                 "R1 @1290000:8 0:80 0:8 0:80 R0 7000000:8 0:80 0:8 0:80");
+  }
+}
+// The same uses on an OS-link (20 Mbit/s: a byte every 11.5 bit times one way).
+BOOST_AUTO_TEST_CASE(os_notice_after_early_receive) {
+  agree_script("os", 20'000'000, 0, "S0 0:16 R1 @50000:8 2000000:8");
+}
+BOOST_AUTO_TEST_CASE(os_receive_at_an_arrival_instant) {
+  // byte k arrives at 550 ns + 575 ns k; byte 2 at 1700 ns
+  agree_script("os", 20'000'000, 0, "S0 0:8 0:80 R1 @1700000:8 1000000:80");
+}
+BOOST_AUTO_TEST_CASE(os_frames_both_ways_scripted) {
+  for (unsigned hops : {0u, 2u})
+    agree_script("os", 20'000'000, hops,
+                 "S0 0:8 0:80 0:8 0:80 S1 @4321000:8 0:80 0:8 0:80 "
+                 "R1 0:8 0:80 1:8 0:80 R0 @50000:8 0:80 25000:8 0:80");
 }
