@@ -1,5 +1,8 @@
+// sc_spawn (the link settler's method) needs the dynamic-process API.
+#define SC_INCLUDE_DYNAMIC_PROCESSES
 #include "t800/cpu.h"
 
+#include <algorithm>
 #include <alloca.h>
 
 #include <cstdlib>
@@ -51,6 +54,36 @@ class Cpu::Face final : public runtime::Processor {
 
 // ---- construction -----------------------------------------------------------------------
 
+// One method for the whole machine: once nothing else is left to run at the current
+// instant (the link models have all reported it, in whatever delta cycles), every CPU
+// with link events takes them, CPUs in construction order.
+struct LinkSettler {
+  std::vector<Cpu*> cpus;  // with events queued
+  sc_event ev;
+  static LinkSettler& get() {
+    static LinkSettler* s = new LinkSettler;  // never destroyed: its event must not
+    return *s;                                // outlive the kernel at exit
+  }
+  LinkSettler() {
+    sc_spawn_options o;
+    o.spawn_method();
+    o.dont_initialize();
+    o.set_sensitivity(&ev);
+    sc_spawn([this] { run(); }, "t800_link_settler", &o);
+  }
+  void run() {
+    if (sc_pending_activity_at_current_time()) {
+      next_trigger(SC_ZERO_TIME);  // more of this instant to come
+      return;
+    }
+    std::sort(cpus.begin(), cpus.end(), [](Cpu* a, Cpu* b) { return a->cpu_index_ < b->cpu_index_; });
+    taking_.swap(cpus);
+    for (Cpu* c : taking_) c->take_link_events();
+    taking_.clear();
+  }
+  std::vector<Cpu*> taking_;
+};
+
 Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p, LinkEngine* const* engines)
     : sc_module(name),
       cycle_ps_(t800::cycle_ps(p)),
@@ -86,6 +119,9 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
   set_stack_size(kThreadStackBytes);
   static std::uint32_t cpus = 0;
   stack_colour_ = runtime::NativeCoroutine::colour_offset(cpus++);
+  cpu_index_ = static_cast<int>(cpus) - 1;
+  LinkSettler::get();  // its method is made during elaboration (after set_stack_size,
+                       // which applies to the last process made)
 }
 
 Cpu::~Cpu() {
@@ -350,22 +386,39 @@ void Cpu::idle() {
 
 // ---- external events (link engines) --------------------------------------------------
 
-void Cpu::link_done(int link, bool out, void* process, std::size_t) {
-  LinkChannel& lc = out ? *link_out_[link] : *link_in_[link];
-  lc.user = nullptr;
-  auto* p = static_cast<Process*>(process);
-  make_ready(p);
-  fresh_.push_back({p, now_sc_ps()});
-  wakeup_ev_.notify();
+void Cpu::queue_link_event(int key, void* process) {
+  if (link_events_.empty()) {
+    LinkSettler& s = LinkSettler::get();
+    if (s.cpus.empty()) s.ev.notify(SC_ZERO_TIME);
+    s.cpus.push_back(this);
+  }
+  link_events_.push_back({key, process});
 }
 
-void Cpu::link_data_arrived(int link) {
-  LinkChannel& lc = *link_in_[link];
-  if (lc.alter && lc.alter->wait == Wait::alt) {
-    make_ready(lc.alter);
-    fresh_.push_back({lc.alter, now_sc_ps()});
-    wakeup_ev_.notify();
+void Cpu::link_done(int link, bool out, void* process, std::size_t) {
+  queue_link_event(link * 3 + (out ? 1 : 0), process);
+}
+
+void Cpu::link_data_arrived(int link) { queue_link_event(link * 3 + 2, nullptr); }
+
+void Cpu::take_link_events() {
+  std::stable_sort(link_events_.begin(), link_events_.end(),
+                   [](const LinkEvent& a, const LinkEvent& b) { return a.key < b.key; });
+  for (const LinkEvent& e : link_events_) {
+    const int link = e.key / 3, kind = e.key % 3;
+    Process* p = static_cast<Process*>(e.process);
+    if (kind < 2) {
+      (kind == 1 ? *link_out_[link] : *link_in_[link]).user = nullptr;
+    } else {  // an ALT still waiting on the link's guard
+      const LinkChannel& lc = *link_in_[link];
+      if (!lc.alter || lc.alter->wait != Wait::alt) continue;
+      p = lc.alter;
+    }
+    make_ready(p);
+    fresh_.push_back({p, now_sc_ps()});
   }
+  link_events_.clear();
+  wakeup_ev_.notify();
 }
 
 // ---- processes, channels, memory -------------------------------------------------------

@@ -249,6 +249,20 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::vector<std::unique_ptr<SoftChannel>> channels_;
   std::unique_ptr<LinkChannel> link_out_[runtime::link_count], link_in_[runtime::link_count];
   sc_core::sc_event wakeup_ev_;     // external readiness while idle
+  // Link completions and data-arrived calls wait until nothing else is left to run at
+  // their instant and are then taken in link order (LinkSettler, cpu.cpp): the link
+  // models of the three fidelities report one instant's events in different orders and
+  // delta cycles, and the schedule (which process the CPU readies first) must not depend
+  // on that.  key = link * 3 + (0 in done, 1 out done, 2 data arrived).
+  struct LinkEvent {
+    int key;
+    void* process;
+  };
+  std::vector<LinkEvent> link_events_;
+  int cpu_index_ = 0;  // construction order: the settler's order of CPUs
+  void queue_link_event(int key, void* process);
+  void take_link_events();
+  friend struct LinkSettler;
   sc_core::sc_signal<bool> busy_sig_{"busy"};
   bool busy_traced_ = false;        // decided at start_of_simulation (hw/trace)
   void start_of_simulation() override;

@@ -24,6 +24,11 @@ transray_sc_bench(NAME link_agree_test SOURCES link_agree_test.cpp
 add_test(NAME link_bench_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_link_cli_test.sh $<TARGET_FILE:transray>)
 set_tests_properties(link_bench_cli PROPERTIES TIMEOUT 120)
+# The whole machine at the three fidelities (same simulated time and transfer journal).
+add_test(NAME link_machine_agree
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/machine_agree_test.sh $<TARGET_FILE:transray>
+          ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+set_tests_properties(link_machine_agree PROPERTIES TIMEOUT 300)
 # OS closed-form runs against the stepped engine (plain C++, no kernel time).
 transray_sc_bench(NAME link_closed_form_test SOURCES link_closed_form_test.cpp
   LIBS transray_hw_link
