@@ -32,8 +32,8 @@ struct PreparedRay {
   R dd;           // dot(d, d)
   R inv_dd;       // 1 / dd
   int kx, ky, kz; // kz: axis of largest |d|; kx, ky the others, swapped if d[kz] < 0
-  int perm;       // 2 * kz + (swapped): selects the compiled axis permutation
   R sx, sy, sz;   // shear d[kx]/d[kz], d[ky]/d[kz], and scale 1/d[kz]
+  R ox, oy, oz;   // origin[kx], origin[ky], origin[kz]
 };
 template <class R>
 using RayShear = PreparedRay<R>;
@@ -59,13 +59,15 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
     kx = ky;
     ky = tmp;
   }
-  p.perm = 2 * kz + (swapped ? 1 : 0);
   p.kx = kx;
   p.ky = ky;
   p.kz = kz;
   p.sz = R(1) / comp(d, kz);
   p.sx = comp(d, kx) * p.sz;
   p.sy = comp(d, ky) * p.sz;
+  p.ox = comp(ray.origin, kx);
+  p.oy = comp(ray.origin, ky);
+  p.oz = comp(ray.origin, kz);
   return p;
 }
 
@@ -79,7 +81,7 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
 //   not the difference of two nearly equal numbers.
 namespace detail {
 template <class R>
-inline bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, R a,
+inline __attribute__((always_inline)) bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, R a,
                         R inv_dd, R t_max, R& t) {
   using std::sqrt;
   const Vec3<R> L = s.centre - o;
@@ -155,28 +157,21 @@ inline R exact_edge(R a, R b, R c, R d) {  // other real types (op counting): no
   return a * b - c * d;
 }
 
-template <int K, class R>
-inline const R& axis(const Vec3<R>& v) {
-  if constexpr (K == 0) return v.x;
-  else if constexpr (K == 1) return v.y;
-  else return v.z;
-}
-
-// The test for one axis permutation, fixed at compile time, so the permuted components
-// come straight from registers (a run-time index would go through memory).
-template <int KX, int KY, int KZ, class R>
-inline bool triangle_perm(const Triangle<R>& tri, const PreparedRay<R>& r, R t_max,
-                          TriangleHit<R>& hit) {
-  const Vec3<R> A = tri.p0 - r.origin;
-  const Vec3<R> B = tri.p1 - r.origin;
-  const Vec3<R> C = tri.p2 - r.origin;
-  const R Akz = axis<KZ>(A), Bkz = axis<KZ>(B), Ckz = axis<KZ>(C);
-  const R ax = axis<KX>(A) - r.sx * Akz;
-  const R ay = axis<KY>(A) - r.sy * Akz;
-  const R bx = axis<KX>(B) - r.sx * Bkz;
-  const R by = axis<KY>(B) - r.sy * Bkz;
-  const R cx = axis<KX>(C) - r.sx * Ckz;
-  const R cy = axis<KY>(C) - r.sy * Ckz;
+// The ray's permutation is applied by indexing the vertices (kx, ky, kz are in
+// registers; the vertices come from memory either way), so there is no dispatch per test
+// and the test inlines into the renderer's cell loop.  Each permuted component is the
+// same single subtraction as (p - origin)[k].
+template <class R>
+inline __attribute__((always_inline)) bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r,
+                                                         R t_max, TriangleHit<R>& hit) {
+  const int kx = r.kx, ky = r.ky, kz = r.kz;
+  const R Akz = comp(tri.p0, kz) - r.oz, Bkz = comp(tri.p1, kz) - r.oz, Ckz = comp(tri.p2, kz) - r.oz;
+  const R ax = (comp(tri.p0, kx) - r.ox) - r.sx * Akz;
+  const R ay = (comp(tri.p0, ky) - r.oy) - r.sy * Akz;
+  const R bx = (comp(tri.p1, kx) - r.ox) - r.sx * Bkz;
+  const R by = (comp(tri.p1, ky) - r.oy) - r.sy * Bkz;
+  const R cx = (comp(tri.p2, kx) - r.ox) - r.sx * Ckz;
+  const R cy = (comp(tri.p2, ky) - r.oy) - r.sy * Ckz;
   R U = cx * by - cy * bx;  // edge p1-p2: weight of p0
   R V = ax * cy - ay * cx;  // edge p2-p0: weight of p1
   R W = bx * ay - by * ax;  // edge p0-p1: weight of p2
@@ -201,20 +196,6 @@ inline bool triangle_perm(const Triangle<R>& tri, const PreparedRay<R>& r, R t_m
   hit.b1 = V * rcp;
   hit.b2 = W * rcp;
   return true;
-}
-
-template <class R>
-inline bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r, R t_max,
-                          TriangleHit<R>& hit) {
-  // kz, then kx = kz+1, ky = kz+2 (mod 3), swapped when d[kz] < 0.
-  switch (r.perm) {
-    case 0: return triangle_perm<1, 2, 0>(tri, r, t_max, hit);
-    case 1: return triangle_perm<2, 1, 0>(tri, r, t_max, hit);
-    case 2: return triangle_perm<2, 0, 1>(tri, r, t_max, hit);
-    case 3: return triangle_perm<0, 2, 1>(tri, r, t_max, hit);
-    case 4: return triangle_perm<0, 1, 2>(tri, r, t_max, hit);
-    default: return triangle_perm<1, 0, 2>(tri, r, t_max, hit);
-  }
 }
 }  // namespace detail
 

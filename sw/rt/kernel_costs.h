@@ -54,8 +54,8 @@ inline constexpr OpCounts sphere_exit = make({{Op::fp_add, 15}, {Op::fp_mul, 16}
     {Op::fp_div, 1}, {Op::fp_sqrt, 1}, {Op::fp_cmp, 7}, {Op::branch, 7},
     {Op::db_load, 4}, {Op::local_load, 9}, {Op::local_store, 1}});
 
-// Triangle, PreparedRay overload (one of six compiled axis permutations, chosen by a
-// switch on PreparedRay::perm).  miss: rejected by the edge-function signs (min < 0 <
+// Triangle, PreparedRay overload (the ray's axis permutation kx, ky, kz applied by
+// indexing the vertices; int_alu and branch here are that selection, by hand).  miss: rejected by the edge-function signs (min < 0 <
 // max of U, V, W; no min or max exactly 0).
 inline constexpr OpCounts triangle_miss = make({{Op::fp_add, 18}, {Op::fp_mul, 12},
     {Op::fp_cmp, 8}, {Op::branch, 3}, {Op::int_alu, 3}, {Op::db_load, 9},
