@@ -100,6 +100,7 @@ PreprocessOptions preprocess_options(const RenderSettings& settings) {
   if (settings.grid_density > 0) po.grid.density = settings.grid_density;
   if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
   po.globals = !settings.grid_no_globals;
+  po.skip = settings.empty_space_skipping;
   return po;
 }
 
@@ -204,6 +205,7 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
     return cone_may_overlap_box(db.cones[prim - db.triangle_end], cell);
   };
   db.grid = accel::build_grid<R>(bounds, options.grid, filter);
+  if (!options.skip) db.grid.cells.skip.clear();
   db.spawn = rt::spawn_scale_for_extent<R>(hit_extent);
   return db;
 }

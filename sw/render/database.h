@@ -76,6 +76,7 @@ struct PreprocessOptions {
   PreprocessOptions() { grid.density = 12; }
   accel::GridOptions grid;
   bool globals = true;  // false: every primitive goes into the grid
+  bool skip = true;     // false: the grid holds no skip table (accel/skip.h), walks go cell by cell
   double light_intensity = -1;  // < 0: light_intensity(L) (settings.h)
 };
 

@@ -343,12 +343,43 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
     l = ct.block[a];
     return 2;
   };
+  // From this box size on, a jump (one search per axis) is cheaper than walking the box.
+  // Measured (callgrind, SPD tetra, teapot, mount): 8 beats 4, 6, 10, 12, 16 and 24.
+  constexpr std::int32_t jump_room = 8;
   for (;;) {
     ++st.cells_visited;
     int k;
     // room: 0 for a cell with primitives, else the size of its empty forward box.
     const std::int32_t room = accel::dda_room(setup, linear);
-    if (room >= 2 && !found) {
+    if (room >= 2 && !found && room < jump_room) {
+      // A small empty box: walk it cell by cell without the table look-up and the test
+      // (every cell in it is empty), until the walk leaves the box, ends or changes
+      // sub-region.  Cheaper than the jump's search for a box this small.
+      std::int32_t b0 = room - 1, b1 = room - 1, b2 = room - 1;  // box cells ahead per axis
+      std::uint64_t walked = 0;
+      for (;;) {
+        bool out;
+        if (t0 <= t1) {
+          if (t0 <= t2) {
+            k = step_along(std::integral_constant<int, 0>{}, c0, t0, l0);
+            out = --b0 < 0;
+          } else {
+            k = step_along(std::integral_constant<int, 2>{}, c2, t2, l2);
+            out = --b2 < 0;
+          }
+        } else if (t1 <= t2) {
+          k = step_along(std::integral_constant<int, 1>{}, c1, t1, l1);
+          out = --b1 < 0;
+        } else {
+          k = step_along(std::integral_constant<int, 2>{}, c2, t2, l2);
+          out = --b2 < 0;
+        }
+        if (k != 1 || out) break;
+        ++walked;  // a cell of the box: counted here, not looked up
+      }
+      st.cells_visited += walked;
+      if (k == 0) break;
+    } else if (room >= 2 && !found) {
       // Empty-space skipping (accel/skip.h): the same walk, state and counters, in one jump.
       std::int32_t cell[3] = {c0, c1, c2}, left[3] = {l0, l1, l2};
       R tn[3] = {t0, t1, t2};

@@ -72,6 +72,9 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
   app.add_flag("--no-eye-coverage{false}", s.eye_coverage,
                "walk every eye ray through the grid, even where no non-empty cell can be met "
                "(same image, ray counts and tests; only the walk's own counters change)");
+  app.add_flag("--no-skip{false}", s.empty_space_skipping,
+               "walk the grid's empty cells one by one, without its skip table (same image and "
+               "every ray statistic; only slower)");
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

@@ -36,6 +36,7 @@ struct RenderSettings {
   int grid_max_axis = 0;      // cells per axis at most
   bool grid_no_globals = false;  // put every primitive into the grid (database.h)
   bool eye_coverage = true;      // cull eye rays that cannot meet a non-empty cell (eye_coverage.h)
+  bool empty_space_skipping = true;  // cross empty boxes of the grid by its skip table (accel/skip.h)
   // Set by the command line parser so resolve() knows which values were given.
   bool depth_given = false, resolution_given = false, spp_given = false;
 };
