@@ -1,5 +1,5 @@
-// sc_spawn (the completion methods of non-blocking calls) needs the dynamic-process API.
-#define SC_INCLUDE_DYNAMIC_PROCESSES
+// sc_spawn (the completion methods of non-blocking calls) needs the dynamic-process API
+// (defined for the whole library by hw/link/CMakeLists.txt).
 #include "link/engine_link.h"
 
 #include <algorithm>

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <deque>
 #include <memory>
+#include <utility>
 
 #include "firmware/frame_pool.h"
 
@@ -21,6 +22,7 @@ struct Held {
 };
 
 struct SwitchState {
+  SwitchState(const SwitchSpec& sp, SwitchStats* st, FramePool fp) : spec(sp), stats(st), pool(std::move(fp)) {}
   SwitchSpec spec;
   SwitchStats* stats;
   FramePool pool;
@@ -112,7 +114,7 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
 void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats* stats) {
   const std::size_t n = spec.ports.size();
   const std::size_t pool = n * (2 * static_cast<std::size_t>(spec.buffers_per_class) + 3);
-  auto s = std::make_shared<SwitchState>(SwitchState{spec, stats, FramePool(spec.name, pool, false)});
+  auto s = std::make_shared<SwitchState>(spec, stats, FramePool(spec.name, pool, false));
   s->port_of_kind.assign(16, -1);
   for (std::size_t i = 0; i < n; ++i) {
     s->port_of_kind[static_cast<int>(spec.ports[i].kind)] = static_cast<int>(i);
