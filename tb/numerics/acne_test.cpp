@@ -108,7 +108,7 @@ AcneCount count_acne(const FloorCase& fc, const CheckedImage& img) {
     for (int x = 1; x < W - 1; ++x) {
       if (!fa.inside(x, y)) continue;
       ++n.floor_pixels;
-      scene::dvec3 p;
+      scene::dvec3 p(0.0);  // set by hit(); initialised for the compiler
       fa.hit(x, y, p);
       for (int c = 0; c < 3; ++c) {
         const double got = lin[3 * (static_cast<std::size_t>(y) * W + x) + c];
