@@ -81,8 +81,9 @@ inline PreparedRay<R> prepare_ray(const Ray<R>& ray) {
 //   not the difference of two nearly equal numbers.
 namespace detail {
 template <class R>
-inline __attribute__((always_inline)) bool sphere_core(const Sphere<R>& s, const Vec3<R>& o, const Vec3<R>& d, R a,
-                        R inv_dd, R t_max, R& t) {
+inline __attribute__((always_inline)) bool sphere_core(const Sphere<R>& s, const Vec3<R>& o,
+                                                       const Vec3<R>& d, R a, R inv_dd, R t_max,
+                                                       R& t) {
   using std::sqrt;
   const Vec3<R> L = s.centre - o;
   const R B = dot3(L, d);
@@ -158,9 +159,9 @@ inline R exact_edge(R a, R b, R c, R d) {  // other real types (op counting): no
 }
 
 // The ray's permutation is applied by indexing the vertices (kx, ky, kz are in
-// registers; the vertices come from memory either way), so there is no dispatch per test
-// and the test inlines into the renderer's cell loop.  Each permuted component is the
-// same single subtraction as (p - origin)[k].
+// registers; the vertices come from memory either way), so there is one test and no
+// dispatch over six compiled copies per call.  Each permuted component is the same
+// single subtraction as (p - origin)[k].
 template <class R>
 inline __attribute__((always_inline)) bool triangle_core(const Triangle<R>& tri, const PreparedRay<R>& r,
                                                          R t_max, TriangleHit<R>& hit) {
