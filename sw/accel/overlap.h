@@ -81,4 +81,23 @@ inline bool sphere_overlaps_box(const rt::Sphere<R>& s, const rt::Bounds3<R>& bo
   return d2 <= r * r;
 }
 
+// A sphere's surface against the box: sphere_overlaps_box, and false also when the box
+// lies entirely inside the ball (its farthest corner nearer the centre than the radius,
+// with the same relative slack the other way).  A hit lies on the surface, so a cell deep
+// inside a sphere never holds one: the renderer leaves the sphere out of such cells
+// (render/database.cpp), and a ray walking inside the sphere finds it again in the cells
+// its surface crosses.
+template <class R>
+inline bool sphere_surface_overlaps_box(const rt::Sphere<R>& s, const rt::Bounds3<R>& box, double margin = 0) {
+  if (!sphere_overlaps_box(s, box, margin)) return false;
+  double f2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double x = s.centre[a], lo = double(box.lo[a]) - margin, hi = double(box.hi[a]) + margin;
+    const double f = std::max(std::fabs(x - lo), std::fabs(hi - x));
+    f2 += f * f;
+  }
+  const double r = double(s.radius) * (1 - 8 * std::numeric_limits<double>::epsilon());
+  return !(f2 < r * r);
+}
+
 }  // namespace transray::accel

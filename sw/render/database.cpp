@@ -200,7 +200,7 @@ Database<R> preprocess(const scene::Scene& scene, const PreprocessOptions& optio
   // triangles; cones by their box), and never a global one.
   const accel::CellFilter<R> filter = [&db, &is_global](std::uint32_t prim, const rt::Bounds3<R>& cell) {
     if (is_global[prim]) return false;
-    if (prim < db.sphere_end) return accel::sphere_overlaps_box(db.spheres[prim], cell);
+    if (prim < db.sphere_end) return accel::sphere_surface_overlaps_box(db.spheres[prim], cell);
     if (prim < db.triangle_end) return accel::triangle_overlaps_box(db.triangles[prim - db.sphere_end], cell);
     return cone_may_overlap_box(db.cones[prim - db.triangle_end], cell);
   };

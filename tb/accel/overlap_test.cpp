@@ -116,6 +116,56 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(sphere_box, R, reals) {
   }
 }
 
+// The surface test: a box that holds a point of the sphere's surface is kept (points
+// sampled on the surface, inside the box); a box whose farthest corner is clearly inside
+// the ball, or that misses the ball, is left out.
+BOOST_AUTO_TEST_CASE_TEMPLATE(sphere_surface_box, R, reals) {
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> u(0.01, 2);
+  std::normal_distribution<double> nd(0, 1);
+  int inside = 0, kept = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const rt::Sphere<R> s{rnd<R>(rng, -3, 3), R(u(rng))};
+    const rt::Vec3<R> c = s.centre + rnd<R>(rng, -1.3, 1.3) * s.radius, h = rnd<R>(rng, 0.02, 0.4) * s.radius;
+    const rt::Bounds3<R> b{c - h, c + h};
+    long double f2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const long double x = s.centre[a];
+      const long double f = std::max(std::fabs(x - (long double)b.lo[a]), std::fabs((long double)b.hi[a] - x));
+      f2 += f * f;
+    }
+    const long double r = s.radius;
+    const bool ov = accel::sphere_surface_overlaps_box(s, b);
+    if (ov) BOOST_REQUIRE(accel::sphere_overlaps_box(s, b));
+    if (f2 < r * r * 0.9999L) {
+      BOOST_REQUIRE(!ov);
+      ++inside;
+    }
+    if (ov) ++kept;
+    // Surface points in the box keep it (a hit there must find the sphere listed).
+    for (int k = 0; k < 64; ++k) {
+      rt::Vec3<double> d(nd(rng), nd(rng), nd(rng));
+      const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      if (!(len > 0)) continue;
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        const double p = double(s.centre[a]) + double(s.radius) * d[a] / len;
+        in = in && p >= double(b.lo[a]) && p <= double(b.hi[a]);
+      }
+      if (in) BOOST_REQUIRE(ov);
+    }
+  }
+  BOOST_TEST(inside > 100);  // the cases the test is about occur
+  BOOST_TEST(kept > 100);
+  // The cell at the centre of a large sphere: left out; one across its surface: kept.
+  const rt::Sphere<R> big{rt::Vec3<R>(0, 0, 0), R(4)};
+  BOOST_TEST(!accel::sphere_surface_overlaps_box(big, rt::Bounds3<R>{rt::Vec3<R>(-1), rt::Vec3<R>(1)}));
+  BOOST_TEST(accel::sphere_surface_overlaps_box(big, rt::Bounds3<R>{rt::Vec3<R>(3, -1, -1), rt::Vec3<R>(5, 1, 1)}));
+  // A box whose far corner is just on or beyond the surface: kept.
+  const R k = R(4) / std::sqrt(R(3)) * (1 + 4 * std::numeric_limits<R>::epsilon());
+  BOOST_TEST(accel::sphere_surface_overlaps_box(big, rt::Bounds3<R>{rt::Vec3<R>(0), rt::Vec3<R>(k, k, k)}));
+}
+
 // End to end with the filter: a ray's (reference) hit on a triangle is in a visited cell
 // whose t range contains the hit, in scenes of long thin triangles (gear-like fans).
 BOOST_AUTO_TEST_CASE_TEMPLATE(filtered_grid_keeps_every_hit, R, reals) {
