@@ -31,25 +31,29 @@ std::string spec(const char* proto, std::uint64_t rate, std::uint64_t bytes, std
   return o.str();
 }
 
-std::string run_child(const std::string& scenario) {
+// Runs this test binary's case `test` in a child process with the environment variable
+// `var` set to `value` (SystemC elaborates once per process) and returns its RESULT line.
+std::string run_child(const char* var, const std::string& value, const char* test) {
   // popen runs /bin/sh, where /proc/self/exe is the shell: resolve our own path first.
   char self[4096];
   const auto n = readlink("/proc/self/exe", self, sizeof self - 1);
   BOOST_REQUIRE(n > 0);
   self[n] = 0;
-  const std::string real = "TRANSRAY_LINK_SCENARIO='" + scenario + "' '" + self +
-                           "' --run_test=child --log_level=nothing 2>&1";
+  const std::string real = std::string(var) + "='" + value + "' '" + self + "' --run_test=" + test +
+                           " --log_level=nothing 2>&1";
   std::FILE* f = popen(real.c_str(), "r");
   BOOST_REQUIRE(f);
   std::string out;
   char buf[512];
   while (std::fgets(buf, sizeof buf, f)) out += buf;
   const int rc = pclose(f);
-  BOOST_TEST(rc == 0, "child failed: " << scenario << "\n" << out);
+  BOOST_TEST(rc == 0, "child failed: " << value << "\n" << out);
   const auto pos = out.find("RESULT ");
-  BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << scenario << "\n" << out);
+  BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << value << "\n" << out);
   return out.substr(pos, out.find('\n', pos) - pos);
 }
+
+std::string run_child(const std::string& scenario) { return run_child("TRANSRAY_LINK_SCENARIO", scenario, "child"); }
 
 void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint64_t chunk,
            bool bidir, unsigned hops, std::uint64_t recv_delay = 0, const extras& x = {}) {
@@ -67,22 +71,7 @@ void agree(const char* proto, std::uint64_t rate, std::uint64_t bytes, std::uint
 
 // Scripted use (link_script.h): "proto rate hops fidelity ops...".
 std::string run_script_child(const std::string& script) {
-  char self[4096];
-  const auto n = readlink("/proc/self/exe", self, sizeof self - 1);
-  BOOST_REQUIRE(n > 0);
-  self[n] = 0;
-  const std::string real = "TRANSRAY_LINK_SCRIPT='" + script + "' '" + self +
-                           "' --run_test=script_child --log_level=nothing 2>&1";
-  std::FILE* f = popen(real.c_str(), "r");
-  BOOST_REQUIRE(f);
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, f)) out += buf;
-  const int rc = pclose(f);
-  BOOST_TEST(rc == 0, "child failed: " << script << "\n" << out);
-  const auto pos = out.find("RESULT ");
-  BOOST_REQUIRE_MESSAGE(pos != std::string::npos, "no RESULT from child: " << script << "\n" << out);
-  return out.substr(pos, out.find('\n', pos) - pos);
+  return run_child("TRANSRAY_LINK_SCRIPT", script, "script_child");
 }
 
 // The three fidelities give the same report for the script; returns it.
