@@ -11,8 +11,9 @@
 // kernel without a skip table (--no-skip): the same image and every ray statistic,
 // including the walk's own counters (cells_visited, subregion_entries), which the
 // simulated machine charges; its workers hold no table.  Scenes with large empty spaces
-// and many small ones, reflection and refraction, both precisions, and a grid fine enough
-// that boxes of every size from 2 up occur.
+// and many small ones, reflection and refraction, both precisions, on a fine grid where
+// both small boxes (walked) and large ones (jumped) occur: a miscount of one cell in
+// either path fails these checks (tried by mutation).
 
 using namespace transray;
 
