@@ -99,8 +99,11 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(triangle_box_is_conservative_and_useful, R, reals)
 BOOST_AUTO_TEST_CASE_TEMPLATE(sphere_box, R, reals) {
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> u(0.01, 2);
+  // Also far from the origin (huge coordinates, coarse ulps): the same rules hold.
+  const double far = sizeof(R) == 4 ? 1e4 : 1e9;
   for (int i = 0; i < 4000; ++i) {
-    const rt::Sphere<R> s{rnd<R>(rng, -3, 3), R(u(rng))};
+    const rt::Vec3<R> off(R(i % 2 ? far : 0.0));
+    const rt::Sphere<R> s{rnd<R>(rng, -3, 3) + off, R(u(rng))};
     const rt::Vec3<R> c = rnd<R>(rng, -2, 2), h = rnd<R>(rng, 0.05, 0.8);
     const rt::Bounds3<R> b{c - h, c + h};
     long double d2 = 0;
@@ -124,8 +127,11 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(sphere_surface_box, R, reals) {
   std::uniform_real_distribution<double> u(0.01, 2);
   std::normal_distribution<double> nd(0, 1);
   int inside = 0, kept = 0;
+  // Also far from the origin (huge coordinates, coarse ulps): the same rules hold.
+  const double far = sizeof(R) == 4 ? 1e4 : 1e9;
   for (int i = 0; i < 4000; ++i) {
-    const rt::Sphere<R> s{rnd<R>(rng, -3, 3), R(u(rng))};
+    const rt::Vec3<R> off(R(i % 2 ? far : 0.0));
+    const rt::Sphere<R> s{rnd<R>(rng, -3, 3) + off, R(u(rng))};
     const rt::Vec3<R> c = s.centre + rnd<R>(rng, -1.3, 1.3) * s.radius, h = rnd<R>(rng, 0.02, 0.4) * s.radius;
     const rt::Bounds3<R> b{c - h, c + h};
     long double f2 = 0;
