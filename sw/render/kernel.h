@@ -354,7 +354,9 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
     if (room >= 2 && !found && room < jump_room) {
       // A small empty box: walk it cell by cell without the table look-up and the test
       // (every cell in it is empty), until the walk leaves the box, ends or changes
-      // sub-region.  Cheaper than the jump's search for a box this small.
+      // sub-region.  Cheaper than the jump's search for a box this small.  The axis choice
+      // is spelled out per axis like the walk's below: one helper for both that returns the
+      // axis (box countdowns in an array) measured 4-7 % more instructions.
       std::int32_t b0 = room - 1, b1 = room - 1, b2 = room - 1;  // box cells ahead per axis
       std::uint64_t walked = 0;
       for (;;) {
