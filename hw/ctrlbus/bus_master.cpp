@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string>
 
+#include "ctrlbus/register_payload.h"
+
 namespace transray::hw::ctrlbus {
 
 static const char* const msg_type = "transray/ctrlbus/master";
@@ -13,14 +15,7 @@ bus_master::bus_master(sc_core::sc_module_name name, std::uint64_t window)
 tlm::tlm_response_status bus_master::transact(tlm::tlm_command cmd, std::uint64_t address,
                                               std::uint32_t& value) {
   tlm::tlm_generic_payload gp;
-  gp.set_command(cmd);
-  gp.set_address(address);
-  gp.set_data_ptr(reinterpret_cast<unsigned char*>(&value));
-  gp.set_data_length(4);
-  gp.set_streaming_width(4);
-  gp.set_byte_enable_ptr(nullptr);
-  gp.set_dmi_allowed(false);
-  gp.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+  set_register_access(gp, cmd, address, value);
   sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
   out->b_transport(gp, delay);
   if (delay > sc_core::SC_ZERO_TIME) sc_core::wait(delay);

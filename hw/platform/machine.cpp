@@ -13,6 +13,7 @@
 
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
+#include "ctrlbus/register_payload.h"
 #include "ctrlbus/worker_target.h"
 #include "display/display_switch.h"
 #include "display/frame_buffer.h"
@@ -78,14 +79,7 @@ class HwBus : public fw::ControlBus {
     // One payload for every access (the master's accesses are sequential): constructing
     // one allocates its extension array, and a 16x16 frame makes some 190 000 accesses.
     tlm::tlm_generic_payload& gp = gp_;
-    gp.set_command(cmd);
-    gp.set_address(reg);
-    gp.set_data_ptr(reinterpret_cast<unsigned char*>(&value));
-    gp.set_data_length(4);
-    gp.set_streaming_width(4);
-    gp.set_byte_enable_ptr(nullptr);
-    gp.set_dmi_allowed(false);
-    gp.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+    ctrlbus::set_register_access(gp, cmd, reg, value);
     sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
     t_[static_cast<std::size_t>(w)]->in.get_base_export()->b_transport(gp, delay);
     if (gp.get_response_status() != tlm::TLM_OK_RESPONSE)

@@ -731,6 +731,22 @@ void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channe
   }
 }
 
+// The display process of either program: it hands over the worker's finished slots
+// (`for_display`, filled by the mux or the farm process) in the order they finished.
+template <class State>
+void spawn_display(runtime::Processor& proc, const std::shared_ptr<State>& s) {
+  if (!s->spec.display_in || !s->spec.display_out) return;
+  proc.spawn(runtime::Priority::high, s->spec.name + ".display", [s](runtime::Context& ctx) {
+    display_server(ctx, *s->spec.display_in, *s->spec.display_out,
+                   [s](std::uint32_t max, std::vector<SlotValue>& out) {
+                     while (out.size() < max && !s->for_display.empty()) {
+                       out.push_back(s->for_display.front());
+                       s->for_display.pop_front();
+                     }
+                   });
+  });
+}
+
 template <class R, class Fx>
 void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const SceneSetup<R>& setup,
                        WorkerStats* stats, SwitchStats* local_switch_stats) {
@@ -805,16 +821,7 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
                [s](runtime::Context& ctx) { control_process(ctx, *s); });
   if (spec.lbu_in && spec.lbu_out)
     proc.spawn(runtime::Priority::high, spec.name + ".lbu", [s](runtime::Context& ctx) { lbu_process(ctx, *s); });
-  if (spec.display_in && spec.display_out)
-    proc.spawn(runtime::Priority::high, spec.name + ".display", [s](runtime::Context& ctx) {
-      display_server(ctx, *s->spec.display_in, *s->spec.display_out,
-                     [s](std::uint32_t max, std::vector<SlotValue>& out) {
-                       while (out.size() < max && !s->for_display.empty()) {
-                         out.push_back(s->for_display.front());
-                         s->for_display.pop_front();
-                       }
-                     });
-    });
+  spawn_display(proc, s);
 }
 
 // ---- processor farm --------------------------------------------------------------------
@@ -906,16 +913,7 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
   stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
   proc.spawn(runtime::Priority::low, spec.name + ".farm",
              [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); });
-  if (spec.display_in && spec.display_out)
-    proc.spawn(runtime::Priority::high, spec.name + ".display", [s](runtime::Context& ctx) {
-      display_server(ctx, *s->spec.display_in, *s->spec.display_out,
-                     [s](std::uint32_t max, std::vector<SlotValue>& out) {
-                       while (out.size() < max && !s->for_display.empty()) {
-                         out.push_back(s->for_display.front());
-                         s->for_display.pop_front();
-                       }
-                     });
-    });
+  spawn_display(proc, s);
 }
 
 }  // namespace transray::fw::detail
