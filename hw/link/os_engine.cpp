@@ -284,36 +284,57 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
     // both directions busy: one-way runs are steady_run's, other patterns the skipper's
     const dir_state& b = d_[1 - w];
     if (b.started == b.submitted && !b.awaiting_ack) continue;
-    probe& pr = probe_[w];
     // A cheap part of the window first: the full snapshot is only taken once it repeats
     // (machine traffic rarely repeats, and a full window per data start cost more than
-    // the jumps saved there).
+    // the jumps saved there).  The most recent earlier data start whose cheap part
+    // matches gets the full comparison; this data start takes the oldest slot.
     std::int64_t q[6];
     quick_key(q, now);
-    const bool quick_repeat = pr.quick_valid && std::equal(q, q + 6, pr.quick);
+    probe* match = nullptr;  // an earlier start with the same cheap part and a snapshot
+    bool quick_repeat = false;
+    for (unsigned k = 1; k <= probe_depth; ++k) {
+      probe& o = probe_[w][(probe_next_[w] + probe_depth - k) % probe_depth];
+      if (!o.quick_valid || !std::equal(q, q + 6, o.quick)) continue;
+      quick_repeat = true;
+      if (o.valid) {
+        match = &o;
+        break;
+      }
+    }
+    probe& pr = probe_[w][probe_next_[w]];
+    probe_next_[w] = (probe_next_[w] + 1) % probe_depth;
+    const bool reuse = match == &pr;  // the slot to be overwritten holds the match
     std::copy(q, q + 6, pr.quick);
     pr.quick_valid = true;
-    if (!quick_repeat) {
-      pr.valid = false;
-      continue;
-    }
+    if (!reuse) pr.valid = false;
+    if (!quick_repeat) continue;
     w_.dist.clear();
     distances(w_.dist);
     std::uint64_t far = 0;  // no jump of 2+ periods unless some boundary is this far
     for (std::size_t i = 0; i < w_.dist.size(); ++i)
       if (w_.dist[i] != never && w_.dist[i] > far) far = w_.dist[i];
     if (far < skip_margin + 2) continue;
+    // How far a jump against the snapshot could go depends on the distances alone: when
+    // not one period fits (a boundary near, or the limit), the window is not worth
+    // building, nor a snapshot that later starts would compare with (the distances only
+    // shrink and the limit stays, within one run), unless a boundary was crossed since
+    // (a distance grew: a new pattern may start).  Not jumping is exact, only slower.
+    const std::uint64_t dt = match ? now - match->t : 0;
+    const std::uint64_t m = match ? periods_to_jump(now, dt, limit, w_.dist, match->d, skip_margin) : 0;
+    if (match && (m == 0 || m == never)) {
+      bool grew = false;
+      for (std::size_t i = 0; i < w_.dist.size(); ++i) grew = grew || w_.dist[i] > match->d[i];
+      if (!grew) continue;
+    }
     w_.key.clear();
     window(w_.key, now);
     if (w_.key.overflow()) continue;  // too much in flight to be a steady stream
-    if (pr.valid && pr.key == w_.key) {
-      const std::uint64_t dt = now - pr.t;
-      const std::uint64_t m = periods_to_jump(now, dt, limit, w_.dist, pr.d, skip_margin);
+    if (match && match->key == w_.key) {
       if (m > 0 && m != never) {
         w_.c.clear();
         counters(w_.c);
         w_.per.resize(w_.c.size());
-        for (std::size_t i = 0; i < w_.c.size(); ++i) w_.per[i] = w_.c[i] - pr.c[i];
+        for (std::size_t i = 0; i < w_.c.size(); ++i) w_.per[i] = w_.c[i] - match->c[i];
         const std::uint64_t started = d_[0].started + d_[1].started;
         skip_apply(m, w_.per, dt);
         periodic_bytes_ += d_[0].started + d_[1].started - started;

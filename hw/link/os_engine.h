@@ -107,7 +107,8 @@ class os_engine {
   // Returns true if it jumped.
   bool periodic_jump(std::uint64_t now, std::uint64_t limit);
   void forget_probes() {
-    for (auto& p : probe_) p.valid = p.quick_valid = false;
+    for (auto& w : probe_)
+      for (auto& p : w) p.valid = p.quick_valid = false;
   }
   bool steady_run_dir(unsigned d, std::uint64_t now, run& r) const;
   // advance_before's work after process(now): a steady jump, a periodic one, the skipper.
@@ -158,7 +159,13 @@ class os_engine {
 
   link_timing tm_;
   dir_state d_[2];
-  probe probe_[2];  // the state at the last data start on each wire (periodic_jump)
+  // The state at the last probe_depth data starts on each wire (periodic_jump), a ring
+  // whose next slot is probe_next_[w]: both-way streams often repeat only every second
+  // data start (the two wires' packets and acks alternate in two phases), which one
+  // probe per wire never saw.
+  static constexpr unsigned probe_depth = 2;
+  probe probe_[2][probe_depth];
+  unsigned probe_next_[2] = {0, 0};
   // Working storage of process/periodic_jump: not state, so a copy of the engine (made
   // for every forecast) leaves it out.
   struct scratch_space {
