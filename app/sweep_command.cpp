@@ -54,12 +54,14 @@ int run_sweep(int argc, char** argv) {
   app.add_option("--vary", vary_specs,
                  "NAME=V1,V2,...: an axis; NAME is a render option (grid, link-rate, fidelity, spp, ...) or any "
                  "machine field (router.buffers_per_class, t800.clock_hz, ...); repeat for more axes")
-      ->required();
+      ->required()
+      ->allow_extra_args(false);  // one value per --vary, so `--vary a=1,2 -- --resolution ..` ends at the --
   app.add_option("--arch", arch, "machine description for every point (omit for native runs)");
   app.add_option("--dir", dir, "output folder (must not exist or be empty; default sweep-<scene>)");
   app.add_option("--jobs,-j", jobs, "points run at once (default: the host's cores)")->check(CLI::Range(1u, 256u));
   app.add_option("--metric", metrics, "a stats key to table (dotted path, e.g. kernel.eye_culled); repeatable; "
-                                      "replaces the default columns");
+                                      "replaces the default columns")
+      ->allow_extra_args(false);
   app.add_option("--plot", plot, "the metric to plot (default: the first metric present)");
   bool check_native = false;
   app.add_flag("--check-native", check_native,

@@ -46,6 +46,15 @@ check "keep-going tables both" "[ \$(wc -l < '$tmp/k/sweep.csv') -eq 3 ]"
 check "refused point's status" "grep -q '^2,3x3,0,.*,-,\"exit 2: .*links' '$tmp/k/sweep.csv'"
 check "the other ran" "grep -q '^1,2x2,0,0\\.[0-9]*,.*,same,ok,' '$tmp/k/sweep.csv'"
 
+# Repeated --metric (the user guide's form) with the last one just before `--`: each
+# --metric takes one key, so the render options after `--` reach every point (8x8 at one
+# sample a pixel: 64 eye rays).
+"$exe" sweep "$scene" --arch "$arch" --dir "$tmp/m" --vary grid=1x1 --metric simulated_seconds \
+  --metric rays.eye -- --resolution 8x8 >/dev/null 2>"$tmp/err"
+check "metrics before -- exit 0" "[ $? -eq 0 ]"
+check "metrics are the columns" "head -1 '$tmp/m/sweep.csv' | grep -q '^point,grid,simulated_seconds,rays.eye,image,'"
+check "render options reached the point" "grep -q '^1,1x1,[0-9.]*,64,' '$tmp/m/sweep.csv'"
+
 before=$(ls "$tmp/s" | wc -l)
 "$exe" sweep "$scene" --arch "$arch" --vary grid=1x1 --dir "$tmp/s" >/dev/null 2>"$tmp/err"
 check "existing folder refused" "[ $? -eq 2 ] && grep -q 'not an empty folder' '$tmp/err'"
