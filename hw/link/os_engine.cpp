@@ -178,6 +178,12 @@ bool os_engine::steady_run_dir(unsigned d, std::uint64_t now, run& r) const {
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
   if (a == 0) return false;  // the ack could then start at the very instant of the seen bit
   if (busy_until_[d] != now + data_bits * T) return false;
+  // the reverse direction generates no event and no ack on wire d (first: in both-way
+  // traffic, the common case at a data start, this is the test that fails)
+  if (b.ack_arrival != never || !b.seen_q.empty() || !b.arrive_q.empty() ||
+      b.ack_ready_at != never || data_ready(1 - d) != never)
+    return false;
+  if (busy_until_[1 - d] > now + p + a) return false;
   if (!f.awaiting_ack || f.started != f.acked + 1 || f.ack_arrival != never) return false;
   const std::uint64_t k = f.started - 1;
   const std::uint64_t P = std::max(data_bits * T, 2 * p + a + ack_bits * T + tm_.gap_ps);
@@ -197,11 +203,6 @@ bool os_engine::steady_run_dir(unsigned d, std::uint64_t now, run& r) const {
       return false;
   }
   if (!f.recvs.empty() && f.recvs.back().t_issue > now) return false;
-  // the reverse direction generates no event and no ack on wire d
-  if (b.ack_arrival != never || !b.seen_q.empty() || !b.arrive_q.empty() ||
-      b.ack_ready_at != never || data_ready(1 - d) != never)
-    return false;
-  if (busy_until_[1 - d] > now + p + a) return false;
   r = {d, k, std::min(f.submitted - 1, f.requested), now, P};
   return true;
 }
