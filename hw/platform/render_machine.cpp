@@ -39,7 +39,8 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
            },
            s.help)
         ->trigger_on_parse()
-        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->allow_extra_args(false);  // one value each: `--grid 2x2 SCENE` leaves SCENE to the positional
   }
   app.add_option("--vcd", m.vcd_file, "write a VCD waveform of the signals chosen by --trace");
   app.add_option("--trace", m.trace_patterns, "comma-separated glob patterns of hierarchical signal names");
