@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iostream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -259,7 +260,15 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
 
   // ---- run ----
   trace::trace_service& ts = trace::trace_service::instance();
-  if (!options.vcd_file.empty()) ts.open(options.vcd_file, options.trace_patterns.empty() ? "*" : options.trace_patterns);
+  if (!options.vcd_file.empty()) {
+    ts.open(options.vcd_file, options.trace_patterns.empty() ? "*" : options.trace_patterns);
+    // Said before the run, which may take minutes: a pattern that names nothing on this
+    // machine (misspelt, or a bit-level wire at message fidelity) traces nothing.
+    const std::vector<std::string> names = ts.registered_names();
+    for (const std::string& p : ts.unmatched_patterns())
+      std::cerr << "warning: --trace pattern '" << p << "' matches none of this machine's " << names.size()
+                << " traceable signals" << (names.empty() ? "" : " (e.g. '" + names.front() + "')") << "\n";
+  }
   const auto t1 = clock_type::now();
   rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
   const std::uint32_t slots = setup->layout.slot_count();

@@ -130,6 +130,18 @@ std::vector<std::string> trace_service::registered_names() const {
   return out;
 }
 
+std::vector<std::string> trace_service::unmatched_patterns() const {
+  std::vector<std::string> out;
+  if (!tf_) return out;
+  for (const auto& p : patterns_) {
+    bool any = false;
+    for (const auto& e : entries_)
+      if ((any = glob_match(p, e.name))) break;
+    if (!any) out.push_back(p);
+  }
+  return out;
+}
+
 std::vector<std::string> trace_service::traced_names() const {
   std::vector<std::string> out;
   for (const auto& e : entries_)

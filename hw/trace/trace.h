@@ -55,6 +55,10 @@ class trace_service {
 
   std::vector<std::string> registered_names() const;
   std::vector<std::string> traced_names() const;
+  // The patterns of the open selection that match no registered name (a misspelt
+  // --trace would otherwise give a VCD without the signal and no word why).  Call it
+  // once the models are built; empty while closed.
+  std::vector<std::string> unmatched_patterns() const;
 
   ~trace_service();
 

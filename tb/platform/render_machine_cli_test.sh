@@ -42,6 +42,20 @@ for k in simulated_seconds host_seconds setup_seconds workers links messages con
 done
 check "native has no machine keys" "! grep -q '\"simulated_seconds\"' '$tmp/n.json'"
 
+# Overrides before the scene, the usual order of a hand-typed command: each takes one
+# value, so SCENE stays the positional (the overrides reach the run: a 1x1 grid).
+"$exe" render --arch "$arch" --grid 1x1 --set router.buffers_per_class=2 "$scene" --resolution 8x8 \
+  --out "$tmp/o.png" --stats "$tmp/o.json" --progress off >/dev/null 2>"$tmp/o.err"
+check "overrides before the scene exit 0" "[ $? -eq 0 ]"
+check "overrides applied" "grep -q '\"buffers_per_class\": 2' '$tmp/o.json' && grep -q '\"rows\": 1' '$tmp/o.json'"
+
+# A --trace pattern that names no signal is said before the run, which still runs.
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --vcd "$tmp/t.vcd" --trace '*.busy*,no.such.signal*' \
+  --out "$tmp/t.png" --progress off >/dev/null 2>"$tmp/t.err"
+check "unmatched trace exit 0" "[ $? -eq 0 ] && [ -s '$tmp/t.png' ] && [ -s '$tmp/t.vcd' ]"
+check "unmatched trace named" "grep -q \"pattern 'no.such.signal\\*' matches none\" '$tmp/t.err'"
+check "matched trace not named" "! grep -q \"'\\*.busy\\*'\" '$tmp/t.err'"
+
 # A configuration that cannot be built: exit 2, a message naming the field, no output.
 "$exe" render "$scene" --arch "$arch" --grid 0x2 --out "$tmp/bad.png" --stats "$tmp/bad.json" \
   >"$tmp/bad.out" 2>"$tmp/bad.err"

@@ -150,6 +150,15 @@ BOOST_AUTO_TEST_CASE(only_matching_signals) {
   BOOST_TEST(v.last_time > 1'000'000u);
 }
 
+BOOST_AUTO_TEST_CASE(unmatched_patterns) {
+  const fs::path f = scratch("unmatched.vcd");
+  trace::vcd_session s(f.string(), "top.link3.busy*, top.lnik3.*, *.counter, nothing");
+  bench top("top");
+  const auto un = trace::trace_service::instance().unmatched_patterns();
+  const std::vector<std::string> want{"top.lnik3.*", "nothing"};
+  BOOST_TEST(un == want, boost::test_tools::per_element());
+}
+
 BOOST_AUTO_TEST_CASE(nothing_unless_asked) {
   bench top("top");
   sc_core::sc_start(us(1));
