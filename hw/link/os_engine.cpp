@@ -327,6 +327,17 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
       for (std::size_t i = 0; i < w_.dist.size(); ++i) grew = grew || w_.dist[i] > match->d[i];
       if (!grew) continue;
     }
+    // No earlier snapshot to compare with: a snapshot taken now is only worth it if a
+    // later jump could use it, which needs every distance that moves to be at least
+    // margin + 2 periods' worth now.  A distance this near its boundary is taken to move
+    // (a zero one cannot): in the tail of a both-way transfer most snapshots were never
+    // used.  Not jumping is exact, only slower.  (margin + 1, 3, 6, 12 measured: 3 best.)
+    if (!match) {
+      bool near = false;
+      for (std::size_t i = 0; i < w_.dist.size(); ++i)
+        near = near || (w_.dist[i] != 0 && w_.dist[i] <= skip_margin + 3);
+      if (near) continue;
+    }
     w_.key.clear();
     window(w_.key, now);
     if (w_.key.overflow()) continue;  // too much in flight to be a steady stream
