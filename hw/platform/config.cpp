@@ -270,6 +270,7 @@ const std::vector<Field>& fields() {
       int_field("regions.adaptive_max_primitives", TR_ACC(regions.adaptive_max_primitives)),
       int_field("worker.eye_threshold", TR_ACC(worker.eye_threshold)),
       bool_field("worker.owner_by_entry", TR_ACC(worker.owner_by_entry)),
+      bool_field("worker.collect_by_slot", TR_ACC(worker.collect_by_slot)),
       duration_field("worker.poll_seconds", TR_ACC(worker.poll_seconds)),
   };
   return f;

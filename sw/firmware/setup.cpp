@@ -173,12 +173,14 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   const std::uint32_t slots = layout.slot_count();
   s.slot_owner.assign(slots, 0);
   s.owned_slots.assign(static_cast<std::size_t>(workers), {});
+  s.launch_slots.assign(static_cast<std::size_t>(workers), {});
   const auto& box = full->grid.box;
   const bool eye_inside = box.lo.x <= 0 && box.lo.y <= 0 && box.lo.z <= 0 && box.hi.x >= 0 &&
                           box.hi.y >= 0 && box.hi.z >= 0;
   s.slot_entry_sub.assign(slots, -1);
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
-    int owner = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
+    const int by_slot = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
+    int launcher = by_slot;
     {
       render::RayMessage<R> m = render::eye_ray<R>(s.camera, layout, slot, 0, s.seed);
       accel::DdaSetup<R> ds;
@@ -186,11 +188,13 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
       if (accel::dda_begin(full->grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, ds, m.dda, t_enter)) {
         const std::int32_t sub = full->grid.cells.subregion_of(m.dda.cell);
         s.slot_entry_sub[slot] = sub;
-        if (!eye_inside && options.owner_by_entry) owner = s.regions->home(sub);
+        if (!eye_inside && options.owner_by_entry) launcher = s.regions->home(sub);
       }
     }
-    s.slot_owner[slot] = static_cast<std::uint16_t>(owner);
-    s.owned_slots[static_cast<std::size_t>(owner)].push_back(slot);
+    const int collector = options.collect_by_slot ? by_slot : launcher;
+    s.slot_owner[slot] = static_cast<std::uint16_t>(collector);
+    s.owned_slots[static_cast<std::size_t>(collector)].push_back(slot);
+    s.launch_slots[static_cast<std::size_t>(launcher)].push_back(slot);
   }
   return s;
 }

@@ -35,8 +35,9 @@ struct SceneSetup {
   // Distributed only.
   std::shared_ptr<const accel::RegionMap> regions;
   std::vector<render::Database<R>> slices;              // per worker: restricted database
-  std::vector<std::vector<std::uint32_t>> owned_slots;  // per worker: slots it launches and collects
-  std::vector<std::uint16_t> slot_owner;                // per slot
+  std::vector<std::vector<std::uint32_t>> owned_slots;  // per worker: slots it collects (film, credit)
+  std::vector<std::vector<std::uint32_t>> launch_slots; // per worker: slots whose eye rays it launches
+  std::vector<std::uint16_t> slot_owner;                // per slot: its collector
   std::vector<std::int32_t> slot_entry_sub;             // per slot: sub-region its eye ray (sample 0) enters, -1 none
   // Modelled memory of each worker's database (bytes), for allocation and refusal.
   std::vector<std::uint64_t> db_bytes;
@@ -46,9 +47,13 @@ struct SceneSetup {
 
 struct SetupOptions {
   accel::RegionOptions regions;
-  // Slot owners: the home of the entry sub-region (eye rays start where they are traced)
-  // or interleaved by slot number (eye-ray generation spread evenly).
+  // Who launches a slot's eye rays: the home of the entry sub-region (eye rays start
+  // where they are traced) or interleaved by slot number (eye-ray generation spread evenly).
   bool owner_by_entry = true;
+  // Who collects a slot (its film, its credit, the display's reads): the launcher, or
+  // interleaved by slot number, so that the reports of a view whose eye rays enter
+  // through a few sub-regions do not all go to their few homes.
+  bool collect_by_slot = false;
 };
 
 // Preprocesses `scene` exactly as render_native does for `settings` (resolved) and

@@ -107,7 +107,7 @@ struct WorkerState {
   std::vector<CreditSum> got;
   CreditSum target = 0;
   std::uint64_t unfinished = 0;
-  std::size_t eye_next = 0;          // next (owned slot x sample) to launch
+  std::size_t eye_next = 0;          // next (launched slot x sample) to launch
   std::size_t eye_total = 0;
   std::vector<char> eye_gone;        // given away over the LBU before it was launched
   std::uint64_t eye_left = 0;        // not launched and not given
@@ -182,9 +182,9 @@ void top_up_eyes(WorkerState<R>& s) {
     }
     Work<R> w;
     w.kind = 1;
-    w.owner = static_cast<std::uint16_t>(s.spec.id);
     const std::size_t i = s.eye_next / s.setup->samples;
-    w.slot = s.setup->owned_slots[static_cast<std::size_t>(s.spec.id)][i];
+    w.slot = s.setup->launch_slots[static_cast<std::size_t>(s.spec.id)][i];
+    w.owner = s.setup->slot_owner[w.slot];
     w.sample = static_cast<std::uint32_t>(s.eye_next % s.setup->samples);
     ++s.eye_next;
     --s.eye_left;
@@ -209,13 +209,12 @@ void lbu_select(WorkerState<R>& s, std::uint32_t amount, std::vector<Work<R>>& o
     if (w.kind == 2 || w.bsub >= 0) continue;
     groups[s.item_sub(w)].queued.push_back(i);
   }
-  const auto& owned = s.setup->owned_slots[static_cast<std::size_t>(s.spec.id)];
+  const auto& launched = s.setup->launch_slots[static_cast<std::size_t>(s.spec.id)];
   Work<R> e;
   e.kind = 1;
-  e.owner = static_cast<std::uint16_t>(s.spec.id);
   for (std::size_t i = s.eye_total; i-- > s.eye_next;) {
     if (s.eye_gone[i]) continue;
-    e.slot = owned[i / s.setup->samples];
+    e.slot = launched[i / s.setup->samples];
     groups[s.item_sub(e)].pending.push_back(i);
   }
   std::vector<std::pair<std::size_t, std::int32_t>> order;  // (-size, sub), sub -1 first
@@ -234,7 +233,8 @@ void lbu_select(WorkerState<R>& s, std::uint32_t amount, std::vector<Work<R>>& o
       if (out.size() >= cap) break;
       s.eye_gone[i] = 1;
       --s.eye_left;
-      e.slot = owned[i / s.setup->samples];
+      e.slot = launched[i / s.setup->samples];
+      e.owner = s.setup->slot_owner[e.slot];
       e.sample = static_cast<std::uint32_t>(i % s.setup->samples);
       out.push_back(e);
     }
@@ -762,7 +762,7 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->got.assign(owned.size(), 0);
   s->target = slot_credit(setup.samples);
   s->unfinished = owned.size();
-  s->eye_total = owned.size() * setup.samples;
+  s->eye_total = setup.launch_slots[static_cast<std::size_t>(spec.id)].size() * setup.samples;
   s->eye_gone.assign(s->eye_total, 0);
   s->eye_left = s->eye_total;
   const std::int32_t nsub = setup.full->grid.cells.subregion_count();

@@ -4,6 +4,10 @@
 // One machine per case (SystemC elaborates once per process).
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+#include <cstdint>
+#include <utility>
+
 #include "common/source_dir.h"
 #include "machine_vs_native.h"
 #include "platform/config.h"
@@ -38,9 +42,9 @@ struct Sampling {
   int spp = 1;
 };
 
-void run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
-              render::Precision prec = render::Precision::single_, bool inline_scene = false,
-              Sampling sampling = {}) {
+MachineReport run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
+                       render::Precision prec = render::Precision::single_, bool inline_scene = false,
+                       Sampling sampling = {}) {
   scene::Scene sc = inline_scene ? scene::read_nff_string(eye_inside_nff, "eye_inside.nff")
                                  : scene::read_nff_file(scene_path);
   render::RenderSettings s;
@@ -59,6 +63,17 @@ void run_case(const std::string& scene_path, int res, const std::vector<Override
   const MachineReport rep = run_machine(config, sc, s, RunOptions{});
   tb::check_machine_equals_native(rep, native);
   BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, host " << rep.host_seconds << " s");
+  return rep;
+}
+
+// Slots collected per worker: the largest and the smallest share.
+std::pair<std::uint64_t, std::uint64_t> collected_range(const MachineReport& rep) {
+  std::uint64_t lo = ~std::uint64_t{0}, hi = 0;
+  for (const auto& w : rep.run.workers) {
+    lo = std::min<std::uint64_t>(lo, w.owned_slots);
+    hi = std::max<std::uint64_t>(hi, w.owned_slots);
+  }
+  return {lo, hi};
 }
 
 std::string shipped(const char* n) { return tb::scenes_dir() + "/" + n; }
@@ -89,6 +104,26 @@ BOOST_AUTO_TEST_CASE(one_buffer_per_class_1x4) {
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
+// Who launches a slot's eye rays and who collects it (docs/machine.md "slot ownership"):
+// every combination gives the native image and statistics.  Collected by slot number,
+// 16 x 16 slots on 16 workers are 16 each; collected by their launchers (the homes of the
+// entry sub-regions), some workers collect none.
+BOOST_AUTO_TEST_CASE(collect_by_slot_4x4) {
+  const MachineReport rep =
+      run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.collect_by_slot=true"}});
+  const auto r = collected_range(rep);
+  BOOST_TEST(r.first == 16u);
+  BOOST_TEST(r.second == 16u);
+}
+BOOST_AUTO_TEST_CASE(launcher_collects_4x4) {
+  const MachineReport rep =
+      run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.collect_by_slot=false"}});
+  const auto r = collected_range(rep);
+  BOOST_TEST(r.first < r.second);
+}
+BOOST_AUTO_TEST_CASE(interleaved_launch_4x4) {
+  run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.owner_by_entry=false"}});
+}
 // The display resolves a pixel from four shared corner slots (SPD) or from spp samples.
 BOOST_AUTO_TEST_CASE(display_spd_corners) {
   run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
