@@ -37,7 +37,9 @@ std::uint64_t periods_to_jump(std::uint64_t t, std::uint64_t dt, std::uint64_t l
 // and a forecast copies the whole engine on every call, so a heap buffer per queue was
 // one more cold cache line per queue per copy (and std::deque's block allocations were
 // worse).  Past N it moves to a heap buffer, which is kept for reuse; once empty it is
-// back in place.  Copy-assignment copies only the live part.
+// back in place.  Copy-assignment copies the whole array when in place (a fixed-size
+// copy the compiler inlines: the live part's variable length cost a memmove call per
+// queue, eight per engine copy), else only the live part.
 template <class T, std::size_t N = 4>
 class ring {
   static_assert(std::is_trivially_copyable_v<T>, "ring copies its elements as bytes");
@@ -46,7 +48,12 @@ class ring {
   ring() = default;
   ring(const ring& o) { *this = o; }
   ring& operator=(const ring& o) {
-    if (this != &o) {
+    if (this != &o && !o.heap_) {  // in place: the whole array, a fixed-size copy (no call)
+      std::copy(o.inl_, o.inl_ + N, inl_);
+      head_ = o.head_;
+      tail_ = o.tail_;
+      heap_ = false;
+    } else if (this != &o) {
       const std::size_t n = o.size();
       heap_ = n > N;
       if (heap_ && big_.size() < n) big_.resize(n);
@@ -97,7 +104,7 @@ class ring {
   }
   std::uint32_t head_ = 0, tail_ = 0;
   bool heap_ = false;
-  T inl_[N];
+  T inl_[N]{};
   std::vector<T> big_;
 };
 

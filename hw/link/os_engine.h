@@ -134,12 +134,14 @@ class os_engine {
     probe(const probe& o) { *this = o; }
     // The snapshot only when it is valid (every input forgets the probes, and the engine
     // is copied for every forecast): nothing reads key, c or d unless valid.
+    // The same for the cheap part (a forecast copies the engine just after an input,
+    // which forgot every probe: then nothing but the two flags is copied).
     probe& operator=(const probe& o) {
       valid = o.valid;
-      t = o.t;
-      std::copy(o.quick, o.quick + 6, quick);
       quick_valid = o.quick_valid;
+      if (quick_valid) std::copy(o.quick, o.quick + 6, quick);
       if (valid) {
+        t = o.t;
         key = o.key;
         c = o.c;
         d = o.d;
