@@ -76,7 +76,8 @@ struct LinkSettler {
       next_trigger(SC_ZERO_TIME);  // more of this instant to come
       return;
     }
-    std::sort(cpus.begin(), cpus.end(), [](Cpu* a, Cpu* b) { return a->cpu_index_ < b->cpu_index_; });
+    if (cpus.size() > 1)
+      std::sort(cpus.begin(), cpus.end(), [](Cpu* a, Cpu* b) { return a->cpu_index_ < b->cpu_index_; });
     taking_.swap(cpus);
     for (Cpu* c : taking_) c->take_link_events();
     taking_.clear();
@@ -402,8 +403,14 @@ void Cpu::link_done(int link, bool out, void* process, std::size_t) {
 void Cpu::link_data_arrived(int link) { queue_link_event(link * 3 + 2, nullptr); }
 
 void Cpu::take_link_events() {
-  std::stable_sort(link_events_.begin(), link_events_.end(),
-                   [](const LinkEvent& a, const LinkEvent& b) { return a.key < b.key; });
+  // Stable, by key: an insertion sort, since an instant brings one or two events (the
+  // library's stable_sort took a temporary buffer from the heap every time).
+  for (std::size_t i = 1; i < link_events_.size(); ++i) {
+    const LinkEvent e = link_events_[i];
+    std::size_t j = i;
+    for (; j > 0 && link_events_[j - 1].key > e.key; --j) link_events_[j] = link_events_[j - 1];
+    link_events_[j] = e;
+  }
   for (const LinkEvent& e : link_events_) {
     const int link = e.key / 3, kind = e.key % 3;
     Process* p = static_cast<Process*>(e.process);
