@@ -104,7 +104,7 @@ struct RegionsConfig {
 struct WorkerConfig {
   int eye_threshold = 4;        // launch more eye rays when fewer than this are queued
   bool owner_by_entry = true;   // eye-ray launcher = home of the eye ray's entry sub-region (else slot % workers)
-  bool collect_by_slot = false; // slot collector (film, credit, display) = slot % workers (else the launcher)
+  bool collect_by_slot = true;  // slot collector (film, credit, display) = slot % workers (else the launcher)
   double poll_seconds = 500e-6; // control-register poll (load, commands)
 };
 

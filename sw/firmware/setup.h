@@ -53,7 +53,7 @@ struct SetupOptions {
   // Who collects a slot (its film, its credit, the display's reads): the launcher, or
   // interleaved by slot number, so that the reports of a view whose eye rays enter
   // through a few sub-regions do not all go to their few homes.
-  bool collect_by_slot = false;
+  bool collect_by_slot = true;
 };
 
 // Preprocesses `scene` exactly as render_native does for `settings` (resolved) and
