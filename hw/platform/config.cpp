@@ -271,6 +271,7 @@ const std::vector<Field>& fields() {
       int_field("worker.eye_threshold", TR_ACC(worker.eye_threshold)),
       bool_field("worker.owner_by_entry", TR_ACC(worker.owner_by_entry)),
       bool_field("worker.collect_by_slot", TR_ACC(worker.collect_by_slot)),
+      int_field("worker.collect_window", TR_ACC(worker.collect_window)),
       duration_field("worker.poll_seconds", TR_ACC(worker.poll_seconds)),
   };
   return f;
@@ -574,6 +575,8 @@ void validate(const Config& c) {
   if (c.regions.adaptive_max_primitives < 1)
     refuse(c, "regions.adaptive_max_primitives",
            "must be at least 1, got " + std::to_string(c.regions.adaptive_max_primitives));
+  if (c.worker.collect_window < 0)
+    refuse(c, "worker.collect_window", "must be 0 (the whole machine) or more, got " + std::to_string(c.worker.collect_window));
   if (c.worker.eye_threshold < 1)
     refuse(c, "worker.eye_threshold", "must be at least 1, got " + std::to_string(c.worker.eye_threshold));
   if (!(c.worker.poll_seconds > 0) || !std::isfinite(c.worker.poll_seconds))

@@ -143,6 +143,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   so.regions.adaptive_max_primitives = static_cast<std::uint32_t>(config.regions.adaptive_max_primitives);
   so.owner_by_entry = config.worker.owner_by_entry;
   so.collect_by_slot = config.worker.collect_by_slot;
+  so.collect_window = config.worker.collect_window;
   // The set-up (kept alive until the process ends: the firmware holds pointers into it).
   auto* setup = new fw::SceneSetup<R>(fw::make_setup<R>(scene, settings, strategy, config.grid.rows,
                                                         config.grid.cols, so));

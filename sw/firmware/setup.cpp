@@ -178,6 +178,17 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   const bool eye_inside = box.lo.x <= 0 && box.lo.y <= 0 && box.lo.z <= 0 && box.hi.x >= 0 &&
                           box.hi.y >= 0 && box.hi.z >= 0;
   s.slot_entry_sub.assign(slots, -1);
+  // The collector window: slot numbers cycle through the window's workers, centred on the
+  // launcher (offsets -(w-1)/2 .. w/2 along each axis, wrapped on the torus).
+  const int win_r = options.collect_window > 0 ? std::min(options.collect_window, rows) : rows;
+  const int win_c = options.collect_window > 0 ? std::min(options.collect_window, cols) : cols;
+  const bool windowed = win_r < rows || win_c < cols;
+  auto window_collector = [&](int launcher, std::uint32_t slot) {
+    const int k = static_cast<int>(slot % static_cast<std::uint32_t>(win_r * win_c));
+    const int r = (launcher / cols + k / win_c - (win_r - 1) / 2 + rows) % rows;
+    const int c = (launcher % cols + k % win_c - (win_c - 1) / 2 + cols) % cols;
+    return r * cols + c;
+  };
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
     const int by_slot = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
     int launcher = by_slot;
@@ -191,7 +202,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
         if (!eye_inside && options.owner_by_entry) launcher = s.regions->home(sub);
       }
     }
-    const int collector = options.collect_by_slot ? by_slot : launcher;
+    const int collector = !options.collect_by_slot ? launcher : windowed ? window_collector(launcher, slot) : by_slot;
     s.slot_owner[slot] = static_cast<std::uint16_t>(collector);
     s.owned_slots[static_cast<std::size_t>(collector)].push_back(slot);
     s.launch_slots[static_cast<std::size_t>(launcher)].push_back(slot);

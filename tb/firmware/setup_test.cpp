@@ -1,7 +1,10 @@
 #define BOOST_TEST_MODULE firmware_setup
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cstring>
+#include <map>
+#include <set>
 
 #include "common/source_dir.h"
 #include "firmware/poison.h"
@@ -122,4 +125,82 @@ BOOST_AUTO_TEST_CASE(restricted_databases_by_definition) {
   check_scene<float>("teapot-s2.nff", 3, 2, accel::RegionMode::adaptive);  // patches
   check_scene<double>("rings-s2.nff", 4, 4, accel::RegionMode::uniform);   // cylinders (cones)
   check_scene<float>("tetra-s2.nff", 1, 1, accel::RegionMode::uniform);
+}
+
+// Slot collectors (SetupOptions::collect_window): on a torus larger than the window a
+// slot's collector lies within the window centred on its launcher (offsets -(w-1)/2 ..
+// w/2 along each axis, wrapped); a window that covers the grid, or 0, means slot number
+// mod workers; collect_by_slot=false means the launcher.  And the per-worker lists agree
+// with the per-slot owner.
+namespace {
+
+struct Collection {
+  std::vector<int> launcher;  // per slot
+  fw::SceneSetup<float> setup;
+};
+
+Collection collect(int rows, int cols, bool by_slot, int window) {
+  scene::Scene scene = scene::read_nff_file(tb::spd_dir() + "/mount-s3.nff");
+  render::RenderSettings settings;
+  settings.width = settings.height = 40;
+  settings.resolution_given = true;
+  render::resolve(settings, scene);
+  fw::SetupOptions so;
+  so.collect_by_slot = by_slot;
+  so.collect_window = window;
+  Collection c{{}, fw::make_setup<float>(scene, settings, fw::Strategy::distributed, rows, cols, so)};
+  c.launcher.assign(c.setup.slot_owner.size(), -1);
+  for (std::size_t w = 0; w < c.setup.launch_slots.size(); ++w)
+    for (std::uint32_t slot : c.setup.launch_slots[w]) c.launcher[slot] = static_cast<int>(w);
+  for (std::size_t w = 0; w < c.setup.owned_slots.size(); ++w)
+    for (std::uint32_t slot : c.setup.owned_slots[w]) BOOST_TEST(c.setup.slot_owner[slot] == w);
+  std::size_t owned = 0;
+  for (const auto& o : c.setup.owned_slots) owned += o.size();
+  BOOST_TEST(owned == c.setup.slot_owner.size());
+  return c;
+}
+
+// Signed torus offset from a to b along an axis of n, in -(n-1)/2 .. n/2.
+int wrapped(int a, int b, int n) {
+  int d = ((b - a) % n + n) % n;
+  return d > n / 2 ? d - n : d;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(slot_collectors_stay_in_their_window) {
+  const int rows = 6, cols = 8;
+  for (int window : {2, 3, 4}) {
+    BOOST_TEST_CONTEXT("window " << window) {
+      const Collection c = collect(rows, cols, true, window);
+      std::map<int, std::set<int>> collectors;  // per launcher
+      std::map<int, std::size_t> launched;
+      for (std::size_t slot = 0; slot < c.launcher.size(); ++slot) {
+        const int l = c.launcher[slot], o = c.setup.slot_owner[slot];
+        BOOST_REQUIRE(l >= 0);
+        const int dr = wrapped(l / cols, o / cols, rows), dc = wrapped(l % cols, o % cols, cols);
+        BOOST_TEST((dr >= -(window - 1) / 2 && dr <= window / 2));
+        BOOST_TEST((dc >= -(window - 1) / 2 && dc <= window / 2));
+        collectors[l].insert(o);
+        ++launched[l];
+      }
+      // Spread: a launcher of many slots has them collected by its whole window.
+      int busy = 0;
+      for (const auto& [l, n] : launched)
+        if (n >= static_cast<std::size_t>(8 * window * window)) {
+          ++busy;
+          BOOST_TEST(collectors[l].size() == static_cast<std::size_t>(window * window));
+        }
+      BOOST_TEST(busy > 0);
+    }
+  }
+  // A window as large as the grid, and 0: slot number mod workers.
+  for (int window : {0, 8, 100}) {
+    const Collection c = collect(rows, cols, true, window);
+    for (std::size_t slot = 0; slot < c.launcher.size(); ++slot)
+      BOOST_TEST(c.setup.slot_owner[slot] == slot % (rows * cols));
+  }
+  // Not by slot: the launcher, whatever the window.
+  const Collection c = collect(rows, cols, false, 2);
+  for (std::size_t slot = 0; slot < c.launcher.size(); ++slot) BOOST_TEST(c.setup.slot_owner[slot] == c.launcher[slot]);
 }

@@ -168,6 +168,7 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
   BOOST_TEST(contains(set("lbu.disparity=0.5"), "lbu.disparity"));
   BOOST_TEST(contains(set("farm.chunk_pixels=0"), "farm.chunk_pixels"));
   BOOST_TEST(contains(set("router.buffers_per_class=0"), "router.buffers_per_class"));
+  BOOST_TEST(contains(set("worker.collect_window=-1"), "worker.collect_window"));
   BOOST_TEST(contains(set("display.links=3"), "display.links"));
   BOOST_TEST(contains(set("rows=3"), "unknown key 'rows'"));
   BOOST_TEST(contains(set("grid.rows"), "expected KEY=VALUE"));

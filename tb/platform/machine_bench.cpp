@@ -121,6 +121,14 @@ BOOST_AUTO_TEST_CASE(launcher_collects_4x4) {
   const auto r = collected_range(rep);
   BOOST_TEST(r.first < r.second);
 }
+// Collectors in a 2x2 window around each launcher (worker.collect_window): reports stay
+// near, and the image and statistics are still the native ones.
+BOOST_AUTO_TEST_CASE(collect_window_4x4) {
+  const MachineReport rep =
+      run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.collect_window=2"}});
+  const auto r = collected_range(rep);
+  BOOST_TEST(r.first < r.second);  // not the even spread of slot % workers
+}
 BOOST_AUTO_TEST_CASE(interleaved_launch_4x4) {
   run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.owner_by_entry=false"}});
 }
