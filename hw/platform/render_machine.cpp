@@ -43,7 +43,17 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
         ->allow_extra_args(false);  // one value each: `--grid 2x2 SCENE` leaves SCENE to the positional
   }
   app.add_option("--vcd", m.vcd_file, "write a VCD waveform of the signals chosen by --trace");
-  app.add_option("--trace", m.trace_patterns, "comma-separated glob patterns of hierarchical signal names");
+  // --trace may be given more than once: its patterns add up (`--trace 'a*' --trace 'b*'`
+  // is `--trace 'a*,b*'`).
+  app.add_option_function<std::vector<std::string>>(
+         "--trace",
+         [&m](const std::vector<std::string>& values) {
+           for (const auto& v : values) m.trace_patterns += (m.trace_patterns.empty() ? "" : ",") + v;
+         },
+         "comma-separated glob patterns of hierarchical signal names (may be repeated)")
+      ->trigger_on_parse()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }

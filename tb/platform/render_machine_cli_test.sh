@@ -56,6 +56,16 @@ check "unmatched trace exit 0" "[ $? -eq 0 ] && [ -s '$tmp/t.png' ] && [ -s '$tm
 check "unmatched trace named" "grep -q \"pattern 'no.such.signal\\*' matches none\" '$tmp/t.err'"
 check "matched trace not named" "! grep -q \"'\\*.busy\\*'\" '$tmp/t.err'"
 
+# --trace given twice: the patterns add up, the same waveform as one comma-separated list
+# (and the scene after it stays the positional).
+"$exe" render --arch "$arch" --vcd "$tmp/t2.vcd" --trace '*.busy*' --trace 'no.such.signal*' "$scene" \
+  --resolution 8x8 --out "$tmp/t2.png" --progress off >/dev/null 2>"$tmp/t2.err"
+check "repeated trace exit 0" "[ $? -eq 0 ]"
+# (the VCD's \$date block is the wall clock: left out of the comparison)
+undated() { sed '/^\$date/,/^\$end/d' "$1"; }
+check "repeated trace = one list" "cmp -s <(undated '$tmp/t.vcd') <(undated '$tmp/t2.vcd')"
+check "repeated trace names the unmatched" "grep -q \"pattern 'no.such.signal\\*' matches none\" '$tmp/t2.err'"
+
 # A configuration that cannot be built: exit 2, a message naming the field, no output.
 "$exe" render "$scene" --arch "$arch" --grid 0x2 --out "$tmp/bad.png" --stats "$tmp/bad.json" \
   >"$tmp/bad.out" 2>"$tmp/bad.err"
