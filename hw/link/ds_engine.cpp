@@ -6,6 +6,11 @@ namespace transray::hw::link {
 
 namespace {
 constexpr std::uint64_t data_bits = 10, ctrl_bits = 4, null_bits = 8, fct_chars = 8;
+// The period skipper's snapshots, shared by every DS engine (one skipper runs at a time).
+skip_table& skip_storage() {
+  thread_local skip_table t;
+  return t;
+}
 }
 
 ds_engine::ds_engine(const link_timing& t, const link_params& p)
@@ -111,6 +116,7 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
       ++fwd.started;
       fwd.stalled = false;
       fwd.arrive_q.push_back({t + (len - 1) * tm_.bit_ps + tm_.prop_ps, eop});
+      char_start_[w] = t;
       if (eop) ++fwd.st.eops; else ++fwd.st.data_chars;
       while (!fwd.sends.empty() && fwd.sends.front().end_pos <= fwd.started) {
         fwd.send_done_q.push_back({fwd.sends.front().id, t + len * tm_.bit_ps});
@@ -162,17 +168,258 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
 void ds_engine::prepare_input(std::uint64_t t) { advance_before(t + 1); }
 
 void ds_engine::prepare_input(std::uint64_t t, unsigned& buffered_now) {
-  run_engine(*this, t + 1, true, tmp_, [&](std::uint64_t at, const step_output& o) {
+  run(t + 1, nullptr, [&](std::uint64_t at, const step_output& o) {
     if (at == t)
       for (unsigned e : o.buffered) buffered_now |= 1u << e;
   });
 }
 
 void ds_engine::forecast(forecast_sink& out) {
-  run_engine(*this, never, true, tmp_, [&](std::uint64_t t, const step_output& o) {
+  run(never, &out.done, [&](std::uint64_t t, const step_output& o) {
     for (const auto& c : o.done) out.done.push_back(c);
     for (unsigned e : o.buffered) out.buffered(e, t);
   });
+}
+
+template <class F>
+void ds_engine::run(std::uint64_t limit, std::vector<completion>* done, F&& on_step) {
+  for (bool again = true; again;) {
+    again = false;
+    // a fresh skipper after a jump: its snapshots are from before it
+    cycle_skipper<ds_engine> sk(skip_storage());
+    for (std::uint64_t t = next_time(); t < limit; t = next_time()) {
+      tmp_.clear();
+      process(t, tmp_);
+      on_step(t, tmp_);
+      if (reference_) continue;
+      if ((char_start_[0] == t && one_way_jump(0, t, limit, done)) ||
+          (char_start_[1] == t && one_way_jump(1, t, limit, done))) {
+        again = true;
+        break;
+      }
+      sk.after_step(*this, t, limit);
+    }
+  }
+}
+
+// The one-way run (docs/links.md, "Closed-form one-way DS runs").  Character k started on
+// wire d at now = s_k; direction 1-d is quiescent; the receiver's buffer is empty.  Then,
+// as long as the sender has credit at each decision and the receiver covers each byte:
+//  - characters start back to back: s_{i+1} = s_i + len_i T (10 bits data, 4 EOP) and
+//    arrive at a_i = s_i + (len_i - 1) T + p, where they are consumed at once;
+//  - with u0 = cap - promised unpromised places now, the m-th FCT (m = 0, 1, ...) is
+//    queued at the arrival of character arrived + 8 - u0 - 1 + 8m;
+//  - wire 1-d carries only those FCTs: one queued at q before the end e of the previous
+//    one starts at e, else at the first NULL boundary after q, e + ((q - e) / 8T + 1) 8T;
+//    it is credited at the sender 3T + p after its start;
+//  - character i has credit iff i - k <= credit + 8 * (FCTs credited before s_i).
+// Everything up to the jump's target j is computed from these, per FCT, not per event.
+bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
+                             std::vector<completion>* done) {
+  auto& f = d_[d];
+  auto& b = d_[1 - d];
+  if (b.started != b.submitted || !b.arrive_q.empty() || !b.send_done_q.empty() ||
+      b.fct_queued != 0)
+    return false;
+  if (f.consumed != f.arrived || f.arrived + f.arrive_q.size() != f.started || f.started == 0)
+    return false;
+  if (f.eop_rx.size() > 64 || cap_ < f.promised || cap_ - f.promised >= fct_chars) return false;
+  const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, N = null_bits * T;
+  const std::uint64_t k = f.started - 1, a0 = f.arrived, s1 = busy_until_[d];
+  // EOP positions from the head of the buffer on (sorted; eop_rx holds every one not
+  // consumed, eop_tx only those not started)
+  auto& eops = w_.eops;
+  eops.assign(f.eop_rx.begin(), f.eop_rx.end());
+  auto eops_below = [&](std::uint64_t x) {  // EOPs at positions < x
+    return static_cast<std::uint64_t>(std::lower_bound(eops.begin(), eops.end(), x) - eops.begin());
+  };
+  auto is_eop = [&](std::uint64_t i) { return std::binary_search(eops.begin(), eops.end(), i); };
+  const std::uint64_t eops_k1 = eops_below(k + 1);
+  auto s = [&](std::uint64_t i) {  // i > k
+    return s1 + (i - k - 1) * data_bits * T - (eops_below(i) - eops_k1) * (data_bits - ctrl_bits) * T;
+  };
+  auto len = [&](std::uint64_t i) { return is_eop(i) ? ctrl_bits : data_bits; };
+  auto a = [&](std::uint64_t i) {  // i >= a0
+    if (i <= k) return f.arrive_q.begin()[i - a0].t;
+    return s(i) + (len(i) - 1) * T + p;
+  };
+  // the data character that is the n-th (from 0) at or after position `from`
+  auto nth_data = [&](std::uint64_t from, std::uint64_t n) {
+    std::uint64_t x = from + n;
+    for (auto e : eops)
+      if (e >= from && e <= x) ++x;
+      else if (e > x) break;
+    return x;
+  };
+  // the run's last character: submitted, covered by a receive, starting before limit
+  std::uint64_t last = f.submitted - 1;
+  const std::uint64_t covered = f.requested > f.bytes_consumed ? f.requested - f.bytes_consumed : 0;
+  if (covered < f.submitted) {
+    const std::uint64_t x = nth_data(a0, covered);  // the first character not consumed
+    if (x <= k + 1) return false;
+    last = std::min(last, x - 1);
+  }
+  if (last <= k || s(k + 1) >= limit) return false;
+  if (s(last) >= limit) {  // binary search: the last character starting before limit
+    std::uint64_t lo = k + 1, hi = last;  // s(lo) < limit <= s(hi)
+    while (hi - lo > 1) {
+      const std::uint64_t mid = lo + (hi - lo) / 2;
+      (s(mid) < limit ? lo : hi) = mid;
+    }
+    last = lo;
+  }
+  // FCTs: the ones in flight to the sender, the ones queued, then new ones as needed
+  auto& fc = w_.fcts;
+  fc.clear();
+  const std::uint64_t q0 = f.fct_queued, B0 = busy_until_[1 - d], D0 = decision_[1 - d];
+  const bool busy = D0 != never && D0 == B0;
+  if (q0 > 0 && D0 == never) return false;
+  std::uint64_t e = busy ? B0 : idle_since_[1 - d];  // when wire 1-d is next free
+  for (std::uint64_t i = 0; i < q0; ++i) {
+    const std::uint64_t st = i == 0 ? D0 : e;
+    fc.push_back({0, st, st + (ctrl_bits - 1) * T + p});
+    e = st + ctrl_bits * T;
+  }
+  const std::uint64_t first_trigger = a0 + (fct_chars - (cap_ - f.promised)) - 1;
+  std::uint64_t m_new = 0;  // new FCTs planned
+  auto plan_next = [&](std::uint64_t upto_char, std::uint64_t upto_time) {
+    const std::uint64_t c = first_trigger + fct_chars * m_new;
+    if (c > upto_char) return false;
+    const std::uint64_t q = a(c);
+    if (q > upto_time) return false;
+    const std::uint64_t st = q < e ? e : e + ((q - e) / N + 1) * N;
+    fc.push_back({q, st, st + (ctrl_bits - 1) * T + p});
+    e = st + ctrl_bits * T;
+    ++m_new;
+    return true;
+  };
+  // credit: the first character without credit ends the run before it
+  const std::uint64_t inflight = f.fct_arrive_q.size();
+  std::uint64_t n_r = 0;  // credits counted (in flight first, then planned)
+  for (;;) {
+    const std::uint64_t i0 = k + f.credit + fct_chars * n_r + 1;
+    if (i0 > last) break;
+    std::uint64_t r;
+    if (n_r < inflight) {
+      r = f.fct_arrive_q.begin()[n_r];
+    } else {
+      const std::uint64_t idx = n_r - inflight;
+      if (idx >= fc.size() && !plan_next(i0 - 1, never)) {
+        last = i0 - 1;
+        break;
+      }
+      r = fc[idx].r;
+    }
+    if (r < s(i0)) {
+      ++n_r;
+    } else {
+      last = i0 - 1;
+      break;
+    }
+  }
+  if (last <= k) return false;
+  const std::uint64_t j = last, S = s(j);
+  while (plan_next(j, S)) {
+  }
+  // --- the state just after process(S) ---
+  // arrivals up to S (monotone in i): a0 .. a0 + n_a - 1
+  std::uint64_t n_a = 0;
+  {
+    std::uint64_t lo = a0, hi = j + 1;  // first i with a(i) > S, in [a0, j + 1]
+    while (lo < hi) {
+      const std::uint64_t mid = lo + (hi - lo) / 2;
+      if (a(mid) <= S) lo = mid + 1;
+      else hi = mid;
+    }
+    n_a = lo - a0;
+  }
+  const std::uint64_t arrived = a0 + n_a;
+  const std::uint64_t data_arrived = n_a - (eops_below(arrived) - eops_below(a0));
+  // receives that end by then, at the arrival of their last byte
+  const std::uint64_t bytes0 = f.bytes_consumed;
+  f.bytes_consumed += data_arrived;
+  while (!f.recvs.empty() && f.recvs.front().end_pos <= f.bytes_consumed) {
+    if (done) {
+      const std::uint64_t pos = f.recvs.front().end_pos;
+      const std::uint64_t at = pos > bytes0 ? a(nth_data(a0, pos - 1 - bytes0)) : now;
+      done->push_back({f.recvs.front().id, at});
+    }
+    f.recvs.pop_front();
+  }
+  if (data_arrived > 0) {
+    std::uint64_t lastd = arrived - 1;
+    while (is_eop(lastd)) --lastd;
+    f.st.last_delivery_ps = a(lastd);
+  }
+  f.st.bytes += data_arrived;
+  // the characters still in flight (a() reads the old queue: build the new one aside)
+  {
+    ring<arrival> q;
+    for (std::uint64_t i = arrived; i <= j; ++i) q.push_back({a(i), is_eop(i)});
+    f.arrive_q = q;
+  }
+  while (!f.eop_rx.empty() && f.eop_rx.front() < arrived) f.eop_rx.pop_front();
+  const std::uint64_t new_eops = eops_below(j + 1) - eops_k1;  // among k+1 .. j
+  f.arrived = f.consumed = arrived;
+  // FCTs: queued (at the receiver) by S, started by S, credited by S
+  std::uint64_t started_f = 0, queued_new = 0;
+  for (const auto& x : fc) {
+    if (x.f <= S) ++started_f;
+    if (x.q != 0 && x.q <= S) ++queued_new;  // q == 0: queued before now
+  }
+  f.promised = f.promised - n_a + fct_chars * queued_new;
+  f.fct_queued = q0 + queued_new - started_f;
+  std::uint64_t credited = 0;
+  while (!f.fct_arrive_q.empty() && f.fct_arrive_q.front() <= S) {
+    f.fct_arrive_q.pop_front();
+    ++credited;
+  }
+  for (std::size_t i = 0; i < started_f; ++i) {
+    if (fc[i].r <= S) ++credited;
+    else f.fct_arrive_q.push_back(fc[i].r);
+  }
+  f.credit = f.credit - (j - k) + fct_chars * credited;
+  // the sender: characters k+1 .. j started, the sends they end
+  f.started = j + 1;
+  while (!f.eop_tx.empty() && f.eop_tx.front() <= j) f.eop_tx.pop_front();
+  while (!f.sends.empty() && f.sends.front().end_pos <= f.started) {
+    const std::uint64_t last_c = f.sends.front().end_pos - 1;
+    f.send_done_q.push_back({f.sends.front().id, last_c <= k ? s1 : s(last_c) + len(last_c) * T});
+    f.sends.pop_front();
+  }
+  while (!f.send_done_q.empty() && f.send_done_q.front().t <= S) {
+    if (done) done->push_back(f.send_done_q.front());
+    ++f.st.messages;
+    f.send_done_q.pop_front();
+  }
+  const std::uint64_t end_j = S + len(j) * T;
+  f.st.busy_ps += end_j - s1;
+  f.st.eops += new_eops;
+  f.st.data_chars += (j - k) - new_eops;
+  busy_until_[d] = decision_[d] = end_j;
+  char_start_[d] = S;
+  // wire 1-d: the FCTs it started, and where its decisions stand at S
+  b.st.fcts += started_f;
+  b.st.busy_ps += started_f * ctrl_bits * T;
+  std::uint64_t free_at = busy ? B0 : idle_since_[1 - d];
+  if (started_f > 0) {
+    free_at = fc[started_f - 1].f + ctrl_bits * T;
+    busy_until_[1 - d] = free_at;
+  }
+  if ((started_f > 0 || busy) && free_at > S) {
+    decision_[1 - d] = free_at;
+  } else {
+    idle_since_[1 - d] = free_at;
+    const bool pending = started_f < fc.size() && fc[started_f].q <= S;
+    decision_[1 - d] = pending ? fc[started_f].f : never;
+  }
+  // FCTs in flight to end 1-d (its credit; it has nothing to send)
+  while (!b.fct_arrive_q.empty() && b.fct_arrive_q.front() <= S) {
+    b.fct_arrive_q.pop_front();
+    b.credit += fct_chars;
+  }
+  closed_form_chars_ += j - k;
+  return true;
 }
 
 void ds_engine::skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const {
@@ -247,7 +494,7 @@ void ds_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& pe
 }
 
 void ds_engine::advance_before(std::uint64_t t) {
-  run_engine(*this, t, true, tmp_, [](std::uint64_t, const step_output&) {});
+  run(t, nullptr, [](std::uint64_t, const step_output&) {});
 }
 
 std::size_t ds_engine::available(unsigned end) const {

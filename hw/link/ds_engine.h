@@ -13,6 +13,14 @@
 // soon as they reach the head of the buffer.
 // Events at one instant: wire decisions first (on the state from before the instant),
 // then arrivals and calls; so what becomes sendable at t starts at a boundary after t.
+//
+// One-way runs (docs/links.md, "Closed-form one-way DS runs"): when direction d streams
+// and direction 1-d is quiescent (nothing to send, nothing in flight, no FCT owed for
+// it), the character times, the FCTs and credit, and the end of each call follow from
+// the stream's EOP positions and the FCT rule by arithmetic (O(1) per FCT, no engine
+// step), so the engine jumps to the state just after the last character start that is
+// before its time limit, has credit and whose bytes are covered by a receive; anything
+// else is stepped.  Exact either way.
 #include "link/engine_common.h"
 
 namespace transray::hw::link {
@@ -47,6 +55,11 @@ class ds_engine {
   void skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& per, std::uint64_t dt);
   direction_stats stats(unsigned dir) const { return d_[dir].st; }
   std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
+  // Characters (data and EOP) whose start the one-way run jumped instead of stepping.
+  std::uint64_t closed_form_chars() const { return closed_form_chars_; }
+  // Reference mode: every event stepped, no one-way jump and no period skipping (what
+  // the fast paths are tested against, tb/link/link_ds_closed_form_test).
+  void set_reference(bool on) { reference_ = on; }
 
  private:
   struct arrival {
@@ -74,6 +87,27 @@ class ds_engine {
   bool sendable(unsigned w) const;
   void wake(std::uint64_t t);
   void consume(unsigned d, std::uint64_t t, step_output& out);
+  // Step every event before `limit` (on_step after each instant), with the one-way jump
+  // and the period skipper unless in reference mode; the jumped completions go to `done`
+  // when it is given.
+  template <class F>
+  void run(std::uint64_t limit, std::vector<completion>* done, F&& on_step);
+  // After process(now), a character of direction d having started at now: jump a
+  // one-way run if there is one (returns whether it jumped).
+  bool one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
+                    std::vector<completion>* done);
+
+  struct fct_plan {
+    std::uint64_t q, f, r;  // queued at the receiver, started on the wire, credited
+  };
+  // Working storage of one_way_jump: not state (a copy of the engine leaves it out).
+  struct scratch_space {
+    std::vector<fct_plan> fcts;
+    std::vector<std::uint64_t> eops;
+    scratch_space() = default;
+    scratch_space(const scratch_space&) {}
+    scratch_space& operator=(const scratch_space&) { return *this; }
+  };
 
   link_timing tm_;
   bool eop_;
@@ -82,7 +116,11 @@ class ds_engine {
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t decision_[2] = {never, never};
   std::uint64_t idle_since_[2] = {0, 0};
+  std::uint64_t char_start_[2] = {never, never};  // last data/EOP start on each wire
+  std::uint64_t closed_form_chars_ = 0;
+  bool reference_ = false;
   step_output tmp_;  // reused step buffer
+  mutable scratch_space w_;
 };
 
 }  // namespace transray::hw::link

@@ -34,3 +34,8 @@ transray_sc_bench(NAME link_closed_form_test SOURCES link_closed_form_test.cpp
   LIBS transray_hw_link
   CASES ray_frames_one_way reverse_traffic_mid_message late_receiver back_to_back_and_short
         random_scripts both_ways_offsets_and_lengths)
+# DS one-way jumps against the stepped engine (plain C++, no kernel time).
+transray_sc_bench(NAME link_ds_closed_form_test SOURCES link_ds_closed_form_test.cpp
+  LIBS transray_hw_link
+  CASES ray_frames_one_way message_sizes late_receivers reverse_traffic_mid_run
+        back_to_back_and_credit_bound random_scripts tie_sweep)
