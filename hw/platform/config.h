@@ -105,7 +105,7 @@ struct WorkerConfig {
   int eye_threshold = 4;        // launch more eye rays when fewer than this are queued
   bool owner_by_entry = true;   // eye-ray launcher = home of the eye ray's entry sub-region (else slot % workers)
   bool collect_by_slot = true;  // slot collector (film, credit, display) = slot % workers (else the launcher)
-  int collect_window = 8;       // with collect_by_slot: collectors within this many workers square around the launcher (0: whole machine)
+  int collect_window = 8;       // with collect_by_slot: collectors of entry-launched slots within this many workers square around the launcher (0: whole machine)
   double poll_seconds = 500e-6; // control-register poll (load, commands)
 };
 

@@ -179,7 +179,8 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
                           box.hi.y >= 0 && box.hi.z >= 0;
   s.slot_entry_sub.assign(slots, -1);
   // The collector window: slot numbers cycle through the window's workers, centred on the
-  // launcher (offsets -(w-1)/2 .. w/2 along each axis, wrapped on the torus).
+  // launcher (offsets -(w-1)/2 .. w/2 along each axis, wrapped on the torus), for the
+  // slots launched at their entry sub-region.
   const int win_r = options.collect_window > 0 ? std::min(options.collect_window, rows) : rows;
   const int win_c = options.collect_window > 0 ? std::min(options.collect_window, cols) : cols;
   const bool windowed = win_r < rows || win_c < cols;
@@ -192,6 +193,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
     const int by_slot = static_cast<int>(slot % static_cast<std::uint32_t>(workers));
     int launcher = by_slot;
+    bool by_entry = false;  // launched by its entry sub-region's home (else by slot number)
     {
       render::RayMessage<R> m = render::eye_ray<R>(s.camera, layout, slot, 0, s.seed);
       accel::DdaSetup<R> ds;
@@ -199,10 +201,17 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
       if (accel::dda_begin(full->grid, rt::Ray<R>{m.origin, m.direction}, m.t_max, ds, m.dda, t_enter)) {
         const std::int32_t sub = full->grid.cells.subregion_of(m.dda.cell);
         s.slot_entry_sub[slot] = sub;
-        if (!eye_inside && options.owner_by_entry) launcher = s.regions->home(sub);
+        if (!eye_inside && options.owner_by_entry) {
+          launcher = s.regions->home(sub);
+          by_entry = true;
+        }
       }
     }
-    const int collector = !options.collect_by_slot ? launcher : windowed ? window_collector(launcher, slot) : by_slot;
+    // A slot launched by slot number is collected where it is launched: spread already,
+    // and its reports (often just the background of a ray that missed) need no hop.
+    const int collector = !options.collect_by_slot    ? launcher
+                          : windowed && by_entry      ? window_collector(launcher, slot)
+                                                      : by_slot;
     s.slot_owner[slot] = static_cast<std::uint16_t>(collector);
     s.owned_slots[static_cast<std::size_t>(collector)].push_back(slot);
     s.launch_slots[static_cast<std::size_t>(launcher)].push_back(slot);

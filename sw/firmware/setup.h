@@ -58,6 +58,8 @@ struct SetupOptions {
   // collect_window x collect_window workers around it (clipped to the grid), so that on a
   // large torus the reports stay a few hops from where their rays were traced.  0, or a
   // window that covers the grid, spreads them over the whole machine (slot % workers).
+  // A slot launched by slot number (its eye ray misses the grid, or the eye is inside
+  // it) is collected by its launcher, slot % workers, in every case.
   int collect_window = 0;
 };
 

@@ -129,8 +129,9 @@ BOOST_AUTO_TEST_CASE(restricted_databases_by_definition) {
 
 // Slot collectors (SetupOptions::collect_window): on a torus larger than the window a
 // slot's collector lies within the window centred on its launcher (offsets -(w-1)/2 ..
-// w/2 along each axis, wrapped); a window that covers the grid, or 0, means slot number
-// mod workers; collect_by_slot=false means the launcher.  And the per-worker lists agree
+// w/2 along each axis, wrapped), and a slot launched by slot number is collected by its
+// launcher; a window that covers the grid, or 0, means slot number mod workers;
+// collect_by_slot=false means the launcher.  And the per-worker lists agree
 // with the per-slot owner.
 namespace {
 
@@ -175,6 +176,7 @@ BOOST_AUTO_TEST_CASE(slot_collectors_stay_in_their_window) {
       const Collection c = collect(rows, cols, true, window);
       std::map<int, std::set<int>> collectors;  // per launcher
       std::map<int, std::size_t> launched;
+      std::size_t missed = 0;
       for (std::size_t slot = 0; slot < c.launcher.size(); ++slot) {
         const int l = c.launcher[slot], o = c.setup.slot_owner[slot];
         BOOST_REQUIRE(l >= 0);
@@ -183,7 +185,14 @@ BOOST_AUTO_TEST_CASE(slot_collectors_stay_in_their_window) {
         BOOST_TEST((dc >= -(window - 1) / 2 && dc <= window / 2));
         collectors[l].insert(o);
         ++launched[l];
+        // Launched by slot number (the eye ray misses the grid): collected there.
+        if (c.setup.slot_entry_sub[slot] < 0) {
+          ++missed;
+          BOOST_TEST(o == static_cast<int>(slot % (rows * cols)));
+          BOOST_TEST(o == l);
+        }
       }
+      BOOST_TEST(missed > 0);
       // Spread: a launcher of many slots has them collected by its whole window.
       int busy = 0;
       for (const auto& [l, n] : launched)
