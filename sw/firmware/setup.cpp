@@ -209,9 +209,9 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
     }
     // A slot launched by slot number is collected where it is launched: spread already,
     // and its reports (often just the background of a ray that missed) need no hop.
-    const int collector = !options.collect_by_slot    ? launcher
-                          : windowed && by_entry      ? window_collector(launcher, slot)
-                                                      : by_slot;
+    const int collector = !options.collect_by_slot ? launcher
+                          : windowed && by_entry   ? window_collector(launcher, slot)
+                                                   : by_slot;
     s.slot_owner[slot] = static_cast<std::uint16_t>(collector);
     s.owned_slots[static_cast<std::size_t>(collector)].push_back(slot);
     s.launch_slots[static_cast<std::size_t>(launcher)].push_back(slot);

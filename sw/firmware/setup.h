@@ -54,12 +54,13 @@ struct SetupOptions {
   // interleaved by slot number, so that the reports of a view whose eye rays enter
   // through a few sub-regions do not all go to their few homes.
   bool collect_by_slot = true;
-  // With collect_by_slot: the collectors of a launcher's slots lie in a window of
-  // collect_window x collect_window workers around it (clipped to the grid), so that on a
-  // large torus the reports stay a few hops from where their rays were traced.  0, or a
-  // window that covers the grid, spreads them over the whole machine (slot % workers).
-  // A slot launched by slot number (its eye ray misses the grid, or the eye is inside
-  // it) is collected by its launcher, slot % workers, in every case.
+  // With collect_by_slot: the collectors of the slots a worker launches at their entry
+  // sub-region lie in a window of collect_window x collect_window workers around it
+  // (clipped to the grid), so that on a large torus the reports stay a few hops from
+  // where their rays were traced.  0, or a window that covers the grid, spreads them over
+  // the whole machine (slot % workers).  A slot launched by slot number (its eye ray
+  // misses the grid, or the eye is inside it) is collected by its launcher, slot %
+  // workers, in every case.
   int collect_window = 0;
 };
 

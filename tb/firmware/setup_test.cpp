@@ -1,7 +1,6 @@
 #define BOOST_TEST_MODULE firmware_setup
 #include <boost/test/unit_test.hpp>
 
-#include <algorithm>
 #include <cstring>
 #include <map>
 #include <set>
