@@ -168,21 +168,26 @@ void ds_engine::process(std::uint64_t t, step_output& out) {
 void ds_engine::prepare_input(std::uint64_t t) { advance_before(t + 1); }
 
 void ds_engine::prepare_input(std::uint64_t t, unsigned& buffered_now) {
-  run(t + 1, nullptr, [&](std::uint64_t at, const step_output& o) {
+  jump_report r;
+  r.buffered_at = &buffered_now;
+  r.at = t;
+  run(t + 1, r, [&](std::uint64_t at, const step_output& o) {
     if (at == t)
       for (unsigned e : o.buffered) buffered_now |= 1u << e;
   });
 }
 
 void ds_engine::forecast(forecast_sink& out) {
-  run(never, &out.done, [&](std::uint64_t t, const step_output& o) {
+  jump_report r;
+  r.sink = &out;
+  run(never, r, [&](std::uint64_t t, const step_output& o) {
     for (const auto& c : o.done) out.done.push_back(c);
     for (unsigned e : o.buffered) out.buffered(e, t);
   });
 }
 
 template <class F>
-void ds_engine::run(std::uint64_t limit, std::vector<completion>* done, F&& on_step) {
+void ds_engine::run(std::uint64_t limit, const jump_report& rep, F&& on_step) {
   for (bool again = true; again;) {
     again = false;
     // a fresh skipper after a jump: its snapshots are from before it
@@ -192,8 +197,8 @@ void ds_engine::run(std::uint64_t limit, std::vector<completion>* done, F&& on_s
       process(t, tmp_);
       on_step(t, tmp_);
       if (reference_) continue;
-      if ((char_start_[0] == t && one_way_jump(0, t, limit, done)) ||
-          (char_start_[1] == t && one_way_jump(1, t, limit, done))) {
+      if ((char_start_[0] == t && one_way_jump(0, t, limit, rep)) ||
+          (char_start_[1] == t && one_way_jump(1, t, limit, rep))) {
         again = true;
         break;
       }
@@ -215,15 +220,22 @@ void ds_engine::run(std::uint64_t limit, std::vector<completion>* done, F&& on_s
 //  - character i has credit iff i - k <= credit + 8 * (FCTs credited before s_i).
 // Everything up to the jump's target j is computed from these, per FCT, not per event.
 bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
-                             std::vector<completion>* done) {
+                             const jump_report& rep) {
+  std::vector<completion>* done = rep.sink ? &rep.sink->done : nullptr;
+  auto on_buffered = [&](unsigned e, std::uint64_t t) {
+    if (rep.sink) rep.sink->buffered(e, t);
+    if (rep.buffered_at && t == rep.at) *rep.buffered_at |= 1u << e;
+  };
   auto& f = d_[d];
   auto& b = d_[1 - d];
   if (b.started != b.submitted || !b.arrive_q.empty() || !b.send_done_q.empty() ||
       b.fct_queued != 0)
     return false;
-  if (f.consumed != f.arrived || f.arrived + f.arrive_q.size() != f.started || f.started == 0)
+  if (f.arrived + f.arrive_q.size() != f.started || f.started == 0) return false;
+  const std::uint64_t buffered0 = f.arrived - f.consumed;
+  if (f.eop_rx.size() > 64 || cap_ < buffered0 + f.promised ||
+      cap_ - buffered0 - f.promised >= fct_chars)
     return false;
-  if (f.eop_rx.size() > 64 || cap_ < f.promised || cap_ - f.promised >= fct_chars) return false;
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, N = null_bits * T;
   const std::uint64_t k = f.started - 1, a0 = f.arrived, s1 = busy_until_[d];
   // EOP positions from the head of the buffer on (sorted; eop_rx holds every one not
@@ -251,14 +263,18 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
       else if (e > x) break;
     return x;
   };
-  // the run's last character: submitted, covered by a receive, starting before limit
-  std::uint64_t last = f.submitted - 1;
-  const std::uint64_t covered = f.requested > f.bytes_consumed ? f.requested - f.bytes_consumed : 0;
-  if (covered < f.submitted) {
-    const std::uint64_t x = nth_data(a0, covered);  // the first character not consumed
-    if (x <= k + 1) return false;
-    last = std::min(last, x - 1);
+  // x: the first character not consumed at its arrival (a data character no receive
+  // covers, or anything behind a byte waiting at the head of the buffer); it and all
+  // after it wait in the buffer, and queue no FCT (the free places stay promised)
+  std::uint64_t x = never;
+  if (buffered0 > 0) {
+    x = a0;
+  } else {
+    const std::uint64_t covered = f.requested - f.bytes_consumed;  // requested >= consumed
+    if (covered < f.submitted) x = nth_data(a0, covered);
   }
+  // the run's last character: submitted, and starting before limit
+  std::uint64_t last = f.submitted - 1;
   if (last <= k || s(k + 1) >= limit) return false;
   if (s(last) >= limit) {  // binary search: the last character starting before limit
     std::uint64_t lo = k + 1, hi = last;  // s(lo) < limit <= s(hi)
@@ -280,11 +296,11 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
     fc.push_back({0, st, st + (ctrl_bits - 1) * T + p});
     e = st + ctrl_bits * T;
   }
-  const std::uint64_t first_trigger = a0 + (fct_chars - (cap_ - f.promised)) - 1;
+  const std::uint64_t first_trigger = a0 + (fct_chars - (cap_ - buffered0 - f.promised)) - 1;
   std::uint64_t m_new = 0;  // new FCTs planned
   auto plan_next = [&](std::uint64_t upto_char, std::uint64_t upto_time) {
     const std::uint64_t c = first_trigger + fct_chars * m_new;
-    if (c > upto_char) return false;
+    if (c > upto_char || c >= x) return false;
     const std::uint64_t q = a(c);
     if (q > upto_time) return false;
     const std::uint64_t st = q < e ? e : e + ((q - e) / N + 1) * N;
@@ -335,9 +351,21 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
   }
   const std::uint64_t arrived = a0 + n_a;
   const std::uint64_t data_arrived = n_a - (eops_below(arrived) - eops_below(a0));
+  const std::uint64_t consumed = buffered0 > 0 ? f.consumed : std::min(arrived, x);
+  // bytes that arrived with nobody receiving them: the first and the last (a forecast
+  // keeps the first, prepare_input looks for one at its own instant)
+  if (arrived > x && (rep.sink || rep.buffered_at)) {
+    const std::uint64_t first_b = nth_data(x, 0);
+    if (first_b < arrived) {
+      std::uint64_t last_b = arrived - 1;
+      while (is_eop(last_b)) --last_b;
+      on_buffered(1 - d, a(first_b));
+      on_buffered(1 - d, a(last_b));
+    }
+  }
   // receives that end by then, at the arrival of their last byte
   const std::uint64_t bytes0 = f.bytes_consumed;
-  f.bytes_consumed += data_arrived;
+  if (buffered0 == 0) f.bytes_consumed += (consumed - a0) - (eops_below(consumed) - eops_below(a0));
   while (!f.recvs.empty() && f.recvs.front().end_pos <= f.bytes_consumed) {
     if (done) {
       const std::uint64_t pos = f.recvs.front().end_pos;
@@ -358,9 +386,10 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
     for (std::uint64_t i = arrived; i <= j; ++i) q.push_back({a(i), is_eop(i)});
     f.arrive_q = q;
   }
-  while (!f.eop_rx.empty() && f.eop_rx.front() < arrived) f.eop_rx.pop_front();
+  while (!f.eop_rx.empty() && f.eop_rx.front() < consumed) f.eop_rx.pop_front();
   const std::uint64_t new_eops = eops_below(j + 1) - eops_k1;  // among k+1 .. j
-  f.arrived = f.consumed = arrived;
+  f.arrived = arrived;
+  f.consumed = consumed;
   // FCTs: queued (at the receiver) by S, started by S, credited by S
   std::uint64_t started_f = 0, queued_new = 0;
   for (const auto& x : fc) {
@@ -494,7 +523,7 @@ void ds_engine::skip_apply(std::uint64_t m, const std::vector<std::uint64_t>& pe
 }
 
 void ds_engine::advance_before(std::uint64_t t) {
-  run(t, nullptr, [](std::uint64_t, const step_output&) {});
+  run(t, jump_report{}, [](std::uint64_t, const step_output&) {});
 }
 
 std::size_t ds_engine::available(unsigned end) const {

@@ -87,15 +87,21 @@ class ds_engine {
   bool sendable(unsigned w) const;
   void wake(std::uint64_t t);
   void consume(unsigned d, std::uint64_t t, step_output& out);
+  // Where a jump reports what the instants it jumped produced: completions and bytes
+  // arriving with nobody receiving them to a forecast's sink, and whether such a byte
+  // arrived at the instant `at` (prepare_input's notices due now).
+  struct jump_report {
+    forecast_sink* sink = nullptr;
+    unsigned* buffered_at = nullptr;
+    std::uint64_t at = never;
+  };
   // Step every event before `limit` (on_step after each instant), with the one-way jump
-  // and the period skipper unless in reference mode; the jumped completions go to `done`
-  // when it is given.
+  // and the period skipper unless in reference mode.
   template <class F>
-  void run(std::uint64_t limit, std::vector<completion>* done, F&& on_step);
+  void run(std::uint64_t limit, const jump_report& rep, F&& on_step);
   // After process(now), a character of direction d having started at now: jump a
   // one-way run if there is one (returns whether it jumped).
-  bool one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
-                    std::vector<completion>* done);
+  bool one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit, const jump_report& rep);
 
   struct fct_plan {
     std::uint64_t q, f, r;  // queued at the receiver, started on the wire, credited

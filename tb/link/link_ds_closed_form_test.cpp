@@ -173,6 +173,17 @@ std::uint64_t compare(const setup& su, const script& sc, const std::string& what
       break;
     }
   BOOST_TEST(r.closed_form_chars == 0u);
+  if (fo.trail != r.trail || fo.probes != r.probes || fo.final_state != r.final_state) {
+    std::ostringstream o;  // the script, to replay it as a scripted case
+    for (unsigned end = 0; end < 2; ++end)
+      for (unsigned k = 0; k < 2; ++k) {
+        o << "\n  end " << end << (k ? " receives" : " sends") << ":";
+        for (const auto& c : sc.q[end][k]) o << " {" << c.delay << ", " << c.n << "}";
+      }
+    o << "\n  probes:";
+    for (auto t : sc.probes) o << " " << t;
+    BOOST_TEST_MESSAGE(what << " script:" << o.str());
+  }
   return fo.closed_form_chars;
 }
 
@@ -338,5 +349,37 @@ BOOST_AUTO_TEST_CASE(tie_sweep) {
         fast += compare(su, sc, "reverse tail sweep prop " + std::to_string(prop) + " off " +
                                     std::to_string(off) + " rev " + std::to_string(rev));
       }
+  // a receive posted while the stream runs into the buffer: the FCTs it frees go out while
+  // the next characters arrive, one of which may queue an FCT as the last one ends
+  for (std::uint64_t prop : {std::uint64_t{0}, T / 2, T, 3 * T})
+    for (std::uint64_t late = 200 * T; late <= 240 * T; late += T / 2)
+      for (std::uint64_t piece : {3ull, 20ull}) {
+        const setup su = make(T, prop);
+        script sc;
+        add_stream(sc, 0, {400}, {piece, 400 - piece}, 0, late);
+        fast += compare(su, sc, "late receive sweep prop " + std::to_string(prop) + " late " +
+                                    std::to_string(late) + " piece " + std::to_string(piece));
+      }
+  // two scripts a 30 000-trial random hunt found to reach a tie (an FCT of the run queued
+  // at the very instant wire 1-d finished the previous one): only these two, of 30 000,
+  // tell `q < e` from `q <= e` in the FCT start rule
+  {
+    script sc;
+    sc.q[0][0] = {{400000, 1}, {5000000, 80}, {0, 2}, {0, 80}, {1, 1}};
+    sc.q[0][1] = {{0, 1}, {3000000, 310}};
+    sc.q[1][0] = {{5000, 1}, {0, 1}, {0, 8}, {0, 1}, {5000, 300}};
+    sc.q[1][1] = {{130000, 1}, {130000, 90}, {0, 73}};
+    sc.probes = {3463276, 9235578, 13779289, 16110175, 18368221, 31305864, 33657011, 61383295};
+    fast += compare(make(10'000, 30'000), sc, "found tie 1");
+  }
+  {
+    script sc;
+    sc.q[0][0] = {{2500, 80}, {2500, 300}, {0, 90}};
+    sc.q[0][1] = {{65000, 90}, {1500000, 1}, {0, 90}, {65000, 1000}, {1500000, 576}};
+    sc.q[1][0] = {{200000, 80}, {200000, 760}, {0, 300}, {1, 80}, {0, 537}};
+    sc.q[1][1] = {{0, 7}, {0, 463}};
+    sc.probes = {19010820, 42185942, 46016661, 56950081, 64582288, 80816906, 81516213, 109677842};
+    fast += compare(make(5'000, 15'000), sc, "found tie 2");
+  }
   BOOST_TEST(fast > 10000u);
 }
