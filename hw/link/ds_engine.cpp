@@ -197,11 +197,14 @@ void ds_engine::run(std::uint64_t limit, const jump_report& rep, F&& on_step) {
       process(t, tmp_);
       on_step(t, tmp_);
       if (reference_) continue;
-      if ((char_start_[0] == t && one_way_jump(0, t, limit, rep)) ||
-          (char_start_[1] == t && one_way_jump(1, t, limit, rep))) {
+      const bool c0 = char_start_[0] == t, c1 = char_start_[1] == t;
+      if (!c0 && !c1) continue;
+      if ((c0 && one_way_jump(0, t, limit, rep)) || (c1 && one_way_jump(1, t, limit, rep))) {
         again = true;
         break;
       }
+      // The period skipper snapshots only where a character started (every steady
+      // pattern has such instants; the steps between cost it a snapshot each for nothing).
       sk.after_step(*this, t, limit);
     }
   }
@@ -242,10 +245,17 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
   // consumed, eop_tx only those not started)
   auto& eops = w_.eops;
   eops.assign(f.eop_rx.begin(), f.eop_rx.end());
+  // (one to three entries in practice: a scan beats a binary search)
   auto eops_below = [&](std::uint64_t x) {  // EOPs at positions < x
-    return static_cast<std::uint64_t>(std::lower_bound(eops.begin(), eops.end(), x) - eops.begin());
+    std::uint64_t n = 0;
+    while (n < eops.size() && eops[n] < x) ++n;
+    return n;
   };
-  auto is_eop = [&](std::uint64_t i) { return std::binary_search(eops.begin(), eops.end(), i); };
+  auto is_eop = [&](std::uint64_t i) {
+    for (auto e : eops)
+      if (e >= i) return e == i;
+    return false;
+  };
   const std::uint64_t eops_k1 = eops_below(k + 1);
   auto s = [&](std::uint64_t i) {  // i > k
     return s1 + (i - k - 1) * data_bits * T - (eops_below(i) - eops_k1) * (data_bits - ctrl_bits) * T;
@@ -341,13 +351,19 @@ bool ds_engine::one_way_jump(unsigned d, std::uint64_t now, std::uint64_t limit,
   // arrivals up to S (monotone in i): a0 .. a0 + n_a - 1
   std::uint64_t n_a = 0;
   {
-    std::uint64_t lo = a0, hi = j + 1;  // first i with a(i) > S, in [a0, j + 1]
-    while (lo < hi) {
-      const std::uint64_t mid = lo + (hi - lo) / 2;
-      if (a(mid) <= S) lo = mid + 1;
-      else hi = mid;
+    // the first i with a(i) > S: from j down (only the characters in flight are past S,
+    // a few unless the propagation is long), by bisection below that
+    std::uint64_t hi = j + 1, step = 0;
+    while (hi > a0 && a(hi - 1) > S && ++step < 8) --hi;
+    if (hi > a0 && a(hi - 1) > S) {
+      std::uint64_t lo = a0;  // a(i) > S for i >= hi; search [lo, hi)
+      while (lo < hi) {
+        const std::uint64_t mid = lo + (hi - lo) / 2;
+        if (a(mid) <= S) lo = mid + 1;
+        else hi = mid;
+      }
     }
-    n_a = lo - a0;
+    n_a = hi - a0;
   }
   const std::uint64_t arrived = a0 + n_a;
   const std::uint64_t data_arrived = n_a - (eops_below(arrived) - eops_below(a0));

@@ -48,7 +48,7 @@ class ds_engine {
 
   // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
   static constexpr std::uint64_t skip_margin = 2 * 8 * 64 + 32;
-  static constexpr std::size_t skip_warmup = 64;  // steps before the skipper looks
+  static constexpr std::size_t skip_warmup = 64;  // character starts before the skipper looks
   void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
   void skip_counters(std::vector<std::uint64_t>& c) const;
   void skip_distances(std::vector<std::uint64_t>& d) const;
