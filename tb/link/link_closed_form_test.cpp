@@ -1,9 +1,8 @@
 // The OS engine's closed-form runs (os_engine::forecast / advance_before, used by the
 // message fidelity) against the same engine stepping every event (reference mode).
-// A small event loop plays the part of engine_link and the calling processes: each end
-// has a script of sends and receives, each issued a delay after the previous one of its
-// kind finished; both engines see the same calls at the same times only as long as they
-// agree, so any difference in a completion time or a statistic shows up.
+// The calls are played by tb/link/call_script.h, applied as engine_link applies them;
+// both engines see the same calls at the same times only as long as they agree, so any
+// difference in a completion time or a statistic shows up.
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
@@ -14,16 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "call_script.h"
 #include "link/os_engine.h"
 
 using namespace transray::hw::link;
 
 namespace {
 
-struct call {
-  std::uint64_t delay;  // after the previous call of this end and kind finished
-  std::uint64_t n;
-};
+using test::call;
 struct script {
   std::vector<call> q[2][2];  // [end][0 = send, 1 = receive]
 };
@@ -44,76 +41,28 @@ outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt
   bool fresh = false;
   e.set_reference(reference);
   outcome o;
-  struct slot {
-    std::size_t next = 0;
-    std::uint64_t issue_at = 0, id = 0, done_at = never;
-    bool busy = false, immediate = false;
-  } s[2][2];
-  for (unsigned end = 0; end < 2; ++end)
-    for (unsigned k = 0; k < 2; ++k)
-      if (!sc.q[end][k].empty()) s[end][k].issue_at = sc.q[end][k][0].delay;
-      else s[end][k].issue_at = never;
-  std::uint64_t next_id = 1;
-  step_output out;
   forecast_sink sink;
-  auto reforecast = [&] {
-    f = e;
-    sink.clear();
-    f.forecast(sink);
-    fresh = adopt;
-    for (auto& row : s)
-      for (auto& sl : row) {
-        if (!sl.busy || sl.immediate) continue;
-        sl.done_at = never;
-        for (const auto& c : sink.done)
-          if (c.id == sl.id) sl.done_at = c.t;
-      }
-  };
-  for (int guard = 0; guard < 100000; ++guard) {
-    std::uint64_t t = never;
-    for (auto& row : s)
-      for (auto& sl : row) t = std::min(t, sl.busy ? sl.done_at : sl.issue_at);
-    if (t == never) break;
-    // completions first, then new calls (fixed order: end 0 send, receive, end 1 ...)
-    for (unsigned end = 0; end < 2; ++end)
-      for (unsigned k = 0; k < 2; ++k) {
-        auto& sl = s[end][k];
-        if (!sl.busy || sl.done_at != t) continue;
-        o.done[end][k].push_back(t);
-        sl.busy = false;
-        ++sl.next;
-        sl.issue_at = sl.next < sc.q[end][k].size() ? t + sc.q[end][k][sl.next].delay : never;
-      }
-    for (unsigned end = 0; end < 2; ++end)
-      for (unsigned k = 0; k < 2; ++k) {
-        auto& sl = s[end][k];
-        if (sl.busy || sl.issue_at != t) continue;
+  test::play_calls(
+      sc.q, o.done, 100000,
+      [&](unsigned end, unsigned k, std::uint64_t t, std::uint64_t id, std::uint64_t n, step_output& out) {
         if (fresh) e.prepare_input_from(f, t);
         else e.prepare_input(t);
         fresh = false;
-        o.trail.push_back(std::to_string(t) + ": " + describe(e.stats(0)) + " / " +
-                          describe(e.stats(1)) + " / available " +
-                          std::to_string(e.available(0)) + " " + std::to_string(e.available(1)));
-        sl.busy = true;
-        sl.immediate = false;
-        sl.id = next_id++;
-        sl.done_at = never;
-        out.clear();
-        const std::uint64_t n = sc.q[end][k][sl.next].n;
+        o.trail.push_back(std::to_string(t) + ": " + describe(e.stats(0)) + " / " + describe(e.stats(1)) +
+                          " / available " + std::to_string(e.available(0)) + " " + std::to_string(e.available(1)));
         if (k == 0)
-          e.add_send(end, sl.id, n, t);
+          e.add_send(end, id, n, t);
         else
-          e.add_receive(end, sl.id, n, t, out);
-        reforecast();
-        for (const auto& c : out.done)  // finished at once (the bytes were buffered)
-          for (auto& row : s)
-            for (auto& x : row)
-              if (x.busy && x.id == c.id) {
-                x.done_at = c.t;
-                x.immediate = true;
-              }
-      }
-  }
+          e.add_receive(end, id, n, t, out);
+      },
+      [&](test::call_slots& s) {
+        f = e;
+        sink.clear();
+        f.forecast(sink);
+        fresh = adopt;
+        test::take_forecast(s, sink.done);
+      },
+      [](std::uint64_t) {});
   e.advance_before(never);
   for (unsigned d = 0; d < 2; ++d) o.st[d] = e.stats(d);
   o.closed_form_bytes = e.closed_form_bytes();

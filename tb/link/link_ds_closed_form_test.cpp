@@ -1,14 +1,12 @@
 // The DS engine's one-way jumps (ds_engine::one_way_jump, used by forecast, advance_before
 // and prepare_input at the message fidelity) against the same engine stepping every
 // event (reference mode: no jump, no period skipping).
-// A small event loop plays the part of engine_link and the calling processes: each end
-// has a script of sends and receives, each issued a delay after the previous one of its
-// kind finished; each input is applied as engine_link applies it (prepare_input with the
-// notices due at that instant, the call, a forecast on a copy).  Both engines see the same
-// calls at the same times only as long as they agree, so any difference in a completion
-// time, a notice, a statistic or the buffered bytes shows up.  Copies of the engine are
-// also advanced to probe instants in the middle of runs (advance_before with a limit
-// inside a jump) and their statistics compared.
+// The calls are played by tb/link/call_script.h; each input is applied as engine_link
+// applies it (prepare_input with the notices due at that instant, the call, a forecast on
+// a copy).  Both engines see the same calls at the same times only as long as they agree,
+// so any difference in a completion time, a notice, a statistic or the buffered bytes
+// shows up.  Copies of the engine are also advanced to probe instants in the middle of
+// runs (advance_before with a limit inside a jump) and their statistics compared.
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
@@ -19,16 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "call_script.h"
 #include "link/ds_engine.h"
 
 using namespace transray::hw::link;
 
 namespace {
 
-struct call {
-  std::uint64_t delay;  // after the previous call of this end and kind finished
-  std::uint64_t n;
-};
+using test::call;
 struct script {
   std::vector<call> q[2][2];  // [end][0 = send, 1 = receive]
   std::vector<std::uint64_t> probes;  // instants at which a copy is advanced and compared
@@ -67,84 +63,38 @@ outcome play(const setup& su, const script& sc, bool reference) {
   e.set_reference(reference);
   ds_engine f = e;
   outcome o;
-  struct slot {
-    std::size_t next = 0;
-    std::uint64_t issue_at = 0, id = 0, done_at = never;
-    bool busy = false, immediate = false;
-  } s[2][2];
-  for (unsigned end = 0; end < 2; ++end)
-    for (unsigned k = 0; k < 2; ++k)
-      s[end][k].issue_at = sc.q[end][k].empty() ? never : sc.q[end][k][0].delay;
-  std::uint64_t next_id = 1;
   std::size_t next_probe = 0;
-  step_output out;
   forecast_sink sink;
-  auto reforecast = [&] {
-    f = e;
-    sink.clear();
-    f.forecast(sink);
-    std::ostringstream n;
-    n << " notices " << sink.first_buffered[0] << " " << sink.first_buffered[1] << " forecast";
-    for (auto& row : s)
-      for (auto& sl : row) {
-        if (!sl.busy || sl.immediate) continue;
-        sl.done_at = never;
-        for (const auto& c : sink.done)
-          if (c.id == sl.id) sl.done_at = c.t;
-        n << " " << sl.done_at;
-      }
-    o.trail.back() += n.str();
-  };
-  for (int guard = 0; guard < 200000; ++guard) {
-    std::uint64_t t = never;
-    for (auto& row : s)
-      for (auto& sl : row) t = std::min(t, sl.busy ? sl.done_at : sl.issue_at);
-    // probes before t: a copy advanced there (a limit inside a run)
-    while (next_probe < sc.probes.size() && sc.probes[next_probe] < t) {
-      ds_engine c = e;
-      c.advance_before(sc.probes[next_probe] + 1);
-      o.probes.push_back(std::to_string(sc.probes[next_probe]) + ": " + state(c));
-      ++next_probe;
-    }
-    if (t == never) break;
-    // completions first, then new calls (fixed order: end 0 send, receive, end 1 ...)
-    for (unsigned end = 0; end < 2; ++end)
-      for (unsigned k = 0; k < 2; ++k) {
-        auto& sl = s[end][k];
-        if (!sl.busy || sl.done_at != t) continue;
-        o.done[end][k].push_back(t);
-        sl.busy = false;
-        ++sl.next;
-        sl.issue_at = sl.next < sc.q[end][k].size() ? t + sc.q[end][k][sl.next].delay : never;
-      }
-    for (unsigned end = 0; end < 2; ++end)
-      for (unsigned k = 0; k < 2; ++k) {
-        auto& sl = s[end][k];
-        if (sl.busy || sl.issue_at != t) continue;
+  test::play_calls(
+      sc.q, o.done, 200000,
+      [&](unsigned end, unsigned k, std::uint64_t t, std::uint64_t id, std::uint64_t n, step_output& out) {
         unsigned buffered_now = 0;
         e.prepare_input(t, buffered_now);  // as engine_link's message fidelity does
-        o.trail.push_back(std::to_string(t) + ": " + state(e) + " / due now " +
-                          std::to_string(buffered_now));
-        sl.busy = true;
-        sl.immediate = false;
-        sl.id = next_id++;
-        sl.done_at = never;
-        out.clear();
-        const std::uint64_t n = sc.q[end][k][sl.next].n;
+        o.trail.push_back(std::to_string(t) + ": " + state(e) + " / due now " + std::to_string(buffered_now));
         if (k == 0)
-          e.add_send(end, sl.id, n, t);
+          e.add_send(end, id, n, t);
         else
-          e.add_receive(end, sl.id, n, t, out);
-        for (const auto& c : out.done)  // finished at once (the bytes were buffered)
-          for (auto& row : s)
-            for (auto& x : row)
-              if (x.busy && x.id == c.id) {
-                x.done_at = c.t;
-                x.immediate = true;
-              }
-        reforecast();
-      }
-  }
+          e.add_receive(end, id, n, t, out);
+      },
+      [&](test::call_slots& s) {
+        f = e;
+        sink.clear();
+        f.forecast(sink);
+        test::take_forecast(s, sink.done);
+        std::ostringstream n;
+        n << " notices " << sink.first_buffered[0] << " " << sink.first_buffered[1] << " forecast";
+        for (auto& row : s)
+          for (auto& sl : row)
+            if (sl.busy && !sl.immediate) n << " " << sl.done_at;
+        o.trail.back() += n.str();
+      },
+      [&](std::uint64_t t) {  // probes before t: a copy advanced there (a limit inside a run)
+        for (; next_probe < sc.probes.size() && sc.probes[next_probe] < t; ++next_probe) {
+          ds_engine c = e;
+          c.advance_before(sc.probes[next_probe] + 1);
+          o.probes.push_back(std::to_string(sc.probes[next_probe]) + ": " + state(c));
+        }
+      });
   e.advance_before(never);
   o.final_state = state(e);
   o.closed_form_chars = e.closed_form_chars() + f.closed_form_chars();
