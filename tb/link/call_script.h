@@ -78,14 +78,28 @@ void play_calls(const std::vector<call> (&q)[2][2], std::vector<std::uint64_t> (
   }
 }
 
-// Sets done_at of the busy, not immediate slots from a forecast's completions (never if
-// the forecast does not finish them).
-inline void take_forecast(call_slots& s, const std::vector<completion>& done) {
+// The call itself, as engine_link makes it (after its prepare_input).
+template <class Engine>
+void apply_call(Engine& e, unsigned end, unsigned kind, std::uint64_t t, std::uint64_t id, std::uint64_t n,
+                step_output& out) {
+  if (kind == 0)
+    e.add_send(end, id, n, t);
+  else
+    e.add_receive(end, id, n, t, out);
+}
+
+// The forecast engine_link makes after every input, on a copy f of e; sets done_at of
+// the busy, not immediate slots from its completions (never if it does not finish them).
+template <class Engine>
+void forecast_copy(const Engine& e, Engine& f, forecast_sink& sink, call_slots& s) {
+  f = e;
+  sink.clear();
+  f.forecast(sink);
   for (auto& row : s)
     for (auto& sl : row) {
       if (!sl.busy || sl.immediate) continue;
       sl.done_at = never;
-      for (const auto& c : done)
+      for (const auto& c : sink.done)
         if (c.id == sl.id) sl.done_at = c.t;
     }
 }

@@ -50,17 +50,11 @@ outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt
         fresh = false;
         o.trail.push_back(std::to_string(t) + ": " + describe(e.stats(0)) + " / " + describe(e.stats(1)) +
                           " / available " + std::to_string(e.available(0)) + " " + std::to_string(e.available(1)));
-        if (k == 0)
-          e.add_send(end, id, n, t);
-        else
-          e.add_receive(end, id, n, t, out);
+        test::apply_call(e, end, k, t, id, n, out);
       },
       [&](test::call_slots& s) {
-        f = e;
-        sink.clear();
-        f.forecast(sink);
+        test::forecast_copy(e, f, sink, s);
         fresh = adopt;
-        test::take_forecast(s, sink.done);
       },
       [](std::uint64_t) {});
   e.advance_before(never);

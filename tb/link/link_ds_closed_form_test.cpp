@@ -71,16 +71,10 @@ outcome play(const setup& su, const script& sc, bool reference) {
         unsigned buffered_now = 0;
         e.prepare_input(t, buffered_now);  // as engine_link's message fidelity does
         o.trail.push_back(std::to_string(t) + ": " + state(e) + " / due now " + std::to_string(buffered_now));
-        if (k == 0)
-          e.add_send(end, id, n, t);
-        else
-          e.add_receive(end, id, n, t, out);
+        test::apply_call(e, end, k, t, id, n, out);
       },
       [&](test::call_slots& s) {
-        f = e;
-        sink.clear();
-        f.forecast(sink);
-        test::take_forecast(s, sink.done);
+        test::forecast_copy(e, f, sink, s);
         std::ostringstream n;
         n << " notices " << sink.first_buffered[0] << " " << sink.first_buffered[1] << " forecast";
         for (auto& row : s)
