@@ -66,6 +66,9 @@ class ds_engine {
     std::uint64_t t;
     bool eop;
   };
+  // Runs longer than this (characters still to start) are left to the period skipper
+  // until this many are left (see run).
+  static constexpr std::uint64_t jump_max_chars = 1024;
   struct dir_state {
     // sender, end d
     ring<request> sends;           // end_pos in characters
