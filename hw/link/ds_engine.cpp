@@ -197,16 +197,14 @@ void ds_engine::run(std::uint64_t limit, const jump_report& rep, F&& on_step) {
       process(t, tmp_);
       on_step(t, tmp_);
       if (reference_) continue;
+      const bool c0 = char_start_[0] == t, c1 = char_start_[1] == t;
+      if (!c0 && !c1) continue;
       // The one-way jump costs about one FCT's planning per 8 characters, the period
       // skipper a few snapshots per jump of whole periods: long runs are the skipper's,
       // and the jump takes the last jump_max_chars (and every ray-sized message).
-      const bool c0 = char_start_[0] == t && d_[0].submitted - d_[0].started <= jump_max_chars,
-                 c1 = char_start_[1] == t && d_[1].submitted - d_[1].started <= jump_max_chars;
-      if (!c0 && !c1) {
-        if (char_start_[0] == t || char_start_[1] == t) sk.after_step(*this, t, limit);
-        continue;
-      }
-      if ((c0 && one_way_jump(0, t, limit, rep)) || (c1 && one_way_jump(1, t, limit, rep))) {
+      auto short_run = [&](unsigned d) { return d_[d].submitted - d_[d].started <= jump_max_chars; };
+      if ((c0 && short_run(0) && one_way_jump(0, t, limit, rep)) ||
+          (c1 && short_run(1) && one_way_jump(1, t, limit, rep))) {
         again = true;
         break;
       }
