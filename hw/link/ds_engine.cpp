@@ -6,11 +6,6 @@ namespace transray::hw::link {
 
 namespace {
 constexpr std::uint64_t data_bits = 10, ctrl_bits = 4, null_bits = 8, fct_chars = 8;
-// The period skipper's snapshots, shared by every DS engine (one skipper runs at a time).
-skip_table& skip_storage() {
-  thread_local skip_table t;
-  return t;
-}
 }
 
 ds_engine::ds_engine(const link_timing& t, const link_params& p)
@@ -191,7 +186,7 @@ void ds_engine::run(std::uint64_t limit, const jump_report& rep, F&& on_step) {
   for (bool again = true; again;) {
     again = false;
     // a fresh skipper after a jump: its snapshots are from before it
-    cycle_skipper<ds_engine> sk(skip_storage());
+    cycle_skipper<ds_engine> sk;
     for (std::uint64_t t = next_time(); t < limit; t = next_time()) {
       tmp_.clear();
       process(t, tmp_);

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <type_traits>
 #include <vector>
 
@@ -321,27 +320,24 @@ class cycle_skipper {
  public:
   static constexpr std::size_t warmup = E::skip_warmup, max_snapshots = 4096;
 
-  cycle_skipper() = default;  // storage of its own, made when first needed
-  // Snapshots kept in `storage`: no allocation once it has grown.  One skipper at a
-  // time per storage; it is reset when this skipper first needs it (most runs never do,
-  // and a skipper is made for every forecast and catch-up).
-  explicit cycle_skipper(skip_table& storage) : store_(&storage) {}
+  // The snapshots live in one table per thread, shared by every engine of a kind (one
+  // skipper runs at a time): warm in the cache, and no allocation once grown (storage per engine cost
+  // more in cache misses than the allocations it saved).  It is reset when this skipper
+  // first needs it (most runs never do, and a skipper is made for every forecast and
+  // catch-up).
+  cycle_skipper() = default;
   cycle_skipper(const cycle_skipper&) = delete;
   cycle_skipper& operator=(const cycle_skipper&) = delete;
 
-  // Call after e.process(t) (the OS engine only at data starts: its skip_warmup counts
-  // those); never jumps to or past `limit`.
+  // Call after e.process(t) (the OS engine only at data starts, the DS engine only at
+  // character starts: their skip_warmup counts those); never jumps to or past `limit`.
   void after_step(E& e, std::uint64_t t, std::uint64_t limit) {
     if (++steps_ <= warmup) return;
+    skip_table& seen_ = store_;
     if (!started_) {
       started_ = true;
-      if (!store_) {
-        own_ = std::make_unique<skip_table>();
-        store_ = own_.get();
-      }
-      store_->reset();
+      seen_.reset();
     }
-    skip_table& seen_ = *store_;
     std::vector<std::int64_t>& key_ = seen_.key;
     std::vector<std::uint64_t>&per_c_ = seen_.per_c, &dist_ = seen_.dist, &cur_c_ = seen_.cur_c,
     &then_d_ = seen_.then_d;
@@ -384,22 +380,12 @@ class cycle_skipper {
   std::size_t steps_ = 0;
   std::uint64_t skipped_periods_ = 0;
   bool started_ = false;
-  std::unique_ptr<skip_table> own_;  // the default constructor's storage
-  skip_table* store_ = nullptr;
-};
-
-// Process every event before `limit`, calling on_step(t, out) after each instant and
-// jumping steady periods when `skip` is set.  `o` is the caller's reusable buffer.
-template <class E, class F>
-void run_engine(E& e, std::uint64_t limit, bool skip, step_output& o, F&& on_step) {
-  cycle_skipper<E> sk;
-  for (std::uint64_t t = e.next_time(); t < limit; t = e.next_time()) {
-    o.clear();
-    e.process(t, o);
-    on_step(t, o);
-    if (skip) sk.after_step(e, t, limit);
+  static skip_table& shared_table() {
+    thread_local skip_table t;
+    return t;
   }
-}
+  skip_table& store_ = shared_table();
+};
 
 // Helpers for skip_key: a time relative to now (never -> -1; past clamped to 0 if asked).
 inline std::int64_t rel_time(std::uint64_t x, std::uint64_t now, bool clamp_past) {

@@ -6,13 +6,6 @@ namespace transray::hw::link {
 
 namespace {
 constexpr std::uint64_t data_bits = 11, ack_bits = 2;
-// The cycle_skipper's snapshots, shared by every engine (one skipper runs at a time):
-// warm in the cache, and no allocation once grown.  Storage per engine cost more in
-// cache misses than the allocations it saved.
-skip_table& skip_storage() {
-  thread_local skip_table t;
-  return t;
-}
 }
 
 os_engine::os_engine(const link_timing& t) : tm_(t) {}
@@ -378,7 +371,7 @@ void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<
 }
 
 void os_engine::advance_before(std::uint64_t t) {
-  cycle_skipper<os_engine> sk(skip_storage());
+  cycle_skipper<os_engine> sk;
   for (std::uint64_t now = next_time(); now < t; now = next_time()) {
     w_.tmp.clear();
     process(now, w_.tmp);
@@ -400,7 +393,7 @@ void os_engine::take_over(const os_engine& old, std::uint64_t t) {
   adoptions_ = old.adoptions_ + 1;
   forget_probes();  // they describe the forecast's path to this state
   forecast_stop_ = never;
-  cycle_skipper<os_engine> sk(skip_storage());
+  cycle_skipper<os_engine> sk;
   // Returned at a steady run: finish that instant as advance_before would (the jump).
   // Ran out of events: the instant was finished (nothing can follow it).
   if (forecast_steady_) after_process(stop, t, sk);
@@ -413,7 +406,7 @@ void os_engine::take_over(const os_engine& old, std::uint64_t t) {
 // if that packet is covered; a receive ending with packet e-1 when it arrives,
 // s_{e-1} + 11T + p.  Packet `requested`, if it is sent, arrives with nobody receiving it.
 void os_engine::forecast(forecast_sink& out) {
-  cycle_skipper<os_engine> sk(skip_storage());
+  cycle_skipper<os_engine> sk;
   const std::uint64_t T = tm_.bit_ps, p = tm_.prop_ps, a = tm_.ack_delay_ps;
   run r;
   forecast_stop_ = never;
