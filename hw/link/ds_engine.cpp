@@ -211,10 +211,12 @@ void ds_engine::run(std::uint64_t limit, const jump_report& rep, F&& on_step) {
 }
 
 // The one-way run (docs/links.md, "Closed-form one-way DS runs").  Character k started on
-// wire d at now = s_k; direction 1-d is quiescent; the receiver's buffer is empty.  Then,
-// as long as the sender has credit at each decision and the receiver covers each byte:
+// wire d at now = s_k; direction 1-d is quiescent.  Then, as long as the sender has
+// credit at each decision:
 //  - characters start back to back: s_{i+1} = s_i + len_i T (10 bits data, 4 EOP) and
-//    arrive at a_i = s_i + (len_i - 1) T + p, where they are consumed at once;
+//    arrive at a_i = s_i + (len_i - 1) T + p, where they are consumed at once up to x:
+//    the first one no receive covers, or the first of all if a byte already waits at the
+//    head of the buffer; from x on they wait in the buffer and queue no FCT;
 //  - with u0 = cap - promised unpromised places now, the m-th FCT (m = 0, 1, ...) is
 //    queued at the arrival of character arrived + 8 - u0 - 1 + 8m;
 //  - wire 1-d carries only those FCTs: one queued at q before the end e of the previous

@@ -19,8 +19,9 @@
 // it), the character times, the FCTs and credit, and the end of each call follow from
 // the stream's EOP positions and the FCT rule by arithmetic (O(1) per FCT, no engine
 // step), so the engine jumps to the state just after the last character start that is
-// before its time limit, has credit and whose bytes are covered by a receive; anything
-// else is stepped.  Exact either way.
+// before its time limit and has credit (bytes no receive covers wait in the buffer);
+// anything else is stepped.  Runs longer than jump_max_chars go to the period skipper
+// first.  Exact either way.
 #include "link/engine_common.h"
 
 namespace transray::hw::link {
