@@ -8,15 +8,19 @@
 
 namespace transray::accel {
 
-std::vector<uint32_t> CellTable::primitives_of_subregion(int32_t s) const {
+std::vector<int32_t> CellTable::cells_of_subregion(int32_t s) const {
   const std::array<int32_t, 3> sc = subregion_coords(s);
-  std::vector<uint32_t> out;
+  std::vector<int32_t> out;
+  out.reserve(static_cast<std::size_t>(block[0]) * block[1] * block[2]);
   for (int32_t z = sc[2] * block[2]; z < (sc[2] + 1) * block[2]; ++z)
     for (int32_t y = sc[1] * block[1]; y < (sc[1] + 1) * block[1]; ++y)
-      for (int32_t x = sc[0] * block[0]; x < (sc[0] + 1) * block[0]; ++x) {
-        const int32_t c = linear(x, y, z);
-        out.insert(out.end(), cell_begin(c), cell_end(c));
-      }
+      for (int32_t x = sc[0] * block[0]; x < (sc[0] + 1) * block[0]; ++x) out.push_back(linear(x, y, z));
+  return out;
+}
+
+std::vector<uint32_t> CellTable::primitives_of_subregion(int32_t s) const {
+  std::vector<uint32_t> out;
+  for (int32_t c : cells_of_subregion(s)) out.insert(out.end(), cell_begin(c), cell_end(c));
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;

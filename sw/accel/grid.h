@@ -10,6 +10,7 @@
 #include <functional>
 #include <vector>
 
+#include "accel/paged_vector.h"
 #include "rt/bounds.h"
 #include "rt/vec.h"
 
@@ -33,8 +34,8 @@ struct CellTable {
   std::array<int32_t, 3> block{1, 1, 1};   // cells per sub-region per axis (res / sub)
   std::array<int32_t, 3> stride{1, 1, 1};  // linear cell index = x*stride0 + y*stride1 + z*stride2
   std::array<std::vector<int32_t>, 3> sub_coord;  // per axis: cell coordinate -> sub-region coordinate
-  std::vector<uint32_t> offsets;  // cell_count() + 1 entries
-  std::vector<uint32_t> items;    // primitive indices, ascending within a cell
+  paged_vector<uint32_t> offsets;  // cell_count() + 1 entries
+  paged_vector<uint32_t> items;    // primitive indices, ascending within a cell
   // Empty-space skipping (accel/skip.h, docs/accel.md section 3): for each octant o of
   // the walking direction (bit a set when axis a steps down) and cell c,
   // skip[o * cell_count() + c] = the largest k <= 255 such that the box of k x k x k
@@ -59,6 +60,8 @@ struct CellTable {
   int32_t subregion_id(int32_t sx, int32_t sy, int32_t sz) const { return sx + sub[0] * (sy + sub[1] * sz); }
   const uint32_t* cell_begin(int32_t linear_cell) const { return items.data() + offsets[linear_cell]; }
   const uint32_t* cell_end(int32_t linear_cell) const { return items.data() + offsets[linear_cell + 1]; }
+  // Linear indices of the cells of sub-region s, z-major as linear().
+  std::vector<int32_t> cells_of_subregion(int32_t s) const;
   // Sorted unique primitives of one sub-region (union of its cells).
   std::vector<uint32_t> primitives_of_subregion(int32_t s) const;
 };

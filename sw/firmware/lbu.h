@@ -75,16 +75,6 @@ std::size_t prim_bytes(const render::Database<R>& db, std::uint32_t p) {
   return sizeof(rt::Cone<R>);
 }
 
-// Linear indices of the cells of sub-region `sub`, z-major as CellTable::linear.
-inline std::vector<std::int32_t> cells_of(const accel::CellTable& ct, std::int32_t sub) {
-  const std::array<std::int32_t, 3> sc = ct.subregion_coords(sub);
-  std::vector<std::int32_t> out;
-  for (std::int32_t z = sc[2] * ct.block[2]; z < (sc[2] + 1) * ct.block[2]; ++z)
-    for (std::int32_t y = sc[1] * ct.block[1]; y < (sc[1] + 1) * ct.block[1]; ++y)
-      for (std::int32_t x = sc[0] * ct.block[0]; x < (sc[0] + 1) * ct.block[0]; ++x)
-        out.push_back(ct.linear(x, y, z));
-  return out;
-}
 
 namespace detail {
 inline void put(std::vector<std::uint8_t>& b, const void* p, std::size_t n) {
@@ -101,7 +91,7 @@ std::vector<std::uint8_t> serialise_subregion(const render::Database<R>& db, std
   std::vector<std::int32_t> cells;
   std::vector<std::uint32_t> prims;
   std::uint32_t items = 0;
-  for (std::int32_t lin : cells_of(ct, sub)) {
+  for (std::int32_t lin : ct.cells_of_subregion(sub)) {
     if (ct.cell_begin(lin) == ct.cell_end(lin)) continue;
     cells.push_back(lin);
     for (const std::uint32_t* it = ct.cell_begin(lin); it != ct.cell_end(lin); ++it) prims.push_back(*it);
@@ -133,18 +123,17 @@ std::vector<std::uint8_t> serialise_subregion(const render::Database<R>& db, std
 }
 
 // ---- the taker's borrowed sub-regions ------------------------------------------------------
-// A working copy of the worker's restricted database into which received blocks are
-// installed (primitives written into their global slots, cell lists into the cell
-// index); eviction puts the poison back on primitives no other held block and not the
-// worker's own region needs.  The raw block bytes live in the worker's modelled external
-// memory (Context::allocate), so the cache is bounded by that memory.
+// A working copy of the worker's restricted database (a second restrict_database: same
+// layout, so a block's primitives go into their global slots and its cell lists into
+// their places in the grid's lists); eviction puts the poison back on the block's cell
+// lists and on primitives no other held block and not the worker's own region needs.
+// The raw block bytes live in the worker's modelled external memory (Context::allocate),
+// so the cache is bounded by that memory.
 template <class R>
 class BorrowCache {
  public:
-  BorrowCache(const render::Database<R>& own, std::vector<char> own_prims, std::int32_t subregions)
-      : db(own), own_(&own), own_prim_(std::move(own_prims)), hold_(own.prim_count, 0),
-        cell_block_(static_cast<std::size_t>(own.grid.cells.cell_count()), -1),
-        cell_entry_(static_cast<std::size_t>(own.grid.cells.cell_count()), 0),
+  BorrowCache(render::Database<R> working, std::vector<char> own_prims, std::int32_t subregions)
+      : db(std::move(working)), own_prim_(std::move(own_prims)), hold_(db.prim_count, 0),
         block_of_(static_cast<std::size_t>(subregions), -1) {}
 
   render::Database<R> db;  // what the kernel runs on once anything is borrowed
@@ -176,7 +165,7 @@ class BorrowCache {
 
   // Parses the block in `mem` (allocated by the caller with ctx.allocate, `n` bytes; the
   // cache owns it from here) and installs it.  Throws RuntimeError on malformed bytes.
-  // The cell index is rebuilt by commit().
+  // Rays may enter it after commit().
   void install(void* mem, std::size_t n, std::uint64_t now, const std::string& who) {
     const auto* p = static_cast<const std::uint8_t*>(mem);
     std::size_t at = 0;
@@ -216,27 +205,26 @@ class BorrowCache {
     }
     std::vector<CellHead> cells(h.cells);
     for (auto& c : cells) take(&c, sizeof c);
-    std::vector<std::int32_t> mine = cells_of(db.grid.cells, h.sub);
+    accel::CellTable& ct = db.grid.cells;
+    std::vector<std::int32_t> mine = ct.cells_of_subregion(h.sub);
     std::sort(mine.begin(), mine.end());
-    b.offsets.push_back(0);
+    std::vector<std::uint32_t> items;
     for (const CellHead& c : cells) {
       if (!std::binary_search(mine.begin(), mine.end(), c.linear))
         throw runtime::RuntimeError(who + ": LBU block cell outside its sub-region");
-      const std::size_t first = b.items.size();
-      b.items.resize(first + c.count);
-      take(b.items.data() + first, 4 * static_cast<std::size_t>(c.count));
-      for (std::size_t k = first; k < b.items.size(); ++k)
-        if (!std::binary_search(b.prims.begin(), b.prims.end(), b.items[k]))
+      const std::size_t lin = static_cast<std::size_t>(c.linear);
+      if (c.count != ct.offsets[lin + 1] - ct.offsets[lin])
+        throw runtime::RuntimeError(who + ": LBU block cell list is not the grid's length");
+      items.resize(c.count);
+      take(items.data(), 4 * static_cast<std::size_t>(c.count));
+      for (std::uint32_t q : items)
+        if (!std::binary_search(b.prims.begin(), b.prims.end(), q))
           throw runtime::RuntimeError(who + ": LBU block cell lists a primitive it does not carry");
+      std::copy(items.begin(), items.end(), ct.items.begin() + ct.offsets[lin]);
       b.cells.push_back(c.linear);
-      b.offsets.push_back(static_cast<std::uint32_t>(b.items.size()));
     }
     if (at != n) throw runtime::RuntimeError(who + ": LBU block has trailing bytes");
     const int id = slot_for_block();
-    for (std::size_t k = 0; k < b.cells.size(); ++k) {
-      cell_block_[static_cast<std::size_t>(b.cells[k])] = id;
-      cell_entry_[static_cast<std::size_t>(b.cells[k])] = static_cast<std::uint32_t>(k);
-    }
     block_of_[static_cast<std::size_t>(b.sub)] = id;
     bytes_ += n;
     blocks_[static_cast<std::size_t>(id)] = std::move(b);
@@ -249,7 +237,10 @@ class BorrowCache {
     Block& b = blocks_[static_cast<std::size_t>(id)];
     for (std::uint32_t q : b.prims)
       if (--hold_[q] == 0 && !own_prim_[q]) poison_primitive(db, q);
-    for (std::int32_t lin : b.cells) cell_block_[static_cast<std::size_t>(lin)] = -1;
+    accel::CellTable& ct = db.grid.cells;
+    for (std::int32_t lin : b.cells)
+      std::fill(ct.items.begin() + ct.offsets[static_cast<std::size_t>(lin)],
+                ct.items.begin() + ct.offsets[static_cast<std::size_t>(lin) + 1], ~std::uint32_t{0});
     block_of_[static_cast<std::size_t>(sub)] = -1;
     bytes_ -= b.bytes;
     void* mem = b.mem;
@@ -258,49 +249,13 @@ class BorrowCache {
     return mem;
   }
 
-  // Rebuilds the cell index (own cells from the restricted database, held cells from
-  // their blocks) after installs and evictions.  Returns the cells written.
+  // Ends a take: installs and evictions since the last commit are in force (install and
+  // evict wrote them in place).  Returns the cells the modelled firmware rewrites: it
+  // rebuilds its whole cell index after any change (0 when nothing changed).
   std::size_t commit() {
     if (!dirty_) return 0;
     dirty_ = false;
-    const accel::CellTable& oc = own_->grid.cells;
-    accel::CellTable& c = db.grid.cells;
-    const std::int32_t n = oc.cell_count();
-    c.items.clear();
-    c.offsets.resize(static_cast<std::size_t>(n) + 1);
-    c.offsets[0] = 0;
-    // Runs of own cells are copied whole and their offsets shifted by one constant (a
-    // cell at a time cost a vector insert per cell, for every cell of the grid, on every
-    // take); the held cells, found from the blocks (a few, sorted here), come from their
-    // blocks.  The same table either way.
-    held_.clear();
-    for (std::size_t b = 0; b < blocks_.size(); ++b)
-      if (blocks_[b].mem)
-        for (std::size_t k = 0; k < blocks_[b].cells.size(); ++k)
-          held_.push_back({blocks_[b].cells[k]});
-    std::sort(held_.begin(), held_.end(), [](const HeldCell& a, const HeldCell& b) { return a.lin < b.lin; });
-    const std::uint32_t* oo = oc.offsets.data();
-    auto own_run = [&](std::int32_t from, std::int32_t to) {  // cells [from, to) from the own table
-      if (from >= to) return;
-      const std::uint32_t delta = static_cast<std::uint32_t>(c.items.size()) - oo[from];  // mod 2^32
-      c.items.insert(c.items.end(), oc.items.data() + oo[from], oc.items.data() + oo[to]);
-      std::uint32_t* no = c.offsets.data();
-      for (std::int32_t k = from; k < to; ++k) no[k + 1] = oo[k + 1] + delta;
-    };
-    std::int32_t lin = 0;
-    for (const HeldCell& h : held_) {
-      const std::size_t l = static_cast<std::size_t>(h.lin);
-      // listed twice, or not in force: the index says what the cell holds
-      if (h.lin < lin || cell_block_[l] < 0) continue;
-      own_run(lin, h.lin);
-      const Block& blk = blocks_[static_cast<std::size_t>(cell_block_[l])];
-      const std::uint32_t e = cell_entry_[l];
-      c.items.insert(c.items.end(), blk.items.begin() + blk.offsets[e], blk.items.begin() + blk.offsets[e + 1]);
-      c.offsets[static_cast<std::size_t>(h.lin) + 1] = static_cast<std::uint32_t>(c.items.size());
-      lin = h.lin + 1;
-    }
-    own_run(lin, n);
-    return static_cast<std::size_t>(n);
+    return static_cast<std::size_t>(db.grid.cells.cell_count());
   }
 
  private:
@@ -310,8 +265,7 @@ class BorrowCache {
     std::size_t bytes = 0;
     std::uint64_t last_use = 0;
     std::vector<std::uint32_t> prims;
-    std::vector<std::int32_t> cells;
-    std::vector<std::uint32_t> offsets, items;
+    std::vector<std::int32_t> cells;  // those with a list
   };
   int slot_for_block() {
     for (std::size_t i = 0; i < blocks_.size(); ++i)
@@ -319,15 +273,8 @@ class BorrowCache {
     blocks_.emplace_back();
     return static_cast<int>(blocks_.size() - 1);
   }
-  struct HeldCell {
-    std::int32_t lin;
-  };
-  std::vector<HeldCell> held_;  // commit()'s list of held cells (storage reused)
-  const render::Database<R>* own_;
   std::vector<char> own_prim_;
   std::vector<std::uint32_t> hold_;
-  std::vector<int> cell_block_;
-  std::vector<std::uint32_t> cell_entry_;
   std::vector<int> block_of_;
   std::vector<Block> blocks_;
   std::uint64_t bytes_ = 0;

@@ -18,43 +18,52 @@ int effects_key(const scene::Effects& e, bool has_lights) {
 }
 
 namespace {
+// A slot array of `full`'s length over the poison image, with the held primitives of
+// [begin, end) (`held` ascending) written in.  Only their pages become the worker's.
 template <class T>
-T poisoned() {
-  T v;
-  std::memset(static_cast<void*>(&v), 0xFF, sizeof v);
-  return v;
-}
-
-// Copies the slots of the held primitives `held` (ascending) of one kind array into a
-// poisoned array of the same size.
-template <class T>
-void copy_held(const std::vector<T>& from, std::vector<T>& to, const std::vector<std::uint32_t>& held,
-               std::uint32_t begin, std::uint32_t end) {
-  to.assign(from.size(), poisoned<T>());
-  for (std::uint32_t p : held)
-    if (p >= begin && p < end) to[p - begin] = from[p - begin];
+accel::paged_vector<T> held_slots(const accel::paged_vector<T>& from, const std::vector<std::uint32_t>& held,
+                                  std::uint32_t begin, std::uint32_t end, const SliceImages& images) {
+  accel::paged_vector<T> to = accel::mapped_array<T>(from.size(), images.poison);
+  for (auto it = std::lower_bound(held.begin(), held.end(), begin); it != held.end() && *it < end; ++it)
+    to[*it - begin] = from[*it - begin];
+  return to;
 }
 }  // namespace
 
-// Built field by field from the worker's regions: nothing of the full database is copied
-// that the worker does not hold (a copy of the whole database per worker made set-up and
-// host memory grow as workers x database: 1.2 s and 448 MB at 16x16, docs/machine.md).
 template <class R>
-render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w) {
+SliceImages make_slice_images(const render::Database<R>& full) {
+  const accel::CellTable& fc = full.grid.cells;
+  const std::size_t longest = std::max({full.spheres.size() * sizeof(rt::Sphere<R>),
+                                        full.triangles.size() * sizeof(rt::Triangle<R>),
+                                        full.patch_normals.size() * sizeof(render::PatchNormals<R>),
+                                        full.cones.size() * sizeof(rt::Cone<R>), fc.items.size() * sizeof(std::uint32_t)});
+  SliceImages im;
+  im.poison = accel::PageImage::filled(longest, 0xFF);
+  im.offsets = accel::PageImage::copy_of(fc.offsets.data(), fc.offsets.size() * sizeof(std::uint32_t));
+  im.material = accel::PageImage::copy_of(full.material.data(), full.material.size() * sizeof(std::uint32_t));
+  return im;
+}
+
+// Built from the worker's regions alone: it writes only what the worker holds (a full
+// copy per worker, then poisoned, made set-up and host memory grow as workers x database:
+// 1.2 s and 448 MB at 16x16; full-size arrays written per worker, 975 MB for gears and
+// most of set-up in page faults; docs/machine.md).
+template <class R>
+render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w,
+                                      const SliceImages& images) {
   // The held primitives: the region's and the global ones, ascending.
   std::vector<std::uint32_t> held = map.primitives_of(w);
   held.insert(held.end(), full.globals.begin(), full.globals.end());
   std::sort(held.begin(), held.end());
   held.erase(std::unique(held.begin(), held.end()), held.end());
-  std::vector<char> keep(full.prim_count, 0);
-  for (std::uint32_t p : held) keep[p] = 1;
 
   render::Database<R> d;
-  copy_held(full.spheres, d.spheres, held, 0, full.sphere_end);
-  copy_held(full.triangles, d.triangles, held, full.sphere_end, full.triangle_end);
-  copy_held(full.patch_normals, d.patch_normals, held, full.flat_end, full.triangle_end);
-  copy_held(full.cones, d.cones, held, full.triangle_end, full.prim_count);
-  d.material = full.material;  // a word per slot: the kernel finds a held primitive's material by number
+  d.spheres = held_slots(full.spheres, held, 0, full.sphere_end, images);
+  d.triangles = held_slots(full.triangles, held, full.sphere_end, full.triangle_end, images);
+  d.patch_normals = held_slots(full.patch_normals, held, full.flat_end, full.triangle_end, images);
+  d.cones = held_slots(full.cones, held, full.triangle_end, full.prim_count, images);
+  // A word per slot, never written: the kernel finds a held primitive's material by number.
+  d.material = accel::mapped_array<std::uint32_t>(full.material.size(), images.material);
   d.materials = full.materials;
   d.lights = full.lights;
   d.background = full.background;
@@ -81,31 +90,26 @@ render::Database<R> restrict_database(const render::Database<R>& full, const acc
   // states with the same counts (accel/skip.h), so images, statistics and the charged
   // work are unchanged; the table (8 bytes a cell) is a host aid the modelled firmware
   // does not hold (database_bytes never counted it).
-  // Cell lists only for the cells of sub-regions this worker holds, in linear order.
-  const std::int32_t n = fc.cell_count();
-  std::vector<char> owned(static_cast<std::size_t>(fc.subregion_count()), 0);
-  for (std::int32_t s = 0; s < fc.subregion_count(); ++s) owned[static_cast<std::size_t>(s)] = map.owns(w, s);
-  std::vector<char> held_cell(static_cast<std::size_t>(n), 0);
-  for (std::int32_t z = 0; z < fc.res[2]; ++z)
-    for (std::int32_t y = 0; y < fc.res[1]; ++y) {
-      const std::int32_t syz = fc.sub[0] * (fc.sub_coord[1][y] + fc.sub[1] * fc.sub_coord[2][z]);
-      for (std::int32_t x = 0; x < fc.res[0]; ++x)
-        held_cell[static_cast<std::size_t>(fc.linear(x, y, z))] = owned[static_cast<std::size_t>(fc.sub_coord[0][x] + syz)];
-    }
-  c.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::int32_t lin = 0; lin < n; ++lin) {
-    if (held_cell[static_cast<std::size_t>(lin)])
-      for (const std::uint32_t* it = fc.cell_begin(lin); it != fc.cell_end(lin); ++it) {
-        if (!keep[*it]) throw std::logic_error("restricted database: a cell's primitive is not in the region");
-        c.items.push_back(*it);
+  // The full offsets (never written) and the lists of the owned sub-regions' cells, at
+  // their full positions.
+  c.offsets = accel::mapped_array<std::uint32_t>(fc.offsets.size(), images.offsets);
+  c.items = accel::mapped_array<std::uint32_t>(fc.items.size(), images.poison);
+  for (std::int32_t sub : map.subregions_of(w))
+    for (std::int32_t lin : fc.cells_of_subregion(sub))
+      for (std::uint32_t k = fc.offsets[static_cast<std::size_t>(lin)]; k < fc.offsets[static_cast<std::size_t>(lin) + 1]; ++k) {
+        if (!std::binary_search(held.begin(), held.end(), fc.items[k]))
+          throw std::logic_error("restricted database: a cell's primitive is not in the region");
+        c.items[k] = fc.items[k];
       }
-    c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
-  }
   return d;
 }
 
+namespace {
+// The primitives `keep_mask` marks (all when null) and the cell lists of the sub-regions
+// `subs` (all cells when null).
 template <class R>
-std::uint64_t database_bytes(const render::Database<R>& db, const std::vector<char>* keep_mask) {
+std::uint64_t database_bytes(const render::Database<R>& db, const std::vector<char>* keep_mask,
+                             const std::vector<std::int32_t>* subs) {
   std::uint64_t b = 0;
   for (std::uint32_t p = 0; p < db.prim_count; ++p) {
     if (keep_mask && !(*keep_mask)[p]) continue;
@@ -119,17 +123,29 @@ std::uint64_t database_bytes(const render::Database<R>& db, const std::vector<ch
   b += db.lights.size() * sizeof(render::ShadeLight<R>);
   b += db.globals.size() * sizeof(std::uint32_t);
   // Cell index: an offset per cell that has a list, a word per list entry, the faces.
-  std::uint64_t cells = 0;
-  const auto& o = db.grid.cells.offsets;
-  for (std::size_t i = 1; i < o.size(); ++i) cells += o[i] != o[i - 1];
-  b += 4 * (cells + db.grid.cells.items.size());
+  const accel::CellTable& ct = db.grid.cells;
+  const auto& o = ct.offsets;
+  std::uint64_t cells = 0, items = 0;
+  if (!subs) {
+    for (std::size_t i = 1; i < o.size(); ++i) cells += o[i] != o[i - 1];
+    items = ct.items.size();
+  } else {
+    for (std::int32_t sub : *subs)
+      for (std::int32_t lin : ct.cells_of_subregion(sub)) {
+        const std::uint32_t n = o[static_cast<std::size_t>(lin) + 1] - o[static_cast<std::size_t>(lin)];
+        cells += n != 0;
+        items += n;
+      }
+  }
+  b += 4 * (cells + items);
   for (const auto& p : db.grid.planes) b += p.size() * sizeof(R);
   return b;
 }
+}  // namespace
 
 template <class R>
 std::uint64_t database_bytes(const render::Database<R>& db) {
-  return database_bytes(db, nullptr);
+  return database_bytes(db, nullptr, nullptr);
 }
 
 template <class R>
@@ -159,12 +175,14 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
     return s;
   }
   s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::Torus{rows, cols}, options.regions);
+  s.slice_images = make_slice_images(*full);
+  std::vector<char> keep(full->prim_count, 0);
   for (int w = 0; w < workers; ++w) {
-    s.slices.push_back(restrict_database(*full, *s.regions, w));
-    std::vector<char> keep(full->prim_count, 0);
+    s.slices.push_back(restrict_database(*full, *s.regions, w, s.slice_images));
+    std::fill(keep.begin(), keep.end(), 0);
     for (std::uint32_t p : s.regions->primitives_of(w)) keep[p] = 1;
     for (std::uint32_t g : full->globals) keep[g] = 1;
-    s.db_bytes.push_back(database_bytes(s.slices.back(), &keep) + cover_bytes);
+    s.db_bytes.push_back(database_bytes(s.slices.back(), &keep, &s.regions->subregions_of(w)) + cover_bytes);
   }
   // Slot owners: the home of the sub-region where the slot's first eye ray enters the
   // grid, so eye rays start on the worker that traces them; rays that miss the grid,
@@ -219,8 +237,12 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   return s;
 }
 
-template render::Database<float> restrict_database(const render::Database<float>&, const accel::RegionMap&, int);
-template render::Database<double> restrict_database(const render::Database<double>&, const accel::RegionMap&, int);
+template SliceImages make_slice_images(const render::Database<float>&);
+template SliceImages make_slice_images(const render::Database<double>&);
+template render::Database<float> restrict_database(const render::Database<float>&, const accel::RegionMap&, int,
+                                                   const SliceImages&);
+template render::Database<double> restrict_database(const render::Database<double>&, const accel::RegionMap&, int,
+                                                    const SliceImages&);
 template std::uint64_t database_bytes(const render::Database<float>&);
 template std::uint64_t database_bytes(const render::Database<double>&);
 template SceneSetup<float> make_setup(const scene::Scene&, const render::RenderSettings&, Strategy, int, int,

@@ -21,6 +21,12 @@ namespace transray::fw {
 
 enum class Strategy { distributed, farm };
 
+// The page images every restricted database of one full database is mapped over
+// (accel/paged_vector.h, restrict_database below).
+struct SliceImages {
+  std::shared_ptr<const accel::PageImage> poison, offsets, material;
+};
+
 template <class R>
 struct SceneSetup {
   Strategy strategy = Strategy::distributed;
@@ -35,6 +41,7 @@ struct SceneSetup {
   // Distributed only.
   std::shared_ptr<const accel::RegionMap> regions;
   std::vector<render::Database<R>> slices;              // per worker: restricted database
+  SliceImages slice_images;                             // what the restricted databases map
   std::vector<std::vector<std::uint32_t>> owned_slots;  // per worker: slots it collects (film, credit)
   std::vector<std::vector<std::uint32_t>> launch_slots; // per worker: slots whose eye rays it launches
   std::vector<std::uint16_t> slot_owner;                // per slot: its collector
@@ -70,15 +77,25 @@ template <class R>
 SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings& settings,
                          Strategy strategy, int rows, int cols, const SetupOptions& options = {});
 
-// Worker `w`'s restricted database: the primitives of its regions and the global ones
-// (replicated everywhere), the cell index of its own sub-regions only (other cells
-// empty).  Primitive numbers stay global (a ray message names the global primitive it
-// hit at launch); the slots of primitives the worker does not hold are poisoned (all
-// bits set: NaN), so touching one could never produce the native image.  Built from the
-// regions alone (never a copy of the whole database) and without the grid's skip table
-// (the walk goes cell by cell there: same states, counts and charged work).
+// Poison (all bits set) as long as the longest per-primitive or cell-list array of
+// `full`, and its cell offsets and material words, which every worker's database has
+// unchanged.
 template <class R>
-render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w);
+SliceImages make_slice_images(const render::Database<R>& full);
+
+// Worker `w`'s restricted database.  It keeps the full database's layout: primitive
+// numbers stay global (a ray message names the global primitive it hit at launch) and so
+// do cell-list positions.  It holds the primitives of its regions and the global ones
+// (replicated everywhere), and the cell lists of its own sub-regions.  Everything else is
+// poisoned (all bits set): a primitive slot it does not hold is NaN in every real, so
+// touching one could never produce the native image; an entry of another sub-region's
+// cell list names no primitive.  The offsets are the full ones.  Built from the regions
+// alone, mapped over `images` so that only what the worker holds costs host memory, and
+// without the grid's skip table (the walk goes cell by cell there: same states, counts
+// and charged work).
+template <class R>
+render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w,
+                                      const SliceImages& images);
 
 // Bytes a database occupies in a worker's memory: primitives, materials, lights and the
 // cell index of the cells it holds.

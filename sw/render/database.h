@@ -42,11 +42,13 @@ struct PatchNormals {
 
 template <class R>
 struct Database {
-  std::vector<rt::Sphere<R>> spheres;
-  std::vector<rt::Triangle<R>> triangles;        // flat ones first, then patch triangles
-  std::vector<PatchNormals<R>> patch_normals;   // index p - flat_end
-  std::vector<rt::Cone<R>> cones;
-  std::vector<std::uint32_t> material;          // per primitive
+  // Per-primitive arrays (paged: a worker's restricted database maps them over a poison
+  // image, accel/paged_vector.h).
+  accel::paged_vector<rt::Sphere<R>> spheres;
+  accel::paged_vector<rt::Triangle<R>> triangles;       // flat ones first, then patch triangles
+  accel::paged_vector<PatchNormals<R>> patch_normals;  // index p - flat_end
+  accel::paged_vector<rt::Cone<R>> cones;
+  accel::paged_vector<std::uint32_t> material;         // per primitive
   std::vector<ShadeMaterial<R>> materials;
   std::vector<ShadeLight<R>> lights;
   rt::Vec3<R> background{0, 0, 0};

@@ -1,4 +1,4 @@
-foreach(t dda grid region overlap skip)
+foreach(t dda grid region overlap paged_vector skip)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}_test.cpp)
     transray_unit_test(NAME accel_${t}_test SOURCES ${t}_test.cpp LIBS transray_accel)
   endif()

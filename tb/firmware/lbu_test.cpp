@@ -45,7 +45,7 @@ struct Fixture {
 bool holds_like_full(const render::Database<float>& db, const render::Database<float>& full, std::int32_t sub) {
   const accel::CellTable& c = db.grid.cells;
   const accel::CellTable& f = full.grid.cells;
-  for (std::int32_t lin : fw::lbu::cells_of(f, sub)) {
+  for (std::int32_t lin : f.cells_of_subregion(sub)) {
     if (c.cell_end(lin) - c.cell_begin(lin) != f.cell_end(lin) - f.cell_begin(lin)) return false;
     if (!std::equal(f.cell_begin(lin), f.cell_end(lin), c.cell_begin(lin))) return false;
     for (const std::uint32_t* it = f.cell_begin(lin); it != f.cell_end(lin); ++it) {
@@ -68,7 +68,7 @@ bool table_is(const render::Database<float>& db, const render::Database<float>& 
     return false;
   std::vector<char> from_full(static_cast<std::size_t>(n), 0);
   for (std::int32_t s : held)
-    for (std::int32_t lin : fw::lbu::cells_of(full.grid.cells, s)) from_full[static_cast<std::size_t>(lin)] = 1;
+    for (std::int32_t lin : full.grid.cells.cells_of_subregion(s)) from_full[static_cast<std::size_t>(lin)] = 1;
   for (std::int32_t lin = 0; lin < n; ++lin) {
     const accel::CellTable& e = from_full[static_cast<std::size_t>(lin)] ? full.grid.cells : own.grid.cells;
     if (c.cell_end(lin) - c.cell_begin(lin) != e.cell_end(lin) - e.cell_begin(lin)) return false;
@@ -93,7 +93,8 @@ BOOST_FIXTURE_TEST_CASE(cell_table_after_installs_and_evictions, Fixture) {
   std::vector<char> mine(own.prim_count, 0);
   for (std::uint32_t p : map.primitives_of(1)) mine[p] = 1;
   for (std::uint32_t g : own.globals) mine[g] = 1;
-  fw::lbu::BorrowCache<float> cache(own, mine, full.grid.cells.subregion_count());
+  fw::lbu::BorrowCache<float> cache(fw::restrict_database(full, map, 1, setup.slice_images), mine,
+                                    full.grid.cells.subregion_count());
   for (std::size_t k = 0; k < subs.size(); ++k) {
     const std::vector<std::uint8_t> bytes = fw::lbu::serialise_subregion(setup.slices[0], subs[k]);
     void* mem = std::malloc(bytes.size());
@@ -130,7 +131,8 @@ BOOST_FIXTURE_TEST_CASE(borrowed_subregion_is_the_native_one, Fixture) {
   std::vector<char> mine(own.prim_count, 0);
   for (std::uint32_t p : map.primitives_of(1)) mine[p] = 1;
   for (std::uint32_t g : own.globals) mine[g] = 1;
-  fw::lbu::BorrowCache<float> cache(own, mine, full.grid.cells.subregion_count());
+  fw::lbu::BorrowCache<float> cache(fw::restrict_database(full, map, 1, setup.slice_images), mine,
+                                    full.grid.cells.subregion_count());
   void* mem = std::malloc(bytes.size());
   std::memcpy(mem, bytes.data(), bytes.size());
   cache.install(mem, bytes.size(), 1, "w1");
@@ -140,7 +142,7 @@ BOOST_FIXTURE_TEST_CASE(borrowed_subregion_is_the_native_one, Fixture) {
   BOOST_TEST(holds_like_full(cache.db, full, sub));
   // Worker 1's own cells are untouched.
   for (std::int32_t s : map.subregions_of(1))
-    for (std::int32_t lin : fw::lbu::cells_of(full.grid.cells, s))
+    for (std::int32_t lin : full.grid.cells.cells_of_subregion(s))
       BOOST_TEST((std::equal(own.grid.cells.cell_begin(lin), own.grid.cells.cell_end(lin),
                              cache.db.grid.cells.cell_begin(lin))));
   // A held block cannot be installed twice; a truncated one is refused.

@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE firmware_setup
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <set>
@@ -13,19 +14,22 @@
 
 // A worker's restricted database is built from its regions alone; it must be exactly
 // what its definition says: the full database with every primitive it does not hold
-// poisoned and every cell outside its sub-regions emptied (the worker never gets a copy
-// of the whole database, so this is checked here against one made in the test).
+// poisoned and the list entries of every cell outside its sub-regions poisoned (the
+// worker never gets a copy of the whole database, so this is checked here against one
+// made in the test).
 
 using namespace transray;
 
 namespace {
 
-template <class T>
-bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+template <class A, class B>
+bool same_bytes(const A& a, const B& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(typename A::value_type)) == 0);
 }
 
-// The definition: copy, poison what is not held, keep only the owned cells' lists.
+// The definition: copy, poison what is not held: the primitives and the entries of the
+// cells outside the owned sub-regions (all bits set: no primitive has that number).
 template <class R>
 render::Database<R> by_definition(const render::Database<R>& full, const accel::RegionMap& map, int w) {
   render::Database<R> d = full;
@@ -36,15 +40,14 @@ render::Database<R> by_definition(const render::Database<R>& full, const accel::
     if (!keep[p]) fw::poison_primitive(d, p);
   const accel::CellTable& fc = full.grid.cells;
   accel::CellTable& c = d.grid.cells;
-  c.items.clear();
-  c.offsets.assign(static_cast<std::size_t>(fc.cell_count()) + 1, 0);
   for (std::int32_t z = 0, lin = 0; z < fc.res[2]; ++z)
     for (std::int32_t y = 0; y < fc.res[1]; ++y)
       for (std::int32_t x = 0; x < fc.res[0]; ++x, ++lin) {
         const std::int32_t cell[3] = {x, y, z};
         BOOST_REQUIRE_EQUAL(fc.linear(cell), lin);
-        if (map.owns(w, fc.subregion_of(cell))) c.items.insert(c.items.end(), fc.cell_begin(lin), fc.cell_end(lin));
-        c.offsets[static_cast<std::size_t>(lin) + 1] = static_cast<std::uint32_t>(c.items.size());
+        if (!map.owns(w, fc.subregion_of(cell)))
+          std::fill(c.items.begin() + fc.offsets[static_cast<std::size_t>(lin)],
+                    c.items.begin() + fc.offsets[static_cast<std::size_t>(lin) + 1], ~std::uint32_t{0});
       }
   return d;
 }
@@ -71,7 +74,7 @@ void check_scene(const std::string& file, int rows, int cols, accel::RegionMode 
       BOOST_TEST(same_bytes(got.triangles, want.triangles));
       BOOST_TEST(same_bytes(got.patch_normals, want.patch_normals));
       BOOST_TEST(same_bytes(got.cones, want.cones));
-      BOOST_TEST(got.material == want.material);
+      BOOST_TEST(same_bytes(got.material, want.material));
       BOOST_TEST(same_bytes(got.materials, want.materials));
       BOOST_TEST(same_bytes(got.lights, want.lights));
       BOOST_TEST(got.globals == want.globals);
@@ -79,8 +82,8 @@ void check_scene(const std::string& file, int rows, int cols, accel::RegionMode 
                   got.triangle_end == want.triangle_end && got.prim_count == want.prim_count));
       const accel::CellTable& a = got.grid.cells;
       const accel::CellTable& b = want.grid.cells;
-      BOOST_TEST(a.offsets == b.offsets);
-      BOOST_TEST(a.items == b.items);
+      BOOST_TEST(same_bytes(a.offsets, b.offsets));
+      BOOST_TEST(same_bytes(a.items, b.items));
       BOOST_TEST((a.res == b.res && a.sub == b.sub && a.block == b.block && a.stride == b.stride));
       BOOST_TEST((a.sub_coord == b.sub_coord));
       BOOST_TEST((got.grid.planes == want.grid.planes));
@@ -102,15 +105,20 @@ void check_scene(const std::string& file, int rows, int cols, accel::RegionMode 
       }
       bytes += full.materials.size() * sizeof(render::ShadeMaterial<R>) +
                full.lights.size() * sizeof(render::ShadeLight<R>) + 4 * full.globals.size();
-      std::uint64_t cells = 0;
-      for (std::size_t i = 1; i < b.offsets.size(); ++i) cells += b.offsets[i] != b.offsets[i - 1];
-      bytes += 4 * (cells + b.items.size());
+      std::uint64_t cells = 0, held_items = 0;
+      for (std::size_t i = 1; i < b.offsets.size(); ++i) {
+        const std::uint32_t n = b.offsets[i] - b.offsets[i - 1];
+        if (n == 0 || b.items[b.offsets[i - 1]] == ~std::uint32_t{0}) continue;  // a poisoned list
+        ++cells;
+        held_items += n;
+      }
+      bytes += 4 * (cells + held_items);
       for (const auto& pl : full.grid.planes) bytes += pl.size() * sizeof(R);
       // The eye coverage (render/eye_coverage.h): a bit per slot, when it is on.
       BOOST_REQUIRE(s.kernel.eye_cover);
       bytes += s.kernel.eye_cover->all() ? 0 : (s.layout.slot_count() + 7) / 8;
       BOOST_TEST(s.db_bytes[static_cast<std::size_t>(w)] == bytes);
-      items += a.items.size();
+      items += held_items;
     }
   }
   // Every cell list of the full grid is held somewhere (at least once).
