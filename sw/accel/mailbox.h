@@ -2,19 +2,22 @@
 // Mailbox: each primitive is tested at most once per ray per sub-region.  A stamp array
 // sized by the primitive count (global ids natively, local ids on a worker); next() is
 // O(1), so resetting at every sub-region entry costs nothing.  One mailbox per tracing
-// thread, reused for every ray: no allocation per ray.
+// thread, reused for every ray: no allocation per ray.  The stamps start as fresh zeroed
+// pages (accel/paged_vector.h): a worker of a large machine touches only the pages of
+// the primitives it tests.
 #include <algorithm>
 #include <cstdint>
-#include <vector>
+
+#include "accel/paged_vector.h"
 
 namespace transray::accel {
 
 class Mailbox {
  public:
-  explicit Mailbox(std::size_t primitive_count = 0) : stamp_(primitive_count, 0u) {}
+  explicit Mailbox(std::size_t primitive_count = 0) : stamp_(primitive_count) {}
 
   void resize(std::size_t primitive_count) {
-    stamp_.assign(primitive_count, 0u);
+    stamp_ = paged_vector<uint32_t>(primitive_count);
     current_ = 1;
   }
   std::size_t size() const { return stamp_.size(); }
@@ -36,7 +39,7 @@ class Mailbox {
   }
 
  private:
-  std::vector<uint32_t> stamp_;
+  paged_vector<uint32_t> stamp_;
   uint32_t current_ = 1;
 };
 

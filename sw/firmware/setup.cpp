@@ -44,6 +44,15 @@ SliceImages make_slice_images(const render::Database<R>& full) {
   return im;
 }
 
+template <class R>
+std::vector<std::uint32_t> held_primitives(const render::Database<R>& full, const accel::RegionMap& map, int w) {
+  std::vector<std::uint32_t> held = map.primitives_of(w);
+  held.insert(held.end(), full.globals.begin(), full.globals.end());
+  std::sort(held.begin(), held.end());
+  held.erase(std::unique(held.begin(), held.end()), held.end());
+  return held;
+}
+
 // Built from the worker's regions alone: it writes only what the worker holds (a full
 // copy per worker, then poisoned, made set-up and host memory grow as workers x database:
 // 1.2 s and 448 MB at 16x16; full-size arrays written per worker, 975 MB for gears and
@@ -51,11 +60,9 @@ SliceImages make_slice_images(const render::Database<R>& full) {
 template <class R>
 render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w,
                                       const SliceImages& images) {
-  // The held primitives: the region's and the global ones, ascending.
-  std::vector<std::uint32_t> held = map.primitives_of(w);
-  held.insert(held.end(), full.globals.begin(), full.globals.end());
-  std::sort(held.begin(), held.end());
-  held.erase(std::unique(held.begin(), held.end()), held.end());
+  const std::vector<std::uint32_t> held = held_primitives(full, map, w);
+  std::vector<char> keep(full.prim_count, 0);
+  for (std::uint32_t p : held) keep[p] = 1;
 
   render::Database<R> d;
   d.spheres = held_slots(full.spheres, held, 0, full.sphere_end, images);
@@ -97,7 +104,7 @@ render::Database<R> restrict_database(const render::Database<R>& full, const acc
   for (std::int32_t sub : map.subregions_of(w))
     for (std::int32_t lin : fc.cells_of_subregion(sub))
       for (std::uint32_t k = fc.offsets[static_cast<std::size_t>(lin)]; k < fc.offsets[static_cast<std::size_t>(lin) + 1]; ++k) {
-        if (!std::binary_search(held.begin(), held.end(), fc.items[k]))
+        if (!keep[fc.items[k]])
           throw std::logic_error("restricted database: a cell's primitive is not in the region");
         c.items[k] = fc.items[k];
       }
@@ -105,20 +112,21 @@ render::Database<R> restrict_database(const render::Database<R>& full, const acc
 }
 
 namespace {
-// The primitives `keep_mask` marks (all when null) and the cell lists of the sub-regions
-// `subs` (all cells when null).
+// The primitives `held` (all when null) and the cell lists of the sub-regions `subs`
+// (all cells when null).
 template <class R>
-std::uint64_t database_bytes(const render::Database<R>& db, const std::vector<char>* keep_mask,
+std::uint64_t database_bytes(const render::Database<R>& db, const std::vector<std::uint32_t>* held,
                              const std::vector<std::int32_t>* subs) {
   std::uint64_t b = 0;
-  for (std::uint32_t p = 0; p < db.prim_count; ++p) {
-    if (keep_mask && !(*keep_mask)[p]) continue;
+  auto add = [&](std::uint32_t p) {
     if (p < db.sphere_end) b += sizeof(rt::Sphere<R>);
     else if (p < db.flat_end) b += sizeof(rt::Triangle<R>);
     else if (p < db.triangle_end) b += sizeof(rt::Triangle<R>) + sizeof(render::PatchNormals<R>);
     else b += sizeof(rt::Cone<R>);
     b += sizeof(std::uint32_t);  // material index
-  }
+  };
+  if (held) for (std::uint32_t p : *held) add(p);
+  else for (std::uint32_t p = 0; p < db.prim_count; ++p) add(p);
   b += db.materials.size() * sizeof(render::ShadeMaterial<R>);
   b += db.lights.size() * sizeof(render::ShadeLight<R>);
   b += db.globals.size() * sizeof(std::uint32_t);
@@ -176,13 +184,10 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   }
   s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::Torus{rows, cols}, options.regions);
   s.slice_images = make_slice_images(*full);
-  std::vector<char> keep(full->prim_count, 0);
   for (int w = 0; w < workers; ++w) {
     s.slices.push_back(restrict_database(*full, *s.regions, w, s.slice_images));
-    std::fill(keep.begin(), keep.end(), 0);
-    for (std::uint32_t p : s.regions->primitives_of(w)) keep[p] = 1;
-    for (std::uint32_t g : full->globals) keep[g] = 1;
-    s.db_bytes.push_back(database_bytes(s.slices.back(), &keep, &s.regions->subregions_of(w)) + cover_bytes);
+    const std::vector<std::uint32_t> held = held_primitives(*full, *s.regions, w);
+    s.db_bytes.push_back(database_bytes(s.slices.back(), &held, &s.regions->subregions_of(w)) + cover_bytes);
   }
   // Slot owners: the home of the sub-region where the slot's first eye ray enters the
   // grid, so eye rays start on the worker that traces them; rays that miss the grid,
@@ -237,6 +242,8 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   return s;
 }
 
+template std::vector<std::uint32_t> held_primitives(const render::Database<float>&, const accel::RegionMap&, int);
+template std::vector<std::uint32_t> held_primitives(const render::Database<double>&, const accel::RegionMap&, int);
 template SliceImages make_slice_images(const render::Database<float>&);
 template SliceImages make_slice_images(const render::Database<double>&);
 template render::Database<float> restrict_database(const render::Database<float>&, const accel::RegionMap&, int,

@@ -83,6 +83,10 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
 template <class R>
 SliceImages make_slice_images(const render::Database<R>& full);
 
+// The primitives worker `w` holds: its regions' and the global ones, ascending.
+template <class R>
+std::vector<std::uint32_t> held_primitives(const render::Database<R>& full, const accel::RegionMap& map, int w);
+
 // Worker `w`'s restricted database.  It keeps the full database's layout: primitive
 // numbers stay global (a ray message names the global primitive it hit at launch) and so
 // do cell-list positions.  It holds the primitives of its regions and the global ones

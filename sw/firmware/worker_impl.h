@@ -614,8 +614,7 @@ void lbu_take(runtime::Context& ctx, WorkerState<R>& s, int giver) {
   const std::int32_t nsub = set.full->grid.cells.subregion_count();
   if (!s.cache) {
     std::vector<char> mine(set.full->prim_count, 0);
-    for (std::uint32_t p : set.regions->primitives_of(s.spec.id)) mine[p] = 1;
-    for (std::uint32_t g : set.full->globals) mine[g] = 1;
+    for (std::uint32_t p : held_primitives(*set.full, *set.regions, s.spec.id)) mine[p] = 1;
     s.cache = std::make_unique<lbu::BorrowCache<R>>(
         restrict_database(*set.full, *set.regions, s.spec.id, set.slice_images), std::move(mine), nsub);
     s.db = &s.cache->db;  // the same bytes as the restricted database until something is installed
