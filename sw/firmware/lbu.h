@@ -240,7 +240,7 @@ class BorrowCache {
     accel::CellTable& ct = db.grid.cells;
     for (std::int32_t lin : b.cells)
       std::fill(ct.items.begin() + ct.offsets[static_cast<std::size_t>(lin)],
-                ct.items.begin() + ct.offsets[static_cast<std::size_t>(lin) + 1], ~std::uint32_t{0});
+                ct.items.begin() + ct.offsets[static_cast<std::size_t>(lin) + 1], poison_item);
     block_of_[static_cast<std::size_t>(sub)] = -1;
     bytes_ -= b.bytes;
     void* mem = b.mem;

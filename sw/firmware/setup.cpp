@@ -1,8 +1,8 @@
 #include "firmware/setup.h"
 
 #include <algorithm>
-#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 #include "accel/dda.h"
 #include "firmware/poison.h"
@@ -38,7 +38,7 @@ SliceImages make_slice_images(const render::Database<R>& full) {
                                         full.patch_normals.size() * sizeof(render::PatchNormals<R>),
                                         full.cones.size() * sizeof(rt::Cone<R>), fc.items.size() * sizeof(std::uint32_t)});
   SliceImages im;
-  im.poison = accel::PageImage::filled(longest, 0xFF);
+  im.poison = accel::PageImage::filled(longest, poison_byte);
   im.offsets = accel::PageImage::copy_of(fc.offsets.data(), fc.offsets.size() * sizeof(std::uint32_t));
   im.material = accel::PageImage::copy_of(full.material.data(), full.material.size() * sizeof(std::uint32_t));
   return im;
@@ -184,6 +184,9 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
   }
   s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::Torus{rows, cols}, options.regions);
   s.slice_images = make_slice_images(*full);
+  // Moved, never copied: a copy of a mapped array is a full-size heap array.
+  static_assert(std::is_nothrow_move_constructible_v<render::Database<R>>);
+  s.slices.reserve(static_cast<std::size_t>(workers));
   for (int w = 0; w < workers; ++w) {
     s.slices.push_back(restrict_database(*full, *s.regions, w, s.slice_images));
     const std::vector<std::uint32_t> held = held_primitives(*full, *s.regions, w);

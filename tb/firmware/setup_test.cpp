@@ -47,7 +47,7 @@ render::Database<R> by_definition(const render::Database<R>& full, const accel::
         BOOST_REQUIRE_EQUAL(fc.linear(cell), lin);
         if (!map.owns(w, fc.subregion_of(cell)))
           std::fill(c.items.begin() + fc.offsets[static_cast<std::size_t>(lin)],
-                    c.items.begin() + fc.offsets[static_cast<std::size_t>(lin) + 1], ~std::uint32_t{0});
+                    c.items.begin() + fc.offsets[static_cast<std::size_t>(lin) + 1], fw::poison_item);
       }
   return d;
 }
@@ -108,7 +108,7 @@ void check_scene(const std::string& file, int rows, int cols, accel::RegionMode 
       std::uint64_t cells = 0, held_items = 0;
       for (std::size_t i = 1; i < b.offsets.size(); ++i) {
         const std::uint32_t n = b.offsets[i] - b.offsets[i - 1];
-        if (n == 0 || b.items[b.offsets[i - 1]] == ~std::uint32_t{0}) continue;  // a poisoned list
+        if (n == 0 || b.items[b.offsets[i - 1]] == fw::poison_item) continue;  // a poisoned list
         ++cells;
         held_items += n;
       }
