@@ -75,7 +75,6 @@ std::size_t prim_bytes(const render::Database<R>& db, std::uint32_t p) {
   return sizeof(rt::Cone<R>);
 }
 
-
 namespace detail {
 inline void put(std::vector<std::uint8_t>& b, const void* p, std::size_t n) {
   const auto* c = static_cast<const std::uint8_t*>(p);

@@ -53,10 +53,10 @@ std::vector<std::uint32_t> held_primitives(const render::Database<R>& full, cons
   return held;
 }
 
-// Built from the worker's regions alone: it writes only what the worker holds (a full
-// copy per worker, then poisoned, made set-up and host memory grow as workers x database:
-// 1.2 s and 448 MB at 16x16; full-size arrays written per worker, 975 MB for gears and
-// most of set-up in page faults; docs/machine.md).
+// Built from the worker's regions alone, writing only what the worker holds.  Two earlier
+// versions made set-up and host memory grow as workers x database: a full copy, then
+// poisoned (448 MB at 16x16 for balls), and full-size arrays written per worker (975 MB
+// for gears, set-up mostly page faults); docs/machine.md.
 template <class R>
 render::Database<R> restrict_database(const render::Database<R>& full, const accel::RegionMap& map, int w,
                                       const SliceImages& images) {
@@ -102,12 +102,13 @@ render::Database<R> restrict_database(const render::Database<R>& full, const acc
   c.offsets = accel::mapped_array<std::uint32_t>(fc.offsets.size(), images.offsets);
   c.items = accel::mapped_array<std::uint32_t>(fc.items.size(), images.poison);
   for (std::int32_t sub : map.subregions_of(w))
-    for (std::int32_t lin : fc.cells_of_subregion(sub))
-      for (std::uint32_t k = fc.offsets[static_cast<std::size_t>(lin)]; k < fc.offsets[static_cast<std::size_t>(lin) + 1]; ++k) {
-        if (!keep[fc.items[k]])
-          throw std::logic_error("restricted database: a cell's primitive is not in the region");
+    for (std::int32_t lin : fc.cells_of_subregion(sub)) {
+      const std::size_t l = static_cast<std::size_t>(lin);
+      for (std::uint32_t k = fc.offsets[l]; k < fc.offsets[l + 1]; ++k) {
+        if (!keep[fc.items[k]]) throw std::logic_error("restricted database: a cell's primitive is not in the region");
         c.items[k] = fc.items[k];
       }
+    }
   return d;
 }
 
