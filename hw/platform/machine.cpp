@@ -23,6 +23,7 @@
 #include "switch/crossbar.h"
 #include "switch/fabric.h"
 #include "platform/frame_store_port.h"
+#include "platform/host_memory.h"
 #include "render/database_shape.h"
 #include "render/kernel_ops.h"
 #include "render/native_renderer.h"
@@ -273,6 +274,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   }
   const auto t1 = clock_type::now();
   rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
+  rep.host_pss_after_setup_bytes = proportional_set_bytes();
   const std::uint32_t slots = setup->layout.slot_count();
   bool done = false;
   sc_core::sc_spawn(
@@ -307,6 +309,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   if (options.progress) std::fprintf(stderr, "\n");
   ts.close();
   rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();
+  rep.host_peak_rss_bytes = peak_resident_bytes();
   rep.simulated_ps = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
   for (auto& nd : b.node)
     for (auto* t : nd) t->rethrow_failure();
@@ -411,6 +414,8 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   j["simulated_seconds"] = sim;
   j["host_seconds"] = r.host_seconds;
   j["setup_seconds"] = r.setup_seconds;
+  j["host_memory"] = {{"pss_after_setup_bytes", r.host_pss_after_setup_bytes},
+                      {"peak_rss_bytes", r.host_peak_rss_bytes}};
   json workers = json::array();
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;

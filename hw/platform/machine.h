@@ -53,6 +53,9 @@ struct MachineReport {
   std::vector<LinkReport> links;
   std::uint64_t simulated_ps = 0;
   double host_seconds = 0, setup_seconds = 0;
+  // Host memory (platform/host_memory.h): the proportional set size once set-up is done,
+  // and the peak resident set size at the end.
+  std::uint64_t host_pss_after_setup_bytes = 0, host_peak_rss_bytes = 0;
   bool finished = false;
   std::vector<std::string> unfinished;  // processes still waiting when it stopped
   std::uint64_t display_switch_commands = 0;

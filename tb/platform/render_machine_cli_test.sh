@@ -36,10 +36,13 @@ check "primitives counted" "! grep -q '\"total\": 0' '$tmp/m.primitives'"
 check "grid described" "! grep -q '\"cells\": 0' '$tmp/m.grid'"
 block "$tmp/m.json" ops >"$tmp/m.ops"
 check "machine op counts" "grep -q '\"fp_mul\": [1-9]' '$tmp/m.ops'"
-for k in simulated_seconds host_seconds setup_seconds workers links messages conservation \
+for k in simulated_seconds host_seconds setup_seconds host_memory workers links messages conservation \
          parallel_efficiency charged_work_seconds frame_finished machine; do
   check "machine has $k" "grep -q '^  \"$k\":' '$tmp/m.json'"
 done
+# On Linux both host-memory figures are read: a process of this size has megabytes of each.
+block "$tmp/m.json" host_memory >"$tmp/m.host_memory"
+check "host memory measured" "grep -q '\"pss_after_setup_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory' && grep -q '\"peak_rss_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory'"
 check "native has no machine keys" "! grep -q '\"simulated_seconds\"' '$tmp/n.json'"
 
 # Overrides before the scene, the usual order of a hand-typed command: each takes one
