@@ -1,9 +1,11 @@
 #include "accel/paged_vector.h"
 
+#include <fcntl.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -33,11 +35,22 @@ void write_all(int fd, const void* p, std::size_t bytes, off_t at) {
     at += k;
   }
 }
+// An anonymous memory file; where memfd_create is refused (an old kernel, a seccomp
+// filter), an unlinked temporary file, which maps the same way.
+int anonymous_file() {
+  int fd = memfd_create("transray-page-image", MFD_CLOEXEC);
+  if (fd >= 0) return fd;
+  const char* dir = std::getenv("TMPDIR");
+  std::string path = std::string(dir && *dir ? dir : "/tmp") + "/transray-page-image-XXXXXX";
+  fd = mkostemp(path.data(), O_CLOEXEC);
+  if (fd < 0) fail("PageImage: memfd_create and mkostemp");
+  unlink(path.c_str());
+  return fd;
+}
 }  // namespace
 
 std::shared_ptr<const PageImage> PageImage::create(std::size_t bytes) {
-  const int fd = memfd_create("transray-page-image", MFD_CLOEXEC);
-  if (fd < 0) fail("PageImage: memfd_create");
+  const int fd = anonymous_file();
   // The file covers whole pages, so a mapping of any length up to `bytes` is backed.
   if (ftruncate(fd, static_cast<off_t>(round_up(bytes ? bytes : 1))) != 0) {
     const int e = errno;
