@@ -2,8 +2,12 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <new>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "accel/paged_vector.h"
@@ -87,4 +91,26 @@ BOOST_AUTO_TEST_CASE(an_image_does_not_grow) {
   // Growing past the image would need bytes the image does not have.
   BOOST_CHECK_THROW(a.reserve(2 * 4096 + n), std::bad_array_new_length);
   BOOST_CHECK_THROW(mapped_array<std::uint32_t>(2 * 4096 + n, poison), std::bad_array_new_length);
+}
+
+// What backs a mapped array: a memory file, or where memfd_create is refused (the
+// accel_paged_vector_file_fallback entry preloads a shim that refuses it) an unlinked
+// temporary file.  Read from the mapping's name in /proc/self/maps.
+BOOST_AUTO_TEST_CASE(image_backing) {
+  auto poison = PageImage::filled(n * sizeof(std::uint32_t), 0xFF);
+  const paged_vector<std::uint32_t> a = mapped_array<std::uint32_t>(n, poison);
+  std::ostringstream at;
+  at << std::hex << reinterpret_cast<std::uintptr_t>(a.data()) << "-";
+  std::ifstream maps("/proc/self/maps");
+  std::string line, name;
+  while (std::getline(maps, line))
+    if (line.rfind(at.str(), 0) == 0) name = line;
+  BOOST_TEST_MESSAGE("mapping: " << name);
+  BOOST_REQUIRE(!name.empty());
+  const char* want = std::getenv("TRANSRAY_EXPECT_IMAGE_BACKING");
+  if (want && std::string(want) == "file")
+    BOOST_TEST(name.find("/transray-page-image-") != std::string::npos);
+  else
+    BOOST_TEST(name.find("/memfd:transray-page-image") != std::string::npos);
+  BOOST_TEST(a[0] == ~std::uint32_t{0});
 }
