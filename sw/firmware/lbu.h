@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -93,7 +94,11 @@ std::vector<std::uint8_t> serialise_subregion(const render::Database<R>& db, std
   for (std::int32_t lin : ct.cells_of_subregion(sub)) {
     if (ct.cell_begin(lin) == ct.cell_end(lin)) continue;
     cells.push_back(lin);
-    for (const std::uint32_t* it = ct.cell_begin(lin); it != ct.cell_end(lin); ++it) prims.push_back(*it);
+    for (const std::uint32_t* it = ct.cell_begin(lin); it != ct.cell_end(lin); ++it) {
+      // Another worker's sub-region: its lists are poison here (firmware/setup.h).
+      if (*it == poison_item) throw std::logic_error("serialise_subregion: sub-region not held");
+      prims.push_back(*it);
+    }
     items += static_cast<std::uint32_t>(ct.cell_end(lin) - ct.cell_begin(lin));
   }
   std::sort(prims.begin(), prims.end());

@@ -128,6 +128,8 @@ BOOST_FIXTURE_TEST_CASE(borrowed_subregion_is_the_native_one, Fixture) {
   BOOST_TEST(bytes.size() > sizeof(fw::lbu::BlockHead));
   const render::Database<float>& own = setup.slices[1];
   BOOST_TEST(!holds_like_full(own, full, sub));  // worker 1 has neither cells nor primitives
+  // Nor can it give what it does not hold: its lists of that sub-region are poison.
+  BOOST_CHECK_THROW(fw::lbu::serialise_subregion(own, sub), std::logic_error);
   std::vector<char> mine(own.prim_count, 0);
   for (std::uint32_t p : map.primitives_of(1)) mine[p] = 1;
   for (std::uint32_t g : own.globals) mine[g] = 1;
