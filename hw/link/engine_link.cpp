@@ -128,12 +128,12 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
       p_(p),
       t_(t),
       eng0_(make_engine<Engine>(t, p)),
-      shadow_(eng0_),
       eng1_(eng0_),
       character_(p.level == fidelity::character) {
   ends_[0] = std::make_unique<end_port>(*this, 0);
   ends_[1] = std::make_unique<end_port>(*this, 1);
   if (character_) {
+    shadow_ = std::make_unique<Engine>(eng0_);
     SC_HAS_PROCESS(engine_link);
     SC_THREAD(stepper);
   } else {
@@ -212,8 +212,8 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
     // from main_ would drop them: a send finishing at the very instant a receive is
     // posted on the other end never returned), and continue from that state.
     if (character_) {
-      while (shadow_.next_time() <= now) step_shadow(shadow_.next_time());
-      *main_ = shadow_;
+      while (shadow_->next_time() <= now) step_shadow(shadow_->next_time());
+      *main_ = *shadow_;
       main_->prepare_input(now);
     } else {
       // A byte that arrived at this very instant with no receive waiting is due its
@@ -248,7 +248,7 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
     main_->add_receive(end, w->id, n, now, out_);
   handle(out_, now, true);
   if (character_) {
-    shadow_ = *main_;
+    *shadow_ = *main_;
     stepper_wake_.notify(sc_core::SC_ZERO_TIME);
   } else {
     forecast();
@@ -349,7 +349,7 @@ template <class Engine>
 void engine_link<Engine>::stepper() {
   for (;;) {
     std::uint64_t now = now_ps();
-    std::uint64_t t = shadow_.next_time();
+    std::uint64_t t = shadow_->next_time();
     for (unsigned w = 0; w < 2; ++w) t = std::min(t, busy_clear_[w]);
     if (t == never) {
       sc_core::wait(stepper_wake_);
@@ -358,7 +358,7 @@ void engine_link<Engine>::stepper() {
     }
     now = now_ps();
     unsigned ev_dir = 0;
-    while (shadow_.next_time() == now) ev_dir = step_shadow(now);
+    while (shadow_->next_time() == now) ev_dir = step_shadow(now);
     for (unsigned w = 0; w < 2; ++w) {
       if (busy_clear_[w] <= now) {
         busy_[w]->write(false);
@@ -376,11 +376,11 @@ template <class Engine>
 unsigned engine_link<Engine>::step_shadow(std::uint64_t now) {
   unsigned dir = 0;
   step_out_.clear();
-  shadow_.process(now, step_out_);
+  shadow_->process(now, step_out_);
   handle(step_out_, now, false);
   for (unsigned w : step_out_.wire_started) {
     busy_[w]->write(true);
-    busy_clear_[w] = shadow_.busy_until(w);
+    busy_clear_[w] = shadow_->busy_until(w);
     dir = w;
   }
   return dir;

@@ -75,7 +75,9 @@ class engine_link : public sc_core::sc_module, public link_if {
   link_params p_;
   link_timing t_;
   Engine eng0_;
-  Engine shadow_;  // character fidelity: the engine the stepper walks
+  // Character fidelity only: the engine the stepper walks (an OS engine is 7.6 KB; a
+  // machine at message fidelity has thousands of links).
+  std::unique_ptr<Engine> shadow_;
   Engine eng1_;
   // The engine, and the copy for forecasts and queries (reused storage): eng0_ and eng1_,
   // which trade places when the engine takes a forecast's state (os_engine::take_over).
