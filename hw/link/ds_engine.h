@@ -58,6 +58,9 @@ class ds_engine {
   std::uint64_t busy_until(unsigned w) const { return busy_until_[w]; }
   // Characters (data and EOP) whose start the one-way run jumped instead of stepping.
   std::uint64_t closed_form_chars() const { return closed_form_chars_; }
+  // Runs longer than this (characters still to start) are left to the period skipper
+  // until this many are left (see run): the jump takes a long run's last jump_max_chars.
+  static constexpr std::uint64_t jump_max_chars = 1024;
   // Reference mode: every event stepped, no one-way jump and no period skipping (what
   // the fast paths are tested against, tb/link/link_ds_closed_form_test).
   void set_reference(bool on) { reference_ = on; }
@@ -67,9 +70,6 @@ class ds_engine {
     std::uint64_t t;
     bool eop;
   };
-  // Runs longer than this (characters still to start) are left to the period skipper
-  // until this many are left (see run).
-  static constexpr std::uint64_t jump_max_chars = 1024;
   struct dir_state {
     // sender, end d
     ring<request> sends;           // end_pos in characters

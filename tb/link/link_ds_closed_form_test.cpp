@@ -91,11 +91,13 @@ outcome play(const setup& su, const script& sc, bool reference) {
       });
   e.advance_before(never);
   o.final_state = state(e);
-  o.closed_form_chars = e.closed_form_chars() + f.closed_form_chars();
+  // The main engine's count only: each forecast runs on a copy of e (test::forecast_copy),
+  // which starts from e's count, so adding the copy's would count characters twice.
+  o.closed_form_chars = e.closed_form_chars();
   return o;
 }
 
-// Returns the characters the fast engine (and its forecasts' last copy) jumped.
+// Returns the characters the fast engine jumped.
 std::uint64_t compare(const setup& su, const script& sc, const std::string& what) {
   const outcome fo = play(su, sc, false), r = play(su, sc, true);
   for (unsigned end = 0; end < 2; ++end)
@@ -178,7 +180,11 @@ BOOST_AUTO_TEST_CASE(message_sizes) {
   }
   script big;
   add_stream(big, 1, {2000}, {2000}, 0, 0);
-  BOOST_TEST(compare(ds100, big, "2000 bytes end 1") > 1900u);
+  // A long run: the period skipper takes it until jump_max_chars characters are left to
+  // start, and the jump takes those.
+  const std::uint64_t jumped = compare(ds100, big, "2000 bytes end 1");
+  BOOST_TEST_MESSAGE("2000 bytes: " << jumped << " characters jumped");
+  BOOST_TEST(jumped == ds_engine::jump_max_chars);
 }
 
 // The receiver is late (posted after the first bytes arrived, or much later), posted
@@ -265,6 +271,7 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
                                 " prop " + std::to_string(prop) + " fcts " + std::to_string(fcts) +
                                 " eop " + std::to_string(eop));
   }
+  BOOST_TEST_MESSAGE("random scripts: " << fast << " characters jumped");
   BOOST_TEST(fast > 20000u);  // the jump did take over
 }
 
@@ -325,5 +332,6 @@ BOOST_AUTO_TEST_CASE(tie_sweep) {
     sc.probes = {19010820, 42185942, 46016661, 56950081, 64582288, 80816906, 81516213, 109677842};
     fast += compare(make(5'000, 15'000), sc, "found tie 2");
   }
+  BOOST_TEST_MESSAGE("tie sweep: " << fast << " characters jumped");
   BOOST_TEST(fast > 10000u);
 }
