@@ -1,5 +1,7 @@
 #include "firmware/frame_pool.h"
 
+#include <cstddef>
+
 namespace transray::fw {
 
 FramePool::FramePool(std::string owner, std::size_t size, bool grows) : owner_(std::move(owner)), grows_(grows) {
@@ -37,9 +39,19 @@ void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime:
     ctx.out(request, want);
     FramePool::Slot slot;
     ctx.in(give, slot);
+    // On a link, header and body go in one output (they are contiguous in a Frame): a
+    // link carries a byte stream, so the receiver's two inputs (the header, then the body
+    // it announces) take it as they would two outputs, and the sender is not descheduled
+    // and restarted between them.  A soft channel (a worker without routers hands its
+    // frames to its own switch) needs the two sides to agree on sizes: two outputs.
     const Frame& f = pool[slot];
-    ctx.out(link, &f.h, sizeof f.h);
-    if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
+    static_assert(offsetof(Frame, body) == sizeof(FrameHeader), "header and body contiguous");
+    if (link.kind() == runtime::ChannelKind::link_out) {
+      ctx.out(link, &f.h, f.wire_bytes());
+    } else {
+      ctx.out(link, &f.h, sizeof f.h);
+      if (f.h.bytes) ctx.out(link, f.body, f.h.bytes);
+    }
     pool.give_back(slot);
   }
 }

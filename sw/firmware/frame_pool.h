@@ -41,7 +41,8 @@ class FramePool {
 // in.<port>: header, then body (the wire protocol), into a buffer; its number to `to_owner`.
 void link_input_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& to_owner,
                         FramePool& pool);
-// out.<port>: asks on `request`, gets a buffer number on `give`, outputs the frame, frees it.
+// out.<port>: asks on `request`, gets a buffer number on `give`, outputs the frame (header
+// and body in one output on a link, in two on a soft channel), frees it.
 void link_output_process(runtime::Context& ctx, runtime::Channel& link, runtime::Channel& request,
                          runtime::Channel& give, FramePool& pool);
 

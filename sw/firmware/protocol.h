@@ -1,8 +1,9 @@
 #pragma once
 // Frames on the ray network (docs/machine.md "Protocol").  Every transfer on a network
-// link is a FrameHeader, then `bytes` bytes of body if bytes > 0 (two occam outputs, so
-// the receiver learns the body size before it inputs it).  Between processes of one
-// transputer a whole Frame travels in one soft-channel transfer.
+// link is a FrameHeader, then `bytes` bytes of body if bytes > 0: one output of both (a
+// link is a byte stream), and two inputs, so the receiver learns the body size before it
+// inputs it.  Between processes of one transputer a whole Frame travels in one
+// soft-channel transfer.
 #include <cstdint>
 #include <cstring>
 #include <type_traits>

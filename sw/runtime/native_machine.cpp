@@ -26,6 +26,7 @@ struct Core {
   const void* out_data = nullptr;
   void* in_data = nullptr;
   std::size_t n = 0;
+  std::size_t out_total = 0, in_total = 0;  // hard: the waiting call's whole size
   NProc* alter = nullptr;   // a process ALTing with this channel enabled
   NChannel* out_end = nullptr;
   NChannel* in_end = nullptr;
@@ -163,18 +164,15 @@ struct NProc final : Context {
     if (!c.core) throw RuntimeError(name_ + ": '" + c.name() + "' is not connected to another processor");
     return *c.core;
   }
-  void count(Core& c, std::size_t n) {
-    if (c.out_end) {  // hard: both processors see the message
-      ProcessorStats& so = c.out_end->owner->st;
-      ProcessorStats& si = c.in_end->owner->st;
-      ++so.link_messages_out[c.out_end->link];
-      so.link_bytes_out[c.out_end->link] += n;
-      ++si.link_messages_in[c.in_end->link];
-      si.link_bytes_in[c.in_end->link] += n;
-    } else {
-      ++proc->st.soft_messages;
-      proc->st.soft_bytes += n;
-    }
+  static void count_out(Core& c, std::size_t n) {
+    ProcessorStats& so = c.out_end->owner->st;
+    ++so.link_messages_out[c.out_end->link];
+    so.link_bytes_out[c.out_end->link] += n;
+  }
+  static void count_in(Core& c, std::size_t n) {
+    ProcessorStats& si = c.in_end->owner->st;
+    ++si.link_messages_in[c.in_end->link];
+    si.link_bytes_in[c.in_end->link] += n;
   }
   void mismatch(Channel& ch, std::size_t out_n, std::size_t in_n) {
     throw RuntimeError(name_ + ": channel '" + ch.name() + "' size mismatch: out " + std::to_string(out_n) +
@@ -183,12 +181,14 @@ struct NProc final : Context {
 
   void out(Channel& ch, const void* data, std::size_t n) override {
     Core& c = core_of(ch, true);
+    if (c.out_end) return stream_out(c, ch, static_cast<const std::uint8_t*>(data), n);
     if (c.waiter) {
       if (c.waiter_out) throw RuntimeError(name_ + ": second outputter on channel '" + ch.name() + "'");
       if (c.n != n) mismatch(ch, n, c.n);
       if (n) std::memcpy(c.in_data, data, n);
       NProc* w = std::exchange(c.waiter, nullptr);
-      count(c, n);
+      ++proc->st.soft_messages;
+      proc->st.soft_bytes += n;
       machine->make_ready(w);
       return;
     }
@@ -202,12 +202,14 @@ struct NProc final : Context {
 
   void in(Channel& ch, void* data, std::size_t n) override {
     Core& c = core_of(ch, false);
+    if (c.out_end) return stream_in(c, ch, static_cast<std::uint8_t*>(data), n);
     if (c.waiter) {
       if (!c.waiter_out) throw RuntimeError(name_ + ": second inputter on channel '" + ch.name() + "'");
       if (c.n != n) mismatch(ch, c.n, n);
       if (n) std::memcpy(data, c.out_data, n);
       NProc* w = std::exchange(c.waiter, nullptr);
-      count(c, n);
+      ++proc->st.soft_messages;
+      proc->st.soft_bytes += n;
       machine->make_ready(w);
       return;
     }
@@ -217,6 +219,61 @@ struct NProc final : Context {
     c.waiter_out = false;
     c.in_data = data;
     c.n = n;
+    machine->block(this, Wait::in, &static_cast<NChannel&>(ch));
+  }
+
+  // A hard channel carries a byte stream, as a link does: an output's bytes may go to
+  // several inputs and an input may take the bytes of several outputs (each returns when
+  // all of its own bytes have moved).  The waiter's c.n is what it still has to move.
+  // Each call is counted as one link message of its end when it completes.
+  void stream_out(Core& c, Channel& ch, const std::uint8_t* data, std::size_t n) {
+    if (c.waiter && c.waiter_out) throw RuntimeError(name_ + ": second outputter on channel '" + ch.name() + "'");
+    const std::size_t total = n;
+    if (c.waiter) {  // an input is waiting for c.n more bytes
+      const std::size_t k = n < c.n ? n : c.n;
+      if (k) std::memcpy(c.in_data, data, k);
+      data += k;
+      n -= k;
+      c.in_data = static_cast<std::uint8_t*>(c.in_data) + k;
+      c.n -= k;
+      if (c.n == 0) {
+        count_in(c, std::exchange(c.in_total, 0));
+        machine->make_ready(std::exchange(c.waiter, nullptr));
+      }
+      if (n == 0) return count_out(c, total);
+    }
+    c.waiter = this;
+    c.waiter_out = true;
+    c.out_data = data;
+    c.n = n;
+    c.out_total = total;
+    if (c.alter && c.alter->wait == Wait::alt) machine->make_ready(c.alter);
+    machine->block(this, Wait::out, &static_cast<NChannel&>(ch));
+  }
+
+  void stream_in(Core& c, Channel& ch, std::uint8_t* data, std::size_t n) {
+    if (c.waiter && !c.waiter_out) throw RuntimeError(name_ + ": second inputter on channel '" + ch.name() + "'");
+    const std::size_t total = n;
+    if (c.waiter) {  // an output is waiting with c.n bytes left
+      const std::size_t k = n < c.n ? n : c.n;
+      if (k) std::memcpy(data, c.out_data, k);
+      data += k;
+      n -= k;
+      c.out_data = static_cast<const std::uint8_t*>(c.out_data) + k;
+      c.n -= k;
+      if (c.n == 0) {
+        count_out(c, std::exchange(c.out_total, 0));
+        machine->make_ready(std::exchange(c.waiter, nullptr));
+      }
+      if (n == 0) return count_in(c, total);
+    }
+    if (c.alter && c.alter != this)
+      throw RuntimeError(name_ + ": input on channel '" + ch.name() + "' while another process ALTs on it");
+    c.waiter = this;
+    c.waiter_out = false;
+    c.in_data = data;
+    c.n = n;
+    c.in_total = total;
     machine->block(this, Wait::in, &static_cast<NChannel&>(ch));
   }
 

@@ -15,7 +15,11 @@
 //
 // Rules the implementations enforce (violations throw runtime::RuntimeError):
 //  - one process at each end of a channel at a time (a second writer/reader is an error);
-//  - the two sides agree on n (occam's protocol discipline; a mismatch is an error);
+//  - on a soft channel the two sides agree on n (occam's protocol discipline; a mismatch
+//    is an error); a hard channel carries a byte stream, as a link does: one output may
+//    be taken by several inputs and one input may take several outputs' bytes, each call
+//    returning when its own n bytes have moved (and counted as one link message of its
+//    end when it does);
 //  - a soft channel is used only by processes of the processor that made it;
 //  - link_out(i) is only written, link_in(i) only read, i in [0, 4), and it is bound.
 #include <cstddef>
@@ -132,7 +136,7 @@ class Context {
   virtual Processor& processor() = 0;
 
   // Communication (rendezvous): both block until the partner arrives and the n bytes
-  // have moved.  `data` must stay valid until the call returns (it does: the caller is
+  // have moved (on a hard channel: until this call's n bytes of the stream have moved).  `data` must stay valid until the call returns (it does: the caller is
   // blocked).  n == 0 is a pure synchronisation.
   virtual void out(Channel& ch, const void* data, std::size_t n) = 0;
   virtual void in(Channel& ch, void* data, std::size_t n) = 0;

@@ -237,6 +237,49 @@ BOOST_AUTO_TEST_CASE(pipeline_across_linked_processors) {
   BOOST_TEST(p2.stats().link_messages_in[2] == static_cast<std::uint64_t>(n + 1));
 }
 
+// A hard channel is a byte stream, as a link is: one output may be taken by several
+// inputs and one input may take the bytes of several outputs (the firmware outputs a
+// frame's header and body at once and inputs them separately).  ALT sees the bytes an
+// output still offers.  Every call is one link message of its end.
+BOOST_AUTO_TEST_CASE(hard_channel_is_a_byte_stream) {
+  for (bool reader_first : {false, true}) {
+    NativeMachine m;
+    Processor& p0 = m.add_processor("p0");
+    Processor& p1 = m.add_processor("p1");
+    m.connect(p0, 2, p1, 1);
+    std::vector<std::uint8_t> src(17);
+    std::iota(src.begin(), src.end(), std::uint8_t{1});
+    std::vector<std::uint8_t> got(17, 0);
+    std::size_t alt_choice = 99;
+    auto tx = [&](Context& ctx) {
+      ctx.out(ctx.link_out(2), src.data(), 12);
+      ctx.out(ctx.link_out(2), src.data() + 12, 5);
+    };
+    auto rx = [&](Context& ctx) {
+      ctx.in(ctx.link_in(1), got.data(), 4);
+      // 8 bytes of the first output are still offered: the input guard is ready.
+      const Guard g[] = {Guard::input(ctx.link_in(1)), Guard::timeout(ctx.timer() + 1000)};
+      alt_choice = ctx.alt(g, 2);
+      ctx.in(ctx.link_in(1), got.data() + 4, 10);  // the rest of one output, part of the next
+      ctx.in(ctx.link_in(1), got.data() + 14, 3);
+    };
+    if (reader_first) {
+      p1.spawn(Priority::low, "rx", rx);
+      p0.spawn(Priority::low, "tx", tx);
+    } else {
+      p0.spawn(Priority::low, "tx", tx);
+      p1.spawn(Priority::low, "rx", rx);
+    }
+    BOOST_TEST(m.run().finished);
+    BOOST_TEST(got == src);
+    BOOST_TEST(alt_choice == 0u);
+    BOOST_TEST(p0.stats().link_messages_out[2] == 2u);
+    BOOST_TEST(p0.stats().link_bytes_out[2] == 17u);
+    BOOST_TEST(p1.stats().link_messages_in[1] == 3u);
+    BOOST_TEST(p1.stats().link_bytes_in[1] == 17u);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(link_misuse_is_reported) {
   NativeMachine m;
   Processor& p0 = m.add_processor("p0");

@@ -149,6 +149,57 @@ BOOST_AUTO_TEST_CASE(hard_channel_all_fidelities) {
   for (int j : {4, 5}) BOOST_TEST(done[j] == done[3]);
 }
 
+// A link carries a byte stream: a frame output at once (header and body) is input in two
+// parts, and an input may take the bytes of two outputs.  At every fidelity and both
+// protocols the bytes arrive in order, each call is one link message of its end, and the
+// last input completes at the same time at every fidelity of a protocol.
+BOOST_AUTO_TEST_CASE(hard_channel_is_a_byte_stream) {
+  const link::fidelity fs[] = {link::fidelity::message, link::fidelity::character, link::fidelity::bit};
+  const link::protocol ps[] = {link::protocol::os, link::protocol::ds};
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  std::vector<std::uint64_t> done(6, 0);
+  int finished = 0;
+  const std::vector<std::uint8_t> src = pattern(150);
+  std::vector<std::vector<std::uint8_t>> got(6, std::vector<std::uint8_t>(src.size()));
+  for (int j = 0; j < 6; ++j) {
+    link::link_params lp = os20(fs[j % 3]);
+    lp.proto = ps[j / 3];
+    if (lp.proto == link::protocol::ds) lp.rate_bps = 100'000'000;
+    links.push_back(link::make_link("sl" + std::to_string(j), lp));
+    ws.push_back(std::make_unique<T800>(("sa" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+    ws.push_back(std::make_unique<T800>(("sb" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+    ws[2 * j]->bind_link(1, links[j]->end(0));
+    ws[2 * j + 1]->bind_link(2, links[j]->end(1));
+    ws[2 * j]->processor().spawn(Priority::low, "tx", [&](Context& c) {
+      c.out(c.link_out(1), src.data(), 108);  // an 8-byte header and a 100-byte body
+      c.out(c.link_out(1), src.data() + 108, 42);
+    });
+    ws[2 * j + 1]->processor().spawn(Priority::low, "rx", [&, j](Context& c) {
+      std::uint8_t* d = got[j].data();
+      c.in(c.link_in(2), d, 8);
+      c.in(c.link_in(2), d + 8, 100);
+      c.in(c.link_in(2), d + 108, 30);  // part of the second output ...
+      c.in(c.link_in(2), d + 138, 12);  // ... and its rest
+      done[j] = c.now_ps();
+      if (++finished == 6) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
+    });
+  }
+  sc_core::sc_start(sc_core::sc_time(1, sc_core::SC_SEC));
+  BOOST_TEST(finished == 6);
+  for (int j = 0; j < 6; ++j) {
+    ws[2 * j]->rethrow_failure();
+    ws[2 * j + 1]->rethrow_failure();
+    BOOST_TEST(got[j] == src);
+    BOOST_TEST(ws[2 * j]->stats().link_messages_out[1] == 2u);
+    BOOST_TEST(ws[2 * j]->stats().link_bytes_out[1] == src.size());
+    BOOST_TEST(ws[2 * j + 1]->stats().link_messages_in[2] == 4u);
+    BOOST_TEST(ws[2 * j + 1]->stats().link_bytes_in[2] == src.size());
+  }
+  for (int j : {1, 2}) BOOST_TEST(done[j] == done[0]);
+  for (int j : {4, 5}) BOOST_TEST(done[j] == done[3]);
+}
+
 // The DMA runs concurrently with the CPU: a CPU-bound low process on the sender is not
 // slowed by the transfer, and the high-priority outputter pre-empts it when the
 // transfer completes: exactly with rewind_preemption, at most one quantum late without
