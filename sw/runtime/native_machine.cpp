@@ -192,12 +192,7 @@ struct NProc final : Context {
       machine->make_ready(w);
       return;
     }
-    c.waiter = this;
-    c.waiter_out = true;
-    c.out_data = data;
-    c.n = n;
-    if (c.alter && c.alter->wait == Wait::alt) machine->make_ready(c.alter);
-    machine->block(this, Wait::out, &static_cast<NChannel&>(ch));
+    wait_to_output(c, ch, data, n);
   }
 
   void in(Channel& ch, void* data, std::size_t n) override {
@@ -213,6 +208,19 @@ struct NProc final : Context {
       machine->make_ready(w);
       return;
     }
+    wait_to_input(c, ch, data, n);
+  }
+
+  // The first to arrive waits for its partner (c.n: the bytes it still has to move).
+  void wait_to_output(Core& c, Channel& ch, const void* data, std::size_t n) {
+    c.waiter = this;
+    c.waiter_out = true;
+    c.out_data = data;
+    c.n = n;
+    if (c.alter && c.alter->wait == Wait::alt) machine->make_ready(c.alter);
+    machine->block(this, Wait::out, &static_cast<NChannel&>(ch));
+  }
+  void wait_to_input(Core& c, Channel& ch, void* data, std::size_t n) {
     if (c.alter && c.alter != this)
       throw RuntimeError(name_ + ": input on channel '" + ch.name() + "' while another process ALTs on it");
     c.waiter = this;
@@ -242,13 +250,8 @@ struct NProc final : Context {
       }
       if (n == 0) return count_out(c, total);
     }
-    c.waiter = this;
-    c.waiter_out = true;
-    c.out_data = data;
-    c.n = n;
     c.out_total = total;
-    if (c.alter && c.alter->wait == Wait::alt) machine->make_ready(c.alter);
-    machine->block(this, Wait::out, &static_cast<NChannel&>(ch));
+    wait_to_output(c, ch, data, n);
   }
 
   void stream_in(Core& c, Channel& ch, std::uint8_t* data, std::size_t n) {
@@ -267,14 +270,8 @@ struct NProc final : Context {
       }
       if (n == 0) return count_in(c, total);
     }
-    if (c.alter && c.alter != this)
-      throw RuntimeError(name_ + ": input on channel '" + ch.name() + "' while another process ALTs on it");
-    c.waiter = this;
-    c.waiter_out = false;
-    c.in_data = data;
-    c.n = n;
     c.in_total = total;
-    machine->block(this, Wait::in, &static_cast<NChannel&>(ch));
+    wait_to_input(c, ch, data, n);
   }
 
   std::uint64_t deadline_us(Ticks t) const { return prio == Priority::high ? t : t * us_per_low_tick; }

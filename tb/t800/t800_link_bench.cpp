@@ -54,6 +54,34 @@ struct Thread : sc_core::sc_module {
   void run() { f(); }
 };
 
+// A link of each fidelity (message, character, bit) and protocol (OS at 20 Mbit/s, DS at
+// 100 Mbit/s), pair j = 3 * protocol + fidelity, each between T800s a(j) on link la and
+// b(j) on link lb.
+struct FidelityPairs {
+  static constexpr int count = 6;
+  std::vector<std::unique_ptr<link::link_if>> links;
+  std::vector<std::unique_ptr<T800>> ws;
+  FidelityPairs(const std::string& prefix, unsigned la, unsigned lb) {
+    for (int j = 0; j < count; ++j) {
+      link::link_params lp = os20(fidelity(j));
+      lp.proto = j < 3 ? link::protocol::os : link::protocol::ds;
+      if (lp.proto == link::protocol::ds) lp.rate_bps = 100'000'000;
+      links.push_back(link::make_link(prefix + "lk" + std::to_string(j), lp));
+      ws.push_back(std::make_unique<T800>((prefix + "a" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+      ws.push_back(std::make_unique<T800>((prefix + "b" + std::to_string(j)).c_str(), with_quantum(10 * us)));
+      a(j).bind_link(la, links[j]->end(0));
+      b(j).bind_link(lb, links[j]->end(1));
+    }
+  }
+  T800& a(int j) { return *ws[2 * j]; }
+  T800& b(int j) { return *ws[2 * j + 1]; }
+  static const char* name(int j) { return j < 3 ? "os" : "ds"; }
+  static link::fidelity fidelity(int j) {
+    const link::fidelity fs[] = {link::fidelity::message, link::fidelity::character, link::fidelity::bit};
+    return fs[j % 3];
+  }
+};
+
 std::vector<std::uint8_t> pattern(std::size_t n) {
   std::vector<std::uint8_t> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint8_t>(i * 7 + 3);
@@ -116,34 +144,24 @@ BOOST_AUTO_TEST_CASE(hard_channel_transfer) {
 // same overheads, so completion times agree wherever the link models agree.
 BOOST_AUTO_TEST_CASE(hard_channel_all_fidelities) {
   constexpr std::size_t n = 37;  // odd-sized
-  const link::fidelity fs[] = {link::fidelity::message, link::fidelity::character, link::fidelity::bit};
-  const link::protocol ps[] = {link::protocol::os, link::protocol::ds};
-  std::vector<std::unique_ptr<link::link_if>> links;
-  std::vector<std::unique_ptr<T800>> ws;
-  std::vector<std::uint64_t> done(6, 0);
+  FidelityPairs p("", 0, 3);
+  std::vector<std::uint64_t> done(FidelityPairs::count, 0);
   int finished = 0;
-  std::vector<std::vector<std::uint8_t>> got(6, std::vector<std::uint8_t>(n));
+  std::vector<std::vector<std::uint8_t>> got(FidelityPairs::count, std::vector<std::uint8_t>(n));
   const std::vector<std::uint8_t> src = pattern(n);
-  for (int j = 0; j < 6; ++j) {
-    link::link_params lp = os20(fs[j % 3]);
-    lp.proto = ps[j / 3];
-    if (lp.proto == link::protocol::ds) lp.rate_bps = 100'000'000;
-    links.push_back(link::make_link("lk" + std::to_string(j), lp));
-    ws.push_back(std::make_unique<T800>(("a" + std::to_string(j)).c_str(), with_quantum(10 * us)));
-    ws.push_back(std::make_unique<T800>(("b" + std::to_string(j)).c_str(), with_quantum(10 * us)));
-    ws[2 * j]->bind_link(0, links[j]->end(0));
-    ws[2 * j + 1]->bind_link(3, links[j]->end(1));
-    ws[2 * j]->processor().spawn(Priority::low, "tx", [&](Context& c) { c.out(c.link_out(0), src.data(), n); });
-    ws[2 * j + 1]->processor().spawn(Priority::low, "rx", [&, j](Context& c) {
+  for (int j = 0; j < FidelityPairs::count; ++j) {
+    p.a(j).processor().spawn(Priority::low, "tx", [&](Context& c) { c.out(c.link_out(0), src.data(), n); });
+    p.b(j).processor().spawn(Priority::low, "rx", [&, j](Context& c) {
       c.in(c.link_in(3), got[j].data(), n);
       done[j] = c.now_ps();
-      if (++finished == 6) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
+      if (++finished == FidelityPairs::count) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
     });
   }
   sc_core::sc_start(sc_core::sc_time(1, sc_core::SC_SEC));
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < FidelityPairs::count; ++j) {
     BOOST_TEST(got[j] == src);
-    std::printf("%s %-9s: received at %.4f us\n", j < 3 ? "os" : "ds", link::to_string(fs[j % 3]), done[j] / 1e6);
+    std::printf("%s %-9s: received at %.4f us\n", FidelityPairs::name(j), link::to_string(FidelityPairs::fidelity(j)),
+                done[j] / 1e6);
   }
   for (int j : {1, 2}) BOOST_TEST(done[j] == done[0]);
   for (int j : {4, 5}) BOOST_TEST(done[j] == done[3]);
@@ -154,47 +172,36 @@ BOOST_AUTO_TEST_CASE(hard_channel_all_fidelities) {
 // protocols the bytes arrive in order, each call is one link message of its end, and the
 // last input completes at the same time at every fidelity of a protocol.
 BOOST_AUTO_TEST_CASE(hard_channel_is_a_byte_stream) {
-  const link::fidelity fs[] = {link::fidelity::message, link::fidelity::character, link::fidelity::bit};
-  const link::protocol ps[] = {link::protocol::os, link::protocol::ds};
-  std::vector<std::unique_ptr<link::link_if>> links;
-  std::vector<std::unique_ptr<T800>> ws;
-  std::vector<std::uint64_t> done(6, 0);
+  FidelityPairs p("s", 1, 2);
+  std::vector<std::uint64_t> done(FidelityPairs::count, 0);
   int finished = 0;
   const std::vector<std::uint8_t> src = pattern(150);
-  std::vector<std::vector<std::uint8_t>> got(6, std::vector<std::uint8_t>(src.size()));
-  for (int j = 0; j < 6; ++j) {
-    link::link_params lp = os20(fs[j % 3]);
-    lp.proto = ps[j / 3];
-    if (lp.proto == link::protocol::ds) lp.rate_bps = 100'000'000;
-    links.push_back(link::make_link("sl" + std::to_string(j), lp));
-    ws.push_back(std::make_unique<T800>(("sa" + std::to_string(j)).c_str(), with_quantum(10 * us)));
-    ws.push_back(std::make_unique<T800>(("sb" + std::to_string(j)).c_str(), with_quantum(10 * us)));
-    ws[2 * j]->bind_link(1, links[j]->end(0));
-    ws[2 * j + 1]->bind_link(2, links[j]->end(1));
-    ws[2 * j]->processor().spawn(Priority::low, "tx", [&](Context& c) {
+  std::vector<std::vector<std::uint8_t>> got(FidelityPairs::count, std::vector<std::uint8_t>(src.size()));
+  for (int j = 0; j < FidelityPairs::count; ++j) {
+    p.a(j).processor().spawn(Priority::low, "tx", [&](Context& c) {
       c.out(c.link_out(1), src.data(), 108);  // an 8-byte header and a 100-byte body
       c.out(c.link_out(1), src.data() + 108, 42);
     });
-    ws[2 * j + 1]->processor().spawn(Priority::low, "rx", [&, j](Context& c) {
+    p.b(j).processor().spawn(Priority::low, "rx", [&, j](Context& c) {
       std::uint8_t* d = got[j].data();
       c.in(c.link_in(2), d, 8);
       c.in(c.link_in(2), d + 8, 100);
       c.in(c.link_in(2), d + 108, 30);  // part of the second output ...
       c.in(c.link_in(2), d + 138, 12);  // ... and its rest
       done[j] = c.now_ps();
-      if (++finished == 6) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
+      if (++finished == FidelityPairs::count) sc_core::sc_stop();  // bit-level DS idles with NULLs forever
     });
   }
   sc_core::sc_start(sc_core::sc_time(1, sc_core::SC_SEC));
-  BOOST_TEST(finished == 6);
-  for (int j = 0; j < 6; ++j) {
-    ws[2 * j]->rethrow_failure();
-    ws[2 * j + 1]->rethrow_failure();
+  BOOST_TEST(finished == FidelityPairs::count);
+  for (int j = 0; j < FidelityPairs::count; ++j) {
+    p.a(j).rethrow_failure();
+    p.b(j).rethrow_failure();
     BOOST_TEST(got[j] == src);
-    BOOST_TEST(ws[2 * j]->stats().link_messages_out[1] == 2u);
-    BOOST_TEST(ws[2 * j]->stats().link_bytes_out[1] == src.size());
-    BOOST_TEST(ws[2 * j + 1]->stats().link_messages_in[2] == 4u);
-    BOOST_TEST(ws[2 * j + 1]->stats().link_bytes_in[2] == src.size());
+    BOOST_TEST(p.a(j).stats().link_messages_out[1] == 2u);
+    BOOST_TEST(p.a(j).stats().link_bytes_out[1] == src.size());
+    BOOST_TEST(p.b(j).stats().link_messages_in[2] == 4u);
+    BOOST_TEST(p.b(j).stats().link_bytes_in[2] == src.size());
   }
   for (int j : {1, 2}) BOOST_TEST(done[j] == done[0]);
   for (int j : {4, 5}) BOOST_TEST(done[j] == done[3]);
