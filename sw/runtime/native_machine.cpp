@@ -236,6 +236,7 @@ struct NProc final : Context {
   // Each call is counted as one link message of its end when it completes.
   void stream_out(Core& c, Channel& ch, const std::uint8_t* data, std::size_t n) {
     if (c.waiter && c.waiter_out) throw RuntimeError(name_ + ": second outputter on channel '" + ch.name() + "'");
+    if (n == 0) return count_out(c, 0);  // nothing to move: done at once, as on a T800 link
     const std::size_t total = n;
     if (c.waiter) {  // an input is waiting for c.n more bytes
       const std::size_t k = n < c.n ? n : c.n;
@@ -256,6 +257,7 @@ struct NProc final : Context {
 
   void stream_in(Core& c, Channel& ch, std::uint8_t* data, std::size_t n) {
     if (c.waiter && !c.waiter_out) throw RuntimeError(name_ + ": second inputter on channel '" + ch.name() + "'");
+    if (n == 0) return count_in(c, 0);
     const std::size_t total = n;
     if (c.waiter) {  // an output is waiting with c.n bytes left
       const std::size_t k = n < c.n ? n : c.n;

@@ -136,8 +136,10 @@ class Context {
   virtual Processor& processor() = 0;
 
   // Communication (rendezvous): both block until the partner arrives and the n bytes
-  // have moved (on a hard channel: until this call's n bytes of the stream have moved).  `data` must stay valid until the call returns (it does: the caller is
-  // blocked).  n == 0 is a pure synchronisation.
+  // have moved (on a hard channel: until this call's n bytes of the stream have moved).
+  // `data` must stay valid until the call returns (it does: the caller is blocked).
+  // n == 0 is a pure synchronisation on a soft channel; on a hard one it moves nothing
+  // and returns at once (a T800 link engine has nothing to send or wait for).
   virtual void out(Channel& ch, const void* data, std::size_t n) = 0;
   virtual void in(Channel& ch, void* data, std::size_t n) = 0;
   template <class T>

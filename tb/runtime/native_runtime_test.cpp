@@ -280,6 +280,34 @@ BOOST_AUTO_TEST_CASE(hard_channel_is_a_byte_stream) {
   }
 }
 
+// A zero-byte call on a link moves nothing and returns at once, with no partner (the
+// T800's link engine finishes it on the spot); on a soft channel it synchronises.
+BOOST_AUTO_TEST_CASE(zero_bytes_on_a_link_return_at_once) {
+  NativeMachine m;
+  Processor& p0 = m.add_processor("p0");
+  Processor& p1 = m.add_processor("p1");
+  m.connect(p0, 0, p1, 0);
+  m.connect(p0, 1, p1, 1);
+  int done = 0;
+  // Nobody inputs from p1's link 0 or outputs to p0's link 1.
+  p0.spawn(Priority::low, "tx", [&](Context& ctx) {
+    ctx.out(ctx.link_out(0), nullptr, 0);
+    ++done;
+  });
+  p1.spawn(Priority::low, "rx", [&](Context& ctx) {
+    ctx.in(ctx.link_in(1), nullptr, 0);
+    ++done;
+  });
+  Channel& soft = p1.make_channel("soft");
+  p1.spawn(Priority::low, "lonely", [&](Context& ctx) { ctx.out(soft, nullptr, 0); });
+  const NativeRunResult r = m.run();
+  BOOST_TEST(!r.finished);  // only the soft output waits for a partner
+  BOOST_TEST(r.blocked.size() == 1u);
+  BOOST_TEST(done == 2);
+  BOOST_TEST(p0.stats().link_messages_out[0] == 1u);
+  BOOST_TEST(p1.stats().link_messages_in[1] == 1u);
+}
+
 BOOST_AUTO_TEST_CASE(link_misuse_is_reported) {
   NativeMachine m;
   Processor& p0 = m.add_processor("p0");
