@@ -123,11 +123,14 @@ class os_engine {
 
   using key_buf = small_vec<std::int64_t, 96>;
   using count_buf = small_vec<std::uint64_t, 24>;
-  struct probe {
-    bool valid = false;  // key, c, d hold a full snapshot
+  // The flags and the cheap part share the first cache line (alignas: the line starts
+  // with the probe), so copying an engine whose probes hold no snapshot, as every
+  // forecast does, touches one line per probe.
+  struct alignas(64) probe {
+    bool valid = false;        // key, c, d hold a full snapshot
+    bool quick_valid = false;  // quick holds the cheap part
     std::uint64_t t = 0;
     std::int64_t quick[6] = {};  // cheap part of the window, at the last data start
-    bool quick_valid = false;
     key_buf key;
     count_buf c, d;
     probe() = default;
