@@ -8,7 +8,8 @@ namespace {
 constexpr std::uint64_t data_bits = 11, ack_bits = 2;
 }
 
-os_engine::os_engine(const link_timing& t) : tm_(t) {}
+os_engine::os_engine(const link_timing& t)
+    : tm_(t), seen_at_start_(t.prop_ps == 0 && t.ack_delay_ps > 0) {}
 
 void os_engine::add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t) {
   forget_probes();  // a period is only a period of autonomous evolution
@@ -37,6 +38,14 @@ void os_engine::cover(unsigned d) {
   for (const auto& r : s.recvs)
     if (r.end_pos > s.acks_sent) { t_cover = r.t_issue; break; }
   s.ack_ready_at = std::max(s.t_seen + tm_.ack_delay_ps, t_cover);
+}
+
+inline void os_engine::see_start_bit(unsigned d, std::uint64_t t) {
+  auto& s = d_[d];
+  ++s.seen;
+  s.t_seen = t;
+  s.ack_ready_at = never;
+  cover(d);
 }
 
 void os_engine::consume(unsigned d, std::uint64_t t, step_output& out) {
@@ -118,10 +127,7 @@ void os_engine::process(std::uint64_t t, step_output& out) {
       auto& s = d_[d];
       while (!s.seen_q.empty() && s.seen_q.front() == t) {
         s.seen_q.pop_front();
-        ++s.seen;
-        s.t_seen = t;
-        s.ack_ready_at = never;
-        cover(d);
+        see_start_bit(d, t);
       }
     }
     for (unsigned w = 0; w < 2; ++w) {  // wire decisions
@@ -140,9 +146,14 @@ void os_engine::process(std::uint64_t t, step_output& out) {
       } else {
         ++fwd.started;
         fwd.awaiting_ack = true;
-        fwd.seen_q.push_back(t + tm_.prop_ps);
+        if (seen_at_start_) {
+          see_start_bit(w, t);
+        } else {
+          fwd.seen_q.push_back(t + tm_.prop_ps);
+          again = again || tm_.prop_ps == 0;
+        }
         fwd.arrive_q.push_back(t + data_bits * tm_.bit_ps + tm_.prop_ps);
-        again = again || tm_.prop_ps == 0 || fwd.arrive_q.back() == t;
+        again = again || fwd.arrive_q.back() == t;
         busy_until_[w] = t + data_bits * tm_.bit_ps;
         ++fwd.st.data_chars;
         fwd.st.busy_ps += data_bits * tm_.bit_ps;

@@ -120,6 +120,7 @@ class os_engine {
   std::uint64_t decision_time(unsigned w) const;
   void consume(unsigned d, std::uint64_t t, step_output& out);
   void cover(unsigned d);
+  void see_start_bit(unsigned d, std::uint64_t t);  // the receiver sees a start bit at t
 
   using key_buf = small_vec<std::int64_t, 96>;
   using count_buf = small_vec<std::uint64_t, 24>;
@@ -163,6 +164,13 @@ class os_engine {
   void distances(D& d) const;
 
   link_timing tm_;
+  // No propagation delay and a non-zero ack delay (every link of the shipped machines):
+  // a start bit is seen at the instant its packet starts, and no decision at that instant
+  // can depend on it (its ack can start ack_delay_ps later at the earliest; the wire
+  // decisions of the instant read no other part of it), so the wire decision sees it
+  // itself instead of queueing it for a second pass over the instant.  The same state
+  // after process() either way; only the seen_q entry and the pass are saved.
+  bool seen_at_start_;
   dir_state d_[2];
   // The state at the last probe_depth data starts on each wire (periodic_jump), a ring
   // whose next slot is probe_next_[w]: both-way streams often repeat only every second
