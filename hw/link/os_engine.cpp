@@ -1,6 +1,7 @@
 #include "link/os_engine.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 namespace transray::hw::link {
 
@@ -280,6 +281,114 @@ void os_engine::quick_key(std::int64_t (&q)[6], std::uint64_t now) const {
   }
 }
 
+// Periods learned by periodic_jump, for every engine of this thread with the same timing.
+// A jump rests on one fact: while every boundary is beyond skip_margin, the evolution from
+// a state depends only on its window (skip_key) and the timing.  A period found on one
+// link therefore holds wherever the window recurs, on any link with that timing: machine
+// traffic repeats the same few both-way patterns (two headers crossing, a frame against a
+// stream of credits) on hundreds of links, and each used to be found afresh, three data
+// starts into every transfer (two to record the window, one to match it), which is often
+// all of a short transfer.  A learned period is looked up by the cheap part of the window
+// (quick_key), checked against the whole window, and jumped at the first data start.
+namespace {
+struct learned_period {
+  std::uint64_t timing[4];
+  std::int64_t quick[6];
+  small_vec<std::int64_t, 96> key;
+  std::uint64_t dt;
+  std::vector<std::uint64_t> per;     // counters' change per period
+  small_vec<std::uint64_t, 24> dper;  // distances' decrease per period
+  std::uint32_t never_mask;           // distances that were `never` (no such boundary)
+  // How long before the data start each direction's last byte arrived (st.last_delivery_ps),
+  // where one arrives every period: the only counter that is a time, and the window does
+  // not hold it (an engine that just reached the pattern delivered its last byte whenever
+  // it did; after a jumped period, the one it learned says when).
+  std::uint64_t last_rel[2];
+};
+
+class period_book {
+ public:
+  static constexpr std::size_t capacity = 4096;  // patterns kept per thread (each ~1.2 KB)
+  static std::uint64_t hash(const std::uint64_t (&tm)[4], const std::int64_t (&q)[6]) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    auto mix = [&h](std::uint64_t x) {
+      h ^= x + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    };
+    for (auto x : tm) mix(x);
+    for (auto x : q) mix(static_cast<std::uint64_t>(x));
+    return h;
+  }
+  const std::vector<learned_period>* find(std::uint64_t h) const {
+    if (map_.empty()) return nullptr;
+    auto it = map_.find(h);
+    return it == map_.end() ? nullptr : &it->second;
+  }
+  void add(std::uint64_t h, learned_period&& p) {
+    if (size_ >= capacity) return;
+    auto& bucket = map_[h];
+    for (const auto& o : bucket)
+      if (std::equal(o.timing, o.timing + 4, p.timing) && o.key == p.key) return;
+    bucket.push_back(std::move(p));
+    ++size_;
+  }
+
+ private:
+  std::unordered_map<std::uint64_t, std::vector<learned_period>> map_;
+  std::size_t size_ = 0;
+};
+
+period_book& book() {
+  thread_local period_book b;
+  return b;
+}
+
+std::uint32_t never_mask_of(const small_vec<std::uint64_t, 24>& d) {
+  std::uint32_t m = 0;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d[i] == never) m |= 1u << i;
+  return m;
+}
+}  // namespace
+
+// A learned period for this state: its quick part and timing select the candidates, the
+// distances say whether one period fits, and only then is the whole window compared.
+bool os_engine::learned_jump(const std::int64_t (&q)[6], std::uint64_t now, std::uint64_t limit) {
+  const std::uint64_t tmk[4] = {tm_.bit_ps, tm_.prop_ps, tm_.ack_delay_ps, tm_.gap_ps};
+  const std::uint64_t h = period_book::hash(tmk, q);
+  const auto* bucket = book().find(h);
+  if (!bucket) return false;
+  w_.dist.clear();
+  distances(w_.dist);
+  const std::uint32_t nm = never_mask_of(w_.dist);
+  bool have_key = false;
+  for (const learned_period& lp : *bucket) {
+    if (lp.never_mask != nm || !std::equal(lp.quick, lp.quick + 6, q) ||
+        !std::equal(lp.timing, lp.timing + 4, tmk))
+      continue;
+    w_.then.clear();
+    for (std::size_t i = 0; i < w_.dist.size(); ++i)
+      w_.then.push_back(w_.dist[i] == never ? never : w_.dist[i] + lp.dper[i]);
+    const std::uint64_t m = periods_to_jump(now, lp.dt, limit, w_.dist, w_.then, skip_margin);
+    if (m == 0 || m == never) continue;
+    if (!have_key) {
+      w_.key.clear();
+      window(w_.key, now);
+      have_key = true;
+      if (w_.key.overflow()) return false;
+    }
+    if (!(lp.key == w_.key)) continue;
+    const std::uint64_t started = d_[0].started + d_[1].started;
+    skip_apply(m, lp.per, lp.dt);
+    for (unsigned d = 0; d < 2; ++d)
+      if (lp.per[last_delivery_counter(d)] != 0)
+        d_[d].st.last_delivery_ps = now + m * lp.dt - lp.last_rel[d];
+    periodic_bytes_ += d_[0].started + d_[1].started - started;
+    ++learned_jumps_;
+    return true;
+  }
+  return false;
+}
+
 bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
   bool jumped = false;
   for (unsigned w = 0; w < 2 && !jumped; ++w) {
@@ -295,6 +404,7 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
     // matches gets the full comparison; this data start takes the oldest slot.
     std::int64_t q[6];
     quick_key(q, now);
+    if (learned_jump(q, now, limit)) return true;  // skip_apply forgot the probes
     probe* match = nullptr;  // an earlier start with the same cheap part and a snapshot
     bool quick_repeat = false;
     for (unsigned k = 1; k <= probe_depth; ++k) {
@@ -351,6 +461,7 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
         counters(w_.c);
         w_.per.resize(w_.c.size());
         for (std::size_t i = 0; i < w_.c.size(); ++i) w_.per[i] = w_.c[i] - match->c[i];
+        learn(q, now, dt, match->d);
         const std::uint64_t started = d_[0].started + d_[1].started;
         skip_apply(m, w_.per, dt);
         periodic_bytes_ += d_[0].started + d_[1].started - started;
@@ -367,6 +478,28 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
     }
   }
   return jumped;
+}
+
+// Called with w_.key, w_.dist and w_.per holding this data start's window, distances and
+// the counters' change since the matching data start `dt` ago, whose distances were `then`.
+void os_engine::learn(const std::int64_t (&q)[6], std::uint64_t now, std::uint64_t dt,
+                      const small_vec<std::uint64_t, 24>& then) {
+  learned_period lp;
+  for (unsigned d = 0; d < 2; ++d) lp.last_rel[d] = now - d_[d].st.last_delivery_ps;
+  lp.timing[0] = tm_.bit_ps;
+  lp.timing[1] = tm_.prop_ps;
+  lp.timing[2] = tm_.ack_delay_ps;
+  lp.timing[3] = tm_.gap_ps;
+  std::copy(q, q + 6, lp.quick);
+  lp.key = w_.key;
+  lp.dt = dt;
+  lp.per = w_.per;
+  for (std::size_t i = 0; i < w_.dist.size(); ++i) {
+    if ((w_.dist[i] == never) != (then[i] == never)) return;  // not a steady boundary
+    lp.dper.push_back(w_.dist[i] == never ? 0 : then[i] - w_.dist[i]);
+  }
+  lp.never_mask = never_mask_of(w_.dist);
+  book().add(period_book::hash(lp.timing, q), std::move(lp));
 }
 
 void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk) {
@@ -477,6 +610,7 @@ void os_engine::window(K& k, std::uint64_t now) const {
   for (auto b : busy_until_) k.push_back(rel_time(b, now, true));
 }
 
+// counters() per direction, in this order (skip_apply reads them the same way).
 template <class C>
 void os_engine::counters(C& c) const {
   for (const auto& s : d_)

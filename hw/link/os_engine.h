@@ -63,6 +63,8 @@ class os_engine {
   std::uint64_t closed_form_bytes() const { return closed_form_bytes_; }
   // Data packets jumped by periodic_jump (both-way runs).
   std::uint64_t periodic_bytes() const { return periodic_bytes_; }
+  // Periodic jumps made with a period learned on another engine (or earlier on this one).
+  std::uint64_t learned_jumps() const { return learned_jumps_; }
   // prepare_input_from calls that took the forecast's state.
   std::uint64_t adoptions() const { return adoptions_; }
   // Reference mode: every event is stepped, no closed form and no period skipping (what
@@ -106,6 +108,13 @@ class os_engine {
   // (skip_apply), bounded by `limit` and the boundary margins like the cycle_skipper.
   // Returns true if it jumped.
   bool periodic_jump(std::uint64_t now, std::uint64_t limit);
+  // periodic_jump's first resort: a period another engine of this thread with the same
+  // timing found from the same window (see period_book in os_engine.cpp); and its record.
+  bool learned_jump(const std::int64_t (&q)[6], std::uint64_t now, std::uint64_t limit);
+  void learn(const std::int64_t (&q)[6], std::uint64_t now, std::uint64_t dt,
+             const small_vec<std::uint64_t, 24>& then);
+  // Where direction d's st.last_delivery_ps sits in counters() (11 a direction, last).
+  static constexpr std::size_t last_delivery_counter(unsigned d) { return 11 * d + 10; }
   void forget_probes() {
     for (auto& w : probe_)
       for (auto& p : w) p.valid = p.quick_valid = false;
@@ -184,7 +193,7 @@ class os_engine {
   struct scratch_space {
     step_output tmp;
     key_buf key;
-    count_buf c, dist;
+    count_buf c, dist, then;
     std::vector<std::uint64_t> per;
     scratch_space() = default;
     scratch_space(const scratch_space&) {}
@@ -192,6 +201,7 @@ class os_engine {
   };
   mutable scratch_space w_;
   std::uint64_t periodic_bytes_ = 0;
+  std::uint64_t learned_jumps_ = 0;
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t closed_form_bytes_ = 0;
   bool reference_ = false;

@@ -30,7 +30,7 @@ struct outcome {
   std::vector<std::uint64_t> done[2][2];  // completion times, per script entry
   std::vector<std::string> trail;         // statistics and buffered bytes at every call
   direction_stats st[2];
-  std::uint64_t closed_form_bytes = 0, periodic_bytes = 0, adoptions = 0;
+  std::uint64_t closed_form_bytes = 0, periodic_bytes = 0, adoptions = 0, learned_jumps = 0;
 };
 
 // adopt: catch up from the last forecast's copy when no input came since, as engine_link
@@ -62,6 +62,7 @@ outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt
   o.closed_form_bytes = e.closed_form_bytes();
   o.periodic_bytes = e.periodic_bytes();
   o.adoptions = e.adoptions();
+  o.learned_jumps = e.learned_jumps();
   return o;
 }
 
@@ -85,6 +86,9 @@ std::string describe(const direction_stats& s) {
 std::uint64_t periodic_total = 0;
 // Catch-ups that took a forecast's state instead of stepping, over all compare()s.
 std::uint64_t adoption_total = 0;
+// Periodic jumps made with a period learned earlier (os_engine::learned_jump), over all
+// compare()s; and the learned jumps of the last compare's fast run.
+std::uint64_t learned_total = 0, last_learned = 0;
 
 // Returns the closed-form bytes of the fast run.
 std::uint64_t compare(const link_timing& tm, const script& sc, const std::string& what) {
@@ -112,7 +116,10 @@ std::uint64_t compare(const link_timing& tm, const script& sc, const std::string
   BOOST_TEST(fast.adoptions == 0u);
   BOOST_TEST(r.closed_form_bytes == 0u);
   BOOST_TEST(r.periodic_bytes == 0u);
+  BOOST_TEST(r.learned_jumps == 0u);
   periodic_total += f.periodic_bytes;
+  learned_total += f.learned_jumps + adopted.learned_jumps;
+  last_learned = f.learned_jumps;
   return f.closed_form_bytes;
 }
 
@@ -176,6 +183,7 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
   std::mt19937_64 rng(20261213);
   std::uint64_t fast = 0;
   adoption_total = 0;
+  learned_total = 0;
   // TRANSRAY_LINK_TRIALS=N runs more (a longer hunt; the default keeps the case short)
   const char* env = std::getenv("TRANSRAY_LINK_TRIALS");
   const int trials = env ? std::atoi(env) : 300;
@@ -207,6 +215,8 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
   }
   BOOST_TEST(fast > 10000u);  // the closed form did take over
   BOOST_TEST(adoption_total > 100u, "catch-ups from a forecast: " << adoption_total);
+  BOOST_TEST(learned_total > 10u, "jumps with a learned period: " << learned_total);
+  BOOST_TEST_MESSAGE("random scripts: jumps with a learned period " << learned_total);
 }
 
 // Both directions streaming at once (data one way while acks and data flow the other):
@@ -216,6 +226,7 @@ BOOST_AUTO_TEST_CASE(random_scripts) {
 // must take over (else the test would pass by stepping).
 BOOST_AUTO_TEST_CASE(both_ways_offsets_and_lengths) {
   periodic_total = 0;
+  learned_total = 0;
   std::vector<std::uint64_t> lengths;
   for (std::uint64_t n = 1; n <= 12; ++n) lengths.push_back(n);
   for (std::uint64_t n : {8u, 80u, 90u, 200u}) lengths.push_back(n);
@@ -249,4 +260,22 @@ BOOST_AUTO_TEST_CASE(both_ways_offsets_and_lengths) {
                             std::to_string(a) + " at " + std::to_string(off));
       }
   BOOST_TEST(periodic_total > 10000u);
+  BOOST_TEST(learned_total > 1000u, "jumps with a learned period: " << learned_total);
+  BOOST_TEST_MESSAGE("both ways: jumps with a learned period " << learned_total);
+}
+
+// A period found on one engine is jumped by another with the same timing from the same
+// window, with the outcome of stepping (compare checks it against the reference engine):
+// two ray frames crossing.
+// The timing is this test's own, so the first engine cannot have learned it elsewhere.
+BOOST_AUTO_TEST_CASE(learned_periods_carry_over) {
+  const link_timing tm = timing(60'000, 0, 5.5, 4.0);
+  script sc;
+  add_stream(sc, 0, {8, 80}, {8, 80}, 0, 0);
+  add_stream(sc, 1, {8, 80}, {8, 80}, 77'777, 0);
+  compare(tm, sc, "first engine");
+  const std::uint64_t first = last_learned;
+  compare(tm, sc, "second engine");
+  BOOST_TEST(last_learned > first, "learned jumps: first " << first << ", second " << last_learned);
+  BOOST_TEST_MESSAGE("learned jumps: first engine " << first << ", second " << last_learned);
 }
