@@ -465,6 +465,7 @@ bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
         const std::uint64_t started = d_[0].started + d_[1].started;
         skip_apply(m, w_.per, dt);
         periodic_bytes_ += d_[0].started + d_[1].started - started;
+        ++detected_jumps_;
         jumped = true;  // skip_apply forgot the probes
       }
     }

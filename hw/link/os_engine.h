@@ -52,7 +52,7 @@ class os_engine {
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
 
   // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
-  static constexpr std::uint64_t skip_margin = 2;
+  static constexpr std::uint64_t skip_margin = 1;
   static constexpr std::size_t skip_warmup = 16;  // data starts before the skipper looks
   void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
   void skip_counters(std::vector<std::uint64_t>& c) const;
@@ -63,7 +63,9 @@ class os_engine {
   std::uint64_t closed_form_bytes() const { return closed_form_bytes_; }
   // Data packets jumped by periodic_jump (both-way runs).
   std::uint64_t periodic_bytes() const { return periodic_bytes_; }
-  // Periodic jumps made with a period learned on another engine (or earlier on this one).
+  // Periodic jumps made with a period this engine's own probes found, and with one
+  // learned on another engine (or earlier on this one, or on a forecast copy of it).
+  std::uint64_t detected_jumps() const { return detected_jumps_; }
   std::uint64_t learned_jumps() const { return learned_jumps_; }
   // prepare_input_from calls that took the forecast's state.
   std::uint64_t adoptions() const { return adoptions_; }
@@ -201,7 +203,7 @@ class os_engine {
   };
   mutable scratch_space w_;
   std::uint64_t periodic_bytes_ = 0;
-  std::uint64_t learned_jumps_ = 0;
+  std::uint64_t detected_jumps_ = 0, learned_jumps_ = 0;
   std::uint64_t busy_until_[2] = {0, 0};
   std::uint64_t closed_form_bytes_ = 0;
   bool reference_ = false;

@@ -31,6 +31,7 @@ struct outcome {
   std::vector<std::string> trail;         // statistics and buffered bytes at every call
   direction_stats st[2];
   std::uint64_t closed_form_bytes = 0, periodic_bytes = 0, adoptions = 0, learned_jumps = 0;
+  std::uint64_t detected_jumps = 0;  // periodic jumps: the engine's and its forecast copies'
 };
 
 // adopt: catch up from the last forecast's copy when no input came since, as engine_link
@@ -55,6 +56,9 @@ outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt
       [&](test::call_slots& s) {
         test::forecast_copy(e, f, sink, s);
         fresh = adopt;
+        // the forecast copy's own jumps (the engine's are added at the end)
+        o.detected_jumps += f.detected_jumps() - e.detected_jumps();
+        o.learned_jumps += f.learned_jumps() - e.learned_jumps();
       },
       [](std::uint64_t) {});
   e.advance_before(never);
@@ -62,7 +66,8 @@ outcome play(const link_timing& tm, const script& sc, bool reference, bool adopt
   o.closed_form_bytes = e.closed_form_bytes();
   o.periodic_bytes = e.periodic_bytes();
   o.adoptions = e.adoptions();
-  o.learned_jumps = e.learned_jumps();
+  o.learned_jumps += e.learned_jumps();
+  o.detected_jumps += e.detected_jumps();
   return o;
 }
 
@@ -87,8 +92,8 @@ std::uint64_t periodic_total = 0;
 // Catch-ups that took a forecast's state instead of stepping, over all compare()s.
 std::uint64_t adoption_total = 0;
 // Periodic jumps made with a period learned earlier (os_engine::learned_jump), over all
-// compare()s; and the learned jumps of the last compare's fast run.
-std::uint64_t learned_total = 0, last_learned = 0;
+// compare()s; and the learned and detected jumps of the last compare's fast run.
+std::uint64_t learned_total = 0, last_learned = 0, last_detected = 0;
 
 // Returns the closed-form bytes of the fast run.
 std::uint64_t compare(const link_timing& tm, const script& sc, const std::string& what) {
@@ -118,8 +123,9 @@ std::uint64_t compare(const link_timing& tm, const script& sc, const std::string
   BOOST_TEST(r.periodic_bytes == 0u);
   BOOST_TEST(r.learned_jumps == 0u);
   periodic_total += f.periodic_bytes;
-  learned_total += f.learned_jumps + adopted.learned_jumps;
+  learned_total += f.learned_jumps;
   last_learned = f.learned_jumps;
+  last_detected = f.detected_jumps;
   return f.closed_form_bytes;
 }
 
@@ -266,16 +272,19 @@ BOOST_AUTO_TEST_CASE(both_ways_offsets_and_lengths) {
 
 // A period found on one engine is jumped by another with the same timing from the same
 // window, with the outcome of stepping (compare checks it against the reference engine):
-// two ray frames crossing.
-// The timing is this test's own, so the first engine cannot have learned it elsewhere.
+// two ray frames crossing.  The timing is this test's own, so the first engine (or its
+// forecast copies) must find the period with its probes; the second needs none.
 BOOST_AUTO_TEST_CASE(learned_periods_carry_over) {
   const link_timing tm = timing(60'000, 0, 5.5, 4.0);
   script sc;
   add_stream(sc, 0, {8, 80}, {8, 80}, 0, 0);
   add_stream(sc, 1, {8, 80}, {8, 80}, 77'777, 0);
   compare(tm, sc, "first engine");
-  const std::uint64_t first = last_learned;
+  const std::uint64_t first_detected = last_detected, first_learned = last_learned;
   compare(tm, sc, "second engine");
-  BOOST_TEST(last_learned > first, "learned jumps: first " << first << ", second " << last_learned);
-  BOOST_TEST_MESSAGE("learned jumps: first engine " << first << ", second " << last_learned);
+  BOOST_TEST_MESSAGE("jumps detected / learned: first engine " << first_detected << " / " << first_learned
+                     << ", second " << last_detected << " / " << last_learned);
+  BOOST_TEST(first_detected > 0u);
+  BOOST_TEST(last_detected == 0u);
+  BOOST_TEST(last_learned > 0u);
 }
