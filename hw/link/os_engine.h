@@ -52,6 +52,8 @@ class os_engine {
   std::size_t available(unsigned end) const;  // bytes buffered at `end`, not received
 
   // Period skipping (cycle_skipper): window, counters, boundary distances, jump.
+  // Every rule reads a counter only as "is this distance zero", so jumps that leave each
+  // moving distance at 1 or more are exact (docs/links.md section 5, "Both-way OS runs").
   static constexpr std::uint64_t skip_margin = 1;
   static constexpr std::size_t skip_warmup = 16;  // data starts before the skipper looks
   void skip_key(std::vector<std::int64_t>& k, std::uint64_t now) const;
