@@ -1,7 +1,6 @@
 #include "link/os_engine.h"
 
 #include <algorithm>
-#include <unordered_map>
 
 namespace transray::hw::link {
 
@@ -9,8 +8,102 @@ namespace {
 constexpr std::uint64_t data_bits = 11, ack_bits = 2;
 }
 
+// Periods learned by periodic_jump, for every engine of this thread with the same timing.
+// A jump rests on one fact: while every boundary is beyond skip_margin, the evolution from
+// a state depends only on its window (skip_key) and the timing.  A period found on one
+// link therefore holds wherever the window recurs, on any link with that timing: machine
+// traffic repeats the same few both-way patterns (two headers crossing, a frame against a
+// stream of credits) on hundreds of links, and each used to be found afresh, three data
+// starts into every transfer (two to record the window, one to match it), which is often
+// all of a short transfer.  A learned period is looked up by the cheap part of the window
+// (quick_key), checked against the whole window, and jumped at the first data start.
+namespace {
+struct learned_period {
+  std::uint64_t hash;  // of the timing and the cheap part (period_book)
+  std::uint64_t timing[4];
+  std::int64_t quick[6];
+  small_vec<std::int64_t, 96> key;
+  std::uint64_t dt;
+  std::vector<std::uint64_t> per;     // counters' change per period
+  small_vec<std::uint64_t, 24> dper;  // distances' decrease per period
+  std::uint32_t never_mask;           // distances that were `never` (no such boundary)
+  // How long before the data start each direction's last byte arrived (st.last_delivery_ps),
+  // where one arrives every period: the only counter that is a time, and the window does
+  // not hold it (an engine that just reached the pattern delivered its last byte whenever
+  // it did; after a jumped period, the one it learned says when).
+  std::uint64_t last_rel[2];
+};
+
+// Open addressing on the hash (a power-of-two table, linear probing): a lookup at every
+// both-way data start, most of them misses, was a division and a list walk in
+// std::unordered_map.
+class period_book {
+ public:
+  static constexpr std::size_t capacity = 4096;  // patterns kept per thread (each ~1.2 KB)
+  static std::uint64_t hash_timing(const link_timing& t) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (std::uint64_t x : {t.bit_ps, t.prop_ps, t.ack_delay_ps, t.gap_ps}) h = mix(h ^ x);
+    return h;
+  }
+  static std::uint64_t hash(std::uint64_t timing_hash, const std::int64_t (&q)[6]) {
+    std::uint64_t h = timing_hash;
+    for (auto x : q) h = mix(h ^ static_cast<std::uint64_t>(x));
+    return h;
+  }
+  // The patterns filed under hash h (a run of the table), or none.
+  template <class F>
+  void for_each(std::uint64_t h, F&& f) const {
+    if (n_ == 0) return;
+    for (std::size_t i = h & (slots - 1);; i = (i + 1) & (slots - 1)) {
+      const std::uint32_t e = slot_[i];
+      if (e == 0) return;
+      const learned_period& p = all_[e - 1];
+      if (p.hash == h && f(p)) return;
+    }
+  }
+  void add(learned_period&& p) {
+    if (n_ >= capacity) return;
+    bool dup = false;
+    for_each(p.hash, [&](const learned_period& o) {
+      dup = std::equal(o.timing, o.timing + 4, p.timing) && o.key == p.key;
+      return dup;
+    });
+    if (dup) return;
+    if (slot_.empty()) slot_.assign(slots, 0);
+    std::size_t i = p.hash & (slots - 1);
+    while (slot_[i] != 0) i = (i + 1) & (slots - 1);
+    all_.push_back(std::move(p));
+    slot_[i] = static_cast<std::uint32_t>(all_.size());
+    ++n_;
+  }
+
+ private:
+  static constexpr std::size_t slots = 2 * capacity;  // at most half full
+  static std::uint64_t mix(std::uint64_t x) {
+    x *= 0xff51afd7ed558ccdull;
+    return x ^ (x >> 33);
+  }
+  std::vector<std::uint32_t> slot_;  // 1 + index into all_, 0 for an empty slot
+  std::vector<learned_period> all_;
+  std::size_t n_ = 0;
+};
+
+period_book& book() {
+  thread_local period_book b;
+  return b;
+}
+
+std::uint32_t never_mask_of(const small_vec<std::uint64_t, 24>& d) {
+  std::uint32_t m = 0;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (d[i] == never) m |= 1u << i;
+  return m;
+}
+}  // namespace
+
 os_engine::os_engine(const link_timing& t)
-    : tm_(t), seen_at_start_(t.prop_ps == 0 && t.ack_delay_ps > 0) {}
+    : tm_(t), seen_at_start_(t.prop_ps == 0 && t.ack_delay_ps > 0),
+      timing_hash_(period_book::hash_timing(t)) {}
 
 void os_engine::add_send(unsigned end, std::uint64_t id, std::uint64_t n, std::uint64_t t) {
   forget_probes();  // a period is only a period of autonomous evolution
@@ -124,7 +217,7 @@ void os_engine::process(std::uint64_t t, step_output& out) {
         if (s.consumed == before) out.buffered.push_back(1 - d);
       }
     }
-    for (unsigned d = 0; d < 2; ++d) {  // start bits seen by receivers
+    for (unsigned d = 0; d < 2 && !seen_at_start_; ++d) {  // start bits seen by receivers
       auto& s = d_[d];
       while (!s.seen_q.empty() && s.seen_q.front() == t) {
         s.seen_q.pop_front();
@@ -281,102 +374,35 @@ void os_engine::quick_key(std::int64_t (&q)[6], std::uint64_t now) const {
   }
 }
 
-// Periods learned by periodic_jump, for every engine of this thread with the same timing.
-// A jump rests on one fact: while every boundary is beyond skip_margin, the evolution from
-// a state depends only on its window (skip_key) and the timing.  A period found on one
-// link therefore holds wherever the window recurs, on any link with that timing: machine
-// traffic repeats the same few both-way patterns (two headers crossing, a frame against a
-// stream of credits) on hundreds of links, and each used to be found afresh, three data
-// starts into every transfer (two to record the window, one to match it), which is often
-// all of a short transfer.  A learned period is looked up by the cheap part of the window
-// (quick_key), checked against the whole window, and jumped at the first data start.
-namespace {
-struct learned_period {
-  std::uint64_t timing[4];
-  std::int64_t quick[6];
-  small_vec<std::int64_t, 96> key;
-  std::uint64_t dt;
-  std::vector<std::uint64_t> per;     // counters' change per period
-  small_vec<std::uint64_t, 24> dper;  // distances' decrease per period
-  std::uint32_t never_mask;           // distances that were `never` (no such boundary)
-  // How long before the data start each direction's last byte arrived (st.last_delivery_ps),
-  // where one arrives every period: the only counter that is a time, and the window does
-  // not hold it (an engine that just reached the pattern delivered its last byte whenever
-  // it did; after a jumped period, the one it learned says when).
-  std::uint64_t last_rel[2];
-};
-
-class period_book {
- public:
-  static constexpr std::size_t capacity = 4096;  // patterns kept per thread (each ~1.2 KB)
-  static std::uint64_t hash(const std::uint64_t (&tm)[4], const std::int64_t (&q)[6]) {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    auto mix = [&h](std::uint64_t x) {
-      h ^= x + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-    };
-    for (auto x : tm) mix(x);
-    for (auto x : q) mix(static_cast<std::uint64_t>(x));
-    return h;
-  }
-  const std::vector<learned_period>* find(std::uint64_t h) const {
-    if (map_.empty()) return nullptr;
-    auto it = map_.find(h);
-    return it == map_.end() ? nullptr : &it->second;
-  }
-  void add(std::uint64_t h, learned_period&& p) {
-    if (size_ >= capacity) return;
-    auto& bucket = map_[h];
-    for (const auto& o : bucket)
-      if (std::equal(o.timing, o.timing + 4, p.timing) && o.key == p.key) return;
-    bucket.push_back(std::move(p));
-    ++size_;
-  }
-
- private:
-  std::unordered_map<std::uint64_t, std::vector<learned_period>> map_;
-  std::size_t size_ = 0;
-};
-
-period_book& book() {
-  thread_local period_book b;
-  return b;
-}
-
-std::uint32_t never_mask_of(const small_vec<std::uint64_t, 24>& d) {
-  std::uint32_t m = 0;
-  for (std::size_t i = 0; i < d.size(); ++i)
-    if (d[i] == never) m |= 1u << i;
-  return m;
-}
-}  // namespace
 
 // A learned period for this state: its quick part and timing select the candidates, the
 // distances say whether one period fits, and only then is the whole window compared.
 bool os_engine::learned_jump(const std::int64_t (&q)[6], std::uint64_t now, std::uint64_t limit) {
   const std::uint64_t tmk[4] = {tm_.bit_ps, tm_.prop_ps, tm_.ack_delay_ps, tm_.gap_ps};
-  const std::uint64_t h = period_book::hash(tmk, q);
-  const auto* bucket = book().find(h);
-  if (!bucket) return false;
-  w_.dist.clear();
-  distances(w_.dist);
-  const std::uint32_t nm = never_mask_of(w_.dist);
-  bool have_key = false;
-  for (const learned_period& lp : *bucket) {
-    if (lp.never_mask != nm || !std::equal(lp.quick, lp.quick + 6, q) ||
-        !std::equal(lp.timing, lp.timing + 4, tmk))
-      continue;
+  const std::uint64_t h = period_book::hash(timing_hash_, q);
+  bool have_dist = false, have_key = false, jumped = false;
+  std::uint32_t nm = 0;
+  book().for_each(h, [&](const learned_period& lp) {
+    if (!std::equal(lp.quick, lp.quick + 6, q) || !std::equal(lp.timing, lp.timing + 4, tmk))
+      return false;
+    if (!have_dist) {
+      w_.dist.clear();
+      distances(w_.dist);
+      nm = never_mask_of(w_.dist);
+      have_dist = true;
+    }
+    if (lp.never_mask != nm) return false;
     w_.then.clear();
     for (std::size_t i = 0; i < w_.dist.size(); ++i)
       w_.then.push_back(w_.dist[i] == never ? never : w_.dist[i] + lp.dper[i]);
     const std::uint64_t m = periods_to_jump(now, lp.dt, limit, w_.dist, w_.then, skip_margin);
-    if (m == 0 || m == never) continue;
+    if (m == 0 || m == never) return false;
     if (!have_key) {
       w_.key.clear();
       window(w_.key, now);
       have_key = true;
-      if (w_.key.overflow()) return false;
     }
-    if (!(lp.key == w_.key)) continue;
+    if (w_.key.overflow() || !(lp.key == w_.key)) return false;
     const std::uint64_t started = d_[0].started + d_[1].started;
     skip_apply(m, lp.per, lp.dt);
     for (unsigned d = 0; d < 2; ++d)
@@ -384,9 +410,10 @@ bool os_engine::learned_jump(const std::int64_t (&q)[6], std::uint64_t now, std:
         d_[d].st.last_delivery_ps = now + m * lp.dt - lp.last_rel[d];
     periodic_bytes_ += d_[0].started + d_[1].started - started;
     ++learned_jumps_;
+    jumped = true;
     return true;
-  }
-  return false;
+  });
+  return jumped;
 }
 
 bool os_engine::periodic_jump(std::uint64_t now, std::uint64_t limit) {
@@ -500,7 +527,8 @@ void os_engine::learn(const std::int64_t (&q)[6], std::uint64_t now, std::uint64
     lp.dper.push_back(w_.dist[i] == never ? 0 : then[i] - w_.dist[i]);
   }
   lp.never_mask = never_mask_of(w_.dist);
-  book().add(period_book::hash(lp.timing, q), std::move(lp));
+  lp.hash = period_book::hash(timing_hash_, q);
+  book().add(std::move(lp));
 }
 
 void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk) {

@@ -184,6 +184,7 @@ class os_engine {
   // itself instead of queueing it for a second pass over the instant.  The same state
   // after process() either way; only the seen_q entry and the pass are saved.
   bool seen_at_start_;
+  std::uint64_t timing_hash_;  // the timing's part of a period_book hash
   dir_state d_[2];
   // The state at the last probe_depth data starts on each wire (periodic_jump), a ring
   // whose next slot is probe_next_[w]: both-way streams often repeat only every second
