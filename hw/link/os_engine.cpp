@@ -341,6 +341,62 @@ void os_engine::jump(const run& r, std::uint64_t j) {
   closed_form_bytes_ += m;
 }
 
+// The run's last event: packet `last` arriving, and its ack arriving if it is covered (a
+// packet before it is acked before it starts).  Start bits seen at the packet start.
+std::uint64_t os_engine::run_end(const run& r) const {
+  const std::uint64_t T = tm_.bit_ps, a = tm_.ack_delay_ps, s_l = r.s(r.last);
+  const std::uint64_t arrival = s_l + data_bits * T;
+  return r.last < d_[r.d].requested ? std::max(arrival, s_l + a + ack_bits * T) : arrival;
+}
+
+// The state once every event of the run has been processed, in closed form (the catch-up
+// after a forecast stepped the run's last packets one event at a time: two or three
+// steps an input).  Start bits are seen at the packet start (seen_at_start_: p = 0, a > 0),
+// so at s_k only packet k is in flight (P >= 11T), each packet j's ack starts at s_j + a
+// (the previous ack ended by then) if it is covered, and the last packet, `last`, is
+// either the end of the data (all covered) or packet `requested`, which arrives with no
+// receive to take it and waits for its ack.
+void os_engine::finish_run(const run& r) {
+  auto& f = d_[r.d];
+  auto& b = d_[1 - r.d];
+  const std::uint64_t T = tm_.bit_ps, a = tm_.ack_delay_ps, L = r.last, s_l = r.s(L);
+  const bool covered = L < f.requested;
+  forget_probes();
+  const std::uint64_t packets = L + 1 - f.started;  // started after s_k
+  const std::uint64_t acks = (covered ? L + 1 : L) - f.acks_sent;
+  f.started = f.seen = L + 1;
+  f.st.data_chars += packets;
+  f.st.busy_ps += packets * data_bits * T;
+  f.st.bytes += L + 1 - f.arrived;
+  f.arrived = L + 1;
+  f.consumed = std::min(f.arrived, f.requested);
+  f.acks_sent += acks;
+  f.acked = f.acks_sent;
+  b.st.acks += acks;  // acks for direction d are counted on wire 1-d
+  b.st.busy_ps += acks * ack_bits * T;
+  f.seen_q.clear();
+  f.arrive_q.clear();
+  f.ack_arrival = never;
+  f.ack_ready_at = never;
+  f.awaiting_ack = !covered;
+  f.t_seen = covered ? never : s_l;
+  f.st.last_delivery_ps = s_l + data_bits * T;
+  busy_until_[r.d] = s_l + data_bits * T;
+  // the last ack: packet last's, or packet last-1's (before s_l) if last is not covered;
+  // with last = k uncovered, packet k-1's, before the run, already in the state
+  const std::uint64_t s_acked = covered ? s_l : s_l - r.P;
+  if (covered || L > r.k) {
+    f.next_data_ok = s_acked + a + ack_bits * T + tm_.gap_ps;
+    busy_until_[1 - r.d] = s_acked + a + ack_bits * T;
+  }
+  while (!f.sends.empty() && f.sends.front().end_pos <= f.acked) {
+    ++f.st.messages;
+    f.sends.pop_front();
+  }
+  while (!f.recvs.empty() && f.recvs.front().end_pos <= f.consumed) f.recvs.pop_front();
+  closed_form_bytes_ += L - r.k;
+}
+
 // Periods between consecutive data starts on one wire.  Equal windows at two such
 // instants, with no input in between (add_send/add_receive forget the probes), mean the
 // evolution from the second is the evolution from the first shifted by dt, with every
@@ -535,6 +591,7 @@ void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<
   if (!data_start_at(now)) return;  // what each of the three below tests first
   run r;
   if (steady_run(now, r)) {
+    if (seen_at_start_ && run_end(r) < t) return finish_run(r);
     // the last packet start before t, no further than the end of the run
     const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
     if (j > r.k) jump(r, j);

@@ -128,6 +128,10 @@ class os_engine {
   void after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk);
   // Move to the state just after packet j (k < j <= last) started.
   void jump(const run& r, std::uint64_t j);
+  // With start bits seen at the packet start: the instant of the run's last event, and
+  // the state after it (advance_before past the run's end, without stepping its tail).
+  std::uint64_t run_end(const run& r) const;
+  void finish_run(const run& r);
 
   std::uint64_t data_ready(unsigned d) const;
   std::uint64_t decision_time(unsigned w) const;

@@ -33,7 +33,8 @@ set_tests_properties(link_machine_agree PROPERTIES TIMEOUT 300)
 transray_sc_bench(NAME link_closed_form_test SOURCES link_closed_form_test.cpp
   LIBS transray_hw_link
   CASES ray_frames_one_way reverse_traffic_mid_message late_receiver back_to_back_and_short
-        random_scripts both_ways_offsets_and_lengths learned_periods_carry_over)
+        random_scripts both_ways_offsets_and_lengths learned_periods_carry_over
+        run_tail_with_a_long_ack_delay)
 # DS one-way jumps against the stepped engine (plain C++, no kernel time).
 transray_sc_bench(NAME link_ds_closed_form_test SOURCES link_ds_closed_form_test.cpp
   LIBS transray_hw_link

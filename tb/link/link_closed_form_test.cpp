@@ -270,6 +270,22 @@ BOOST_AUTO_TEST_CASE(both_ways_offsets_and_lengths) {
   BOOST_TEST_MESSAGE("both ways: jumps with a learned period " << learned_total);
 }
 
+// A run's tail in closed form (os_engine::finish_run): a one-way run that ends on a packet
+// no receive covers, with an ack delay longer than a packet (15 bits), so the receive for
+// the rest can come after the packet arrived but before its ack could start; the moment
+// the packet's start bit was seen (t_seen) then sets the ack, and the rest of the
+// transfer.  The second receive is swept across that window in quarter bits.
+BOOST_AUTO_TEST_CASE(run_tail_with_a_long_ack_delay) {
+  const link_timing tm = timing(50'000, 0, 15.0, 4.0);
+  for (std::uint64_t delay = 0; delay <= 40 * 50'000; delay += 12'500) {
+    script sc;
+    sc.q[0][0].push_back({0, 20});
+    sc.q[1][1].push_back({0, 8});
+    sc.q[1][1].push_back({delay, 12});
+    compare(tm, sc, "second receive " + std::to_string(delay) + " ps after the first");
+  }
+}
+
 // A period found on one engine is jumped by another with the same timing from the same
 // window, with the outcome of stepping (compare checks it against the reference engine):
 // two ray frames crossing.  The timing is this test's own, so the first engine (or its
