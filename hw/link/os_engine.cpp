@@ -587,14 +587,19 @@ void os_engine::learn(const std::int64_t (&q)[6], std::uint64_t now, std::uint64
   book().add(std::move(lp));
 }
 
+// A steady run found at now, taken as far as advance_before(t) would step it: to its end
+// in closed form if that is before t, else to its last packet start before t.
+void os_engine::run_until(const run& r, std::uint64_t now, std::uint64_t t) {
+  if (seen_at_start_ && run_end(r) < t) return finish_run(r);
+  const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
+  if (j > r.k) jump(r, j);
+}
+
 void os_engine::after_process(std::uint64_t now, std::uint64_t t, cycle_skipper<os_engine>& sk) {
   if (!data_start_at(now)) return;  // what each of the three below tests first
   run r;
   if (steady_run(now, r)) {
-    if (seen_at_start_ && run_end(r) < t) return finish_run(r);
-    // the last packet start before t, no further than the end of the run
-    const std::uint64_t j = std::min(r.last, r.k + (t - 1 - now) / r.P);
-    if (j > r.k) jump(r, j);
+    run_until(r, now, t);
   } else if (!reference_) {
     if (!periodic_jump(now, t) && data_started(now)) sk.after_step(*this, now, t);
   }
@@ -623,10 +628,9 @@ void os_engine::take_over(const os_engine& old, std::uint64_t t) {
   adoptions_ = old.adoptions_ + 1;
   forget_probes();  // they describe the forecast's path to this state
   forecast_stop_ = never;
-  cycle_skipper<os_engine> sk;
-  // Returned at a steady run: finish that instant as advance_before would (the jump).
-  // Ran out of events: the instant was finished (nothing can follow it).
-  if (forecast_steady_) after_process(stop, t, sk);
+  // Returned at a steady run: finish that instant as advance_before would (the run it
+  // found, jumped).  Ran out of events: the instant was finished (nothing can follow it).
+  if (forecast_steady_) run_until(forecast_run_, stop, t);
   forecast_steady_ = false;
   advance_before(t);
 }
@@ -664,6 +668,7 @@ void os_engine::forecast(forecast_sink& out) {
       if (f.requested <= r.last) out.buffered(1 - r.d, r.s(f.requested) + data_bits * T + p);
       closed_form_bytes_ += r.last - r.k;
       forecast_steady_ = true;
+      forecast_run_ = r;
       return;  // after the run both directions are quiescent
     }
     if (!reference_ && !periodic_jump(now, never) && data_started(now))

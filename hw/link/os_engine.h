@@ -132,6 +132,7 @@ class os_engine {
   // the state after it (advance_before past the run's end, without stepping its tail).
   std::uint64_t run_end(const run& r) const;
   void finish_run(const run& r);
+  void run_until(const run& r, std::uint64_t now, std::uint64_t t);
 
   std::uint64_t data_ready(unsigned d) const;
   std::uint64_t decision_time(unsigned w) const;
@@ -219,6 +220,7 @@ class os_engine {
   std::uint64_t forecast_stop_ = never;
   std::uint64_t adoptions_ = 0;
   bool forecast_steady_ = false;
+  run forecast_run_{};  // the steady run it returned at (forecast_steady_)
 
 };
 
