@@ -25,6 +25,8 @@ extern const rt::OpCounts shade_light;
 extern const rt::OpCounts shade_highlight;
 // A contribution converted to fixed point and added (3 channels).
 extern const rt::OpCounts contribution;
+// An eye ray looked up in the eye coverage (eye_coverage.h).
+extern const rt::OpCounts coverage_check;
 }  // namespace cost
 
 rt::OpCounts kernel_ops(const RayStats& s);
