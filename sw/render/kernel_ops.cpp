@@ -38,8 +38,8 @@ namespace k = rt::cost;
 // The terms of kernel_ops: a cost vector each, times a count from the statistics
 // (kernel_ops' m[], in this order).  A cost vector has a few non-zero entries of eleven,
 // and the firmware prices every kernel step (several a ray), so only the non-zero
-// products are formed: 21 vector multiply-adds were 3 000 instructions a call, 2 % of a
-// machine run.  Integer arithmetic, so the sums are the same in any order.
+// products are formed (21 vector multiply-adds were 3 150 instructions a call, 2 % of a
+// machine run; now 1 280).  Integer arithmetic, so the sums are the same in any order.
 constexpr rt::OpCounts term_cost[] = {
     cost::dda_setup,                            // launched + processed
     cost::dda_enter,                            // launched
