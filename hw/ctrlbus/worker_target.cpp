@@ -23,17 +23,35 @@ worker_target::worker_target(sc_core::sc_module_name name, std::uint32_t worker_
   in.register_transport_dbg(this, &worker_target::transport_dbg);
 }
 
+void worker_target::publish_load(std::uint32_t load) {
+  const std::uint64_t now = sc_core::sc_delta_count();
+  if (load_phase_ != now) load_before_ = load_;
+  load_ = load;
+  load_phase_ = now;
+}
+
+std::uint32_t worker_target::published_load() const {
+  return load_phase_ < sc_core::sc_delta_count() ? load_ : load_before_;
+}
+
+std::size_t worker_target::occupied() const {
+  return fifo_.size() + (taken_phase_ == sc_core::sc_delta_count() ? taken_in_phase_ : 0);
+}
+
 bool worker_target::try_take_command(command& out) {
-  if (fifo_.empty()) return false;
-  out = fifo_.front();
+  const std::uint64_t now = sc_core::sc_delta_count();
+  if (fifo_.empty() || fifo_.front().phase >= now) return false;
+  out = fifo_.front().c;
   fifo_.pop_front();
+  if (taken_phase_ != now) taken_in_phase_ = 0;
+  taken_phase_ = now;
+  ++taken_in_phase_;
   return true;
 }
 
 command worker_target::take_command() {
-  while (fifo_.empty()) sc_core::wait(arrived_);
-  command c = fifo_.front();
-  fifo_.pop_front();
+  command c;
+  while (!try_take_command(c)) sc_core::wait(arrived_);  // notified a phase after the write
   return c;
 }
 
@@ -62,8 +80,8 @@ tlm::tlm_response_status worker_target::access(tlm::tlm_generic_payload& gp, boo
   std::uint32_t value = 0;
   if (gp.is_read()) {
     switch (a) {
-      case reg_load: value = load_; break;
-      case reg_status: value = static_cast<std::uint32_t>(fifo_.size()); break;
+      case reg_load: value = published_load(); break;
+      case reg_status: value = static_cast<std::uint32_t>(occupied()); break;
       case reg_id: value = id_; break;
       default: return status(tlm::TLM_COMMAND_ERROR_RESPONSE);  // COMMAND is write-only
     }
@@ -76,9 +94,9 @@ tlm::tlm_response_status worker_target::access(tlm::tlm_generic_payload& gp, boo
   std::memcpy(&value, gp.get_data_ptr(), 4);
   const command c = command::decode(value);
   if (static_cast<std::uint8_t>(c.op) >= opcode_limit) return status(tlm::TLM_GENERIC_ERROR_RESPONSE);
-  if (fifo_.size() >= params_.command_depth) return status(tlm::TLM_GENERIC_ERROR_RESPONSE);
+  if (occupied() >= params_.command_depth) return status(tlm::TLM_GENERIC_ERROR_RESPONSE);
   if (debug) return tlm::TLM_OK_RESPONSE;  // debug writes are checked, not queued
-  fifo_.push_back(c);
+  fifo_.push_back({c, sc_core::sc_delta_count()});
   ++stats_.writes;
   ++stats_.commands;
   arrived_.notify(sc_core::SC_ZERO_TIME);

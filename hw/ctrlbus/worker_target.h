@@ -45,14 +45,14 @@ class worker_target : public sc_core::sc_module, public worker_control_if {
   worker_target(sc_core::sc_module_name name, std::uint32_t worker_id,
                 worker_target_params params = {});
 
-  void publish_load(std::uint32_t load) override { load_ = load; }
-  std::uint32_t published_load() const override { return load_; }
+  void publish_load(std::uint32_t load) override;
+  std::uint32_t published_load() const override;
   bool try_take_command(command& out) override;
   command take_command() override;
   const sc_core::sc_event& command_arrived() const override { return arrived_; }
 
   std::uint32_t worker_id() const { return id_; }
-  std::size_t queued_commands() const { return fifo_.size(); }
+  std::size_t queued_commands() const { return occupied(); }
   const worker_target_stats& stats() const { return stats_; }
 
  private:
@@ -61,10 +61,25 @@ class worker_target : public sc_core::sc_module, public worker_control_if {
   // Shared by b_transport and transport_dbg (debug access never queues commands).
   tlm::tlm_response_status access(tlm::tlm_generic_payload& gp, bool debug);
 
+  // Order-independent within an instant: what one side writes is seen by the other from
+  // the next evaluation phase (delta cycle) on, as a register latches.  Which of two
+  // processes SystemC runs first in one phase is unspecified (and changes with unrelated
+  // timed events), so a value written and read in the same phase must not depend on it:
+  // a read sees the value from before the phase, a take only commands queued before it.
+  // Stamps are sc_delta_count(), which grows with every phase.
+  struct queued {
+    command c;
+    std::uint64_t phase;
+  };
+  std::size_t occupied() const;  // queued, plus those taken in this phase (STATUS, full)
+
   std::uint32_t id_;
   worker_target_params params_;
-  std::uint32_t load_ = 0;
-  std::deque<command> fifo_;
+  std::uint32_t load_ = 0, load_before_ = 0;  // LOAD now, and before load_phase_
+  std::uint64_t load_phase_ = 0;
+  std::deque<queued> fifo_;
+  std::uint64_t taken_phase_ = 0;
+  std::size_t taken_in_phase_ = 0;
   sc_core::sc_event arrived_;
   worker_target_stats stats_;
 };

@@ -11,6 +11,7 @@
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
 #include "ctrlbus/worker_target.h"
+#include <tlm_utils/simple_initiator_socket.h>
 
 using namespace transray::hw::ctrlbus;
 using sc_core::sc_time;
@@ -214,4 +215,91 @@ BOOST_AUTO_TEST_CASE(bad_length) {
     BOOST_CHECK_EQUAL(gp.get_response_status(), tlm::TLM_BURST_ERROR_RESPONSE);
   });
   sc_core::sc_start();
+}
+
+// A register latches: what one side writes in an evaluation phase the other sees from the
+// next phase on, whichever of the two processes SystemC runs first in that phase (which
+// SystemC leaves open, and which changes with unrelated timed events).  Writer first
+// here: a thread writes COMMAND (straight into the target's socket) and LOAD, then wakes
+// a method by immediate notification, which runs in the same phase; a phase later
+// everything is seen.  `same_phase_reader_first` makes the other order.
+namespace {
+struct direct_initiator : sc_core::sc_module {
+  tlm_utils::simple_initiator_socket<direct_initiator> out{"out"};
+  explicit direct_initiator(sc_core::sc_module_name n) : sc_core::sc_module(n) {}
+  tlm::tlm_response_status write_command(std::uint32_t word) {
+    tlm::tlm_generic_payload gp;
+    gp.set_command(tlm::TLM_WRITE_COMMAND);
+    gp.set_address(reg_command);
+    gp.set_data_ptr(reinterpret_cast<unsigned char*>(&word));
+    gp.set_data_length(4);
+    gp.set_streaming_width(4);
+    sc_time delay = sc_core::SC_ZERO_TIME;
+    out->b_transport(gp, delay);
+    return gp.get_response_status();
+  }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(same_phase_order_independent) {
+  worker_target w("w", 0);
+  direct_initiator init("init");
+  init.out.bind(w.in);
+  std::vector<std::string> seen;
+  const auto look = [&](const char* who) {
+    command c;
+    const bool took = w.try_take_command(c);
+    seen.push_back(std::string(who) + (took ? " took" : " none") + " load " + std::to_string(w.published_load()) +
+                   " status " + std::to_string(w.queued_commands()));
+  };
+  w.publish_load(3);
+  sc_core::sc_event go;
+  sc_core::sc_spawn_options o;
+  o.spawn_method();
+  o.dont_initialize();
+  o.set_sensitivity(&go);
+  sc_core::sc_spawn([&] { look("same"); }, "reader", &o);
+  spawn([&] {
+    sc_core::wait(us(1));
+    w.publish_load(5);
+    BOOST_CHECK_EQUAL(init.write_command(command{opcode::send_work, 1, 7}.encode()), tlm::TLM_OK_RESPONSE);
+    go.notify();  // immediate: the method runs in this phase, after the writes
+    sc_core::wait(sc_core::SC_ZERO_TIME);
+    look("next");
+  });
+  sc_core::sc_start(us(2));
+  BOOST_REQUIRE_EQUAL(seen.size(), 2u);
+  BOOST_CHECK_EQUAL(seen[0], "same none load 3 status 1");
+  // STATUS still counts the command taken in this phase: a bus read in it must not
+  // depend on whether the take ran first.
+  BOOST_CHECK_EQUAL(seen[1], "next took load 5 status 1");
+}
+
+// The reader first, then the writer, in one phase: the reader sees what it would have
+// seen had the writer run first (the case above).
+BOOST_AUTO_TEST_CASE(same_phase_reader_first) {
+  bench b(1, 1);
+  worker_target& w = *b.workers[0];
+  w.publish_load(3);
+  std::vector<std::string> seen;
+  sc_core::sc_event go;
+  spawn([&] {
+    sc_core::wait(us(1));
+    command c;
+    const bool took = w.try_take_command(c);
+    seen.push_back(std::string(took ? "took" : "none") + " load " + std::to_string(w.published_load()));
+    go.notify();  // immediate: the writer runs in this phase, after the reader
+  });
+  spawn([&] {
+    sc_core::wait(go);
+    w.publish_load(9);
+    seen.push_back("writer same load " + std::to_string(w.published_load()));
+    sc_core::wait(sc_core::SC_ZERO_TIME);
+    seen.push_back("writer next load " + std::to_string(w.published_load()));
+  });
+  sc_core::sc_start(us(2));
+  BOOST_REQUIRE_EQUAL(seen.size(), 3u);
+  BOOST_CHECK_EQUAL(seen[0], "none load 3");
+  BOOST_CHECK_EQUAL(seen[1], "writer same load 3");
+  BOOST_CHECK_EQUAL(seen[2], "writer next load 9");
 }
