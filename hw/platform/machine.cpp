@@ -283,7 +283,13 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
         auto last = clock_type::now();
         for (;;) {
           sc_core::wait(step);
-          const bool ok = rep.run.master.finished && (!with_display || rep.run.display.finished);
+          // A flag is set at or before its CPU's time `finished_ps` (a CPU runs ahead of
+          // SystemC time), possibly in the very phase of a tick, before or after this
+          // check: taking it only once that time is past makes the stop (and every
+          // statistic counted up to it) independent of that order.
+          const std::uint64_t now = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
+          const bool ok = rep.run.master.finished && rep.run.master.finished_ps < now &&
+                          (!with_display || (rep.run.display.finished && rep.run.display.finished_ps < now));
           if (options.progress && (ok || clock_type::now() - last > std::chrono::milliseconds(200))) {
             last = clock_type::now();
             std::uint64_t fin = 0;
@@ -310,7 +316,9 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   ts.close();
   rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();
   rep.host_peak_rss_bytes = peak_resident_bytes();
-  rep.simulated_ps = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
+  rep.stopped_ps = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
+  rep.simulated_ps = done ? std::max(rep.run.master.end_ps, with_display ? rep.run.display.end_ps : 0)
+                          : rep.stopped_ps;
   for (auto& nd : b.node)
     for (auto* t : nd) t->rethrow_failure();
   b.master->rethrow_failure();
@@ -412,6 +420,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
   j["machine"] = to_json(config);
   j["simulated_seconds"] = sim;
+  j["stopped_seconds"] = static_cast<double>(r.stopped_ps) * 1e-12;
   j["host_seconds"] = r.host_seconds;
   j["setup_seconds"] = r.setup_seconds;
   j["host_memory"] = {{"pss_after_setup_bytes", r.host_pss_after_setup_bytes},

@@ -51,7 +51,11 @@ struct MachineReport {
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
   std::vector<runtime::ProcessorStats> router_cpu;
   std::vector<LinkReport> links;
+  // The frame's simulated time: when the master saw every credit back and, with a
+  // display, the display had every slot (each its CPU's own time, so exact), or the
+  // time the run stopped if the frame did not finish.
   std::uint64_t simulated_ps = 0;
+  std::uint64_t stopped_ps = 0;  // when the simulation stopped (the monitor's tick after that)
   double host_seconds = 0, setup_seconds = 0;
   // Host memory (platform/host_memory.h): the proportional set size once set-up is done,
   // and the peak resident set size at the end.

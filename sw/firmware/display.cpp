@@ -70,7 +70,7 @@ class Display {
     if (spec_.frame_store && st_->pixels_written != pixel_count_)
       throw runtime::RuntimeError(ctx_.name() + ": every slot arrived but " +
                                   std::to_string(pixel_count_ - st_->pixels_written) + " pixels were not written");
-    st_->end_ps = ctx_.now_ps();
+    st_->end_ps = st_->finished_ps = ctx_.now_ps();
     st_->finished = true;
   }
 

@@ -72,6 +72,7 @@ void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterSta
   // Every slot's credit is back: no ray is left anywhere (credit.h).
   st->end_ps = ctx.now_ps();
   for (int w = 0; w < bus.workers(); ++w) bus.write_command(ctx, w, cmd::end());
+  st->finished_ps = ctx.now_ps();
   st->finished = true;
 }
 
@@ -104,6 +105,7 @@ void farm_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st)
   }
   st->end_ps = ctx.now_ps();
   for (int w = 0; w < n; ++w) bus.write_command(ctx, w, cmd::end());
+  st->finished_ps = ctx.now_ps();
   st->finished = true;
 }
 

@@ -118,6 +118,7 @@ struct MasterStats {
   std::uint64_t lbu_max_pairs = 0;     // pairs connected at once, at most
   std::vector<std::uint64_t> lbu_pairings_of;  // per worker: pairings it was part of
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
+  std::uint64_t finished_ps = 0;  // its time when it set `finished` (after the end commands)
   bool finished = false;
 };
 
@@ -147,6 +148,7 @@ struct DisplayStats {
   std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
   std::uint64_t pixels_written = 0, frame_writes = 0;  // into the frame store: pixels, write calls
   std::uint64_t end_ps = 0;
+  std::uint64_t finished_ps = 0;  // its time when it set `finished`
   bool finished = false;
 };
 

@@ -4,6 +4,8 @@
 // image, and credit conservation closed the frame with no ray lost or counted twice.
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+
 #include "platform/machine.h"
 #include "render/native_renderer.h"
 
@@ -12,6 +14,11 @@ namespace transray::tb {
 inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
                                         const render::RenderResult& native) {
   BOOST_REQUIRE(rep.finished);
+  // The frame's time is the firmware's own end (the master's, or the display's if later),
+  // not the monitor's tick that stopped the run after it.
+  BOOST_TEST(rep.simulated_ps > 0u);
+  BOOST_TEST(rep.simulated_ps == std::max(rep.run.master.end_ps, rep.run.display.end_ps));
+  BOOST_TEST(rep.stopped_ps > rep.simulated_ps);
   const auto& a = rep.film.slots();
   const auto& b = native.film.slots();
   BOOST_REQUIRE_EQUAL(a.size(), b.size());
