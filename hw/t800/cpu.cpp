@@ -361,14 +361,26 @@ void Cpu::cpu_thread() {
 
 void Cpu::start_of_simulation() { busy_traced_ = trace::trace_service::instance().matches(busy_sig_.name()); }
 
+// Idle from local_ps_ on.  What the CPU sees happens at local_ps_ at the earliest, so an
+// event between now and local_ps_ is taken at local_ps_, after all others of that span.
+// The catch-up to local_ps_ is waited out only when something needs it: a traced busy
+// signal (its edge belongs at local_ps_), a timer due by then, or an event that came
+// early.  Otherwise the CPU waits for its wake-up from now, as it would after catching
+// up: the same processes become ready in the same order at the same instants, for one
+// timed SystemC event less per idle period.
 void Cpu::idle() {
   const std::uint64_t from = local_ps_;
-  if (local_ps_ > now_sc_ps()) wait(ps(local_ps_ - now_sc_ps()));  // catch up first
+  const bool timer_due = !timers_.empty() && timers_.top().deadline_ps <= local_ps_;
+  if (local_ps_ > now_sc_ps() && (busy_traced_ || timer_due)) wait(ps(local_ps_ - now_sc_ps()));
   if (busy_traced_) busy_sig_.write(false);
   for (;;) {
     if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
     release_timers();
-    if (any_ready()) break;
+    if (any_ready()) {
+      if (local_ps_ <= now_sc_ps()) break;
+      wait(ps(local_ps_ - now_sc_ps()));  // came early: seen at local_ps_, with the rest
+      continue;
+    }
     recompute_limit();  // drops stale timer entries
     if (!timers_.empty())
       wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
