@@ -195,6 +195,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   if (with_display) {
     display::display_switch_params dp;
     dp.display_links = config.display.links;
+    dp.xbar.ports = std::min(config.display.switch_ports, xbar::max_ports);  // validated: workers + links <= 255
     dp.link = lp;
     dp.xbar.hop_delay_bits = config.crossbar.hop_delay_bits;
     // The switch's configuration link is an OS-link (C004: 10 or 20 Mbit/s).

@@ -132,6 +132,14 @@ BOOST_AUTO_TEST_CASE(collect_window_4x4) {
 BOOST_AUTO_TEST_CASE(interleaved_launch_4x4) {
   run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "worker.owner_by_entry=false"}});
 }
+// 72 workers and two display links need 74 ports: display.switch_ports sizes the display
+// switch (it was left at the crossbar's 72 and refused at elaboration).
+BOOST_AUTO_TEST_CASE(display_switch_beyond_72_ports) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 10,
+                                     {{"--grid", "9x8"}, {"--set", "display.switch_ports=74"},
+                                      {"--set", "crossbar.ports=73"}});
+  BOOST_TEST(rep.display_switch_commands > 0u);
+}
 // The display resolves a pixel from four shared corner slots (SPD) or from spp samples.
 BOOST_AUTO_TEST_CASE(display_spd_corners) {
   run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
