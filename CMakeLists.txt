@@ -30,7 +30,7 @@ include(cmake/transray_test.cmake)
 # Layers, lowest first: firmware and renderer (sw/) never see SystemC; the hardware
 # models (hw/) implement sw/runtime; app/ is the single `transray` executable.
 foreach(dir sw/scene sw/rt sw/accel sw/runtime sw/render sw/firmware
-            hw/trace hw/link hw/t800 hw/switch hw/ctrlbus hw/display hw/platform
+            hw/trace hw/sched hw/link hw/t800 hw/switch hw/ctrlbus hw/display hw/platform
             app tb)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

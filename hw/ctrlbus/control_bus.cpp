@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sched/schedule_perturbation.h"
+
 namespace transray::hw::ctrlbus {
 
 static const bus_params& checked(const bus_params& p, const char* name) {
@@ -39,13 +41,13 @@ sc_core::sc_time control_bus::transfer_time(unsigned bytes) const {
 }
 
 void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_time& delay) {
-  sc_core::wait(delay);
+  sched::wait(delay);
   delay = sc_core::SC_ZERO_TIME;
   arbiter_.acquire(id);
   ++stats_.transactions;
   const sc_core::sc_time address_phase =
       params_.arbitration + params_.cycle * static_cast<double>(params_.overhead_cycles);
-  sc_core::wait(address_phase);
+  sched::wait(address_phase);
   const std::uint64_t a = gp.get_address();
   const std::uint64_t w = a / params_.window;
   if (w >= out.size()) {
@@ -58,7 +60,8 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   sc_core::sc_time target_delay = sc_core::SC_ZERO_TIME;
   out[static_cast<int>(w)]->b_transport(gp, target_delay);
   gp.set_address(a);
-  sc_core::wait(transfer_time(gp.get_data_length()) - address_phase + target_delay);
+  const sc_core::sc_time rest = transfer_time(gp.get_data_length()) - address_phase + target_delay;
+  sched::wait(rest);
   arbiter_.release();
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "sched/schedule_perturbation.h"
 #include "trace/trace.h"
 
 namespace transray::hw::link {
@@ -324,7 +325,11 @@ void engine_link<Engine>::forecast() {
     if (at == w->notified_at) continue;
     w->ev.cancel();
     w->notified_at = at;
-    if (at != never) w->ev.notify(ps(at - now));
+    if (at != never) {
+      const sc_core::sc_time d = ps(at - now);
+      sched::perturb_before_timed(d);
+      w->ev.notify(d);
+    }
   }
   // The notice of each end follows the forecast too: an sc_event keeps the earlier of two
   // timed notifications, so one left over from an older forecast (the byte it was for is
@@ -338,7 +343,11 @@ void engine_link<Engine>::forecast() {
     if (at == cur) continue;
     if (cur != never) ends_[e]->arrived_.cancel();
     cur = at;
-    if (at != never) ends_[e]->arrived_.notify(ps(at - now));
+    if (at != never) {
+      const sc_core::sc_time d = ps(at - now);
+      sched::perturb_before_timed(d);
+      ends_[e]->arrived_.notify(d);
+    }
   }
   // Notices due now (input above) go after any cancel, which would take them too.
   for (unsigned e = 0; e < 2; ++e)
@@ -354,7 +363,7 @@ void engine_link<Engine>::stepper() {
     if (t == never) {
       sc_core::wait(stepper_wake_);
     } else if (t > now) {
-      sc_core::wait(ps(t - now), stepper_wake_);
+      sched::wait(ps(t - now), stepper_wake_);
     }
     now = now_ps();
     unsigned ev_dir = 0;

@@ -10,6 +10,6 @@ target_include_directories(transray_hw_platform PUBLIC ${PROJECT_SOURCE_DIR}/hw 
 target_compile_definitions(transray_hw_platform PRIVATE SC_INCLUDE_DYNAMIC_PROCESSES)
 target_link_libraries(transray_hw_platform
   PUBLIC transray_hw_platform_config transray_firmware transray_hw_t800 transray_hw_link
-         transray_hw_ctrlbus transray_hw_display transray_hw_switch transray_hw_trace
+         transray_hw_ctrlbus transray_hw_display transray_hw_switch transray_hw_trace transray_hw_sched
          SystemC::systemc nlohmann_json::nlohmann_json
   PRIVATE CLI11::CLI11)

@@ -273,6 +273,7 @@ const std::vector<Field>& fields() {
       bool_field("worker.collect_by_slot", TR_ACC(worker.collect_by_slot)),
       int_field("worker.collect_window", TR_ACC(worker.collect_window)),
       duration_field("worker.poll_seconds", TR_ACC(worker.poll_seconds)),
+      int_field("debug.schedule_perturbation", TR_ACC(debug.schedule_perturbation)),
   };
   return f;
 }
@@ -581,6 +582,9 @@ void validate(const Config& c) {
     refuse(c, "worker.eye_threshold", "must be at least 1, got " + std::to_string(c.worker.eye_threshold));
   if (!(c.worker.poll_seconds > 0) || !std::isfinite(c.worker.poll_seconds))
     refuse(c, "worker.poll_seconds", "must be positive, got " + num(c.worker.poll_seconds));
+  if (c.debug.schedule_perturbation < 0)
+    refuse(c, "debug.schedule_perturbation",
+           "must be 0 (off) or a positive seed, got " + std::to_string(c.debug.schedule_perturbation));
 }
 
 void check_databases_fit(const Config& c, const std::vector<std::uint64_t>& db_bytes) {

@@ -109,6 +109,13 @@ struct WorkerConfig {
   double poll_seconds = 500e-6; // control-register poll (load, commands)
 };
 
+// Checks for the model itself, off by default (docs/machine.md "Order independence").
+struct DebugConfig {
+  // Non-zero: a seed for hw/sched's schedule perturbation, which changes the order SystemC
+  // runs the processes of one instant in.  Every result must stay the same.
+  int schedule_perturbation = 0;
+};
+
 struct Config {
   std::string name = "machine";
   std::string description;
@@ -128,6 +135,7 @@ struct Config {
   RouterConfig router;
   RegionsConfig regions;
   WorkerConfig worker;
+  DebugConfig debug;
 
   int workers() const { return grid.rows * grid.cols; }
 

@@ -27,6 +27,7 @@
 #include "render/database_shape.h"
 #include "render/kernel_ops.h"
 #include "render/native_renderer.h"
+#include "sched/schedule_perturbation.h"
 #include "t800/t800.h"
 #include "trace/trace.h"
 
@@ -312,12 +313,15 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       "monitor");
   // sc_stop's "simulation stopped by user" note would land on stdout.
   sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
+  sched::set_perturbation_seed(static_cast<std::uint64_t>(config.debug.schedule_perturbation));
   sc_core::sc_start(sc_core::sc_time(options.time_limit_seconds, sc_core::SC_SEC));
   if (options.progress) std::fprintf(stderr, "\n");
   ts.close();
   rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();
   rep.host_peak_rss_bytes = peak_resident_bytes();
   rep.stopped_ps = static_cast<std::uint64_t>(sc_core::sc_time_stamp().value());
+  rep.schedule_shuffled = sched::shuffled_wakeups();
+  rep.schedule_dummies = sched::dummy_notifications();
   rep.simulated_ps = done ? std::max(rep.run.master.end_ps, with_display ? rep.run.display.end_ps : 0)
                           : rep.stopped_ps;
   for (auto& nd : b.node)
@@ -426,6 +430,10 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   j["setup_seconds"] = r.setup_seconds;
   j["host_memory"] = {{"pss_after_setup_bytes", r.host_pss_after_setup_bytes},
                       {"peak_rss_bytes", r.host_peak_rss_bytes}};
+  if (config.debug.schedule_perturbation != 0)
+    j["schedule_perturbation"] = {{"seed", config.debug.schedule_perturbation},
+                                  {"shuffled_wakeups", r.schedule_shuffled},
+                                  {"dummy_notifications", r.schedule_dummies}};
   json workers = json::array();
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;

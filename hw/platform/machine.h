@@ -56,6 +56,8 @@ struct MachineReport {
   // time the run stopped if the frame did not finish.
   std::uint64_t simulated_ps = 0;
   std::uint64_t stopped_ps = 0;  // when the simulation stopped (the monitor's tick after that)
+  // debug.schedule_perturbation: wake-ups released in a shuffled order, dummy notifications.
+  std::uint64_t schedule_shuffled = 0, schedule_dummies = 0;
   double host_seconds = 0, setup_seconds = 0;
   // Host memory (platform/host_memory.h): the proportional set size once set-up is done,
   // and the peak resident set size at the end.

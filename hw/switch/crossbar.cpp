@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "sched/schedule_perturbation.h"
 #include "trace/trace.h"
 
 namespace transray::hw::xbar {
@@ -94,7 +95,7 @@ void crossbar::server() {
     c.op = bytes[0];
     if (n >= 2) c.a = bytes[1];
     if (n >= 3) c.b = bytes[2];
-    sc_core::wait(params_.settle);
+    sched::wait(params_.settle);
     const std::string e = check(c, params_.ports);
     if (!e.empty()) {
       refuse(e + " (command ignored)");

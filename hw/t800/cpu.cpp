@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sched/schedule_perturbation.h"
 #include "trace/trace.h"
 
 namespace transray::hw::t800 {
@@ -292,7 +293,8 @@ void Cpu::sync() {
   if (!rewind) {
     const std::uint64_t now = now_sc_ps();
     qk_.set(ps(local_ps_ > now ? local_ps_ - now : 0));
-    qk_.sync();  // wait(local offset), then the next sync point
+    sched::wait(qk_.get_local_time());  // tlm_quantumkeeper::sync(), through hw/sched
+    qk_.reset();  // the next sync point
     next_sync_ps_ = qk_.next_sync_ps();
     return;
   }
@@ -302,7 +304,7 @@ void Cpu::sync() {
   for (;;) {
     const std::uint64_t now = now_sc_ps();
     if (local_ps_ <= now) break;
-    wait(ps(local_ps_ - now), wakeup_ev_);
+    sched::wait(ps(local_ps_ - now), wakeup_ev_);
     const std::uint64_t t = now_sc_ps();
     if (t < local_ps_ && fresh_high()) {
       end_segment();  // the low process did run up to local_ps_: credit it now
@@ -371,19 +373,19 @@ void Cpu::start_of_simulation() { busy_traced_ = trace::trace_service::instance(
 void Cpu::idle() {
   const std::uint64_t from = local_ps_;
   const bool timer_due = !timers_.empty() && timers_.top().deadline_ps <= local_ps_;
-  if (local_ps_ > now_sc_ps() && (busy_traced_ || timer_due)) wait(ps(local_ps_ - now_sc_ps()));
+  if (local_ps_ > now_sc_ps() && (busy_traced_ || timer_due)) sched::wait(ps(local_ps_ - now_sc_ps()));
   if (busy_traced_) busy_sig_.write(false);
   for (;;) {
     if (now_sc_ps() > local_ps_) local_ps_ = now_sc_ps();
     release_timers();
     if (any_ready()) {
       if (local_ps_ <= now_sc_ps()) break;
-      wait(ps(local_ps_ - now_sc_ps()));  // came early: seen at local_ps_, with the rest
+      sched::wait(ps(local_ps_ - now_sc_ps()));  // came early: seen at local_ps_, with the rest
       continue;
     }
     recompute_limit();  // drops stale timer entries
     if (!timers_.empty())
-      wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
+      sched::wait(ps(timers_.top().deadline_ps - now_sc_ps()), wakeup_ev_);
     else
       wait(wakeup_ev_);
   }

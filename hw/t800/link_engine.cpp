@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sched/schedule_perturbation.h"
+
 namespace transray::hw::t800 {
 
 using namespace sc_core;
@@ -76,10 +78,7 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   j.process = tag ? tag->process : nullptr;
   j.pending = true;
   if (!out) pending_ = recheck_ = false;  // the receive takes what has arrived
-  if (nonblocking_)
-    (out ? out_ev_ : in_ev_).notify(delay);
-  else
-    (out ? out_thread_ev_ : in_thread_ev_).notify(delay);
+  sched::notify(nonblocking_ ? (out ? out_ev_ : in_ev_) : (out ? out_thread_ev_ : in_thread_ev_), delay);
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
 }
 

@@ -25,4 +25,10 @@ if(TARGET transray)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/link_matrix_test.sh $<TARGET_FILE:transray>
             ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
   set_tests_properties(platform_link_matrix PROPERTIES TIMEOUT 600)
+  # The same image, statistics and waveforms whatever order SystemC runs one instant's
+  # processes in (debug.schedule_perturbation).
+  add_test(NAME platform_schedule_perturbation
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/schedule_perturbation_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/hw/configs)
+  set_tests_properties(platform_schedule_perturbation PROPERTIES TIMEOUT 600)
 endif()

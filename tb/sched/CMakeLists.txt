@@ -1,0 +1,2 @@
+transray_sc_bench(NAME sched_bench SOURCES perturbation_bench.cpp LIBS transray_hw_sched
+  CASES perturbation_changes_only_the_order)
