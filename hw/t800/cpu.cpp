@@ -185,9 +185,11 @@ void Cpu::end_segment() {
 }
 
 void Cpu::start(Process* next, bool resumed, std::uint32_t sw) {
+  rewind_floor_ps_ = local_ps_;
   if (resumed && rewind_debt_) {  // the interrupted process had run ahead this far
     local_ps_ += rewind_debt_;
     rewind_debt_ = 0;
+    resumed_with_debt_ = true;
   }
   current_ = next;
   seg_start_ps_ = local_ps_;
@@ -305,7 +307,7 @@ void Cpu::sync() {
     const std::uint64_t now = now_sc_ps();
     if (local_ps_ <= now) break;
     sched::wait(ps(local_ps_ - now), wakeup_ev_);
-    const std::uint64_t t = now_sc_ps();
+    const std::uint64_t t = std::max(now_sc_ps(), rewind_floor_ps_);
     if (t < local_ps_ && fresh_high()) {
       end_segment();  // the low process did run up to local_ps_: credit it now
       rewind_debt_ = local_ps_ - t;
@@ -330,10 +332,28 @@ void Cpu::release_timers() {
 void Cpu::slow_path() {
   if (!current_) return;
   if (local_ps_ >= next_sync_ps_) sync();
-  note_fresh();
-  release_timers();
-  schedule_point();
+  do {
+    note_fresh();
+    release_timers();
+    schedule_point();  // may pre-empt this process; returns when it runs again
+  } while (catch_up_after_debt());
   recompute_limit();
+}
+
+// A process resumed with a rewind debt has had the work it charged beyond the rewind
+// added back: it is that far ahead again, and its code has not run on since.  If that
+// is more than a quantum, wait it out (an external event inside it pre-empts exactly,
+// as in any sync) before the code runs on.  Otherwise each rewind would start from the
+// last one's debt, and a low process pre-empted more often than its charges took would
+// run ever further ahead of SystemC time, with what it does seen that early (a farm
+// worker ran 65 ms ahead, its pixels reaching the display 65 ms before they were
+// computed).
+bool Cpu::catch_up_after_debt() {
+  if (!resumed_with_debt_) return false;
+  resumed_with_debt_ = false;
+  if (local_ps_ <= now_sc_ps() + params_.quantum_ps) return false;
+  sync();
+  return true;
 }
 
 void Cpu::add_timer(Process* p, std::uint64_t deadline_ps) {

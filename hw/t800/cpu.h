@@ -163,6 +163,12 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   // Low work already charged beyond the instant the clock was wound back to; added
   // when the interrupted process resumes.
   std::uint64_t rewind_debt_ = 0;
+  // The earliest instant a rewind may go back to: where the current process took the
+  // CPU (for one resumed with a debt, before the debt), so a rewind never lands inside
+  // another process's run.
+  std::uint64_t rewind_floor_ps_ = 0;
+  bool resumed_with_debt_ = false;  // set by start(); the resumed process waits it out
+  bool catch_up_after_debt();
 
  public:
   tlm_utils::simple_initiator_socket<Cpu> link_socket[runtime::link_count];

@@ -462,6 +462,67 @@ BOOST_AUTO_TEST_CASE(quantum_effect) {
   }
 }
 
+// A low process whose charges (1 ms) are longer than the gaps between outside events
+// (a high process spawned every 50 us).  Each pre-emption is exact, and the low process
+// resumes with the work it charged beyond it as a debt.  What the low process does between
+// charges (here: note the time) must not be seen by a later high process more than a
+// quantum and a charge ahead of that process's own time.  Before the debt was waited out
+// on resuming, each rewind started from the last one's debt: the low process ran ever
+// further ahead and the high processes saw its notes up to 19 ms early.
+BOOST_AUTO_TEST_CASE(rewinds_do_not_compound) {
+  constexpr std::uint64_t quantum = 100 * us, charge = 20000;  // cycles: 1 ms
+  T800 w("w", quiet(quantum));
+  std::vector<std::uint64_t> notes;  // the low process's time after each charge
+  std::uint64_t l_end = 0;
+  w.processor().spawn(Priority::low, "l", [&](Context& c) {
+    for (int i = 0; i < 20; ++i) {
+      c.charge_cycles(charge);
+      notes.push_back(c.now_ps());
+    }
+    l_end = c.now_ps();
+  });
+  struct Seen {
+    std::uint64_t spawned, started, newest_note;
+  };
+  std::vector<Seen> seen;
+  struct Stim : sc_core::sc_module {
+    SC_HAS_PROCESS(Stim);
+    std::function<void()> f;
+    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
+    void run() { f(); }
+  };
+  constexpr int highs = 300;  // 15 ms of them, every 50 us from 25 us
+  Stim stim("stim", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(25 * us));
+    for (int i = 0; i < highs; ++i) {
+      const std::uint64_t at = sc_core::sc_time_stamp().value();
+      w.processor().spawn(Priority::high, "h" + std::to_string(i), [&, at](Context& c) {
+        seen.push_back({at, c.now_ps(), notes.empty() ? 0 : notes.back()});
+        c.charge_cycles(100);
+      });
+      sc_core::wait(sc_core::sc_time::from_value(50 * us));
+    }
+  });
+  sc_core::sc_start();
+  BOOST_REQUIRE_EQUAL(seen.size(), static_cast<std::size_t>(highs));
+  const std::uint64_t preempt = w.params().preempt_cycles * cyc;
+  std::uint64_t worst_early = 0, worst_late = 0;
+  for (const Seen& s : seen) {
+    worst_late = std::max(worst_late, s.started - s.spawned - preempt);
+    if (s.newest_note > s.started) worst_early = std::max(worst_early, s.newest_note - s.started);
+  }
+  std::printf("rewinds: newest low note seen up to %.3f us ahead of the high process, high start up to %.3f us late\n",
+              worst_early / 1e6, worst_late / 1e6);
+  BOOST_TEST(worst_early <= quantum + charge * cyc);
+  for (const Seen& s : seen) BOOST_TEST(s.started >= s.spawned + preempt);
+  // Every pre-emption and the low process's end are where the hardware has them.
+  const Params& P = w.params();
+  BOOST_TEST(l_end == (P.switch_cycles + 20 * charge) * cyc + highs * (P.preempt_cycles + 100 + P.resume_cycles) * cyc);
+  const auto st = w.stats();
+  BOOST_TEST(st.busy_ps + st.idle_ps == w.local_time_ps());
+  BOOST_TEST(st.preemptions == static_cast<std::uint64_t>(highs));
+}
+
 BOOST_AUTO_TEST_CASE(memory_is_finite) {
   Params p = quiet();
   p.external_bytes = 100000;
