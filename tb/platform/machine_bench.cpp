@@ -86,6 +86,20 @@ BOOST_AUTO_TEST_CASE(distributed_2x2) { run_case(shipped("flake1.nff"), 16, {});
 BOOST_AUTO_TEST_CASE(distributed_4x4) { run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}}); }
 BOOST_AUTO_TEST_CASE(distributed_8x8) { run_case(spd("balls-s1.nff"), 12, {{"--grid", "8x8"}}); }
 BOOST_AUTO_TEST_CASE(farm_2x2) { run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}}); }
+// One chunk is the whole frame: one worker computes it while the display polls the others
+// every few microseconds.  Its pixels used to reach the display long before it computed
+// them (the frame "ended" at 12.0 ms; that worker charged 77.6 ms): docs/t800.md 5.
+BOOST_AUTO_TEST_CASE(farm_one_chunk_2x2) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {{"--strategy", "farm"}, {"--set", "farm.chunk_pixels=144"}});
+  std::uint64_t chunks = 0, busy = 0;
+  for (std::size_t w = 0; w < rep.run.workers.size(); ++w) {
+    chunks += rep.run.workers[w].chunks;
+    busy = std::max(busy, rep.worker_trace_ps[w]);
+  }
+  BOOST_TEST(chunks == 1u);
+  BOOST_TEST(busy <= rep.simulated_ps);  // also in check_machine_equals_native, for every worker
+  BOOST_TEST(busy > rep.simulated_ps / 2);  // the one worker did nearly all the frame
+}
 BOOST_AUTO_TEST_CASE(farm_4x4) { run_case(shipped("glass.nff"), 16, {{"--strategy", "farm"}, {"--grid", "4x4"}}); }
 BOOST_AUTO_TEST_CASE(boundary_3x3) { run_case(shipped("boundary.nff"), 16, {{"--grid", "3x3"}}); }
 BOOST_AUTO_TEST_CASE(boundary_double_4x4) {

@@ -19,6 +19,9 @@ inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
   BOOST_TEST(rep.simulated_ps > 0u);
   BOOST_TEST(rep.simulated_ps == std::max(rep.run.master.end_ps, rep.run.display.end_ps));
   BOOST_TEST(rep.stopped_ps > rep.simulated_ps);
+  // A worker's ray work all happened before the frame ended (its last results reached the
+  // master or display after it): a model whose CPUs ran ahead unboundedly broke this.
+  for (std::size_t w = 0; w < rep.worker_trace_ps.size(); ++w) BOOST_TEST(rep.worker_trace_ps[w] <= rep.simulated_ps);
   const auto& a = rep.film.slots();
   const auto& b = native.film.slots();
   BOOST_REQUIRE_EQUAL(a.size(), b.size());
