@@ -519,6 +519,14 @@ void validate(const Config& c) {
     refuse(c, "quantum", "must be a positive duration, got " + num(c.quantum));
   if (!(c.link.rate > 0) || !std::isfinite(c.link.rate))
     refuse(c, "link.rate", "must be a positive bit rate (bits per second), got " + num(c.link.rate));
+  // The link models' own ranges (hw/link/link_params.cpp), said here with the field.
+  const long long rate = std::llround(c.link.rate);
+  const std::string with_protocol = " with link.protocol " + std::string(to_string(c.link.protocol)) + " (from " +
+                                    field_origin(c, "link.protocol") + ")";
+  if (c.link.protocol == LinkProtocol::os && rate != 5'000'000 && rate != 10'000'000 && rate != 20'000'000)
+    refuse(c, "link.rate", "a T800 OS-link runs at 5e6, 10e6 or 20e6 bit/s" + with_protocol + ", got " + num(c.link.rate));
+  if (c.link.protocol == LinkProtocol::ds && (rate < 10'000'000 || rate > 200'000'000))
+    refuse(c, "link.rate", "a DS-link runs at 10e6 to 200e6 bit/s" + with_protocol + ", got " + num(c.link.rate));
   if (!(c.link.os_ack_delay_bits >= 0) || !std::isfinite(c.link.os_ack_delay_bits))
     refuse(c, "link.os_ack_delay_bits", "must be zero or more bit times, got " + num(c.link.os_ack_delay_bits));
   if (!(c.link.os_gap_bits >= 0) || !std::isfinite(c.link.os_gap_bits))

@@ -161,6 +161,9 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
   BOOST_TEST(contains(refusal([] { load_machine(configs() + "grid2x2.json", {{"--link-rate", "-5"}}); }),
                       "link.rate (from --link-rate)"));
   BOOST_TEST(contains(set("link.rate=0"), "link.rate"));
+  BOOST_TEST(contains(set("link.rate=1e5"), "link.rate (from --set): a T800 OS-link runs at 5e6, 10e6 or 20e6 bit/s with link.protocol os"));
+  BOOST_TEST(contains(refusal([] { load_machine(configs() + "grid2x2.json", {{"--link", "ds"}, {"--link-rate", "5e6"}}); }),
+                      "link.rate (from --link-rate): a DS-link runs at 10e6 to 200e6 bit/s with link.protocol ds (from --link), got 5e+06"));
   BOOST_TEST(contains(set("t800.clock_hz=0"), "t800.clock_hz"));
   BOOST_TEST(contains(set("quantum=0"), "quantum"));
   BOOST_TEST(contains(set("quantum=-1us"), "quantum"));
