@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -54,6 +56,17 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
       ->trigger_on_parse()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->allow_extra_args(false);
+  app.add_option("--time-limit", m.time_limit,
+                 "give up (exit 1, nothing written) if the frame has not finished by this much simulated time, seconds")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            char* end = nullptr;
+            const double d = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end != '\0' || !(d > 0) || !std::isfinite(d))
+              return "expected a positive number of seconds, got '" + v + "'";
+            return "";
+          },
+          "SECONDS"));
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }
@@ -74,6 +87,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   ro.vcd_file = m.vcd_file;
   ro.trace_patterns = m.trace_patterns;
   ro.progress = m.progress == "on" || (m.progress == "auto" && isatty(2));
+  ro.time_limit_seconds = m.time_limit;
   MachineReport rep;
   try {
     rep = run_machine(config, scene, settings, ro);
@@ -88,7 +102,11 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     return 1;
   }
   if (!rep.finished) {
-    std::cerr << "transray render: the simulated machine did not finish the frame";
+    // The monitor and the firmware's poll timers keep time moving, so a frame whose
+    // processes wait on each other also runs into the limit.
+    std::cerr << "transray render: the simulated machine did not finish the frame by the " << ro.time_limit_seconds
+              << " s simulated-time limit (--time-limit); processes still waiting"
+              << (rep.unfinished.size() > 8 ? " (the first 8)" : "") << ":";
     for (std::size_t i = 0; i < rep.unfinished.size() && i < 8; ++i) std::cerr << "\n  " << rep.unfinished[i];
     std::cerr << "\n";
     return 1;

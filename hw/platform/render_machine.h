@@ -20,6 +20,7 @@ struct MachineOptions {
   std::vector<Override> overrides;  // --set and the shorthands, in command-line order
   std::string vcd_file, trace_patterns;
   std::string progress = "auto";    // --progress auto|on|off
+  double time_limit = 3600;         // --time-limit SECONDS of simulated time
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);

@@ -78,4 +78,15 @@ check "bad grid names the field" "grep -q grid '$tmp/bad.err'"
 check "bad grid writes no image" "[ ! -e '$tmp/bad.png' ]"
 check "bad grid writes no stats" "[ ! -e '$tmp/bad.json' ]"
 
+# A frame that cannot finish in time (50 s a byte on every link): exit 1, the limit and the
+# waiting processes named, no output.
+"$exe" render "$scene" --arch "$arch" --resolution 4x4 --set link.os_gap_bits=1e9 --time-limit 2 \
+  --out "$tmp/slow.png" --stats "$tmp/slow.json" --progress off >/dev/null 2>"$tmp/slow.err"
+rc=$?
+check "unfinished frame exits 1" "[ $rc -eq 1 ]"
+check "unfinished frame names the limit" "grep -q 'did not finish the frame by the 2 s simulated-time limit' '$tmp/slow.err'"
+check "unfinished frame names a waiting process" "grep -q \"^  n0_0_w.w0.*: \" '$tmp/slow.err'"
+check "unfinished frame writes no image" "[ ! -e '$tmp/slow.png' ]"
+check "unfinished frame writes no stats" "[ ! -e '$tmp/slow.json' ]"
+
 exit $fail
