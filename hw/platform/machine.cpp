@@ -209,8 +209,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     for (int w = 0; w < nodes; ++w) b.node[static_cast<std::size_t>(w)][0]->bind_link(dl, b.dswitch->worker_end(w));
     d.display = &b.display->processor();
     d.display_config_link = 2;
-    d.display_data_link = 0;
-    d.display_port = 0;
+    for (int k = 0; k < config.display.links; ++k) {  // display link k is on switch port k
+      d.display_data_links.push_back(k);
+      d.display_ports.push_back(k);
+    }
     for (int w = 0; w < nodes; ++w) d.worker_display_port.push_back(display::display_switch::worker_port(config.display.links, w));
     // The display's frame store: hw/display's frame buffer behind a TLM write port.
     b.fb = new display::frame_buffer("display_frame", setup->layout.width, setup->layout.height);
@@ -502,6 +504,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"reports", reports},
                    {"control_bus_sweeps", r.run.master.sweeps},
                    {"display_polls", r.run.display.polls},
+                   {"display_polls_by_link", r.run.display.polls_by_link},
                    {"display_pixels_written", r.run.display.pixels_written},
                    {"display_frame_writes", r.run.display.frame_writes},
                    {"display_switch_commands", r.display_switch_commands},

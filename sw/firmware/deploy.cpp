@@ -82,9 +82,9 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
   if (d.display) {
     DisplaySpec ds;
     ds.config_out = &d.display->link_out(d.display_config_link);
-    ds.data_out = &d.display->link_out(d.display_data_link);
-    ds.data_in = &d.display->link_in(d.display_data_link);
-    ds.display_port = d.display_port;
+    for (std::size_t k = 0; k < d.display_data_links.size(); ++k)
+      ds.data.push_back({&d.display->link_out(d.display_data_links[k]), &d.display->link_in(d.display_data_links[k]),
+                         d.display_ports[k]});
     ds.worker_port = d.worker_display_port;
     ds.layout = setup.layout;
     ds.frame_store = d.frame_store;

@@ -42,8 +42,8 @@ struct Deployment {
   // Display (optional): its processor, its config / data link indices, its switch port
   // and every worker's switch port.
   runtime::Processor* display = nullptr;
-  int display_config_link = -1, display_data_link = -1;
-  int display_port = 0;
+  int display_config_link = -1;
+  std::vector<int> display_data_links, display_ports;  // per data link: the display's link, its switch port
   std::vector<int> worker_display_port;
   FrameStore* frame_store = nullptr;  // the display's frame buffer (may be null)
   // LBU crossbar (optional): the master's link to its configuration input and every

@@ -2,6 +2,8 @@
 // through the display switch, keep the slot sums, and write each pixel into the frame
 // store the moment its last slot arrives.
 #include <algorithm>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,10 +46,13 @@ int pixels_of_slot(const render::FilmLayout& l, std::uint32_t slot, std::uint32_
   return n;
 }
 
-class Display {
+// What the display's processes share: the slot sums, and the slots and pixels still to
+// come.  They run on one CPU, one at a time, and none waits while it holds a reply half
+// taken, so they need no lock.
+class PixelBook {
  public:
-  Display(runtime::Context& ctx, const DisplaySpec& spec, DisplayStats* st)
-      : ctx_(ctx), spec_(spec), st_(st), slot_count_(spec.layout.slot_count()),
+  PixelBook(const DisplaySpec& spec, DisplayStats* st)
+      : spec_(spec), st_(st), slot_count_(spec.layout.slot_count()),
         pixel_count_(static_cast<std::uint64_t>(spec.layout.width) * static_cast<std::uint64_t>(spec.layout.height)) {
     st_->frame.assign(slot_count_, {});
     seen_.assign(slot_count_, 0);
@@ -55,58 +60,13 @@ class Display {
     std::uint32_t idx[4];
     for (std::uint32_t s = 0; s < slot_count_; ++s)
       for (int k = 0, m = pixels_of_slot(spec.layout, s, idx); k < m; ++k) ++missing_[idx[k]];
-    buf_.resize(spec.max_per_poll);
   }
 
-  void run() {
-    const runtime::Ticks pause = runtime::ticks_of(spec_.poll_seconds, ctx_.priority());
-    const int n = static_cast<int>(spec_.worker_port.size());
-    while (st_->slots_received < slot_count_) {
-      std::uint64_t got_this_sweep = 0;
-      for (int w = 0; w < n && st_->slots_received < slot_count_; ++w) got_this_sweep += poll(w);
-      ++st_->sweeps;
-      if (got_this_sweep == 0 && st_->slots_received < slot_count_) ctx_.wait_until(ctx_.timer() + pause);
-    }
-    if (spec_.frame_store && st_->pixels_written != pixel_count_)
-      throw runtime::RuntimeError(ctx_.name() + ": every slot arrived but " +
-                                  std::to_string(pixel_count_ - st_->pixels_written) + " pixels were not written");
-    st_->end_ps = st_->finished_ps = ctx_.now_ps();
-    st_->finished = true;
-  }
+  bool complete() const { return st_->slots_received == slot_count_; }
 
- private:
-  void program(std::uint8_t op, int a, int b) {
-    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)};
-    ctx_.out(*spec_.config_out, bytes, 3);
-  }
-
-  // One visit: join the display's link to worker w's, ask until a reply is short, part.
-  std::uint64_t poll(int w) {
-    const int port = spec_.worker_port[static_cast<std::size_t>(w)];
-    program(1, spec_.display_port, port);  // C004 link pair
-    std::uint64_t got = 0;
-    for (;;) {
-      const std::uint32_t max = spec_.max_per_poll;
-      ctx_.out(*spec_.data_out, max);
-      std::uint32_t count;
-      ctx_.in(*spec_.data_in, count);
-      ++st_->polls;
-      if (count > max) throw runtime::RuntimeError(ctx_.name() + ": worker sent too many slots");
-      if (count) ctx_.in(*spec_.data_in, buf_.data(), count * sizeof(SlotValue));
-      st_->bytes += 8 + count * sizeof(SlotValue);
-      for (std::uint32_t i = 0; i < count; ++i) take(buf_[i]);
-      got += count;
-      ctx_.charge_cycles(20 + 10 * static_cast<std::uint64_t>(count));
-      flush_pixels();
-      if (count < max) break;
-    }
-    program(6, spec_.display_port, port);  // C004 disconnect pair
-    return got;
-  }
-
-  void take(const SlotValue& v) {
+  void take(runtime::Context& ctx, const SlotValue& v) {
     if (v.slot >= slot_count_ || seen_[v.slot])
-      throw runtime::RuntimeError(ctx_.name() + ": bad or repeated slot " + std::to_string(v.slot));
+      throw runtime::RuntimeError(ctx.name() + ": bad or repeated slot " + std::to_string(v.slot));
     seen_[v.slot] = 1;
     st_->frame[v.slot] = v.rgb;
     ++st_->slots_received;
@@ -117,7 +77,7 @@ class Display {
 
   // Resolve the pixels completed by this reply and write them as runs of consecutive
   // pixels, one frame-store write per run.
-  void flush_pixels() {
+  void flush_pixels(runtime::Context& ctx) {
     if (ready_.empty()) return;
     std::sort(ready_.begin(), ready_.end());
     const render::FilmLayout& l = spec_.layout;
@@ -132,7 +92,7 @@ class Display {
       render::FixedRgb s;
       const int m = l.pixel_slots(x, y, idx);
       for (int k = 0; k < m; ++k) s += st_->frame[idx[k]];
-      ctx_.charge(resolve_ops(m));
+      ctx.charge(resolve_ops(m));
       rgb_.push_back(render::to_rgb8(s.r, spp));
       rgb_.push_back(render::to_rgb8(s.g, spp));
       rgb_.push_back(render::to_rgb8(s.b, spp));
@@ -140,7 +100,7 @@ class Display {
       if (run_ends) {
         const std::uint64_t n = i + 1 - run_start;
         if (spec_.frame_store) {
-          spec_.frame_store->write_pixels(ctx_, ready_[run_start], rgb_.data() + 3 * run_start, n);
+          spec_.frame_store->write_pixels(ctx, ready_[run_start], rgb_.data() + 3 * run_start, n);
           ++st_->frame_writes;
         }
         st_->pixels_written += n;
@@ -150,7 +110,17 @@ class Display {
     ready_.clear();
   }
 
-  runtime::Context& ctx_;
+  // The process that took the last slot ends the frame.
+  void finish(runtime::Context& ctx) {
+    if (st_->finished) return;
+    if (spec_.frame_store && st_->pixels_written != pixel_count_)
+      throw runtime::RuntimeError(ctx.name() + ": every slot arrived but " +
+                                  std::to_string(pixel_count_ - st_->pixels_written) + " pixels were not written");
+    st_->end_ps = st_->finished_ps = ctx.now_ps();
+    st_->finished = true;
+  }
+
+ private:
   const DisplaySpec& spec_;
   DisplayStats* st_;
   const std::uint32_t slot_count_;
@@ -159,15 +129,123 @@ class Display {
   std::vector<std::uint8_t> missing_;  // slots still to come, per pixel
   std::vector<std::uint32_t> ready_;   // pixels completed by the current reply
   std::vector<std::uint8_t> rgb_;
+};
+
+// One data link's polling process: sweeps its share of the workers until every slot has
+// arrived, pausing after a sweep that brought nothing.  `program` sends one switch
+// command and returns once it is on the configuration link.
+class Poller {
+ public:
+  using Program = std::function<void(runtime::Context&, const std::uint8_t (&)[3])>;
+  Poller(runtime::Context& ctx, const DisplaySpec& spec, std::size_t link, PixelBook& frame, DisplayStats* st,
+         Program program)
+      : ctx_(ctx), spec_(spec), link_(spec.data[link]), first_(link), stride_(spec.data.size()), frame_(frame),
+        st_(st), program_(std::move(program)) {
+    buf_.resize(spec.max_per_poll);
+  }
+
+  void run() {
+    const runtime::Ticks pause = runtime::ticks_of(spec_.poll_seconds, ctx_.priority());
+    const std::size_t n = spec_.worker_port.size();
+    while (!frame_.complete()) {
+      std::uint64_t got_this_sweep = 0;
+      for (std::size_t w = first_; w < n && !frame_.complete(); w += stride_) got_this_sweep += poll(w);
+      ++st_->sweeps;
+      if (got_this_sweep == 0 && !frame_.complete()) ctx_.wait_until(ctx_.timer() + pause);
+    }
+    frame_.finish(ctx_);
+  }
+
+ private:
+  void program(std::uint8_t op, int a, int b) {
+    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b)};
+    program_(ctx_, bytes);
+  }
+
+  // One visit: join the data link to worker w's, ask until a reply is short, part.
+  std::uint64_t poll(std::size_t w) {
+    const int port = spec_.worker_port[w];
+    program(1, link_.port, port);  // C004 link pair
+    std::uint64_t got = 0;
+    for (;;) {
+      const std::uint32_t max = spec_.max_per_poll;
+      ctx_.out(*link_.out, max);
+      std::uint32_t count;
+      ctx_.in(*link_.in, count);
+      ++st_->polls;
+      ++st_->polls_by_link[first_];
+      if (count > max) throw runtime::RuntimeError(ctx_.name() + ": worker sent too many slots");
+      if (count) ctx_.in(*link_.in, buf_.data(), count * sizeof(SlotValue));
+      st_->bytes += 8 + count * sizeof(SlotValue);
+      for (std::uint32_t i = 0; i < count; ++i) frame_.take(ctx_, buf_[i]);
+      got += count;
+      ctx_.charge_cycles(20 + 10 * static_cast<std::uint64_t>(count));
+      frame_.flush_pixels(ctx_);
+      if (count < max) break;
+    }
+    program(6, link_.port, port);  // C004 disconnect pair
+    return got;
+  }
+
+  runtime::Context& ctx_;
+  const DisplaySpec& spec_;
+  const DisplayLink link_;
+  const std::size_t first_, stride_;
+  PixelBook& frame_;
+  DisplayStats* st_;
+  Program program_;
   std::vector<SlotValue> buf_;
 };
 
 }  // namespace
 
 void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplayStats* stats) {
-  proc.spawn(runtime::Priority::high, spec.name + ".poll", [spec, stats](runtime::Context& ctx) {
-    Display(ctx, spec, stats).run();
+  if (spec.data.empty()) throw runtime::RuntimeError(spec.name + ": no data link to poll the workers over");
+  struct Shared {
+    DisplaySpec spec;
+    PixelBook frame;
+    Shared(const DisplaySpec& s, DisplayStats* st) : spec(s), frame(spec, st) {}
+  };
+  auto sh = std::make_shared<Shared>(spec, stats);
+  stats->polls_by_link.assign(spec.data.size(), 0);
+  if (spec.data.size() == 1) {  // the one poller owns the configuration link
+    proc.spawn(runtime::Priority::high, spec.name + ".poll", [sh, stats](runtime::Context& ctx) {
+      Poller(ctx, sh->spec, 0, sh->frame, stats, [&sh](runtime::Context& c, const std::uint8_t(&b)[3]) {
+        c.out(*sh->spec.config_out, b, 3);
+      }).run();
+    });
+    return;
+  }
+  // Several pollers share the one configuration link: a process owns it and takes their
+  // commands in turn (one writer a channel, as on the hardware), answering each once it
+  // is sent.
+  const std::size_t k = spec.data.size();
+  std::vector<runtime::Channel*> req(k), ack(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    req[i] = &proc.make_channel(spec.name + ".switch_req" + std::to_string(i));
+    ack[i] = &proc.make_channel(spec.name + ".switch_ack" + std::to_string(i));
+  }
+  proc.spawn(runtime::Priority::high, spec.name + ".switch", [sh, req, ack](runtime::Context& ctx) {
+    std::vector<runtime::Guard> g;
+    for (runtime::Channel* r : req) g.push_back(runtime::Guard::input(*r));
+    for (;;) {
+      const std::size_t i = ctx.alt(g.data(), g.size());
+      std::uint8_t b[3];
+      ctx.in(*req[i], b, 3);
+      ctx.out(*sh->spec.config_out, b, 3);
+      const std::uint8_t done = 1;
+      ctx.out(*ack[i], done);
+    }
   });
+  for (std::size_t i = 0; i < k; ++i)
+    proc.spawn(runtime::Priority::high, spec.name + ".poll" + std::to_string(i),
+               [sh, stats, i, r = req[i], a = ack[i]](runtime::Context& ctx) {
+                 Poller(ctx, sh->spec, i, sh->frame, stats, [r, a](runtime::Context& c, const std::uint8_t(&b)[3]) {
+                   c.out(*r, b, 3);
+                   std::uint8_t done;
+                   c.in(*a, done);
+                 }).run();
+               });
 }
 
 }  // namespace transray::fw

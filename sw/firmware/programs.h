@@ -124,18 +124,24 @@ struct MasterStats {
 
 void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats* stats);
 
-// Display transputer: polls the workers in turn over the display switch for finished
-// slots, keeps their sums, and as soon as every slot of a pixel has arrived resolves the
-// pixel (render::to_rgb8, the host's rule) and writes it into the frame store; it stops
-// when every slot has arrived.  The switch is programmed with C004 link-pair commands
-// ([1, a, b]) on `config_out`; the display's data link is switch port `display_port`,
-// worker w's display link is port `worker_port[w]`.
+// Display transputer: polls the workers over the display switch for finished slots, keeps
+// their sums, and as soon as every slot of a pixel has arrived resolves the pixel
+// (render::to_rgb8, the host's rule) and writes it into the frame store; it stops when
+// every slot has arrived.  The switch is programmed with C004 link-pair commands
+// ([1, a, b]) on `config_out`; worker w's display link is switch port `worker_port[w]`.
+// Each data link (the seed: two of the display transputer's links are on the switch) has
+// its own polling process, which visits the workers w with w % links == its index, so
+// two links poll two workers at a time.
+struct DisplayLink {
+  runtime::Channel* out = nullptr;
+  runtime::Channel* in = nullptr;
+  int port = 0;  // its switch port
+};
+
 struct DisplaySpec {
   std::string name = "display";
   runtime::Channel* config_out = nullptr;
-  runtime::Channel* data_out = nullptr;
-  runtime::Channel* data_in = nullptr;
-  int display_port = 0;
+  std::vector<DisplayLink> data;
   std::vector<int> worker_port;
   render::FilmLayout layout;          // slots -> pixels
   FrameStore* frame_store = nullptr;  // where resolved pixels go (may be null: slots only)
@@ -146,6 +152,7 @@ struct DisplaySpec {
 struct DisplayStats {
   std::vector<render::FixedRgb> frame;  // slot sums as received, by slot
   std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
+  std::vector<std::uint64_t> polls_by_link;  // per data link
   std::uint64_t pixels_written = 0, frame_writes = 0;  // into the frame store: pixels, write calls
   std::uint64_t end_ps = 0;
   std::uint64_t finished_ps = 0;  // its time when it set `finished`

@@ -7,7 +7,8 @@ if(TARGET transray_hw_platform)
           boundary_3x3 boundary_double_4x4 eye_inside_scene_box adaptive_regions
           one_router_per_node no_router_worker_routes one_buffer_per_class_1x4 character_fidelity bit_fidelity ds_links
           display_spd_corners display_three_samples collect_by_slot_4x4 launcher_collects_4x4 collect_window_4x4
-          interleaved_launch_4x4 display_switch_beyond_72_ports)
+          interleaved_launch_4x4 display_switch_beyond_72_ports display_polls_over_both_links
+          display_polls_over_one_link)
   # The LBU's load balancing on a scene with one overloaded worker.
   transray_sc_bench(NAME platform_lbu SOURCES lbu_bench.cpp LIBS transray_hw_platform
     CASES lbu_cluster_2x2 lbu_cluster_4x4 lbu_cluster_adaptive_double_4x4 lbu_off_2x2 lbu_never_triggers_2x2

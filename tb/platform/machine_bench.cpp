@@ -154,6 +154,20 @@ BOOST_AUTO_TEST_CASE(display_switch_beyond_72_ports) {
                                       {"--set", "crossbar.ports=73"}});
   BOOST_TEST(rep.display_switch_commands > 0u);
 }
+// The display polls over both of its switch links (grid2x2 ships display.links = 2), each
+// link its share of the workers; with one link, that one does all.
+BOOST_AUTO_TEST_CASE(display_polls_over_both_links) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {});
+  BOOST_REQUIRE_EQUAL(rep.run.display.polls_by_link.size(), 2u);
+  BOOST_TEST(rep.run.display.polls_by_link[0] > 0u);
+  BOOST_TEST(rep.run.display.polls_by_link[1] > 0u);
+  BOOST_TEST(rep.run.display.polls_by_link[0] + rep.run.display.polls_by_link[1] == rep.run.display.polls);
+}
+BOOST_AUTO_TEST_CASE(display_polls_over_one_link) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {{"--set", "display.links=1"}});
+  BOOST_REQUIRE_EQUAL(rep.run.display.polls_by_link.size(), 1u);
+  BOOST_TEST(rep.run.display.polls_by_link[0] == rep.run.display.polls);
+}
 // The display resolves a pixel from four shared corner slots (SPD) or from spp samples.
 BOOST_AUTO_TEST_CASE(display_spd_corners) {
   run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
