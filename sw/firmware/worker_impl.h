@@ -844,6 +844,12 @@ struct FarmState {
   const SceneSetup<R>* setup;
   WorkerStats* stats;
   std::deque<SlotValue> for_display;
+  // With a display: the farm process hands each finished slot over this channel to a
+  // high-priority collector, which queues it for the display process.  The handover is a
+  // rendezvous at the farm process's own time, so the display never hands out a slot
+  // before its time (written straight into the queue, a slot was visible to a display
+  // request taken in the farm process's run-ahead, up to a quantum early).
+  runtime::Channel* finished = nullptr;
 };
 
 template <class R, class Fx>
@@ -893,7 +899,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
         ++s.stats->eye_launched;
         ctx.charge(step_ops(s.stats->rays - before, 1));
       }
-      s.for_display.push_back(v);
+      if (s.finished) ctx.out(*s.finished, v);
       s.stats->finished.push_back(v);
       ++s.stats->finished_slots;
     }
@@ -910,6 +916,16 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
   s->setup = &setup;
   s->stats = stats;
   stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
+  if (spec.display_in && spec.display_out) {
+    s->finished = &proc.make_channel(spec.name + ".finished");
+    proc.spawn(runtime::Priority::high, spec.name + ".collect", [s](runtime::Context& ctx) {
+      for (;;) {
+        SlotValue v;
+        ctx.in(*s->finished, v);
+        s->for_display.push_back(v);
+      }
+    });
+  }
   proc.spawn(runtime::Priority::low, spec.name + ".farm",
              [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); });
   spawn_display(proc, s);
