@@ -210,8 +210,9 @@ void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplaySta
   stats->polls_by_link.assign(spec.data.size(), 0);
   if (spec.data.size() == 1) {  // the one poller owns the configuration link
     proc.spawn(runtime::Priority::high, spec.name + ".poll", [sh, stats](runtime::Context& ctx) {
-      Poller(ctx, sh->spec, 0, sh->frame, stats, [&sh](runtime::Context& c, const std::uint8_t(&b)[3]) {
-        c.out(*sh->spec.config_out, b, 3);
+      runtime::Channel* config = sh->spec.config_out;
+      Poller(ctx, sh->spec, 0, sh->frame, stats, [config](runtime::Context& c, const std::uint8_t(&b)[3]) {
+        c.out(*config, b, 3);
       }).run();
     });
     return;
