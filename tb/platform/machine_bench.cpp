@@ -115,6 +115,11 @@ BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 
 BOOST_AUTO_TEST_CASE(one_buffer_per_class_1x4) {
   run_case(spd("balls-s1.nff"), 16, {{"--grid", "1x4"}, {"--set", "router.buffers_per_class=1"}});
 }
+// The plain quantum (t800.rewind_preemption=false): pre-emptions by link events are late
+// by up to a quantum, and the image is still the native one.
+BOOST_AUTO_TEST_CASE(plain_quantum_no_rewind) {
+  run_case(shipped("flake1.nff"), 12, {{"--set", "t800.rewind_preemption=false"}, {"--set", "quantum=1ms"}});
+}
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
