@@ -64,8 +64,6 @@ check "matched trace not named" "! grep -q \"'\\*.busy\\*'\" '$tmp/t.err'"
 "$exe" render --arch "$arch" --vcd "$tmp/t2.vcd" --trace '*.busy*' --trace 'no.such.signal*' "$scene" \
   --resolution 8x8 --out "$tmp/t2.png" --progress off >/dev/null 2>"$tmp/t2.err"
 check "repeated trace exit 0" "[ $? -eq 0 ]"
-# (the VCD's \$date block is the wall clock: left out of the comparison)
-undated() { sed '/^\$date/,/^\$end/d' "$1"; }
 check "repeated trace = one list" "cmp -s <(undated '$tmp/t.vcd') <(undated '$tmp/t2.vcd')"
 check "repeated trace names the unmatched" "grep -q \"pattern 'no.such.signal\\*' matches none\" '$tmp/t2.err'"
 

@@ -2,9 +2,9 @@
 # The machine does not depend on the order SystemC runs the processes of one instant in:
 # runs with debug.schedule_perturbation (hw/sched: the same program, other same-instant
 # orders) give the plain run's PNG and every statistic that describes the simulated
-# machine, byte for byte.  The cases cover the shared state a same-phase order could
-# reach: the control bus registers, the LBU crossbar and the master, the display switch,
-# the processor farm's master, and the link models at character fidelity.
+# machine, byte for byte.  The cases exercise the control bus registers (256 workers), the
+# LBU crossbar and master and the display switch (supernode64), the processor farm's
+# master, and the link models at character fidelity.
 # (tb/sched/perturbation_bench.cpp shows that a seed does change the order.)
 set -u
 exe=$1
@@ -61,8 +61,7 @@ for s in 0 6; do
   "$exe" render "$scenes/glass.nff" --arch "$g2" --resolution 12x12 --set debug.schedule_perturbation=$s \
     --vcd "$tmp/v$s.vcd" --trace '*' --out "$tmp/v$s.png" --progress off >/dev/null
   check "vcd seed $s: exit 0" "[ $? -eq 0 ]"
-  # The header's $date block is the wall clock.
-  awk '/^\$date/ { d = 1 } !d { print } d && /\$end/ { d = 0 }' "$tmp/v$s.vcd" >"$tmp/v$s.body"
+  undated "$tmp/v$s.vcd" >"$tmp/v$s.body"
 done
 check "vcd has value changes" "grep -q '^#[1-9]' '$tmp/v0.body'"
 check "vcd seed 6: same waveforms" "cmp -s '$tmp/v0.body' '$tmp/v6.body'"
