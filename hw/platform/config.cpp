@@ -534,7 +534,6 @@ void validate(const Config& c) {
     refuse(c, "link.os_gap_bits", "must be zero or more bit times, got " + num(c.link.os_gap_bits));
   if (!(c.t800.clock_hz > 0) || !std::isfinite(c.t800.clock_hz))
     refuse(c, "t800.clock_hz", "must be a positive frequency, got " + num(c.t800.clock_hz));
-  if (c.t800.onchip_bytes == 0) refuse(c, "t800.onchip_bytes", "must be positive");
   if (c.t800.external_memory_bytes == 0) refuse(c, "t800.external_memory_bytes", "must be positive");
   if (c.t800.wait_states < 0)
     refuse(c, "t800.wait_states", "cannot be negative, got " + std::to_string(c.t800.wait_states));

@@ -352,6 +352,8 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   for (int n = 0; n < nodes; ++n) {
     auto& nd = b.node[static_cast<std::size_t>(n)];
     rep.worker_cpu.push_back(nd[0]->stats());
+    rep.worker_on_chip.push_back(nd[0]->processor().memory(runtime::Memory::on_chip));
+    rep.worker_external.push_back(nd[0]->processor().memory(runtime::Memory::external));
     std::uint64_t trace_ps = 0, route_ps = 0;
     for (const auto& pt : nd[0]->process_times()) {
       const bool tracing = pt.name.size() >= 8 && (pt.name.find(".compute") != std::string::npos ||
@@ -460,7 +462,9 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"owned_slots", ws.owned_slots},
                        {"chunks", ws.chunks},
                        {"db_bytes", ws.db_bytes},
-                       {"memory_peak_bytes", 0},
+                       {"memory_peak_bytes", r.worker_external[w].peak},
+                       {"onchip_peak_bytes", r.worker_on_chip[w].peak},
+                       {"external_workspaces", cpu.external_workspaces},
                        {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
     lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
     lbu_db += ws.lbu.db_bytes_sent;

@@ -48,6 +48,7 @@ struct MachineReport {
   render::DatabaseShape database;  // the whole database's shape (the stats' grid, primitives)
   fw::MachineRun run;
   std::vector<runtime::ProcessorStats> worker_cpu;
+  std::vector<runtime::MemoryUsage> worker_on_chip, worker_external;  // modelled memories
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
   std::vector<runtime::ProcessorStats> router_cpu;
   std::vector<LinkReport> links;

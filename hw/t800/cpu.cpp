@@ -40,8 +40,9 @@ class Cpu::Face final : public runtime::Processor {
  public:
   explicit Face(Cpu& c) : c_(c) {}
   const std::string& name() const override { return c_.pname_; }
-  void spawn(Priority p, std::string name, runtime::ProcessBody body) override {
-    c_.spawn(p, std::move(name), std::move(body), true);
+  using runtime::Processor::spawn;
+  void spawn(Priority p, std::string name, runtime::ProcessBody body, std::size_t workspace_bytes) override {
+    c_.spawn(p, std::move(name), std::move(body), workspace_bytes, true);
   }
   runtime::Channel& make_channel(std::string name) override { return c_.make_channel(std::move(name)); }
   runtime::Channel& link_out(int l) override { return c_.link(l, true); }
@@ -92,7 +93,7 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
       params_(p),
       pname_(processor_name),
       slice_ps_(p.timeslice_ticks * ps_per_us),
-      table_(cycle_table(p)),
+      table_{cycle_table(p, runtime::Memory::on_chip), cycle_table(p, runtime::Memory::external)},
       copy_word_cycles_(t800::copy_word_cycles(p)),
       face_(std::make_unique<Face>(*this)) {
   if (sc_get_time_resolution() != sc_time(1, SC_PS))
@@ -105,8 +106,7 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
     link_in_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".in",
                                                 runtime::ChannelKind::link_in, this, i);
   }
-  usage_[0].capacity = p.on_chip_bytes;
-  usage_[1].capacity = p.external_bytes;
+  runtime::init_memory(usage_, p.on_chip_bytes, p.external_bytes);
   qk_.set_quantum_ps(p.quantum_ps);
   qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();
@@ -260,6 +260,7 @@ void Cpu::finish(Process* self, std::exception_ptr error) {
     sc_stop();
   }
   ++st_.processes_finished;
+  usage_[static_cast<int>(self->workspace)].used -= self->workspace_bytes;
   self->wait = Wait::finished;
   switch_from(self, SwitchKind::block);
 }
@@ -464,9 +465,15 @@ void Cpu::take_link_events() {
 
 // ---- processes, channels, memory -------------------------------------------------------
 
-Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body, bool external) {
+Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body, std::size_t workspace_bytes,
+                    bool external) {
+  const runtime::Memory where = runtime::place_workspace(usage_, workspace_bytes, pname_ + "." + name);
+  if (where == runtime::Memory::external) ++st_.external_workspaces;
   procs_.push_back(std::make_unique<Process>(*this, next_id_++, p, std::move(name), std::move(body)));
   Process* raw = procs_.back().get();
+  raw->workspace_bytes = workspace_bytes;
+  raw->workspace = where;
+  raw->table = &table(where);
   raw->co = std::make_unique<runtime::NativeCoroutine>(static_cast<std::size_t>(params_.stack_bytes),
                                                        [raw] { raw->thread_main(); });
   ++st_.processes_spawned;
@@ -789,7 +796,7 @@ std::uint64_t Process::now_ps() { return cpu.local_ps_; }
 // The hottest path of a simulated render: one pass, scalar (GCC's vectorised 64-bit
 // multiplies are slower here than 11 imuls).
 __attribute__((optimize("no-tree-vectorize"))) void Process::charge(const rt::OpCounts& ops) {
-  const CycleRow& r = cpu.table()[precision_];
+  const CycleRow& r = (*table)[precision_];
   runtime::ProcessorStats& s = cpu.st_;
   std::uint64_t total = 0, fpu = 0;
 #pragma GCC unroll 16
@@ -801,7 +808,7 @@ __attribute__((optimize("no-tree-vectorize"))) void Process::charge(const rt::Op
     total += c;
     if (on_fpu(i)) fpu += c;
   }
-  const std::uint64_t hidden = hidden_cycles(cpu.table(), total - fpu, fpu);
+  const std::uint64_t hidden = hidden_cycles(*table, total - fpu, fpu);
   s.overlap_cycles += hidden;
   cpu.advance(total - hidden);
 }
@@ -814,8 +821,8 @@ void Process::charge_cycles(std::uint64_t cycles) {
 void* Process::allocate(std::size_t bytes, runtime::Memory where) { return cpu.allocate(bytes, where); }
 void Process::deallocate(void* p) { cpu.deallocate(p); }
 
-void Process::spawn(Priority p, std::string name, runtime::ProcessBody b) {
-  cpu.spawn(p, std::move(name), std::move(b));
+void Process::spawn(Priority p, std::string name, runtime::ProcessBody b, std::size_t workspace_bytes) {
+  cpu.spawn(p, std::move(name), std::move(b), workspace_bytes);
   if (p == Priority::high && prio == Priority::low) cpu.schedule_point();
 }
 

@@ -100,7 +100,8 @@ class Process final : public runtime::Context {
   runtime::Precision precision() const override { return precision_; }
   void* allocate(std::size_t bytes, runtime::Memory where) override;
   void deallocate(void* p) override;
-  void spawn(runtime::Priority p, std::string name, runtime::ProcessBody body) override;
+  using runtime::Context::spawn;
+  void spawn(runtime::Priority p, std::string name, runtime::ProcessBody body, std::size_t workspace_bytes) override;
   runtime::Channel& make_channel(std::string name) override;
   runtime::Channel& link_out(int link) override;
   runtime::Channel& link_in(int link) override;
@@ -110,6 +111,7 @@ class Process final : public runtime::Context {
 
   // What the scheduler touches on every switch first, in two cache lines; the rest after.
   Cpu& cpu;
+  const CycleTable* table = nullptr;  // the CPU's prices for where the workspace is
   std::unique_ptr<runtime::NativeCoroutine> co;  // released when the process finishes
   runtime::Priority prio;
   Wait wait = Wait::none;
@@ -122,6 +124,8 @@ class Process final : public runtime::Context {
   std::uint64_t busy_ps = 0;            // CPU time of this process (incl. switches into it)
   tlm::tlm_generic_payload trans;       // for link transfers
   std::uint64_t id;
+  std::size_t workspace_bytes = 0;
+  runtime::Memory workspace = runtime::Memory::on_chip;
   std::string name_;
   runtime::ProcessBody body;
 };
@@ -200,7 +204,8 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   void block(Process* self, Wait w, const runtime::Channel* ch);
   void finish(Process* self, std::exception_ptr error);
   void add_timer(Process* p, std::uint64_t deadline_ps);
-  Process* spawn(runtime::Priority p, std::string name, runtime::ProcessBody body, bool external = false);
+  Process* spawn(runtime::Priority p, std::string name, runtime::ProcessBody body, std::size_t workspace_bytes,
+                 bool external = false);
   SoftChannel& make_channel(std::string name);
   LinkChannel& link(int l, bool out);
   void link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, bool out);
@@ -209,7 +214,9 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::uint64_t now_sc_ps() const { return sc_core::sc_time_stamp().value(); }
 
   const std::string& pname() const { return pname_; }
-  const CycleTable& table() const { return table_; }
+  const CycleTable& table(runtime::Memory workspace = runtime::Memory::on_chip) const {
+    return table_[static_cast<int>(workspace)];
+  }
   const Params& params() const { return params_; }
   Process* current() const { return current_; }
 
@@ -246,7 +253,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   Params params_;
   std::string pname_;
   std::uint64_t slice_ps_;
-  CycleTable table_;
+  CycleTable table_[2];  // [workspace memory]
   std::uint32_t copy_word_cycles_;
   QuantumKeeper qk_;
 

@@ -29,7 +29,9 @@ std::uint32_t copy_word_cycles(const Params& p) {
   return p.copy_word_cycles ? p.copy_word_cycles : 2 * (p.external_word_cycles + p.wait_states);
 }
 
-CycleTable cycle_table(const Params& p) {
+CycleTable cycle_table(const Params& p, runtime::Memory workspace) {
+  const std::uint32_t local_word_cycles =
+      workspace == runtime::Memory::on_chip ? p.on_chip_word_cycles : p.external_word_cycles + p.wait_states;
   CycleTable t{};
   t.overlap_q16 = static_cast<std::uint32_t>(p.fpu_overlap * 65536.0 + 0.5);
   const OpPrices* prices[2] = {&p.single_length, &p.double_length};
@@ -47,8 +49,8 @@ CycleTable cycle_table(const Params& p) {
     at(rt::Op::fp_sqrt) = o.fp_sqrt;
     at(rt::Op::fp_cmp) = o.fp_cmp;
     at(rt::Op::db_load) = words * (p.external_word_cycles + p.wait_states);
-    at(rt::Op::local_load) = words * p.on_chip_word_cycles;
-    at(rt::Op::local_store) = words * p.on_chip_word_cycles;
+    at(rt::Op::local_load) = words * local_word_cycles;
+    at(rt::Op::local_store) = words * local_word_cycles;
   }
   return t;
 }

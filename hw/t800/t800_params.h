@@ -51,7 +51,10 @@ struct Params {
   OpPrices double_length{2, 38, 3, 8, 20, 33, 140, 6};
   // Memory: a real is 1 word (single) or 2 words (double).  On-chip RAM 1 cycle a
   // word; external memory 3 cycles plus wait states a word.  db_load is priced as an
-  // external read, local_load/local_store as on-chip accesses.
+  // external read, local_load/local_store where the process's workspace was placed:
+  // on-chip while the workspaces spawned so far fit in on_chip_bytes (less the 0x70
+  // bytes below MemStart), else external.  on_chip_bytes 0: no on-chip RAM (the
+  // DisableIntRAM pin), every workspace external.
   std::uint32_t on_chip_word_cycles = 1;
   std::uint32_t external_word_cycles = 3;
   std::uint32_t wait_states = 0;
@@ -88,7 +91,8 @@ struct Params {
   std::uint64_t stack_bytes = 512u << 10;
 };
 
-// Prices by op class at one precision, memory classes included.
+// Prices by op class at one precision, memory classes included, for a process whose
+// workspace is in one memory (local_load / local_store are priced there).
 using CycleRow = std::array<std::uint32_t, rt::op_count>;
 struct CycleTable {
   CycleRow row[2];  // [Precision]
@@ -99,7 +103,7 @@ struct CycleTable {
 // Throws std::invalid_argument naming the field if a parameter is out of range.
 void validate(const Params& p);
 std::uint64_t cycle_ps(const Params& p);
-CycleTable cycle_table(const Params& p);
+CycleTable cycle_table(const Params& p, runtime::Memory workspace = runtime::Memory::on_chip);
 std::uint32_t copy_word_cycles(const Params& p);
 // Op classes executed by the FPU (the rest run on the integer unit).
 constexpr bool on_fpu(std::size_t op) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "firmware/programs.h"
+#include "firmware/workspaces.h"
 
 namespace transray::fw {
 
@@ -214,7 +215,7 @@ void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplaySta
       Poller(ctx, sh->spec, 0, sh->frame, stats, [config](runtime::Context& c, const std::uint8_t(&b)[3]) {
         c.out(*config, b, 3);
       }).run();
-    });
+    }, workspace::control);
     return;
   }
   // Several pollers share the one configuration link: a process owns it and takes their
@@ -237,7 +238,7 @@ void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplaySta
       const std::uint8_t done = 1;
       ctx.out(*ack[i], done);
     }
-  });
+  }, workspace::small_server);
   for (std::size_t i = 0; i < k; ++i)
     proc.spawn(runtime::Priority::high, spec.name + ".poll" + std::to_string(i),
                [sh, stats, i, r = req[i], a = ack[i]](runtime::Context& ctx) {
@@ -246,7 +247,8 @@ void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplaySta
                    std::uint8_t done;
                    c.in(*a, done);
                  }).run();
-               });
+               },
+               workspace::control);
 }
 
 }  // namespace transray::fw

@@ -117,7 +117,7 @@ void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats*
       farm_master(ctx, spec, stats);
     else
       distributed_master(ctx, spec, stats);
-  });
+  }, workspace::control);
 }
 
 }  // namespace transray::fw

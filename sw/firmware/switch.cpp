@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "firmware/frame_pool.h"
+#include "firmware/workspaces.h"
 
 namespace transray::fw {
 
@@ -136,12 +137,14 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     runtime::Channel* req = s->req[i];
     runtime::Channel* give = s->give[i];
     proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); });
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); },
+               workspace::link_port);
     proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); });
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); },
+               workspace::link_port);
   }
   proc.spawn(runtime::Priority::high, spec.name + ".switch",
-             [s](runtime::Context& ctx) { switch_process(ctx, *s); });
+             [s](runtime::Context& ctx) { switch_process(ctx, *s); }, workspace::mux);
 }
 
 }  // namespace transray::fw

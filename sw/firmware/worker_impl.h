@@ -26,6 +26,7 @@
 #include "firmware/frame_pool.h"
 #include "firmware/lbu.h"
 #include "firmware/programs.h"
+#include "firmware/workspaces.h"
 #include "render/eye_rays.h"
 
 namespace transray::fw::detail {
@@ -743,7 +744,7 @@ void spawn_display(runtime::Processor& proc, const std::shared_ptr<State>& s) {
                        s->for_display.pop_front();
                      }
                    });
-  });
+  }, workspace::small_server);
 }
 
 template <class R, class Fx>
@@ -804,22 +805,25 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
     const SwitchPort p = s->spec.net[i];
     runtime::Channel *from = s->from_in[i], *req = s->out_req[i], *give = s->out_give[i];
     proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); });
+               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); },
+               workspace::link_port);
     proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); });
+               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); },
+               workspace::link_port);
   }
   proc.spawn(runtime::Priority::high, spec.name + ".mux", [s](runtime::Context& ctx) {
     // The database lives in the worker's external memory.
     if (s->stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s->stats->db_bytes), runtime::Memory::external);
     mux_process(ctx, *s);
-  });
+  }, workspace::mux);
   proc.spawn(runtime::Priority::low, spec.name + ".compute",
-             [s](runtime::Context& ctx) { compute_process<R, Fx>(ctx, *s); });
+             [s](runtime::Context& ctx) { compute_process<R, Fx>(ctx, *s); }, workspace::compute<R>);
   if (spec.control)
     proc.spawn(runtime::Priority::high, spec.name + ".control",
-               [s](runtime::Context& ctx) { control_process(ctx, *s); });
+               [s](runtime::Context& ctx) { control_process(ctx, *s); }, workspace::control);
   if (spec.lbu_in && spec.lbu_out)
-    proc.spawn(runtime::Priority::high, spec.name + ".lbu", [s](runtime::Context& ctx) { lbu_process(ctx, *s); });
+    proc.spawn(runtime::Priority::high, spec.name + ".lbu", [s](runtime::Context& ctx) { lbu_process(ctx, *s); },
+               workspace::lbu);
   spawn_display(proc, s);
 }
 
@@ -924,10 +928,10 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
         ctx.in(*s->finished, v);
         s->for_display.push_back(v);
       }
-    });
+    }, workspace::small_server);
   }
   proc.spawn(runtime::Priority::low, spec.name + ".farm",
-             [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); });
+             [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); }, workspace::compute<R>);
   spawn_display(proc, s);
 }
 

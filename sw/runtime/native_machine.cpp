@@ -54,7 +54,7 @@ enum class Wait : std::uint8_t { none, in, out, alt, timer };
 class NativeMachine::Impl {
  public:
   explicit Impl(NativeOptions o) : options(o) {}
-  NProc* spawn(NProcessor* on, Priority p, std::string name, ProcessBody body);
+  NProc* spawn(NProcessor* on, Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes);
   void make_ready(NProc* p);
   void block(NProc* p, Wait w, const NChannel* ch);
   void add_timer(NProc* p, std::uint64_t deadline_us);
@@ -89,14 +89,16 @@ struct NProcessor final : Processor {
       outs[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".out", ChannelKind::link_out, this, i);
       ins[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".in", ChannelKind::link_in, this, i);
     }
-    usage[0].capacity = config.on_chip_bytes;
-    usage[1].capacity = config.external_bytes;
+    init_memory(usage, config.on_chip_bytes, config.external_bytes);
   }
   ~NProcessor() override {
     for (auto& a : allocations) std::free(a.first);
   }
   const std::string& name() const override { return name_; }
-  void spawn(Priority p, std::string name, ProcessBody body) override { machine->spawn(this, p, std::move(name), std::move(body)); }
+  using Processor::spawn;
+  void spawn(Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes) override {
+    machine->spawn(this, p, std::move(name), std::move(body), workspace_bytes);
+  }
   Channel& make_channel(std::string name) override {
     channels.push_back(std::make_unique<NChannel>(name_ + "." + name, ChannelKind::soft, this, -1));
     channels.back()->core = &channels.back()->own;
@@ -337,7 +339,10 @@ struct NProc final : Context {
   void* allocate(std::size_t bytes, Memory where) override { return proc->allocate(bytes, where); }
   void deallocate(void* p) override { proc->deallocate(p); }
 
-  void spawn(Priority p, std::string name, ProcessBody body) override { machine->spawn(proc, p, std::move(name), std::move(body)); }
+  using Context::spawn;
+  void spawn(Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes) override {
+    machine->spawn(proc, p, std::move(name), std::move(body), workspace_bytes);
+  }
   Channel& make_channel(std::string name) override { return proc->make_channel(std::move(name)); }
   Channel& link_out(int l) override { return proc->link_out(l); }
   Channel& link_in(int l) override { return proc->link_in(l); }
@@ -353,14 +358,19 @@ struct NProc final : Context {
   const NChannel* wait_ch = nullptr;
   std::uint64_t wait_gen = 0;
   bool killed = false;
+  std::pair<std::size_t, Memory> workspace{0, Memory::external};  // bytes, where placed
 };
 
 }  // namespace
 
-NProc* NativeMachine::Impl::spawn(NProcessor* on, Priority p, std::string name, ProcessBody body) {
+NProc* NativeMachine::Impl::spawn(NProcessor* on, Priority p, std::string name, ProcessBody body,
+                                  std::size_t workspace_bytes) {
+  const Memory where = place_workspace(on->usage, workspace_bytes, on->name() + "." + name);
+  if (where == Memory::external) ++on->st.external_workspaces;
   procs.push_back(std::make_unique<NProc>(this, on, p, std::move(name), std::move(body)));
   ++on->st.processes_spawned;
   NProc* np = procs.back().get();
+  np->workspace = {workspace_bytes, where};
   make_ready(np);
   return np;
 }
@@ -429,6 +439,7 @@ NativeRunResult NativeMachine::Impl::run() {
     p->co.resume();
     if (p->co.finished()) {
       ++p->proc->st.processes_finished;
+      p->proc->usage[static_cast<int>(p->workspace.second)].used -= p->workspace.first;
       if (auto e = p->co.take_error()) {
         try {
           std::rethrow_exception(e);

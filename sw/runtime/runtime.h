@@ -29,6 +29,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #include "rt/op_counts.h"
 
@@ -50,6 +51,19 @@ constexpr Precision precision_of() {
 
 // Where an allocation lives: the 4 KB on-chip RAM or the worker's external memory.
 enum class Memory : std::uint8_t { on_chip = 0, external = 1 };
+
+// A process's workspace (occam's): the five descriptor words below its workspace
+// pointer (Iptr, queue link, ALT/channel pointer, timer link, time) and the scalar
+// locals it keeps there; arrays and buffers are vector space, allocated separately.
+// A processor places each workspace on-chip while it fits, otherwise in external
+// memory; a T800 prices the process's local_load/local_store where it was placed.
+constexpr std::size_t word_bytes = 4;
+constexpr std::size_t descriptor_bytes = 5 * word_bytes;
+// For a process that declares none: the descriptor and eleven words of locals.
+constexpr std::size_t default_workspace_bytes = 16 * word_bytes;
+// On-chip bytes below MemStart (#80000070 on the T800): link and event channel words,
+// timer queue heads and the save area of an interrupted low process.  Not for workspaces.
+constexpr std::uint64_t reserved_on_chip_bytes = 0x70;
 
 // Timer values.  Each priority has its own clock (occam TIMER): high-priority ticks are
 // 1 us, low-priority ticks 64 us, both counting from 0 at the start of the run.  The
@@ -182,8 +196,12 @@ class Context {
   virtual void* allocate(std::size_t bytes, Memory where = Memory::external) = 0;
   virtual void deallocate(void* p) = 0;
 
-  // Processes and channels on this processor.
-  virtual void spawn(Priority p, std::string name, ProcessBody body) = 0;
+  // Processes and channels on this processor.  workspace_bytes: the new process's
+  // workspace (see word_bytes above); where it was placed decides what its locals cost.
+  virtual void spawn(Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes) = 0;
+  void spawn(Priority p, std::string name, ProcessBody body) {
+    spawn(p, std::move(name), std::move(body), default_workspace_bytes);
+  }
   virtual Channel& make_channel(std::string name) = 0;
   virtual Channel& link_out(int link) = 0;
   virtual Channel& link_in(int link) = 0;
@@ -199,6 +217,30 @@ struct MemoryUsage {
   std::uint64_t used = 0;
   std::uint64_t peak = 0;
 };
+
+// The workspace placement rule both implementations follow: on-chip if the bytes fit
+// beside what is there, else external; usage[] is counted.  Throws OutOfMemory naming
+// the process when external memory has no room either.  First fit by bytes, in spawn
+// order (fragmentation is not modelled: occam workspaces are laid out once).
+inline Memory place_workspace(MemoryUsage (&usage)[2], std::size_t bytes, const std::string& process) {
+  for (Memory where : {Memory::on_chip, Memory::external}) {
+    MemoryUsage& u = usage[static_cast<int>(where)];
+    if (bytes > u.capacity - u.used) continue;
+    u.used += bytes;
+    if (u.used > u.peak) u.peak = u.used;
+    return where;
+  }
+  throw OutOfMemory(process + ": no room for a workspace of " + std::to_string(bytes) + " bytes: on-chip " +
+                    std::to_string(usage[0].used) + " of " + std::to_string(usage[0].capacity) + " and external " +
+                    std::to_string(usage[1].used) + " of " + std::to_string(usage[1].capacity) + " bytes in use");
+}
+// The capacity and first use of a processor's two memories: the reserved bytes below
+// MemStart are in use from the start (none when there is no on-chip RAM).
+inline void init_memory(MemoryUsage (&usage)[2], std::uint64_t on_chip_bytes, std::uint64_t external_bytes) {
+  usage[0] = {on_chip_bytes, 0, 0};
+  usage[0].used = usage[0].peak = on_chip_bytes < reserved_on_chip_bytes ? on_chip_bytes : reserved_on_chip_bytes;
+  usage[1] = {external_bytes, 0, 0};
+}
 
 // What a processor did.  Native runs tally ops and cycles-as-charged but no time.
 struct ProcessorStats {
@@ -220,6 +262,7 @@ struct ProcessorStats {
   std::uint64_t link_messages_in[link_count]{}, link_bytes_in[link_count]{};
   std::uint64_t link_busy_out_ps[link_count]{}, link_busy_in_ps[link_count]{};
   std::uint64_t processes_spawned = 0, processes_finished = 0;
+  std::uint64_t external_workspaces = 0;    // processes whose workspace did not fit on-chip
   // T800 decoupling error, exposed: a high process readied from outside the CPU (link
   // completion, link data for an ALT) while a low one ran is noticed only at the next
   // sync point or block; these measure how late (bounded by quantum + one charge).
@@ -233,7 +276,10 @@ class Processor {
  public:
   virtual ~Processor() = default;
   virtual const std::string& name() const = 0;
-  virtual void spawn(Priority p, std::string name, ProcessBody body) = 0;
+  virtual void spawn(Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes) = 0;
+  void spawn(Priority p, std::string name, ProcessBody body) {
+    spawn(p, std::move(name), std::move(body), default_workspace_bytes);
+  }
   virtual Channel& make_channel(std::string name) = 0;
   virtual Channel& link_out(int link) = 0;
   virtual Channel& link_in(int link) = 0;

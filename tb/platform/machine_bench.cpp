@@ -82,7 +82,28 @@ std::string spd(const char* n) { return tb::spd_dir() + "/" + n; }
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(distributed_1x1) { run_case(shipped("flake1.nff"), 16, {{"--grid", "1x1"}}); }
-BOOST_AUTO_TEST_CASE(distributed_2x2) { run_case(shipped("flake1.nff"), 16, {}); }
+// Every worker's workspaces fit in its 4 KB, so its locals are priced on-chip (1 cycle a word).
+BOOST_AUTO_TEST_CASE(distributed_2x2) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 16, {});
+  const std::size_t load = static_cast<std::size_t>(rt::Op::local_load);
+  for (std::size_t w = 0; w < rep.worker_cpu.size(); ++w) {
+    BOOST_TEST(rep.worker_cpu[w].external_workspaces == 0u);
+    BOOST_TEST(rep.worker_on_chip[w].peak > runtime::reserved_on_chip_bytes);
+    BOOST_TEST(rep.worker_cpu[w].ops.n[load] > 0u);
+    BOOST_TEST(rep.worker_cpu[w].op_cycles[load] == rep.worker_cpu[w].ops.n[load]);
+  }
+}
+// No on-chip RAM (t800.onchip_bytes=0, the DisableIntRAM pin): every workspace is in
+// external memory, each local costs 3 cycles + 1 wait state, and the image is the same.
+BOOST_AUTO_TEST_CASE(no_on_chip_ram_2x2) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 16, {{"--set", "t800.onchip_bytes=0"}});
+  const std::size_t load = static_cast<std::size_t>(rt::Op::local_load);
+  for (std::size_t w = 0; w < rep.worker_cpu.size(); ++w) {
+    BOOST_TEST(rep.worker_cpu[w].external_workspaces == rep.worker_cpu[w].processes_spawned);
+    BOOST_TEST(rep.worker_on_chip[w].peak == 0u);
+    BOOST_TEST(rep.worker_cpu[w].op_cycles[load] == 4 * rep.worker_cpu[w].ops.n[load]);
+  }
+}
 BOOST_AUTO_TEST_CASE(distributed_4x4) { run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}}); }
 BOOST_AUTO_TEST_CASE(distributed_8x8) { run_case(spd("balls-s1.nff"), 12, {{"--grid", "8x8"}}); }
 BOOST_AUTO_TEST_CASE(farm_2x2) { run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}}); }

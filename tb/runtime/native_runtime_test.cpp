@@ -343,12 +343,40 @@ BOOST_AUTO_TEST_CASE(memory_is_finite) {
     ctx.deallocate(a);
     void* b = ctx.allocate(9000);  // fits again after the release
     ctx.deallocate(b);
-    ctx.allocate(4096, Memory::on_chip);
+    // On-chip: the reserved bytes below MemStart and this process's workspace are in use.
+    ctx.allocate(4096 - reserved_on_chip_bytes - default_workspace_bytes, Memory::on_chip);
   });
   BOOST_TEST(m.run().finished);
   BOOST_TEST(what == "w7: external memory exhausted: asked for 5000 bytes with 6000 of 10000 in use");
   BOOST_TEST(p.memory(Memory::external).peak == 9000u);
-  BOOST_TEST(p.memory(Memory::on_chip).used == 4096u);
+  BOOST_TEST(p.memory(Memory::on_chip).peak == 4096u);
+  BOOST_TEST(p.memory(Memory::on_chip).used == 4096u - default_workspace_bytes);  // the workspace went with it
+}
+
+// Workspaces go on-chip in spawn order while they fit, then to external memory; a
+// finished process's workspace is free again; no room anywhere is an error naming it.
+BOOST_AUTO_TEST_CASE(workspaces_are_placed_on_chip_while_they_fit) {
+  NativeMachine m;
+  Processor& p = m.add_processor("w1", NativeProcessorConfig{1024, 2000});
+  BOOST_TEST(p.memory(Memory::on_chip).used == reserved_on_chip_bytes);
+  p.spawn(Priority::high, "a", [](Context&) {}, 600);  // 112 + 600 = 712
+  p.spawn(Priority::high, "b", [](Context&) {}, 400);  // 1112 > 1024: external
+  p.spawn(Priority::high, "c", [](Context&) {}, 300);  // 1012: on-chip again
+  BOOST_TEST(p.memory(Memory::on_chip).used == 1012u);
+  BOOST_TEST(p.memory(Memory::external).used == 400u);
+  BOOST_TEST(p.stats().external_workspaces == 1u);
+  BOOST_TEST(m.run().finished);
+  BOOST_TEST(p.memory(Memory::on_chip).used == reserved_on_chip_bytes);
+  BOOST_TEST(p.memory(Memory::external).used == 0u);
+  BOOST_CHECK_EXCEPTION(p.spawn(Priority::high, "huge", [](Context&) {}, 5000), OutOfMemory, [](const OutOfMemory& e) {
+    return std::string(e.what()) ==
+           "w1.huge: no room for a workspace of 5000 bytes: on-chip 112 of 1024 and external 0 of 2000 bytes in use";
+  });
+  // No on-chip RAM at all (DisableIntRAM): nothing reserved there, every workspace external.
+  Processor& q = m.add_processor("w2", NativeProcessorConfig{0, 2000});
+  q.spawn(Priority::high, "a", [](Context&) {});
+  BOOST_TEST(q.memory(Memory::on_chip).used == 0u);
+  BOOST_TEST(q.memory(Memory::external).used == default_workspace_bytes);
 }
 
 struct Tracked {

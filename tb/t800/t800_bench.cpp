@@ -340,6 +340,68 @@ BOOST_AUTO_TEST_CASE(memory_cost) {
   BOOST_TEST(w.stats().op_cycles[static_cast<int>(Op::db_load)] == 3 * N * 5);
 }
 
+// A process's locals cost what its workspace's memory costs: on-chip (1 cycle a word)
+// while the workspaces spawned before it left room, else external (3 + wait states);
+// with no on-chip RAM (on_chip_bytes 0) every workspace is external.
+BOOST_AUTO_TEST_CASE(workspace_placement_prices_locals) {
+  Params p = quiet();
+  p.wait_states = 2;
+  p.on_chip_bytes = 1024;  // 112 reserved: room for the first 800-byte workspace only
+  T800 w("w", p);
+  constexpr std::uint64_t N = 10000;
+  std::uint64_t first = 0, second = 0, third = 0, first_store = 0, second_store = 0;
+  auto body = [](std::uint64_t* load, std::uint64_t* store) {
+    return [load, store](Context& c) {
+      OpCounts o;
+      o[Op::local_load] = N;
+      std::uint64_t t0 = c.now_ps();
+      c.charge(o);
+      *load = c.now_ps() - t0;
+      if (!store) return;
+      OpCounts st;
+      st[Op::local_store] = N;
+      c.set_precision(runtime::Precision::double_length);
+      t0 = c.now_ps();
+      c.charge(st);
+      *store = c.now_ps() - t0;
+    };
+  };
+  // High priority: each runs its charges without being timesliced.
+  w.processor().spawn(Priority::high, "on", body(&first, &first_store), 800);
+  w.processor().spawn(Priority::high, "off", body(&second, &second_store), 800);
+  w.processor().spawn(Priority::high, "small", body(&third, nullptr), 100);  // 112 + 800 + 100 fits
+  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).used == 1012u);
+  BOOST_TEST(w.processor().memory(runtime::Memory::external).used == 800u);
+  sc_core::sc_start();
+  BOOST_TEST(first == N * cyc);
+  BOOST_TEST(first_store == 2 * N * cyc);
+  BOOST_TEST(second == N * (3 + 2) * cyc);
+  BOOST_TEST(second_store == 2 * N * (3 + 2) * cyc);
+  BOOST_TEST(third == N * cyc);
+  BOOST_TEST(w.stats().external_workspaces == 1u);
+  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).used == runtime::reserved_on_chip_bytes);
+  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).peak == 1012u);
+}
+
+BOOST_AUTO_TEST_CASE(no_on_chip_ram_puts_every_workspace_external) {
+  Params p = quiet();
+  p.on_chip_bytes = 0;  // the DisableIntRAM pin
+  T800 w("w", p);
+  constexpr std::uint64_t N = 10000;
+  std::uint64_t t = 0;
+  w.processor().spawn(Priority::high, "m", [&](Context& c) {
+    OpCounts o;
+    o[Op::local_load] = N;
+    const std::uint64_t t0 = c.now_ps();
+    c.charge(o);
+    t = c.now_ps() - t0;
+  });
+  sc_core::sc_start();
+  BOOST_TEST(t == N * (3 + p.wait_states) * cyc);
+  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).peak == 0u);
+  BOOST_TEST(w.stats().external_workspaces == 1u);
+}
+
 namespace {
 // A ray's work in a small scene: 8 spheres and 8 triangles tested (one hit each),
 // the boxes of 4 cells, the hit's normal and point, and one spawned ray's origin.
@@ -536,7 +598,8 @@ BOOST_AUTO_TEST_CASE(memory_is_finite) {
       what = e.what();
     }
     c.deallocate(a);
-    c.allocate(4096, runtime::Memory::on_chip);
+    // The bytes below MemStart and this process's workspace are on-chip already.
+    c.allocate(4096 - runtime::reserved_on_chip_bytes - runtime::default_workspace_bytes, runtime::Memory::on_chip);
     c.allocate(1, runtime::Memory::on_chip);  // on-chip is full: not caught
   });
   sc_core::sc_start();
