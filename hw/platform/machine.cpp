@@ -378,6 +378,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     rep.links.push_back(lr);
   }
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
+  if (b.display) {
+    rep.display_cpu = b.display->stats();
+    rep.display_data_links = config.display.links;
+  }
   if (b.lbu_xbar) {
     rep.lbu_switch_commands = b.lbu_xbar->stats().commands;
     rep.lbu_switch_refused = b.lbu_xbar->stats().refused;
@@ -489,10 +493,19 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
       if (u > busiest) busiest = u, busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
     }
   }
+  // The display transputer's data links (through the display switch): what the pixels
+  // and, in the farm, every result cross; `links` above is the network only.
+  json display_links = json::array();
+  for (int k = 0; k < r.display_data_links; ++k)
+    display_links.push_back({{"link", k},
+                             {"bytes_in", r.display_cpu.link_bytes_in[k]},
+                             {"bytes_out", r.display_cpu.link_bytes_out[k]},
+                             {"in_engaged_fraction", sim > 0 ? static_cast<double>(r.display_cpu.link_busy_in_ps[k]) * 1e-12 / sim : 0.0}});
   j["links"] = {{"count", r.links.size()},
                 {"bytes", link_bytes},
                 {"busiest", busiest_name},
-                {"busiest_utilisation", busiest}};
+                {"busiest_utilisation", busiest},
+                {"display", display_links}};
   // Hops: frames the routers passed on and their credit frames, and the messages the
   // workers and routers sent on their links (a frame is a header and a body message).
   std::uint64_t routed = 0, credit = 0, link_messages = 0;

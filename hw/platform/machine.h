@@ -51,6 +51,8 @@ struct MachineReport {
   std::vector<runtime::MemoryUsage> worker_on_chip, worker_external;  // modelled memories
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
   std::vector<runtime::ProcessorStats> router_cpu;
+  runtime::ProcessorStats display_cpu;  // the display transputer's (zero without a display)
+  int display_data_links = 0;
   std::vector<LinkReport> links;
   // The frame's simulated time: when the master saw every credit back and, with a
   // display, the display had every slot (each its CPU's own time, so exact), or the

@@ -106,7 +106,15 @@ BOOST_AUTO_TEST_CASE(no_on_chip_ram_2x2) {
 }
 BOOST_AUTO_TEST_CASE(distributed_4x4) { run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}}); }
 BOOST_AUTO_TEST_CASE(distributed_8x8) { run_case(spd("balls-s1.nff"), 12, {{"--grid", "8x8"}}); }
-BOOST_AUTO_TEST_CASE(farm_2x2) { run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}}); }
+// The farm's results cross only the display links (the stats' links.display): both carry them.
+BOOST_AUTO_TEST_CASE(farm_2x2) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}});
+  BOOST_TEST(rep.display_data_links == 2);
+  const std::uint64_t pixel_bytes = 16u * 16u * sizeof(fw::SlotValue);
+  BOOST_TEST(rep.display_cpu.link_bytes_in[0] + rep.display_cpu.link_bytes_in[1] >= pixel_bytes);
+  BOOST_TEST(rep.display_cpu.link_bytes_in[0] > 0u);
+  BOOST_TEST(rep.display_cpu.link_bytes_in[1] > 0u);
+}
 // One chunk is the whole frame: one worker computes it while the display polls the others
 // every few microseconds.  Its pixels used to reach the display long before it computed
 // them (the frame "ended" at 12.0 ms; that worker charged 77.6 ms): docs/t800.md 5.
