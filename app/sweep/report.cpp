@@ -10,7 +10,7 @@ namespace transray::app::sweep {
 
 const std::vector<std::string>& default_metrics() {
   static const std::vector<std::string> m = {
-      "simulated_seconds",     "parallel_efficiency",   "charged_work_seconds", "rays.total",
+      "simulated_seconds",     "last_pixel_seconds",    "parallel_efficiency",  "charged_work_seconds", "rays.total",
       "messages.link_messages", "links.busiest_utilisation", "trace_seconds",   "host_seconds"};
   return m;
 }

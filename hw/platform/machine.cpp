@@ -434,6 +434,11 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
   j["machine"] = to_json(config);
   j["simulated_seconds"] = sim;
+  // The frame's work without the polls that see it end (the master's every
+  // lbu.poll_seconds, the display's): when the last pixel was complete at its owner.
+  std::uint64_t last_pixel_ps = 0;
+  for (const fw::WorkerStats& ws : r.run.workers) last_pixel_ps = std::max(last_pixel_ps, ws.last_slot_ps);
+  j["last_pixel_seconds"] = static_cast<double>(last_pixel_ps) * 1e-12;
   j["stopped_seconds"] = static_cast<double>(r.stopped_ps) * 1e-12;
   j["host_seconds"] = r.host_seconds;
   j["setup_seconds"] = r.setup_seconds;

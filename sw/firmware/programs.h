@@ -54,6 +54,10 @@ struct WorkerStats {
   std::uint64_t kernel_cycles_estimate = 0;
   std::uint64_t chunks = 0;            // farm: chunks rendered
   std::uint64_t owned_slots = 0, finished_slots = 0;
+  // When this worker's last slot was complete (its processor's time; natively the
+  // logical clock): the frame's work is done by the latest of these, before the
+  // master's or the display's polls have seen it.
+  std::uint64_t last_slot_ps = 0;
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   LbuWorkerStats lbu;
   bool ended = false;

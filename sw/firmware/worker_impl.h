@@ -144,7 +144,7 @@ struct WorkerState {
 };
 
 template <class R>
-void apply_report(WorkerState<R>& s, const ReportBody& r) {
+void apply_report(WorkerState<R>& s, const ReportBody& r, std::uint64_t now_ps) {
   auto it = s.slot_index.find(r.slot);
   if (it == s.slot_index.end()) throw runtime::RuntimeError(s.spec.name + ": report for a slot it does not own");
   const std::uint32_t i = it->second;
@@ -158,6 +158,7 @@ void apply_report(WorkerState<R>& s, const ReportBody& r) {
     s.for_display.push_back(v);
     s.stats->finished.push_back(v);
     ++s.stats->finished_slots;
+    s.stats->last_slot_ps = now_ps;
   } else if (s.got[i] > s.target) {
     throw runtime::RuntimeError(s.spec.name + ": slot " + std::to_string(r.slot) + " got more credit than it gave");
   }
@@ -307,7 +308,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
         w.ray = f.get<RayBody<R>>();
         s.work.push_back(w);
       } else {
-        apply_report(s, f.get<ReportBody>());
+        apply_report(s, f.get<ReportBody>(), ctx.now_ps());
       }
       s.pool.give_back(slot);
     } else if (k == n) {  // results of a kernel step
@@ -315,7 +316,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       ctx.in(*s.results, r);
       for (auto& w : r->local) s.work.push_back(w);
       for (auto& f : r->remote) enqueue_frame(s, f);
-      for (auto& rep : r->reports) apply_report(s, rep);
+      for (auto& rep : r->reports) apply_report(s, rep, ctx.now_ps());
     } else if (k == n + 1) {  // end of frame
       std::uint8_t b;
       ctx.in(*s.stop, b);
@@ -906,6 +907,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
       if (s.finished) ctx.out(*s.finished, v);
       s.stats->finished.push_back(v);
       ++s.stats->finished_slots;
+      s.stats->last_slot_ps = ctx.now_ps();
     }
     ++completed;
     ++s.stats->chunks;

@@ -22,6 +22,13 @@ inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
   // A worker's ray work all happened before the frame ended (its last results reached the
   // master or display after it): a model whose CPUs ran ahead unboundedly broke this.
   for (std::size_t w = 0; w < rep.worker_trace_ps.size(); ++w) BOOST_TEST(rep.worker_trace_ps[w] <= rep.simulated_ps);
+  // Every slot was complete at its owner before the frame was seen to end
+  // (last_pixel_seconds <= simulated_seconds), and after its owner had started.
+  for (const auto& ws : rep.run.workers) {
+    if (ws.finished_slots == 0) continue;
+    BOOST_TEST(ws.last_slot_ps > 0u);
+    BOOST_TEST(ws.last_slot_ps <= rep.simulated_ps);
+  }
   const auto& a = rep.film.slots();
   const auto& b = native.film.slots();
   BOOST_REQUIRE_EQUAL(a.size(), b.size());
