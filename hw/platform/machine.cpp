@@ -286,6 +286,21 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       [&]() {
         const sc_core::sc_time step(100, sc_core::SC_US);
         auto last = clock_type::now();
+        // The frame's work so far: it only grows while the frame moves (every kernel
+        // step, network frame, report, finished slot, LBU byte, byte on a network link;
+        // not the display's or the control bus's polls, which go on in a deadlock).
+        auto work_done = [&rep, &b] {
+          std::uint64_t n = 0;
+          for (const auto& w : rep.run.workers)
+            n += w.rays_processed + w.frames_received + w.reports_applied + w.finished_slots + w.chunks +
+                 w.lbu.link_bytes_in;
+          for (const auto& l : b.links) n += l->stats(0).bytes + l->stats(1).bytes;
+          return n;
+        };
+        std::uint64_t tick = 0;
+        std::uint64_t work_seen = work_done();
+        std::uint64_t moved_ps = 0;
+        const std::uint64_t stall_ps = static_cast<std::uint64_t>(options.stall_limit_seconds * 1e12);
         for (;;) {
           sc_core::wait(step);
           // A flag is set at or before its CPU's time `finished_ps` (a CPU runs ahead of
@@ -308,6 +323,16 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
           }
           if (ok) {
             done = true;
+            sc_core::sc_stop();
+            return;
+          }
+          if (++tick % 10 != 0) continue;  // looked at every millisecond
+          if (const std::uint64_t w = work_done(); w != work_seen) {
+            work_seen = w;
+            moved_ps = now;
+          } else if (now - moved_ps >= stall_ps) {
+            rep.stalled = true;
+            rep.stalled_since_ps = moved_ps;
             sc_core::sc_stop();
             return;
           }

@@ -33,6 +33,10 @@ struct RunOptions {
   std::string vcd_file, trace_patterns;  // --vcd / --trace
   bool progress = false;                 // progress bar on stderr
   double time_limit_seconds = 3600;      // simulated-time safety limit
+  // Give up once the frame's work has not moved for this long (simulated): no kernel
+  // step, network frame, report, finished slot or LBU byte anywhere.  The firmware's
+  // polls keep time moving in a deadlock, so without this it would run to the limit.
+  double stall_limit_seconds = 10;
 };
 
 struct LinkReport {
@@ -66,6 +70,8 @@ struct MachineReport {
   // and the peak resident set size at the end.
   std::uint64_t host_pss_after_setup_bytes = 0, host_peak_rss_bytes = 0;
   bool finished = false;
+  bool stalled = false;               // stopped by stall_limit_seconds
+  std::uint64_t stalled_since_ps = 0;  // the last tick at which the work had moved
   std::vector<std::string> unfinished;  // processes still waiting when it stopped
   std::uint64_t display_switch_commands = 0;
   // The LBU crossbar: commands applied and refused, data paths made (0: no crossbar).

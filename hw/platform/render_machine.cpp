@@ -67,6 +67,18 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
             return "";
           },
           "SECONDS"));
+  app.add_option("--stall-limit", m.stall_limit,
+                 "give up (exit 1, nothing written) once the frame's work has not moved for this much simulated "
+                 "time, seconds (a deadlock: the firmware's polls keep time moving)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            char* end = nullptr;
+            const double d = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end != '\0' || !(d > 0) || !std::isfinite(d))
+              return "expected a positive number of seconds, got '" + v + "'";
+            return "";
+          },
+          "SECONDS"));
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }
@@ -88,6 +100,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   ro.trace_patterns = m.trace_patterns;
   ro.progress = m.progress == "on" || (m.progress == "auto" && isatty(2));
   ro.time_limit_seconds = m.time_limit;
+  ro.stall_limit_seconds = m.stall_limit;
   MachineReport rep;
   try {
     rep = run_machine(config, scene, settings, ro);
@@ -103,10 +116,16 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   }
   if (!rep.finished) {
     // The monitor and the firmware's poll timers keep time moving, so a frame whose
-    // processes wait on each other also runs into the limit.
-    std::cerr << "transray render: the simulated machine did not finish the frame by the " << ro.time_limit_seconds
-              << " s simulated-time limit (--time-limit); processes still waiting"
-              << (rep.unfinished.size() > 8 ? " (the first 8)" : "") << ":";
+    // processes wait on each other is caught by the stall limit (or the time limit).
+    if (rep.stalled)
+      std::cerr << "transray render: the simulated machine's frame stopped moving: no kernel step, network frame, "
+                   "report or LBU transfer anywhere since "
+                << static_cast<double>(rep.stalled_since_ps) * 1e-12 << " s, for " << ro.stall_limit_seconds
+                << " s of simulated time (--stall-limit); a deadlock? processes still waiting";
+    else
+      std::cerr << "transray render: the simulated machine did not finish the frame by the " << ro.time_limit_seconds
+                << " s simulated-time limit (--time-limit); processes still waiting";
+    std::cerr << (rep.unfinished.size() > 8 ? " (the first 8)" : "") << ":";
     for (std::size_t i = 0; i < rep.unfinished.size() && i < 8; ++i) std::cerr << "\n  " << rep.unfinished[i];
     std::cerr << "\n";
     return 1;

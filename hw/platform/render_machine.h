@@ -21,6 +21,7 @@ struct MachineOptions {
   std::string vcd_file, trace_patterns;
   std::string progress = "auto";    // --progress auto|on|off
   double time_limit = 3600;         // --time-limit SECONDS of simulated time
+  double stall_limit = 10;          // --stall-limit SECONDS of simulated time without progress
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);
