@@ -287,14 +287,16 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
         const sc_core::sc_time step(100, sc_core::SC_US);
         auto last = clock_type::now();
         // The frame's work so far: it only grows while the frame moves (every kernel
-        // step, network frame, report, finished slot, LBU byte, byte on a network link;
-        // not the display's or the control bus's polls, which go on in a deadlock).
-        auto work_done = [&rep, &b] {
+        // step, network frame at a worker or router, report, finished slot, LBU byte; not
+        // the display's or the control bus's polls, which go on in a deadlock).  Firmware
+        // counters only: asking a link model for its statistics would cost a catch-up.
+        auto work_done = [&rep] {
           std::uint64_t n = 0;
           for (const auto& w : rep.run.workers)
             n += w.rays_processed + w.frames_received + w.reports_applied + w.finished_slots + w.chunks +
                  w.lbu.link_bytes_in;
-          for (const auto& l : b.links) n += l->stats(0).bytes + l->stats(1).bytes;
+          for (const auto& node : rep.run.switches)
+            for (const fw::SwitchStats& s : node) n += s.frames_routed + s.credit_frames;
           return n;
         };
         std::uint64_t tick = 0;
