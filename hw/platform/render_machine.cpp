@@ -16,6 +16,21 @@
 
 namespace transray::hw::platform {
 
+namespace {
+// --time-limit and --stall-limit: a positive, finite number of seconds.
+CLI::Validator positive_seconds() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !(d > 0) || !std::isfinite(d))
+          return "expected a positive number of seconds, got '" + v + "'";
+        return "";
+      },
+      "SECONDS");
+}
+}  // namespace
+
 void add_machine_options(CLI::App& app, MachineOptions& m) {
   app.add_option("--arch", m.arch, "render on the simulated machine described by this JSON file");
   // trigger_on_parse keeps the overrides in command-line order (later ones win).
@@ -58,27 +73,11 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
       ->allow_extra_args(false);
   app.add_option("--time-limit", m.time_limit,
                  "give up (exit 1, nothing written) if the frame has not finished by this much simulated time, seconds")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            char* end = nullptr;
-            const double d = std::strtod(v.c_str(), &end);
-            if (end == v.c_str() || *end != '\0' || !(d > 0) || !std::isfinite(d))
-              return "expected a positive number of seconds, got '" + v + "'";
-            return "";
-          },
-          "SECONDS"));
+      ->check(positive_seconds());
   app.add_option("--stall-limit", m.stall_limit,
                  "give up (exit 1, nothing written) once the frame's work has not moved for this much simulated "
                  "time, seconds (a deadlock: the firmware's polls keep time moving)")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            char* end = nullptr;
-            const double d = std::strtod(v.c_str(), &end);
-            if (end == v.c_str() || *end != '\0' || !(d > 0) || !std::isfinite(d))
-              return "expected a positive number of seconds, got '" + v + "'";
-            return "";
-          },
-          "SECONDS"));
+      ->check(positive_seconds());
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }
