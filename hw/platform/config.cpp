@@ -247,6 +247,7 @@ const std::vector<Field>& fields() {
       real_field("link.os_gap_bits", TR_ACC(link.os_gap_bits)),
       real_field("t800.clock_hz", TR_ACC(t800.clock_hz)),
       bytes_field("t800.onchip_bytes", TR_ACC(t800.onchip_bytes)),
+      bytes_field("t800.reserved_onchip_bytes", TR_ACC(t800.reserved_onchip_bytes)),
       bytes_field("t800.external_memory_bytes", TR_ACC(t800.external_memory_bytes)),
       int_field("t800.wait_states", TR_ACC(t800.wait_states)),
       bool_field("t800.rewind_preemption", TR_ACC(t800.rewind_preemption)),

@@ -51,6 +51,7 @@ struct LinkConfig {
 struct T800Config {
   double clock_hz = 20e6;                          // T800-20
   std::uint64_t onchip_bytes = 4096;               // fast on-chip RAM (workspace)
+  std::uint64_t reserved_onchip_bytes = 0x70;      // below MemStart, no workspace (docs/t800.md 1)
   std::uint64_t external_memory_bytes = 8u << 20;  // per transputer (Supernode: 8 MB DRAM)
   int wait_states = 1;                             // external memory: 3 + wait cycles a word
   bool rewind_preemption = true;                   // exact pre-emption by link events (docs/t800.md 5)

@@ -116,6 +116,7 @@ t800::Params t800_params_of(const Config& c) {
   if (p.quantum_ps == 0) p.quantum_ps = 1;
   p.wait_states = static_cast<std::uint32_t>(c.t800.wait_states);
   p.on_chip_bytes = c.t800.onchip_bytes;
+  p.reserved_on_chip_bytes = c.t800.reserved_onchip_bytes;
   p.rewind_preemption = c.t800.rewind_preemption;
   p.external_bytes = c.t800.external_memory_bytes;
   return p;

@@ -106,7 +106,7 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
     link_in_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".in",
                                                 runtime::ChannelKind::link_in, this, i);
   }
-  runtime::init_memory(usage_, p.on_chip_bytes, p.external_bytes);
+  runtime::init_memory(usage_, p.on_chip_bytes, p.external_bytes, p.reserved_on_chip_bytes);
   qk_.set_quantum_ps(p.quantum_ps);
   qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();

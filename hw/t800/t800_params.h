@@ -59,6 +59,7 @@ struct Params {
   std::uint32_t external_word_cycles = 3;
   std::uint32_t wait_states = 0;
   std::uint64_t on_chip_bytes = 4096;
+  std::uint64_t reserved_on_chip_bytes = runtime::default_reserved_on_chip_bytes;  // below MemStart
   std::uint64_t external_bytes = 4ull << 20;
   // FPU concurrency (simplified): the FPU runs alongside the integer unit, so within
   // one charge() this fraction of the integer-unit cycles (int_*, branch, loads and

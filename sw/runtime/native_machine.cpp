@@ -89,7 +89,7 @@ struct NProcessor final : Processor {
       outs[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".out", ChannelKind::link_out, this, i);
       ins[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".in", ChannelKind::link_in, this, i);
     }
-    init_memory(usage, config.on_chip_bytes, config.external_bytes);
+    init_memory(usage, config.on_chip_bytes, config.external_bytes, config.reserved_on_chip_bytes);
   }
   ~NProcessor() override {
     for (auto& a : allocations) std::free(a.first);

@@ -22,6 +22,7 @@ namespace transray::runtime {
 struct NativeProcessorConfig {
   std::uint64_t on_chip_bytes = 4096;            // T800 on-chip RAM
   std::uint64_t external_bytes = 4u << 20;       // external memory
+  std::uint64_t reserved_on_chip_bytes = default_reserved_on_chip_bytes;  // below MemStart
 };
 
 struct NativeOptions {

@@ -61,9 +61,11 @@ constexpr std::size_t word_bytes = 4;
 constexpr std::size_t descriptor_bytes = 5 * word_bytes;
 // For a process that declares none: the descriptor and eleven words of locals.
 constexpr std::size_t default_workspace_bytes = 16 * word_bytes;
-// On-chip bytes below MemStart (#80000070 on the T800): link and event channel words,
-// timer queue heads and the save area of an interrupted low process.  Not for workspaces.
-constexpr std::uint64_t reserved_on_chip_bytes = 0x70;
+// On-chip bytes below MemStart, not for workspaces: link and event channel words,
+// timer queue heads and the save area of an interrupted low process.  #80000070 is the
+// IMS T400's MemStart (its data sheet); the T800's is taken to be the same, unconfirmed,
+// so processors take it as a parameter with this default.
+constexpr std::uint64_t default_reserved_on_chip_bytes = 0x70;
 
 // Timer values.  Each priority has its own clock (occam TIMER): high-priority ticks are
 // 1 us, low-priority ticks 64 us, both counting from 0 at the start of the run.  The
@@ -235,10 +237,11 @@ inline Memory place_workspace(MemoryUsage (&usage)[2], std::size_t bytes, const 
                     std::to_string(usage[1].used) + " of " + std::to_string(usage[1].capacity) + " bytes in use");
 }
 // The capacity and first use of a processor's two memories: the reserved bytes below
-// MemStart are in use from the start (none when there is no on-chip RAM).
-inline void init_memory(MemoryUsage (&usage)[2], std::uint64_t on_chip_bytes, std::uint64_t external_bytes) {
+// MemStart are in use from the start (at most the whole on-chip RAM; none without it).
+inline void init_memory(MemoryUsage (&usage)[2], std::uint64_t on_chip_bytes, std::uint64_t external_bytes,
+                        std::uint64_t reserved_bytes) {
   usage[0] = {on_chip_bytes, 0, 0};
-  usage[0].used = usage[0].peak = on_chip_bytes < reserved_on_chip_bytes ? on_chip_bytes : reserved_on_chip_bytes;
+  usage[0].used = usage[0].peak = on_chip_bytes < reserved_bytes ? on_chip_bytes : reserved_bytes;
   usage[1] = {external_bytes, 0, 0};
 }
 

@@ -88,7 +88,7 @@ BOOST_AUTO_TEST_CASE(distributed_2x2) {
   const std::size_t load = static_cast<std::size_t>(rt::Op::local_load);
   for (std::size_t w = 0; w < rep.worker_cpu.size(); ++w) {
     BOOST_TEST(rep.worker_cpu[w].external_workspaces == 0u);
-    BOOST_TEST(rep.worker_on_chip[w].peak > runtime::reserved_on_chip_bytes);
+    BOOST_TEST(rep.worker_on_chip[w].peak > runtime::default_reserved_on_chip_bytes);
     BOOST_TEST(rep.worker_cpu[w].ops.n[load] > 0u);
     BOOST_TEST(rep.worker_cpu[w].op_cycles[load] == rep.worker_cpu[w].ops.n[load]);
   }

@@ -344,7 +344,7 @@ BOOST_AUTO_TEST_CASE(memory_is_finite) {
     void* b = ctx.allocate(9000);  // fits again after the release
     ctx.deallocate(b);
     // On-chip: the reserved bytes below MemStart and this process's workspace are in use.
-    ctx.allocate(4096 - reserved_on_chip_bytes - default_workspace_bytes, Memory::on_chip);
+    ctx.allocate(4096 - default_reserved_on_chip_bytes - default_workspace_bytes, Memory::on_chip);
   });
   BOOST_TEST(m.run().finished);
   BOOST_TEST(what == "w7: external memory exhausted: asked for 5000 bytes with 6000 of 10000 in use");
@@ -358,7 +358,7 @@ BOOST_AUTO_TEST_CASE(memory_is_finite) {
 BOOST_AUTO_TEST_CASE(workspaces_are_placed_on_chip_while_they_fit) {
   NativeMachine m;
   Processor& p = m.add_processor("w1", NativeProcessorConfig{1024, 2000});
-  BOOST_TEST(p.memory(Memory::on_chip).used == reserved_on_chip_bytes);
+  BOOST_TEST(p.memory(Memory::on_chip).used == default_reserved_on_chip_bytes);
   p.spawn(Priority::high, "a", [](Context&) {}, 600);  // 112 + 600 = 712
   p.spawn(Priority::high, "b", [](Context&) {}, 400);  // 1112 > 1024: external
   p.spawn(Priority::high, "c", [](Context&) {}, 300);  // 1012: on-chip again
@@ -366,7 +366,7 @@ BOOST_AUTO_TEST_CASE(workspaces_are_placed_on_chip_while_they_fit) {
   BOOST_TEST(p.memory(Memory::external).used == 400u);
   BOOST_TEST(p.stats().external_workspaces == 1u);
   BOOST_TEST(m.run().finished);
-  BOOST_TEST(p.memory(Memory::on_chip).used == reserved_on_chip_bytes);
+  BOOST_TEST(p.memory(Memory::on_chip).used == default_reserved_on_chip_bytes);
   BOOST_TEST(p.memory(Memory::external).used == 0u);
   BOOST_CHECK_EXCEPTION(p.spawn(Priority::high, "huge", [](Context&) {}, 5000), OutOfMemory, [](const OutOfMemory& e) {
     return std::string(e.what()) ==

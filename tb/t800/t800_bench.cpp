@@ -379,7 +379,7 @@ BOOST_AUTO_TEST_CASE(workspace_placement_prices_locals) {
   BOOST_TEST(second_store == 2 * N * (3 + 2) * cyc);
   BOOST_TEST(third == N * cyc);
   BOOST_TEST(w.stats().external_workspaces == 1u);
-  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).used == runtime::reserved_on_chip_bytes);
+  BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).used == runtime::default_reserved_on_chip_bytes);
   BOOST_TEST(w.processor().memory(runtime::Memory::on_chip).peak == 1012u);
 }
 
@@ -599,7 +599,7 @@ BOOST_AUTO_TEST_CASE(memory_is_finite) {
     }
     c.deallocate(a);
     // The bytes below MemStart and this process's workspace are on-chip already.
-    c.allocate(4096 - runtime::reserved_on_chip_bytes - runtime::default_workspace_bytes, runtime::Memory::on_chip);
+    c.allocate(4096 - runtime::default_reserved_on_chip_bytes - runtime::default_workspace_bytes, runtime::Memory::on_chip);
     c.allocate(1, runtime::Memory::on_chip);  // on-chip is full: not caught
   });
   sc_core::sc_start();
