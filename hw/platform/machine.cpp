@@ -519,13 +519,33 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   std::uint64_t link_bytes = 0;
   double busiest = 0;
   std::string busiest_name;
+  json each = json::array();  // every network link, for finding hot spots
   for (const LinkReport& l : r.links) {
     link_bytes += l.bytes[0] + l.bytes[1];
+    double u[2];
     for (int d = 0; d < 2; ++d) {
-      const double u = sim > 0 ? static_cast<double>(l.busy_ps[d]) * 1e-12 / sim : 0;
-      if (u > busiest) busiest = u, busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
+      u[d] = sim > 0 ? static_cast<double>(l.busy_ps[d]) * 1e-12 / sim : 0;
+      if (u[d] > busiest) busiest = u[d], busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
     }
+    each.push_back({{"name", l.name},
+                    {"bytes_a_to_b", l.bytes[0]},
+                    {"bytes_b_to_a", l.bytes[1]},
+                    {"utilisation_a_to_b", u[0]},
+                    {"utilisation_b_to_a", u[1]}});
   }
+  // Every router (routers_per_worker > 0: its own T800; 0: the switch the worker runs).
+  json routers = json::array();
+  std::size_t router_cpu = 0;
+  for (std::size_t n = 0; n < r.run.switches.size(); ++n)
+    for (std::size_t k = 0; k < r.run.switches[n].size(); ++k) {
+      const fw::SwitchStats& s = r.run.switches[n][k];
+      json e = {{"node", n}, {"router", k}, {"frames_routed", s.frames_routed},
+                {"credit_frames", s.credit_frames}, {"max_queued", s.max_queued}};
+      if (config.routers_per_worker > 0 && router_cpu < r.router_cpu.size())
+        e["busy_seconds"] = static_cast<double>(r.router_cpu[router_cpu++].busy_ps) * 1e-12;
+      routers.push_back(std::move(e));
+    }
+  j["routers"] = routers;
   // The display transputer's data links (through the display switch): what the pixels
   // and, in the farm, every result cross; `links` above is the network only.
   json display_links = json::array();
@@ -538,6 +558,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                 {"bytes", link_bytes},
                 {"busiest", busiest_name},
                 {"busiest_utilisation", busiest},
+                {"each", each},
                 {"display", display_links}};
   // Hops: frames the routers passed on and their credit frames, and the messages the
   // workers and routers sent on their links (a frame is a header and a body message).

@@ -36,10 +36,15 @@ check "primitives counted" "! grep -q '\"total\": 0' '$tmp/m.primitives'"
 check "grid described" "! grep -q '\"cells\": 0' '$tmp/m.grid'"
 block "$tmp/m.json" ops >"$tmp/m.ops"
 check "machine op counts" "grep -q '\"fp_mul\": [1-9]' '$tmp/m.ops'"
-for k in simulated_seconds host_seconds setup_seconds host_memory workers links messages conservation \
-         parallel_efficiency charged_work_seconds frame_finished machine; do
+for k in simulated_seconds last_pixel_seconds host_seconds setup_seconds host_memory workers routers links \
+         messages conservation parallel_efficiency charged_work_seconds frame_finished machine; do
   check "machine has $k" "grep -q '^  \"$k\":' '$tmp/m.json'"
 done
+# Every network link and router is listed: grid2x2 has 16 links and 8 routers, and each
+# routed some frames.
+check "every link listed" "[ \$(grep -c '\"bytes_a_to_b\":' '$tmp/m.json') -eq 16 ]"
+check "every router listed" "[ \$(grep -c '\"max_queued\":' '$tmp/m.json') -eq 8 ]"
+check "every router routed" "! grep -q '\"frames_routed\": 0,' '$tmp/m.json'"
 # On Linux both host-memory figures are read: a process of this size has megabytes of each.
 block "$tmp/m.json" host_memory >"$tmp/m.host_memory"
 check "host memory measured" "grep -q '\"pss_after_setup_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory' && grep -q '\"peak_rss_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory'"
