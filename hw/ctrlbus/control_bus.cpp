@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sched/schedule_perturbation.h"
+#include "trace/trace.h"
 
 namespace transray::hw::ctrlbus {
 
@@ -25,6 +26,15 @@ control_bus::control_bus(sc_core::sc_module_name name, bus_params params)
       arbiter_("arbiter", params_.policy, params_.masters) {
   in.register_b_transport(this, &control_bus::b_transport);
   in.register_transport_dbg(this, &control_bus::transport_dbg);
+  if (params_.waveforms) {
+    trace::trace_service::instance().add(master_sig_);
+    trace::trace_service::instance().add(worker_sig_);
+  }
+}
+
+void control_bus::start_of_simulation() {
+  const trace::trace_service& ts = trace::trace_service::instance();
+  traced_ = ts.matches(master_sig_.name()) || ts.matches(worker_sig_.name());
 }
 
 void control_bus::before_end_of_elaboration() {
@@ -45,6 +55,7 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   delay = sc_core::SC_ZERO_TIME;
   arbiter_.acquire(id);
   ++stats_.transactions;
+  if (traced_) master_sig_.write(id);
   const sc_core::sc_time address_phase =
       params_.arbitration + params_.cycle * static_cast<double>(params_.overhead_cycles);
   sched::wait(address_phase);
@@ -53,15 +64,21 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   if (w >= out.size()) {
     ++stats_.address_errors;
     gp.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    if (traced_) master_sig_.write(-1);
     arbiter_.release();
     return;
   }
+  if (traced_) worker_sig_.write(static_cast<int>(w));
   gp.set_address(a - w * params_.window);
   sc_core::sc_time target_delay = sc_core::SC_ZERO_TIME;
   out[static_cast<int>(w)]->b_transport(gp, target_delay);
   gp.set_address(a);
   const sc_core::sc_time rest = transfer_time(gp.get_data_length()) - address_phase + target_delay;
   sched::wait(rest);
+  if (traced_) {
+    master_sig_.write(-1);
+    worker_sig_.write(-1);
+  }
   arbiter_.release();
 }
 

@@ -11,6 +11,10 @@
 // real simulated time), so b_transport must be called from an SC_THREAD and returns with
 // delay zero.  An address beyond every worker gets TLM_ADDRESS_ERROR_RESPONSE, after
 // the address phase.
+// Waveforms (hw/trace): `<bus>.master`, the master holding the bus (-1 while it is
+// free: set at the grant, cleared at the release), and `<bus>.worker`, the worker its
+// transaction addresses (set once the address phase is over, cleared at the release;
+// never set for an address error).  Written only when traced.
 #include <cstdint>
 #include <memory>
 
@@ -35,6 +39,9 @@ struct bus_params {
   std::uint64_t window = 0x100;  // bytes of address space per worker
   int masters = 1;               // initiators that may bind to `in`
   xbar::arbitration policy = xbar::arbitration::fifo;
+  // Register the waveforms below with hw/trace (off for a bus whose transactions a
+  // platform does not use, so a --trace of it says it matches nothing).
+  bool waveforms = true;
 };
 
 struct bus_stats {
@@ -61,10 +68,15 @@ class control_bus : public sc_core::sc_module {
   void b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_time& delay);
   unsigned transport_dbg(int id, tlm::tlm_generic_payload& gp);
   void before_end_of_elaboration() override;
+  void start_of_simulation() override;
 
   bus_params params_;
   xbar::arbiter arbiter_;
   bus_stats stats_;
+  // Written from whichever master's thread holds the bus.
+  sc_core::sc_signal<int, sc_core::SC_MANY_WRITERS> master_sig_{"master", -1};
+  sc_core::sc_signal<int, sc_core::SC_MANY_WRITERS> worker_sig_{"worker", -1};
+  bool traced_ = false;  // decided at start_of_simulation (hw/trace)
 };
 
 }  // namespace transray::hw::ctrlbus

@@ -179,8 +179,12 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   b.master = new t800::T800("master", tp);
   // The control bus with its master-side initiator and a target on every worker.  The
   // master firmware's accesses are charged at the bus's transfer time and reach the
-  // targets through their sockets (docs/machine.md "Control bus").
-  auto* cbus = new ctrlbus::control_bus("ctrlbus");
+  // targets through their sockets (HwBus; docs/machine.md "Control bus"): the master is
+  // the only initiator, so the bus's arbitration never acts and its transactions are
+  // not used; it binds the targets.  Hence no bus waveforms (they would stay flat).
+  ctrlbus::bus_params cbp;
+  cbp.waveforms = false;
+  auto* cbus = new ctrlbus::control_bus("ctrlbus", cbp);
   auto* cmaster = new ctrlbus::bus_master("ctrlbus_master");
   cmaster->out.bind(cbus->in);
   for (int w = 0; w < nodes; ++w) {

@@ -3,14 +3,19 @@
 #define SC_INCLUDE_DYNAMIC_PROCESSES
 #include <boost/test/unit_test.hpp>
 
+#include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <systemc>
 
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
 #include "ctrlbus/worker_target.h"
+#include "trace/trace.h"
 #include <tlm_utils/simple_initiator_socket.h>
 
 using namespace transray::hw::ctrlbus;
@@ -302,4 +307,73 @@ BOOST_AUTO_TEST_CASE(same_phase_reader_first) {
   BOOST_CHECK_EQUAL(seen[0], "none load 3");
   BOOST_CHECK_EQUAL(seen[1], "writer same load 3");
   BOOST_CHECK_EQUAL(seen[2], "writer next load 9");
+}
+
+// --vcd/--trace: `bus.master` is the master holding the bus from its grant to its
+// release, `bus.worker` the worker addressed from the end of the address phase; both
+// -1 otherwise.  Two masters read worker 1 at once (FIFO: master 0 first): master 0
+// holds the bus over [0, 1.2) us and addresses worker 1 from 0.4 us; master 1 over
+// [1.2, 2.4) us, worker 1 from 1.6 us.
+BOOST_AUTO_TEST_CASE(trace_vcd) {
+  const std::string file = "/tmp/transray_ctrlbus_trace_" + std::to_string(::getpid()) + ".vcd";
+  {
+    transray::hw::trace::vcd_session vcd(file, "bus.*");
+    bench b(2, 2);
+    spawn([&] { b.masters[0]->read_load(1); });
+    spawn([&] { b.masters[1]->read_load(1); });
+    sc_core::sc_start(us(3));  // a VCD shows a change once time has moved past it
+    BOOST_CHECK_EQUAL(transray::hw::trace::trace_service::instance().traced_names().size(), 2u);
+  }
+  std::FILE* f = std::fopen(file.c_str(), "r");
+  BOOST_REQUIRE(f);
+  std::string text;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+  std::fclose(f);
+  std::remove(file.c_str());
+  // The identifiers of the two signals, from their $var lines.
+  auto id_of = [&](const std::string& name) {
+    const auto at = text.find(" " + name + " ");
+    BOOST_REQUIRE(at != std::string::npos);
+    const auto line = text.rfind("$var", at);
+    char kind[16], ident[16];
+    int width = 0;
+    BOOST_REQUIRE(std::sscanf(text.c_str() + line, "$var %15s %d %15s", kind, &width, ident) == 3);
+    return std::string(ident);
+  };
+  const std::string m = id_of("master"), w = id_of("worker");
+  // The value a signal has after time t (ps), from the VCD's changes in order.
+  auto value_after = [&](const std::string& id, long long t) {
+    long long now = 0;
+    std::string v = "?";
+    std::size_t pos = text.find("$enddefinitions");
+    for (;;) {
+      const std::size_t eol = text.find('\n', pos);
+      if (eol == std::string::npos) break;
+      const std::string line = text.substr(pos, eol - pos);
+      pos = eol + 1;
+      if (!line.empty() && line[0] == '#') {
+        now = std::stoll(line.substr(1));
+        if (now > t) break;
+      } else if (!line.empty() && line[0] == 'b') {
+        const auto sp = line.find(' ');
+        if (sp != std::string::npos && line.substr(sp + 1) == id) v = line.substr(1, sp - 1);
+      }
+    }
+    return v;
+  };
+  auto as_int = [](const std::string& bits) {
+    long long v = 0;
+    for (char c : bits) v = v * 2 + (c == '1');
+    if (bits.size() == 32 && bits[0] == '1') v -= 1LL << 32;  // two's complement
+    return static_cast<int>(v);
+  };
+  BOOST_CHECK_EQUAL(as_int(value_after(m, 100'000)), 0);         // master 0 granted at 0
+  BOOST_CHECK_EQUAL(as_int(value_after(w, 300'000)), -1);        // still in its address phase
+  BOOST_CHECK_EQUAL(as_int(value_after(w, 500'000)), 1);         // worker 1 from 0.4 us
+  BOOST_CHECK_EQUAL(as_int(value_after(m, 1'300'000)), 1);       // master 1 from 1.2 us
+  BOOST_CHECK_EQUAL(as_int(value_after(w, 1'300'000)), -1);      // its address phase
+  BOOST_CHECK_EQUAL(as_int(value_after(w, 1'700'000)), 1);
+  BOOST_CHECK_EQUAL(as_int(value_after(m, 2'500'000)), -1);      // free after 2.4 us
+  BOOST_CHECK_EQUAL(as_int(value_after(w, 2'500'000)), -1);
 }
