@@ -12,6 +12,7 @@
 
 #include <systemc>
 
+#include "common/read_text.h"
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
 #include "ctrlbus/worker_target.h"
@@ -324,12 +325,8 @@ BOOST_AUTO_TEST_CASE(trace_vcd) {
     sc_core::sc_start(us(3));  // a VCD shows a change once time has moved past it
     BOOST_CHECK_EQUAL(transray::hw::trace::trace_service::instance().traced_names().size(), 2u);
   }
-  std::FILE* f = std::fopen(file.c_str(), "r");
-  BOOST_REQUIRE(f);
-  std::string text;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
-  std::fclose(f);
+  const std::string text = transray::tb::read_text(file);
+  BOOST_REQUIRE(!text.empty());
   std::remove(file.c_str());
   // The identifiers of the two signals, from their $var lines.
   auto id_of = [&](const std::string& name) {

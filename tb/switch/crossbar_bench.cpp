@@ -17,6 +17,7 @@
 
 #include <systemc>
 
+#include "common/read_text.h"
 #include "link/link_if.h"
 #include "switch/crossbar.h"
 #include "switch/fabric.h"
@@ -554,12 +555,8 @@ BOOST_AUTO_TEST_CASE(trace_vcd) {
     const auto traced = trace::trace_service::instance().traced_names();
     BOOST_CHECK_EQUAL(traced.size(), 7u);  // out1, out10 .. out15
   }
-  std::FILE* f = std::fopen(file.c_str(), "r");
-  BOOST_REQUIRE(f);
-  std::string text;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
-  std::fclose(f);
+  const std::string text = transray::tb::read_text(file);
+  BOOST_REQUIRE(!text.empty());
   std::remove(file.c_str());
   BOOST_CHECK(text.find("out12") != std::string::npos);
   BOOST_CHECK(text.find("out2 ") == std::string::npos);  // not selected
