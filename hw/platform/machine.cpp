@@ -334,7 +334,11 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
             return;
           }
           if (++tick % 10 != 0) continue;  // looked at every millisecond
-          if (const std::uint64_t w = work_done(); w != work_seen) {
+          // Once every slot is finished nothing moves until the master's and the
+          // display's polls see it: that tail is not a stall, however long they take.
+          std::uint64_t finished = 0;
+          for (const auto& w : rep.run.workers) finished += w.finished_slots;
+          if (const std::uint64_t w = work_done(); w != work_seen || finished >= slots) {
             work_seen = w;
             moved_ps = now;
           } else if (now - moved_ps >= stall_ps) {

@@ -34,8 +34,9 @@ struct RunOptions {
   bool progress = false;                 // progress bar on stderr
   double time_limit_seconds = 3600;      // simulated-time safety limit
   // Give up once the frame's work has not moved for this long (simulated): no kernel
-  // step, network frame, report, finished slot or LBU byte anywhere.  The firmware's
-  // polls keep time moving in a deadlock, so without this it would run to the limit.
+  // step, network frame, report, finished slot or LBU byte anywhere while slots are
+  // unfinished.  The firmware's polls keep time moving in a deadlock, so without this it
+  // would run to the limit.
   double stall_limit_seconds = 10;
 };
 

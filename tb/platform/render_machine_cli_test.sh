@@ -92,14 +92,20 @@ check "unfinished frame names a waiting process" "grep -q \"^  n0_0_w.w0.*: \" '
 check "unfinished frame writes no image" "[ ! -e '$tmp/slow.png' ]"
 check "unfinished frame writes no stats" "[ ! -e '$tmp/slow.json' ]"
 
-# A frame whose work stops moving for longer than --stall-limit (here the tail, where
-# every pixel is done and the master's and display's polls have not yet seen it; a
-# deadlock looks the same, forever): exit 1, named as such, the waiting processes, no output.
-"$exe" render "$scene" --arch "$arch" --resolution 4x4 --stall-limit 0.0015 \
+# A frame whose work stops moving for longer than --stall-limit (here: 50 s a byte on
+# every link, so once the workers' local work is done nothing moves for 50 s; a deadlock
+# looks the same, forever): exit 1 long before the time limit, named as such, the
+# waiting processes, no output.
+"$exe" render "$scene" --arch "$arch" --resolution 4x4 --set link.os_gap_bits=1e9 --stall-limit 1 --time-limit 100 \
   --out "$tmp/stall.png" --stats "$tmp/stall.json" --progress off >/dev/null 2>"$tmp/stall.err"
 rc=$?
 check "stalled frame exits 1" "[ $rc -eq 1 ]"
-check "stalled frame says so" "grep -q 'stopped moving: .* since [0-9.e-]* s, for 0.0015 s of simulated time (--stall-limit)' '$tmp/stall.err'"
+check "stalled frame says so" "grep -q 'stopped moving: .* since [0-9.e-]* s, for 1 s of simulated time (--stall-limit)' '$tmp/stall.err'"
+# The tail after the last pixel, waiting for the master's (2 ms) and display's (5 ms)
+# polls, is not a stall: a limit shorter than both still lets the frame finish.
+"$exe" render "$scene" --arch "$arch" --resolution 4x4 --stall-limit 0.0015 \
+  --out "$tmp/tail.png" --stats "$tmp/tail.json" --progress off >/dev/null 2>"$tmp/tail.err"
+check "the poll tail is no stall" "[ -s '$tmp/tail.png' ] && [ -s '$tmp/tail.json' ]"
 check "stalled frame names a waiting process" "grep -q \"^  n0_0_w.w0.*: \" '$tmp/stall.err'"
 check "stalled frame writes no image" "[ ! -e '$tmp/stall.png' ]"
 check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
