@@ -368,6 +368,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   b.master->rethrow_failure();
   if (b.display) b.display->rethrow_failure();
   rep.finished = done;
+  for (const fw::WorkerStats& ws : rep.run.workers) rep.last_pixel_ps = std::max(rep.last_pixel_ps, ws.last_slot_ps);
   if (!done) {
     for (auto& nd : b.node)
       for (auto* t : nd)
@@ -470,11 +471,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
   j["machine"] = to_json(config);
   j["simulated_seconds"] = sim;
-  // The frame's work without the polls that see it end (the master's every
-  // lbu.poll_seconds, the display's): when the last pixel was complete at its owner.
-  std::uint64_t last_pixel_ps = 0;
-  for (const fw::WorkerStats& ws : r.run.workers) last_pixel_ps = std::max(last_pixel_ps, ws.last_slot_ps);
-  j["last_pixel_seconds"] = static_cast<double>(last_pixel_ps) * 1e-12;
+  j["last_pixel_seconds"] = static_cast<double>(r.last_pixel_ps) * 1e-12;
   j["stopped_seconds"] = static_cast<double>(r.stopped_ps) * 1e-12;
   j["host_seconds"] = r.host_seconds;
   j["setup_seconds"] = r.setup_seconds;

@@ -64,6 +64,9 @@ struct MachineReport {
   // time the run stopped if the frame did not finish.
   std::uint64_t simulated_ps = 0;
   std::uint64_t stopped_ps = 0;  // when the simulation stopped (the monitor's tick after that)
+  // When the last pixel was complete at its owner: the frame's work without the polls
+  // that see it end (the master's every lbu.poll_seconds, the display's).
+  std::uint64_t last_pixel_ps = 0;
   // debug.schedule_perturbation: wake-ups released in a shuffled order, dummy notifications.
   std::uint64_t schedule_shuffled = 0, schedule_dummies = 0;
   double host_seconds = 0, setup_seconds = 0;

@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -170,14 +169,12 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     lbu = ", LBU moved " + std::to_string(moved) + " rays in " + std::to_string(rep.run.master.lbu_pairings) +
           " pairings";
   }
-  std::uint64_t last_pixel_ps = 0;
-  for (const auto& w : rep.run.workers) last_pixel_ps = std::max(last_pixel_ps, w.last_slot_ps);
   std::printf("%s on %s (%dx%d %s, %s links %.0f Mbit/s %s): %llu rays, simulated %.6f s (last pixel %.6f s), "
               "parallel efficiency %.3f%s, host %.2f s -> %s%s%s\n",
               settings.scene_path.c_str(), config.name.c_str(), config.grid.rows, config.grid.cols,
               to_string(config.strategy), to_string(config.link.protocol), config.link.rate / 1e6,
               to_string(config.link.fidelity), static_cast<unsigned long long>(rep.rays.total_rays()), sim,
-              static_cast<double>(last_pixel_ps) * 1e-12, eff,
+              static_cast<double>(rep.last_pixel_ps) * 1e-12, eff,
               lbu.c_str(), rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
   return 0;
