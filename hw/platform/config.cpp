@@ -490,6 +490,9 @@ std::vector<TransputerLinks> node_wiring(const Config& c) {
 
 void validate(const Config& c) {
   constexpr int links_per_t800 = 4;
+  // The firmware's polls wait on the T800 timer, in whole ticks (runtime::ticks_of): a
+  // shorter period would silently become one tick.
+  const std::string poll_rule = "must be at least 1e-6 s (one tick of the T800's high-priority timer), got ";
   if (c.grid.rows < 1) refuse(c, "grid.rows", "the grid needs at least one row, got " + std::to_string(c.grid.rows));
   if (c.grid.cols < 1) refuse(c, "grid.cols", "the grid needs at least one column, got " + std::to_string(c.grid.cols));
   if (static_cast<long long>(c.grid.rows) * c.grid.cols > 65536)
@@ -517,8 +520,12 @@ void validate(const Config& c) {
                t.role + " needs " + std::to_string(t.links.size()) + " links (" + uses +
                ") but a T800 has 4" + hint);
   }
+  // Simulated time is integer picoseconds (docs/links.md "Time"): a quantum or a clock
+  // cycle that rounds to 0 ps would silently be something else.
   if (!(c.quantum > 0) || !std::isfinite(c.quantum))
     refuse(c, "quantum", "must be a positive duration, got " + num(c.quantum));
+  if (c.quantum < 0.5e-12)
+    refuse(c, "quantum", "must be at least 1 ps (the simulation's time resolution), got " + num(c.quantum));
   if (!(c.link.rate > 0) || !std::isfinite(c.link.rate))
     refuse(c, "link.rate", "must be a positive bit rate (bits per second), got " + num(c.link.rate));
   // The link models' own ranges (hw/link/link_params.cpp), said here with the field.
@@ -535,6 +542,10 @@ void validate(const Config& c) {
     refuse(c, "link.os_gap_bits", "must be zero or more bit times, got " + num(c.link.os_gap_bits));
   if (!(c.t800.clock_hz > 0) || !std::isfinite(c.t800.clock_hz))
     refuse(c, "t800.clock_hz", "must be a positive frequency, got " + num(c.t800.clock_hz));
+  if (c.t800.clock_hz > 1e12)
+    refuse(c, "t800.clock_hz",
+           "must be at most 1e12 Hz (a cycle of at least 1 ps, the simulation's time resolution), got " +
+               num(c.t800.clock_hz));
   if (c.t800.external_memory_bytes == 0) refuse(c, "t800.external_memory_bytes", "must be positive");
   if (c.t800.wait_states < 0)
     refuse(c, "t800.wait_states", "cannot be negative, got " + std::to_string(c.t800.wait_states));
@@ -554,8 +565,8 @@ void validate(const Config& c) {
     refuse(c, "ctrlbus.word_seconds", "must be positive, got " + num(c.ctrlbus.word_seconds));
   if (!(c.ctrlbus.arbitration_seconds >= 0) || !std::isfinite(c.ctrlbus.arbitration_seconds))
     refuse(c, "ctrlbus.arbitration_seconds", "must be zero or more, got " + num(c.ctrlbus.arbitration_seconds));
-  if (!(c.lbu.poll_seconds > 0) || !std::isfinite(c.lbu.poll_seconds))
-    refuse(c, "lbu.poll_seconds", "must be positive, got " + num(c.lbu.poll_seconds));
+  if (!(c.lbu.poll_seconds >= 1e-6) || !std::isfinite(c.lbu.poll_seconds))
+    refuse(c, "lbu.poll_seconds", poll_rule + num(c.lbu.poll_seconds));
   if (!(c.lbu.disparity >= 1) || !std::isfinite(c.lbu.disparity))
     refuse(c, "lbu.disparity", "must be at least 1 (a ratio of loads), got " + num(c.lbu.disparity));
   if (c.lbu.min_load < 0) refuse(c, "lbu.min_load", "cannot be negative, got " + std::to_string(c.lbu.min_load));
@@ -574,8 +585,8 @@ void validate(const Config& c) {
     refuse(c, "display.switch_ports",
            std::to_string(c.display.switch_ports) + " ports cannot connect " + std::to_string(c.workers()) +
                " workers and " + std::to_string(c.display.links) + " display links");
-  if (!(c.display.poll_seconds > 0) || !std::isfinite(c.display.poll_seconds))
-    refuse(c, "display.poll_seconds", "must be positive, got " + num(c.display.poll_seconds));
+  if (!(c.display.poll_seconds >= 1e-6) || !std::isfinite(c.display.poll_seconds))
+    refuse(c, "display.poll_seconds", poll_rule + num(c.display.poll_seconds));
   if (c.farm.chunk_pixels < 1)
     refuse(c, "farm.chunk_pixels", "must be at least 1, got " + std::to_string(c.farm.chunk_pixels));
   if (c.router.buffers_per_class < 1)
@@ -589,8 +600,8 @@ void validate(const Config& c) {
     refuse(c, "worker.collect_window", "must be 0 (the whole machine) or more, got " + std::to_string(c.worker.collect_window));
   if (c.worker.eye_threshold < 1)
     refuse(c, "worker.eye_threshold", "must be at least 1, got " + std::to_string(c.worker.eye_threshold));
-  if (!(c.worker.poll_seconds > 0) || !std::isfinite(c.worker.poll_seconds))
-    refuse(c, "worker.poll_seconds", "must be positive, got " + num(c.worker.poll_seconds));
+  if (!(c.worker.poll_seconds >= 1e-6) || !std::isfinite(c.worker.poll_seconds))
+    refuse(c, "worker.poll_seconds", poll_rule + num(c.worker.poll_seconds));
   if (c.debug.schedule_perturbation < 0)
     refuse(c, "debug.schedule_perturbation",
            "must be 0 (off) or a positive seed, got " + std::to_string(c.debug.schedule_perturbation));

@@ -120,7 +120,8 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
       std::cerr << "transray render: the simulated machine's frame stopped moving: no kernel step, network frame, "
                    "report or LBU transfer anywhere since "
                 << static_cast<double>(rep.stalled_since_ps) * 1e-12 << " s, for " << ro.stall_limit_seconds
-                << " s of simulated time (--stall-limit); a deadlock? processes still waiting";
+                << " s of simulated time (--stall-limit); a deadlock, or a livelock (a high-priority process that never lets "
+                   "the others run: a poll period shorter than the poll itself, say)? processes still waiting";
     else
       std::cerr << "transray render: the simulated machine did not finish the frame by the " << ro.time_limit_seconds
                 << " s simulated-time limit (--time-limit); processes still waiting";

@@ -167,6 +167,16 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
   BOOST_TEST(contains(set("t800.clock_hz=0"), "t800.clock_hz"));
   BOOST_TEST(contains(set("quantum=0"), "quantum"));
   BOOST_TEST(contains(set("quantum=-1us"), "quantum"));
+  // Below the 1 ps time resolution, and a cycle that would round to 0 ps.
+  BOOST_TEST(contains(set("quantum=0.4e-12"), "quantum (from --set): must be at least 1 ps"));
+  BOOST_TEST(set("quantum=1e-12") == "");
+  BOOST_TEST(contains(set("t800.clock_hz=3e12"), "t800.clock_hz (from --set): must be at most 1e12 Hz"));
+  BOOST_TEST(set("t800.clock_hz=1e12") == "");
+  // Polls shorter than one timer tick would silently wait a whole tick.
+  for (const char* key : {"worker.poll_seconds", "lbu.poll_seconds", "display.poll_seconds"}) {
+    BOOST_TEST(contains(set(std::string(key) + "=0.5us"), std::string(key) + " (from --set): must be at least 1e-6 s"));
+    BOOST_TEST(set(std::string(key) + "=1us") == "");
+  }
   BOOST_TEST(contains(set("t800.wait_states=-1"), "t800.wait_states"));
   BOOST_TEST(contains(set("lbu.disparity=0.5"), "lbu.disparity"));
   BOOST_TEST(contains(set("farm.chunk_pixels=0"), "farm.chunk_pixels"));
