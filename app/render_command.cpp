@@ -29,6 +29,14 @@ int run_render(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  if (machine.arch.empty() || settings.native) {
+    const std::string only = hw::platform::machine_only_option(app, machine);
+    if (!only.empty()) {
+      std::cerr << "transray render: " << only << " is an option of the simulated machine, but this render is native ("
+                << (settings.native ? "--native" : "no --arch FILE") << ")\n";
+      return 2;
+    }
+  }
   scene::Scene sc;
   try {
     sc = scene::read_nff_file(settings.scene_path);

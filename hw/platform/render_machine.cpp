@@ -82,6 +82,13 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }
 
+std::string machine_only_option(const CLI::App& app, const MachineOptions& m) {
+  if (!m.overrides.empty()) return m.overrides.front().option;
+  for (const char* name : {"--vcd", "--trace", "--time-limit", "--stall-limit"})
+    if (app.count(name) > 0) return name;
+  return "";
+}
+
 int render_on_machine(const scene::Scene& scene, const render::RenderSettings& settings, const MachineOptions& m) {
   Config config;
   try {

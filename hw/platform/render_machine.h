@@ -25,6 +25,11 @@ struct MachineOptions {
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);
+// The first option given on the command line that only the simulated machine uses (an
+// override, --vcd, --trace, --time-limit, --stall-limit), or "" if none: a native render
+// refuses them rather than ignore them (a sweep over --grid without --arch would
+// otherwise table the same native frame at every point).
+std::string machine_only_option(const CLI::App& app, const MachineOptions& m);
 
 // Loads and validates the machine (refusals: message on stderr, return 2), renders,
 // writes the PNG and the stats (1 if they cannot be written), prints a summary line.

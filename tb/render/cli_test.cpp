@@ -82,6 +82,29 @@ BOOST_AUTO_TEST_CASE(missing_scene_and_bad_options_exit_2) {
   BOOST_TEST(d.entries() == 0u);
 }
 
+// A machine option on a native render is refused, not ignored: without --arch (or with
+// --native) the frame would be the same whatever it said.
+BOOST_AUTO_TEST_CASE(machine_options_on_a_native_render_exit_2) {
+  TempDir d;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err3_" + std::to_string(::getpid()));
+  std::string err;
+  const std::string good = tb::spd_dir() + "/tetra-s2.nff --resolution 8x8 --out " + (d.path / "o.png").string();
+  BOOST_TEST(run(good + " --grid 2x2", &err, errfile) == 2);
+  BOOST_TEST(err.find("--grid is an option of the simulated machine, but this render is native (no --arch FILE)") !=
+             std::string::npos);
+  BOOST_TEST(run(good + " --set link.rate=10e6", &err, errfile) == 2);
+  BOOST_TEST(err.find("--set is an option") != std::string::npos);
+  const std::string arch = " --arch " + tb::source_dir() + "/hw/configs/grid2x2.json";
+  BOOST_TEST(run(good + arch + " --native --stall-limit 5", &err, errfile) == 2);
+  BOOST_TEST(err.find("--stall-limit is an option of the simulated machine, but this render is native (--native)") !=
+             std::string::npos);
+  BOOST_TEST(run(good + " --vcd " + (d.path / "w.vcd").string(), &err, errfile) == 2);
+  BOOST_TEST(d.entries() == 0u);
+  // --native with --arch alone is the native render (the switch between the two).
+  BOOST_TEST(run(good + arch + " --native", &err, errfile) == 0);
+  BOOST_TEST(fs::exists(d.path / "o.png"));
+}
+
 BOOST_AUTO_TEST_CASE(render_writes_png_and_stats) {
   TempDir d;
   const fs::path png = d.path / "t.png", json = d.path / "t.json";
