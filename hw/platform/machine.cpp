@@ -470,6 +470,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   json j = native_keys;
   const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
   j["machine"] = to_json(config);
+  j["build"]["systemc"] = sc_core::sc_release();
   j["simulated_seconds"] = sim;
   j["last_pixel_seconds"] = static_cast<double>(r.last_pixel_ps) * 1e-12;
   j["stopped_seconds"] = static_cast<double>(r.stopped_ps) * 1e-12;

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "render/build_info.h"
 #include "render/kernel.h"
 #include "render/kernel_ops.h"
 #include "render/native_trace.h"
@@ -87,6 +88,7 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
   using nlohmann::json;
   const RayStats& s = r.stats;
   json j;
+  j["build"] = {{"version", build_version()}, {"commit", build_commit()}};
   j["scene"] = settings.scene_path;
   j["resolution"] = {r.layout.width, r.layout.height};
   j["spp"] = r.layout.spp;

@@ -129,6 +129,9 @@ BOOST_AUTO_TEST_CASE(render_writes_png_and_stats) {
   BOOST_TEST(j["effects"]["refraction"].get<bool>() == false);
   BOOST_TEST(j["effects"]["supersampling"].get<bool>() == false);
   BOOST_TEST(j["ops"]["fp_mul"].get<std::uint64_t>() > 0u);
+  // Provenance: the project version and a commit (or "unknown" outside a checkout).
+  BOOST_TEST(j["build"]["version"].get<std::string>() == "0.1");
+  BOOST_TEST(!j["build"]["commit"].get<std::string>().empty());
   BOOST_TEST(d.entries() == 2u);  // no temporary files left behind
 }
 
