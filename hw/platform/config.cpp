@@ -251,6 +251,7 @@ const std::vector<Field>& fields() {
       bytes_field("t800.external_memory_bytes", TR_ACC(t800.external_memory_bytes)),
       int_field("t800.wait_states", TR_ACC(t800.wait_states)),
       bool_field("t800.rewind_preemption", TR_ACC(t800.rewind_preemption)),
+      bool_field("t800.sync_on_communication", TR_ACC(t800.sync_on_communication)),
       int_field("crossbar.ports", TR_ACC(crossbar.ports)),
       real_field("crossbar.hop_delay_bits", TR_ACC(crossbar.hop_delay_bits)),
       duration_field("crossbar.config_seconds", TR_ACC(crossbar.config_seconds)),

@@ -55,6 +55,7 @@ struct T800Config {
   std::uint64_t external_memory_bytes = 8u << 20;  // per transputer (Supernode: 8 MB DRAM)
   int wait_states = 1;                             // external memory: 3 + wait cycles a word
   bool rewind_preemption = true;                   // exact pre-emption by link events (docs/t800.md 5)
+  bool sync_on_communication = false;              // catch up with SystemC before each communication (docs/t800.md 5)
 };
 
 // The LBU switch (C004-like crossbar): one port per worker plus the master's.

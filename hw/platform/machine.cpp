@@ -43,10 +43,12 @@ class HwRegisters : public fw::ControlRegisters {
   explicit HwRegisters(ctrlbus::worker_target* t) : t_(t) {}
   void publish_load(runtime::Context& ctx, std::uint32_t v) override {
     ctx.charge_cycles(4);  // a store to the register
+    ctx.synchronise();
     t_->publish_load(v);
   }
   bool take_command(runtime::Context& ctx, std::uint32_t& word) override {
     ctx.charge_cycles(4);
+    ctx.synchronise();
     ctrlbus::command c;
     if (!t_->try_take_command(c)) return false;
     word = c.encode();
@@ -67,11 +69,13 @@ class HwBus : public fw::ControlBus {
   int workers() const override { return static_cast<int>(t_.size()); }
   std::uint32_t read_load(runtime::Context& ctx, int w) override {
     ctx.charge_cycles(cycles_);
+    ctx.synchronise();
     ++transactions;
     return access(w, tlm::TLM_READ_COMMAND, ctrlbus::reg_load, 0);
   }
   void write_command(runtime::Context& ctx, int w, std::uint32_t word) override {
     ctx.charge_cycles(cycles_);
+    ctx.synchronise();
     ++transactions;
     access(w, tlm::TLM_WRITE_COMMAND, ctrlbus::reg_command, word);
   }
@@ -118,6 +122,7 @@ t800::Params t800_params_of(const Config& c) {
   p.on_chip_bytes = c.t800.onchip_bytes;
   p.reserved_on_chip_bytes = c.t800.reserved_onchip_bytes;
   p.rewind_preemption = c.t800.rewind_preemption;
+  p.sync_on_communication = c.t800.sync_on_communication;
   p.external_bytes = c.t800.external_memory_bytes;
   return p;
 }

@@ -223,6 +223,7 @@ void Cpu::note_fresh() {
 void Cpu::switch_from(Process* self, SwitchKind kind) {
   note_fresh();
   end_segment();
+  if (ready_[kHigh].empty() && (interrupted_ || !ready_[kLow].empty())) see_external_events();
   bool resumed = false;
   Process* next = pick(resumed);
   if (next == self) {  // e.g. made ready again before anyone else was
@@ -332,13 +333,35 @@ void Cpu::release_timers() {
 
 void Cpu::slow_path() {
   if (!current_) return;
-  if (local_ps_ >= next_sync_ps_) sync();
+  if (local_ps_ >= next_sync_ps_ ||
+      (current_->prio == Priority::low && local_ps_ >= current_->slice_deadline_ps && local_ps_ > now_sc_ps()))
+    sync();
   do {
     note_fresh();
     release_timers();
     schedule_point();  // may pre-empt this process; returns when it runs again
   } while (catch_up_after_debt());
   recompute_limit();
+}
+
+// Before a low process is chosen: let SystemC catch up with the CPU, so a high process
+// readied by a link event before now (while a high process ran, say) is chosen instead,
+// as on the real CPU.  Without it the choice waited for the next quantum sync, and a
+// rewind there can go back only to the low process's start: with a 1 ms quantum a
+// worker answered a display poll 560 us late.  Stops as soon as a high process is ready.
+void Cpu::see_external_events() {
+  release_timers();
+  while (local_ps_ > now_sc_ps() && ready_[kHigh].empty()) sched::wait(ps(local_ps_ - now_sc_ps()), wakeup_ev_);
+}
+
+// A quantum sync brought forward to now, through the slow path, so what the wait lets in
+// (a link event readying a high process, a timer) is scheduled as at any sync; repeated
+// because a low process pre-empted in it resumes with its debt added back, ahead again.
+void Cpu::synchronise() {
+  while (current_ && local_ps_ > now_sc_ps()) {
+    next_sync_ps_ = local_ps_;
+    slow_path();
+  }
 }
 
 // A process resumed with a rewind debt has had the work it charged beyond the rewind
@@ -641,6 +664,7 @@ SoftChannel& soft(Process& self, runtime::Channel& ch) {
 }  // namespace
 
 void Process::out(runtime::Channel& ch, const void* data, std::size_t n) {
+  cpu.before_communication();
   if (ch.kind() != runtime::ChannelKind::soft) {
     cpu.link_io(this, static_cast<LinkChannel&>(ch), const_cast<void*>(data), n, true);
     return;
@@ -672,6 +696,7 @@ void Process::out(runtime::Channel& ch, const void* data, std::size_t n) {
 }
 
 void Process::in(runtime::Channel& ch, void* data, std::size_t n) {
+  cpu.before_communication();
   if (ch.kind() != runtime::ChannelKind::soft) {
     cpu.link_io(this, static_cast<LinkChannel&>(ch), data, n, false);
     return;
@@ -710,6 +735,7 @@ std::size_t Process::alt(const runtime::Guard* g, std::size_t n) {
   const std::uint64_t cost = cpu.params().alt_cycles + enabled * cpu.params().alt_guard_cycles;
   cpu.st_.comm_cycles += cost;
   cpu.advance(cost);
+  cpu.before_communication();
   for (;;) {
     bool have_timeout = false;
     std::uint64_t earliest = 0;
@@ -786,6 +812,7 @@ void Process::wait_until(runtime::Ticks t) {
   }
   cpu.advance(cpu.params().timer_wait_cycles);
   if (cpu.local_ps_ >= d) return;
+  if (cpu.before_communication() && cpu.local_ps_ >= d) return;
   wait = Wait::timer;  // before add_timer: an entry of a non-waiting process is stale
   cpu.add_timer(this, d);
   cpu.block(this, Wait::timer, nullptr);
@@ -817,6 +844,8 @@ void Process::charge_cycles(std::uint64_t cycles) {
   cpu.st_.raw_cycles += cycles;
   cpu.advance(cycles);
 }
+
+void Process::synchronise() { cpu.synchronise(); }
 
 void* Process::allocate(std::size_t bytes, runtime::Memory where) { return cpu.allocate(bytes, where); }
 void Process::deallocate(void* p) { cpu.deallocate(p); }

@@ -96,6 +96,7 @@ class Process final : public runtime::Context {
   std::uint64_t now_ps() override;
   void charge(const rt::OpCounts& ops) override;
   void charge_cycles(std::uint64_t cycles) override;
+  void synchronise() override;
   void set_precision(runtime::Precision p) override { precision_ = p; }
   runtime::Precision precision() const override { return precision_; }
   void* allocate(std::size_t bytes, runtime::Memory where) override;
@@ -199,6 +200,16 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
     if (local_ps_ >= limit_ps_) slow_path();
   }
   void slow_path();
+  // Process::synchronise: wait out the CPU's lead over SystemC time (a scheduling point).
+  void synchronise();
+  // Params::sync_on_communication: synchronise() before a channel operation, an ALT or
+  // a timer wait; true if it waited.
+  bool before_communication() {
+    if (!params_.sync_on_communication || local_ps_ <= now_sc_ps()) return false;
+    synchronise();
+    return true;
+  }
+  void see_external_events();
   void schedule_point();
   void make_ready(Process* p);
   void block(Process* self, Wait w, const runtime::Channel* ch);

@@ -44,6 +44,12 @@ struct Params {
   // resumes later by the time it had already run ahead (docs/t800.md §5).  false: the
   // plain quantum behaviour (pre-emption noticed at the next sync point).
   bool rewind_preemption = true;
+  // Synchronise on communication: before each channel operation (soft or link), ALT and
+  // timer wait, a CPU running ahead of SystemC time waits until SystemC catches up (with
+  // rewind pre-emption), so every rendezvous and scheduling decision sees every external
+  // event before it; the quantum then only bounds runs of pure computation.  Costs a
+  // SystemC wait per communication made ahead (docs/t800.md §5).
+  bool sync_on_communication = false;
 
   // Cycle table.  single_length / double_length: prices at each precision.
   OpPrices single_length{};

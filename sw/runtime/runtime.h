@@ -189,6 +189,12 @@ class Context {
   // scheduling point is due (pre-emption, timeslice, quantum); both are cheap.
   virtual void charge(const rt::OpCounts& ops) = 0;
   virtual void charge_cycles(std::uint64_t cycles) = 0;
+  // Before touching state another processor reads or writes without a channel (the
+  // control bus's memory-mapped registers): bring the simulation up to this process's
+  // time, so the access happens at the instant the process makes it.  A processor that
+  // runs ahead of the simulation's shared time (the T800's temporal decoupling) would
+  // otherwise make it that much early.  No-op where time is logical (the native runtime).
+  virtual void synchronise() {}
   virtual void set_precision(Precision p) = 0;  // per process; default single_length
   virtual Precision precision() const = 0;
 

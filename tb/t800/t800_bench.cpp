@@ -524,6 +524,85 @@ BOOST_AUTO_TEST_CASE(quantum_effect) {
   }
 }
 
+// An outside event while the CPU runs ahead through its own scheduling points: a low
+// process (10 us charges) hands each result to a high one over a soft channel, so the CPU
+// switches low -> high -> low every 10.4 us without a quantum sync.  A high process
+// spawned from outside at t is, on the hardware, running 19 cycles (the pre-emption)
+// after t.  Before the fifteenth session the CPU chose the low process again after each
+// high one without looking at SystemC, and the rewind at the next quantum sync could go
+// back only to the low process's last start: the new process started up to a quantum
+// late.  Now the CPU catches up before it picks a low process: late by at most the
+// low process's current charge and one high run, at any quantum.  With
+// sync_on_communication the low process catches up before its own output too, and the
+// start is exact.
+BOOST_AUTO_TEST_CASE(outside_event_between_own_scheduling_points) {
+  const std::uint64_t quanta[] = {1 * us, 100 * us, 1000 * us};
+  constexpr int nq = 3, n = 2 * nq;  // [0, nq): default; [nq, n): sync_on_communication
+  std::vector<std::unique_ptr<T800>> ws;
+  std::vector<std::uint64_t> h_start(n), l_end(n);
+  std::vector<int> h_after(n, -1);  // results handed over before the new process ran
+  std::vector<int> handed(n, 0);
+  for (int k = 0; k < n; ++k) {
+    Params p = quiet(quanta[k % nq]);
+    p.sync_on_communication = k >= nq;
+    ws.push_back(std::make_unique<T800>(("w" + std::to_string(k)).c_str(), p));
+    runtime::Channel& ch = ws[k]->processor().make_channel("results");
+    ws[k]->processor().spawn(Priority::low, "compute", [&, k, chp = &ch](Context& c) {
+      for (int i = 0; i < 100; ++i) {
+        c.charge_cycles(200);
+        c.out(*chp, &i, sizeof i);
+      }
+      l_end[k] = c.now_ps();
+    });
+    ws[k]->processor().spawn(Priority::high, "mux", [&, k, chp = &ch](Context& c) {
+      for (;;) {
+        int v = 0;
+        c.in(*chp, &v, sizeof v);
+        ++handed[k];
+        c.charge_cycles(5);
+      }
+    });
+  }
+  struct Stim : sc_core::sc_module {
+    SC_HAS_PROCESS(Stim);
+    std::function<void()> f;
+    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
+    void run() { f(); }
+  };
+  const std::uint64_t t_ext = 333333333;  // ps: an outside event at 333.333 us
+  Stim stim("stim", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(t_ext));
+    for (int k = 0; k < n; ++k)
+      ws[k]->processor().spawn(Priority::high, "h", [&, k](Context& c) {
+        h_start[k] = c.now_ps();
+        h_after[k] = handed[k];
+        c.charge_cycles(100);
+      });
+  });
+  sc_core::sc_start();
+  const Params& P = ws[0]->params();
+  const std::uint64_t preempt = P.preempt_cycles * cyc;
+  // One low charge plus the high process's run and the switches around it.
+  const std::uint64_t bound = (200 + P.chan_cycles + 2 + 5 + P.chan_cycles + 2 * P.switch_cycles) * cyc + preempt;
+  for (int k = 0; k < n; ++k) {
+    std::printf("quantum %7.1f us, sync_on_communication %d: h started %.3f us after the event, after %d results; "
+                "compute ended at %.3f us\n",
+                quanta[k % nq] / 1e6, k >= nq, (h_start[k] - t_ext) / 1e6, h_after[k], l_end[k] / 1e6);
+    BOOST_TEST(handed[k] == 100);
+    BOOST_TEST(h_start[k] >= t_ext + preempt);
+    if (k >= nq) {
+      // Exact: the same start, order and end as with a 1 us quantum (a sync in every
+      // charge), at every quantum.
+      BOOST_TEST(h_start[k] == t_ext + preempt);
+      BOOST_TEST(h_after[k] == h_after[0]);
+      BOOST_TEST(l_end[k] == l_end[0]);
+    } else {
+      BOOST_TEST(h_start[k] <= t_ext + bound);
+    }
+  }
+  BOOST_TEST(h_start[0] == t_ext + preempt);  // the 1 us quantum syncs inside each charge
+}
+
 // A low process whose charges (1 ms) are longer than the gaps between outside events
 // (a high process spawned every 50 us).  Each pre-emption is exact, and the low process
 // resumes with the work it charged beyond it as a debt.  What the low process does between
