@@ -603,6 +603,43 @@ BOOST_AUTO_TEST_CASE(outside_event_between_own_scheduling_points) {
   BOOST_TEST(h_start[0] == t_ext + preempt);  // the 1 us quantum syncs inside each charge
 }
 
+// Context::synchronise (used before a control-bus register access): SystemC time is
+// brought up to the process's own, so what the access touches is seen at that instant;
+// without it SystemC lags a CPU that runs ahead by up to a quantum.  For a low process a
+// high one readied from outside inside the wait pre-empts it there, exactly.
+BOOST_AUTO_TEST_CASE(synchronise_brings_systemc_time_to_the_process) {
+  T800 w("w", quiet(1000 * us));
+  std::uint64_t before_sc = 0, before_local = 0, after_sc = 0, after_local = 0, h_start = 0;
+  w.processor().spawn(Priority::low, "l", [&](Context& c) {
+    c.charge_cycles(5000);  // 250 us, inside the first quantum: no sync of its own
+    before_sc = sc_core::sc_time_stamp().value();
+    before_local = c.now_ps();
+    c.synchronise();
+    after_sc = sc_core::sc_time_stamp().value();
+    after_local = c.now_ps();
+  });
+  struct Stim : sc_core::sc_module {
+    SC_HAS_PROCESS(Stim);
+    T800* w;
+    std::uint64_t* h;
+    Stim(sc_core::sc_module_name nm, T800* t, std::uint64_t* hs) : sc_module(nm), w(t), h(hs) { SC_THREAD(run); }
+    void run() {
+      sc_core::wait(sc_core::sc_time::from_value(100 * us));
+      w->processor().spawn(Priority::high, "h", [this](Context& c) {
+        *h = c.now_ps();
+        c.charge_cycles(100);
+      });
+    }
+  } stim("stim", &w, &h_start);
+  sc_core::sc_start();
+  const Params& P = w.params();
+  BOOST_TEST(before_sc == 0u);  // ran ahead
+  BOOST_TEST(before_local == (P.switch_cycles + 5000) * cyc);
+  BOOST_TEST(after_sc == after_local);  // caught up
+  BOOST_TEST(h_start == 100 * us + P.preempt_cycles * cyc);  // pre-empted inside the wait, exactly
+  BOOST_TEST(after_local == before_local + (100 + P.preempt_cycles + P.resume_cycles) * cyc);
+}
+
 // A low process whose charges (1 ms) are longer than the gaps between outside events
 // (a high process spawned every 50 us).  Each pre-emption is exact, and the low process
 // resumes with the work it charged beyond it as a debt.  What the low process does between
