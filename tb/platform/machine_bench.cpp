@@ -149,6 +149,11 @@ BOOST_AUTO_TEST_CASE(one_buffer_per_class_1x4) {
 BOOST_AUTO_TEST_CASE(plain_quantum_no_rewind) {
   run_case(shipped("flake1.nff"), 12, {{"--set", "t800.rewind_preemption=false"}, {"--set", "quantum=1ms"}});
 }
+// Synchronise on communication at a 1 ms quantum (docs/t800.md 5): every CPU catches up
+// with SystemC before each channel operation; the image is the native one.
+BOOST_AUTO_TEST_CASE(sync_on_communication) {
+  run_case(shipped("flake1.nff"), 12, {{"--set", "t800.sync_on_communication=true"}, {"--set", "quantum=1ms"}});
+}
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
