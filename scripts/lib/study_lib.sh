@@ -54,13 +54,13 @@ study_links() {
 }
 
 # study_machine CSV RES QUANTUM...: the simulated machine (`transray render --arch`), if
-# it exists yet: each link fidelity, then a quantum sweep at message fidelity (each run
-# cut off after $STUDY_MACHINE_TIMEOUT s).  Without
+# it exists yet: each link fidelity, then a quantum sweep at message fidelity, plain and
+# with t800.sync_on_communication (each run cut off after $STUDY_MACHINE_TIMEOUT s).  Without
 # it, the CSV holds the header only and the tables say so.
 study_machine() {
   local csv=$1 res=$2; shift 2
   local tmp="$csv.tmp" scene="$TRANSRAY_ROOT/scenes/flake1.nff" arch="$TRANSRAY_ROOT/hw/configs/grid2x2.json"
-  echo "scene,arch,res,fidelity,quantum,simulated_seconds,host_seconds,identical_to_native,charged_work_seconds,parallel_efficiency,priced_native_seconds" > "$tmp"
+  echo "scene,arch,res,fidelity,quantum,sync_on_communication,simulated_seconds,host_seconds,identical_to_native,charged_work_seconds,parallel_efficiency,priced_native_seconds" > "$tmp"
   rm -f "$csv.failures"
   if ! "$TRANSRAY_BUILD/transray" render --help 2>&1 | grep -q -- '--arch'; then
     echo "  transray render has no --arch yet: machine rows skipped" >&2
@@ -77,23 +77,25 @@ study_machine() {
     --spps 1 --depths 5 "$scene" 2>/dev/null
   priced=$(awk -F, '$4 == "float" { print $14 }' "$csv.priced/precision.csv")
   rm -rf "$csv.priced"
-  run_one() {  # fidelity quantum
-    stats="$csv.$1.$2.json"; png="$csv.$1.$2.png"
+  run_one() {  # fidelity quantum sync_on_communication
+    stats="$csv.$1.$2.$3.json"; png="$csv.$1.$2.$3.png"
     if SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1 timeout "$STUDY_MACHINE_TIMEOUT" "$TRANSRAY_BUILD/transray" render "$scene" --arch "$arch" \
-         --fidelity "$1" --set "quantum=$2" --resolution ${r}x${r} --out "$png" --stats "$stats" >/dev/null 2>"$csv.err"; then
+         --fidelity "$1" --set "quantum=$2" --set "t800.sync_on_communication=$3" --resolution ${r}x${r} \
+         --out "$png" --stats "$stats" >/dev/null 2>"$csv.err"; then
       sim=$(json_num simulated_seconds < "$stats"); host=$(json_num host_seconds < "$stats")
       work=$(json_num charged_work_seconds < "$stats"); eff=$(json_num parallel_efficiency < "$stats")
       same=no; cmp -s "$png" "$native" && same=yes
-      echo "flake1,grid2x2,${r},$1,$2,$sim,$host,$same,$work,$eff,$priced" >> "$tmp"
-      echo "  machine $1 quantum=$2: simulated $sim s, host $host s, image identical: $same" >&2
+      echo "flake1,grid2x2,${r},$1,$2,$3,$sim,$host,$same,$work,$eff,$priced" >> "$tmp"
+      echo "  machine $1 quantum=$2 sync_on_communication=$3: simulated $sim s, host $host s, image identical: $same" >&2
     else
-      echo "  machine $1 quantum=$2 failed: $(head -c 300 "$csv.err")" >&2
-      echo "$1 quantum=$2: $(head -n 1 "$csv.err")" >> "$csv.failures"
+      echo "  machine $1 quantum=$2 sync_on_communication=$3 failed: $(head -c 300 "$csv.err")" >&2
+      echo "$1 quantum=$2 sync_on_communication=$3: $(head -n 1 "$csv.err")" >> "$csv.failures"
     fi
     rm -f "$stats" "$png" "$csv.err"
   }
-  for fid in message character bit; do run_one $fid 10us; done
-  for q in "$@"; do run_one message "$q"; done
+  for fid in message character bit; do run_one $fid 10us false; done
+  for q in "$@"; do run_one message "$q" false; done
+  for q in "$@"; do run_one message "$q" true; done
   rm -f "$native"
   mv "$tmp" "$csv"
 }
@@ -169,8 +171,8 @@ study_tables() {
     echo "_Not measured: \`transray render --arch\` (the simulated machine, issue 4) did not exist when the study ran._" > "$t/machine"
   else
     awk -F, 'NR == 1 { next }
-      NR == 2 { print "| scene | machine | resolution | link fidelity | quantum | simulated (s) | host (s) | image = native | charged work (s) | parallel efficiency | native ops priced on one T800 (s) |"; print "|---|---|---:|---|---:|---:|---:|---|---:|---:|---:|" }
-      { printf "| %s | %s | %sx%s | %s | %s | %.6g | %.4g | %s | %.4g | %.3f | %.4g |\n", $1, $2, $3, $3, $4, $5, $6, $7, $8, $9, $10, $11 }' "$dir/machine.csv" > "$t/machine"
+      NR == 2 { print "| scene | machine | resolution | link fidelity | quantum | sync on communication | simulated (s) | host (s) | image = native | charged work (s) | parallel efficiency | native ops priced on one T800 (s) |"; print "|---|---|---:|---|---:|---|---:|---:|---|---:|---:|---:|" }
+      { printf "| %s | %s | %sx%s | %s | %s | %s | %.6g | %.4g | %s | %.4g | %.3f | %.4g |\n", $1, $2, $3, $3, $4, $5, ($6 == "true" ? "yes" : "no"), $7, $8, $9, $10, $11, $12 }' "$dir/machine.csv" > "$t/machine"
   fi
   for b in meta precision spp depth links machine; do replace_block "$doc" "$b" "$t/$b"; done
   rm -rf "$t"
@@ -246,9 +248,12 @@ plot ${cmd%,}
 EOF
   # 4. Quantum sweep, if the machine ran.
   if [ "$(wc -l < "$dir/machine.csv")" -gt 1 ]; then
+    # Columns: quantum (us), host and simulated seconds plain, then with sync on communication.
     awk -F, 'NR > 1 && $4 == "message" { q = $5; v = q + 0
       if (q ~ /ms$/) v *= 1e3; else if (q ~ /ns$/) v *= 1e-3; else if (q ~ /s$/ && q !~ /us$/) v *= 1e6
-      print v, $7, $6 }' "$dir/machine.csv" | sort -n -u > "$dir/plot_quantum.dat"
+      if ($6 == "true") { hs[v] = $8; ss[v] = $7 } else { h[v] = $8; s[v] = $7 } }
+      END { for (v in h) print v, h[v], s[v], (v in hs ? hs[v] : "?"), (v in ss ? ss[v] : "?") }' \
+      "$dir/machine.csv" | sort -n > "$dir/plot_quantum.dat"
     gnuplot <<EOF
 $term
 set output '$plots/quantum_host_time.png'
@@ -260,7 +265,11 @@ set y2label 'simulated seconds'
 set ytics nomirror
 set y2tics
 set grid
-plot '$dir/plot_quantum.dat' using 1:2 with linespoints title 'host seconds', '' using 1:3 axes x1y2 with linespoints title 'simulated seconds'
+set datafile missing '?'
+plot '$dir/plot_quantum.dat' using 1:2 with linespoints title 'host seconds', \
+     '' using 1:3 axes x1y2 with linespoints title 'simulated seconds', \
+     '' using 1:4 with linespoints title 'host seconds, sync on communication', \
+     '' using 1:5 axes x1y2 with linespoints title 'simulated seconds, sync on communication'
 EOF
   else
     rm -f "$plots/quantum_host_time.png"
