@@ -487,6 +487,15 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
     j["schedule_perturbation"] = {{"seed", config.debug.schedule_perturbation},
                                   {"shuffled_wakeups", r.schedule_shuffled},
                                   {"dummy_notifications", r.schedule_dummies}};
+  // A T800's scheduler activity: how often it switched process, a high process pre-empted
+  // a low one, a low one's timeslice ended with another waiting; time at each priority.
+  const auto scheduler_json = [](const runtime::ProcessorStats& c) {
+    return json{{"context_switches", c.context_switches},
+                {"preemptions", c.preemptions},
+                {"timeslices", c.timeslices},
+                {"high_seconds", static_cast<double>(c.high_ps) * 1e-12},
+                {"low_seconds", static_cast<double>(c.low_ps) * 1e-12}};
+  };
   json workers = json::array();
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
@@ -513,6 +522,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"memory_peak_bytes", r.worker_external[w].peak},
                        {"onchip_peak_bytes", r.worker_on_chip[w].peak},
                        {"external_workspaces", cpu.external_workspaces},
+                       {"scheduler", scheduler_json(cpu)},
                        {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
     lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
     lbu_db += ws.lbu.db_bytes_sent;
@@ -552,8 +562,11 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
       const fw::SwitchStats& s = r.run.switches[n][k];
       json e = {{"node", n}, {"router", k}, {"frames_routed", s.frames_routed},
                 {"credit_frames", s.credit_frames}, {"max_queued", s.max_queued}};
-      if (config.routers_per_worker > 0 && router_cpu < r.router_cpu.size())
-        e["busy_seconds"] = static_cast<double>(r.router_cpu[router_cpu++].busy_ps) * 1e-12;
+      if (config.routers_per_worker > 0 && router_cpu < r.router_cpu.size()) {
+        const runtime::ProcessorStats& c = r.router_cpu[router_cpu++];
+        e["busy_seconds"] = static_cast<double>(c.busy_ps) * 1e-12;
+        e["scheduler"] = scheduler_json(c);
+      }
       routers.push_back(std::move(e));
     }
   j["routers"] = routers;

@@ -45,6 +45,10 @@ done
 check "every link listed" "[ \$(grep -c '\"bytes_a_to_b\":' '$tmp/m.json') -eq 16 ]"
 check "every router listed" "[ \$(grep -c '\"max_queued\":' '$tmp/m.json') -eq 8 ]"
 check "every router routed" "! grep -q '\"frames_routed\": 0,' '$tmp/m.json'"
+# Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
+check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
+check "workers pre-empted" "grep -q '\"preemptions\": [1-9]' '$tmp/m.json'"
+check "build provenance" "grep -q '\"systemc\": \"2\.3' '$tmp/m.json' && grep -q '\"commit\": \"' '$tmp/m.json'"
 # On Linux both host-memory figures are read: a process of this size has megabytes of each.
 block "$tmp/m.json" host_memory >"$tmp/m.host_memory"
 check "host memory measured" "grep -q '\"pss_after_setup_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory' && grep -q '\"peak_rss_bytes\": [1-9][0-9]\{6,\}' '$tmp/m.host_memory'"
