@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "rt/kernel_costs.h"
 #include "t800/t800.h"
@@ -36,6 +37,15 @@ Params quiet(std::uint64_t quantum_ps = 100 * us) {
   p.quantum_ps = quantum_ps;
   return p;
 }
+
+// The world outside the CPUs under test: runs `f` as a SystemC thread (it waits, then
+// spawns processes into them from outside, as a link event would ready one).
+struct Stim : sc_core::sc_module {
+  SC_HAS_PROCESS(Stim);
+  std::function<void()> f;
+  Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
+  void run() { f(); }
+};
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(clock_periods) {
@@ -474,12 +484,6 @@ BOOST_AUTO_TEST_CASE(quantum_effect) {
       l_end[k] = c.now_ps();
     });
   }
-  struct Stim : sc_core::sc_module {
-    SC_HAS_PROCESS(Stim);
-    std::function<void()> f;
-    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
-    void run() { f(); }
-  };
   const std::uint64_t t_ext = 1234567890;  // ps: an external event at 1234.56789 us
   Stim stim("stim", [&] {
     sc_core::wait(sc_core::sc_time::from_value(t_ext));
@@ -563,12 +567,6 @@ BOOST_AUTO_TEST_CASE(outside_event_between_own_scheduling_points) {
       }
     });
   }
-  struct Stim : sc_core::sc_module {
-    SC_HAS_PROCESS(Stim);
-    std::function<void()> f;
-    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
-    void run() { f(); }
-  };
   const std::uint64_t t_ext = 333333333;  // ps: an outside event at 333.333 us
   Stim stim("stim", [&] {
     sc_core::wait(sc_core::sc_time::from_value(t_ext));
@@ -618,19 +616,13 @@ BOOST_AUTO_TEST_CASE(synchronise_brings_systemc_time_to_the_process) {
     after_sc = sc_core::sc_time_stamp().value();
     after_local = c.now_ps();
   });
-  struct Stim : sc_core::sc_module {
-    SC_HAS_PROCESS(Stim);
-    T800* w;
-    std::uint64_t* h;
-    Stim(sc_core::sc_module_name nm, T800* t, std::uint64_t* hs) : sc_module(nm), w(t), h(hs) { SC_THREAD(run); }
-    void run() {
-      sc_core::wait(sc_core::sc_time::from_value(100 * us));
-      w->processor().spawn(Priority::high, "h", [this](Context& c) {
-        *h = c.now_ps();
-        c.charge_cycles(100);
-      });
-    }
-  } stim("stim", &w, &h_start);
+  Stim stim("stim", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(100 * us));
+    w.processor().spawn(Priority::high, "h", [&](Context& c) {
+      h_start = c.now_ps();
+      c.charge_cycles(100);
+    });
+  });
   sc_core::sc_start();
   const Params& P = w.params();
   BOOST_TEST(before_sc == 0u);  // ran ahead
@@ -663,12 +655,6 @@ BOOST_AUTO_TEST_CASE(rewinds_do_not_compound) {
     std::uint64_t spawned, started, newest_note;
   };
   std::vector<Seen> seen;
-  struct Stim : sc_core::sc_module {
-    SC_HAS_PROCESS(Stim);
-    std::function<void()> f;
-    Stim(sc_core::sc_module_name nm, std::function<void()> fn) : sc_module(nm), f(std::move(fn)) { SC_THREAD(run); }
-    void run() { f(); }
-  };
   constexpr int highs = 300;  // 15 ms of them, every 50 us from 25 us
   Stim stim("stim", [&] {
     sc_core::wait(sc_core::sc_time::from_value(25 * us));
