@@ -333,6 +333,8 @@ void Cpu::release_timers() {
 
 void Cpu::slow_path() {
   if (!current_) return;
+  // A quantum boundary; or a low process's timeslice end while ahead: whether another low
+  // process is ready may hang on a link event SystemC has not delivered yet.
   if (local_ps_ >= next_sync_ps_ ||
       (current_->prio == Priority::low && local_ps_ >= current_->slice_deadline_ps && local_ps_ > now_sc_ps()))
     sync();
