@@ -580,8 +580,10 @@ BOOST_AUTO_TEST_CASE(outside_event_between_own_scheduling_points) {
   sc_core::sc_start();
   const Params& P = ws[0]->params();
   const std::uint64_t preempt = P.preempt_cycles * cyc;
-  // One low charge plus the high process's run and the switches around it.
-  const std::uint64_t bound = (200 + P.chan_cycles + 2 + 5 + P.chan_cycles + 2 * P.switch_cycles) * cyc + preempt;
+  // One low charge, the hand-over (two channel instructions, one word copied), the high
+  // process's run and the switches around it.
+  const std::uint64_t bound =
+      (200 + 2 * P.chan_cycles + copy_word_cycles(P) + 5 + 2 * P.switch_cycles) * cyc + preempt;
   for (int k = 0; k < n; ++k) {
     std::printf("quantum %7.1f us, sync_on_communication %d: h started %.3f us after the event, after %d results; "
                 "compute ended at %.3f us\n",
