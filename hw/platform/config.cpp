@@ -482,9 +482,16 @@ Config load_machine(const std::string& arch_path, const std::vector<Override>& o
   return c;
 }
 
+fw::Attachments attachments(const Config& c) {
+  fw::Attachments a;
+  a.lbu_switch = c.lbu.enabled && c.strategy == Strategy::distributed && c.workers() >= 2;
+  a.display_switch = c.display.enabled;
+  return a;
+}
+
 std::vector<TransputerLinks> node_wiring(const Config& c) {
   std::vector<TransputerLinks> out;
-  for (auto& t : fw::node_ports(c.grid.rows, c.grid.cols, c.routers_per_worker))
+  for (auto& t : fw::node_ports(c.grid.rows, c.grid.cols, c.routers_per_worker, attachments(c)))
     out.push_back({fw::role_name(t.role), t.links});
   return out;
 }
@@ -503,10 +510,8 @@ void validate(const Config& c) {
     refuse(c, "routers_per_worker", "cannot be negative, got " + std::to_string(c.routers_per_worker));
   if (c.routers_per_worker > 2) {
     refuse(c, "routers_per_worker",
-           std::to_string(c.routers_per_worker) + " routers: the worker would need " +
-               std::to_string(c.routers_per_worker + 2) + " links (" +
-               std::to_string(c.routers_per_worker) +
-               " to its routers, 1 to the LBU crossbar, 1 to the display switch) but a T800 has 4");
+           std::to_string(c.routers_per_worker) +
+               " routers: at most 2 (a row router and a column router, one per ring dimension of the torus)");
   }
   const std::string grid = std::to_string(c.grid.rows) + "x" + std::to_string(c.grid.cols) + " torus";
   for (auto& t : node_wiring(c)) {

@@ -201,9 +201,14 @@ struct TransputerLinks {
   std::vector<LinkUse> links;     // link 0, 1, ... in order
 };
 
+// The switches a worker has a link to on this machine: the LBU crossbar (distributed
+// strategy, lbu.enabled, 2+ workers) and the display switch (display.enabled).
+fw::Attachments attachments(const Config& config);
+
 // Link allocation of one grid node (all nodes are alike on a torus).  Ring directions
 // collapse on short rings: a ring of 1 needs no link, a ring of 2 one link (both
-// neighbours are the same transputer), a ring of 3 or more two links.
+// neighbours are the same transputer), a ring of 3 or more two links; a switch the
+// machine does not have takes none (attachments).
 std::vector<TransputerLinks> node_wiring(const Config& config);
 
 // Refuses what cannot be built: zero grid, a transputer needing more than four links,

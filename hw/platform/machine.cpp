@@ -164,7 +164,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   const int rows = config.grid.rows, cols = config.grid.cols, nodes = rows * cols;
   const t800::Params tp = t800_params_of(config);
   const link::link_params lp = link_params_of(config);
-  const auto ports = fw::node_ports(rows, cols, config.routers_per_worker);
+  // Which switches the workers have links to: the same rule for the wiring below, the
+  // switches built and the firmware loaded (fw::deploy reads mp.attach).
+  const fw::Attachments attach = attachments(config);
+  const auto ports = fw::node_ports(rows, cols, config.routers_per_worker, attach);
   b.node.resize(static_cast<std::size_t>(nodes));
   for (int n = 0; n < nodes; ++n)
     for (std::size_t t = 0; t < ports.size(); ++t) {
@@ -172,7 +175,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
                              (t == 0 ? "_w" : ports[t].role == fw::Role::column_router ? "_ry" : "_rx");
       b.node[static_cast<std::size_t>(n)].push_back(new t800::T800(nm.c_str(), tp));
     }
-  for (const fw::GridLink& g : fw::grid_links(rows, cols, config.routers_per_worker)) {
+  for (const fw::GridLink& g : fw::grid_links(rows, cols, config.routers_per_worker, attach)) {
     const std::string nm = "link_" + std::to_string(g.node_a) + "_" + std::to_string(g.t_a) + "_" +
                            std::to_string(g.link_a) + "_" + std::to_string(g.node_b) + "_" +
                            std::to_string(g.t_b) + "_" + std::to_string(g.link_b);
@@ -203,7 +206,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   for (auto* t : b.targets) regs.push_back(new HwRegisters(t));
 
   fw::Deployment d;
-  const bool with_display = config.display.enabled;
+  const bool with_display = attach.display_switch;
   if (with_display) {
     display::display_switch_params dp;
     dp.display_links = config.display.links;
@@ -233,7 +236,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   }
   // The LBU crossbar: worker w's LBU link (wiring.h) on port w, the master's link 0 on
   // the configuration input; the master joins pairs of workers through it.
-  if (config.lbu.enabled && strategy == fw::Strategy::distributed && nodes >= 2) {
+  if (attach.lbu_switch) {
     xbar::crossbar_params xp;
     xp.ports = std::min(config.crossbar.ports, xbar::max_ports);  // validated: workers <= 255
     xp.hop_delay_bits = config.crossbar.hop_delay_bits;
@@ -263,6 +266,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   mp.rows = rows;
   mp.cols = cols;
   mp.routers = config.routers_per_worker;
+  mp.attach = attach;
   mp.buffers_per_class = config.router.buffers_per_class;
   mp.eye_threshold = config.worker.eye_threshold;
   mp.worker_poll_seconds = config.worker.poll_seconds;

@@ -8,7 +8,7 @@ namespace transray::fw {
 
 template <class R>
 void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, MachineRun& run) {
-  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers);
+  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers, p.attach);
   const int nodes = p.rows * p.cols;
   run.workers.assign(static_cast<std::size_t>(nodes), WorkerStats{});
   run.switches.assign(static_cast<std::size_t>(nodes),
@@ -107,11 +107,14 @@ render::RayStats total_rays(const MachineRun& run) {
 }
 
 template <class R>
-NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& p) {
+NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& params) {
   NativeRunOutput out;
   runtime::NativeMachine m;
-  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers);
-  const int nodes = p.rows * p.cols;
+  const int nodes = params.rows * params.cols;
+  MachineParams p = params;
+  p.attach.lbu_switch = p.native_lbu && setup.strategy == Strategy::distributed && nodes >= 2;
+  p.attach.display_switch = false;  // no display natively
+  const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers, p.attach);
   runtime::NativeProcessorConfig pc;
   pc.external_bytes = p.external_bytes;
   Deployment d;
@@ -120,11 +123,11 @@ NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& p) {
     for (std::size_t t = 0; t < ports.size(); ++t)
       d.node[static_cast<std::size_t>(n)].push_back(
           &m.add_processor((t == 0 ? "w" : t == 1 ? "rx" : "ry") + std::to_string(n), pc));
-  for (const GridLink& g : grid_links(p.rows, p.cols, p.routers))
+  for (const GridLink& g : grid_links(p.rows, p.cols, p.routers, p.attach))
     m.connect(*d.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)], g.link_a,
               *d.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)], g.link_b);
   d.master = &m.add_processor("master", pc);
-  if (p.native_lbu && setup.strategy == Strategy::distributed && nodes >= 2) {
+  if (p.attach.lbu_switch) {
     // The runtime-level C004: link-pair [1, a, b] joins port a's and port b's links,
     // disconnect-pair [6, a, b] parts them (the master only does either while both are idle).
     runtime::Processor& xb = m.add_processor("lbu_xbar", pc);

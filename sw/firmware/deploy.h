@@ -10,6 +10,7 @@
 #include "firmware/control.h"
 #include "firmware/programs.h"
 #include "firmware/setup.h"
+#include "firmware/wiring.h"
 #include "render/film.h"
 #include "runtime/native_machine.h"
 
@@ -17,6 +18,9 @@ namespace transray::fw {
 
 struct MachineParams {
   int rows = 1, cols = 1, routers = 2;
+  // The switches each worker has a link to (wiring.h): set by whoever wires the machine.
+  // run_native decides its own: the LBU crossbar if native_lbu, no display.
+  Attachments attach;
   int buffers_per_class = 4;
   int eye_threshold = 4;
   double worker_poll_seconds = 50e-6;

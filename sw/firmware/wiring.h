@@ -12,6 +12,9 @@
 //   routers = 0  worker: east, west, south, north, LBU, display (it routes itself)
 // Ring directions collapse on short rings: a ring of 1 needs no link, a ring of 2 one
 // link ("east"/"south": both neighbours are the same transputer), 3 or more two links.
+// A worker has an LBU or display link only when the machine has that switch
+// (Attachments): a link kept for an absent switch would be a link the T800 lacks, so a
+// worker that routes itself fits more grids without them.
 #include <string>
 #include <vector>
 
@@ -69,10 +72,18 @@ inline void push_ring(std::vector<Port>& v, int k, Port a, Port b) {
 }
 }  // namespace detail
 
+// The switches every worker has a link to.  The LBU crossbar exists for the distributed
+// strategy with the LBU on and two or more workers; the display switch when the display
+// is on.  The platform builder and the firmware loader derive it from the same settings.
+struct Attachments {
+  bool lbu_switch = false;
+  bool display_switch = false;
+};
+
 // All transputers of one node (all nodes of a torus are alike): the worker first.
-// `routers` > 2 is not a machine (the worker has no links left); it gives the worker
-// one router link per router so the caller can count and refuse.
-inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers) {
+// `routers` > 2 is not a machine (the firmware has a router role per ring dimension); it
+// gives the worker one router link per router so the caller can count and refuse.
+inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers, Attachments at) {
   std::vector<TransputerPorts> nodes;
   TransputerPorts w{Role::worker, {}};
   if (routers <= 0) {
@@ -81,8 +92,8 @@ inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers) 
   } else {
     for (int r = 0; r < routers; ++r) w.links.push_back(r % 2 == 0 ? Port::router_x : Port::router_y);
   }
-  w.links.push_back(Port::lbu_switch);
-  w.links.push_back(Port::display_switch);
+  if (at.lbu_switch) w.links.push_back(Port::lbu_switch);
+  if (at.display_switch) w.links.push_back(Port::display_switch);
   nodes.push_back(w);
   if (routers == 1) {
     TransputerPorts r{Role::router, {Port::worker}};
@@ -117,8 +128,8 @@ struct GridLink {
 };
 
 // Every link of the ray network: worker <-> routers, row <-> column router, the rings.
-inline std::vector<GridLink> grid_links(int rows, int cols, int routers) {
-  const std::vector<TransputerPorts> ports = node_ports(rows, cols, routers);
+inline std::vector<GridLink> grid_links(int rows, int cols, int routers, Attachments at) {
+  const std::vector<TransputerPorts> ports = node_ports(rows, cols, routers, at);
   std::vector<GridLink> out;
   auto find = [&](Port p, int& t, int& l) {
     for (std::size_t i = 0; i < ports.size(); ++i) {

@@ -215,7 +215,7 @@ BOOST_AUTO_TEST_CASE(refuses_more_than_four_links) {
   m = refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "0"}}); });
   BOOST_TEST(contains(m, "each worker needs 6 links"), m);
   m = refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "3"}}); });
-  BOOST_TEST(contains(m, "would need 5 links"), m);
+  BOOST_TEST(contains(m, "at most 2"), m);
   BOOST_TEST(contains(refusal([] { load_machine(configs() + "supernode64.json", {{"--routers", "-1"}}); }),
                       "cannot be negative"));
   // Short rings need fewer links: a 2x2 torus fits one router, or none.
@@ -224,6 +224,33 @@ BOOST_AUTO_TEST_CASE(refuses_more_than_four_links) {
   BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "0"}, {"--grid", "2x3"}}); }) != "");
   BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "1"}, {"--grid", "2x8"}}); }) == "");
   BOOST_TEST(refusal([] { load_machine(configs() + "grid2x2.json", {{"--routers", "1"}, {"--grid", "3x3"}}); }) != "");
+}
+
+// A worker keeps no link for a switch the machine does not have: the LBU crossbar only
+// with the distributed strategy, the LBU on and 2+ workers; the display switch only with
+// the display on.  Until the sixteenth session both were always counted, so a worker
+// that routes itself was refused on any grid wider than 2x2.
+BOOST_AUTO_TEST_CASE(worker_links_only_to_switches_that_exist) {
+  auto uses = [](const std::vector<Override>& o) {
+    std::string s;
+    const std::vector<TransputerLinks> w = node_wiring(load_machine(configs() + "supernode64.json", o));
+    for (auto u : w[0].links)
+      s += (s.empty() ? "" : ",") + std::string(transray::fw::port_name(u));
+    return s;
+  };
+  BOOST_TEST(uses({}) == "row router,column router,LBU crossbar,display switch");
+  BOOST_TEST(uses({{"--set", "lbu.enabled=false"}}) == "row router,column router,display switch");
+  BOOST_TEST(uses({{"--strategy", "farm"}}) == "row router,column router,display switch");
+  BOOST_TEST(uses({{"--set", "display.enabled=false"}}) == "row router,column router,LBU crossbar");
+  BOOST_TEST(uses({{"--grid", "1x1"}}) == "row router,column router,display switch");  // one worker: no LBU
+  BOOST_TEST(uses({{"--routers", "0"}, {"--grid", "4x4"}, {"--set", "lbu.enabled=false"},
+                   {"--set", "display.enabled=false"}}) == "east,west,south,north");
+  BOOST_TEST(uses({{"--routers", "0"}, {"--grid", "2x3"}, {"--strategy", "farm"}}) == "east,west,south,display switch");
+  // What is still too much is refused with the links it counted.
+  auto m = refusal([] {
+    load_machine(configs() + "supernode64.json", {{"--routers", "0"}, {"--grid", "4x4"}, {"--set", "lbu.enabled=false"}});
+  });
+  BOOST_TEST(contains(m, "each worker needs 5 links (east, west, south, north, display switch)"), m);
 }
 
 BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {

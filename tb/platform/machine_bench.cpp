@@ -138,6 +138,16 @@ BOOST_AUTO_TEST_CASE(eye_inside_scene_box) { run_case("", 16, {{"--grid", "2x3"}
 BOOST_AUTO_TEST_CASE(adaptive_regions) { run_case(spd("balls-s2.nff"), 12, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}); }
 BOOST_AUTO_TEST_CASE(one_router_per_node) { run_case(shipped("flake1.nff"), 12, {{"--routers", "1"}}); }
 BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 12, {{"--routers", "0"}}); }
+// Workers that route themselves on a 4x4 torus: all four links are ring links, which fits
+// only because a machine without the LBU and the display keeps no link for them.
+BOOST_AUTO_TEST_CASE(no_router_4x4_without_switches) {
+  run_case(shipped("flake1.nff"), 12,
+           {{"--routers", "0"}, {"--grid", "4x4"}, {"--set", "lbu.enabled=false"}, {"--set", "display.enabled=false"}});
+}
+// The farm has no LBU crossbar: its workers' fourth link goes to the display switch.
+BOOST_AUTO_TEST_CASE(farm_no_router_2x3_display) {
+  run_case(shipped("glass.nff"), 12, {{"--routers", "0"}, {"--grid", "2x3"}, {"--strategy", "farm"}});
+}
 // One ray buffer per class: every credit must come back, by header or by credit frame
 // (sw/firmware/protocol.h), or the ring deadlocks (a run that never sends a credit frame
 // does, on this ring).
