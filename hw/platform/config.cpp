@@ -387,18 +387,59 @@ void set_field(Config& config, const std::string& key, const std::string& value,
   config.set_by[key] = origin;
 }
 
+// Where the parser stopped: a SAX pass that accepts everything and records the position
+// of the error.  Only for errors whose exception carries no position (a number too large
+// for a double, out_of_range 406), so the message can still name line and column.
+std::size_t json_error_byte(const std::string& text) {
+  struct locator : nlohmann::json_sax<json> {
+    std::size_t at = 0;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception&) override {
+      at = position;
+      return false;
+    }
+  } sax;
+  json::sax_parse(text, &sax);
+  return sax.at;
+}
+
+// nlohmann's message without its "[json.exception.parse_error.101] parse error at line 1,
+// column 5: " prefix (the position is said our way).
+std::string json_reason(const json::exception& e) {
+  std::string what = e.what();
+  if (what.compare(0, 16, "[json.exception.") == 0) {
+    const auto close = what.find("] ");
+    if (close != std::string::npos) what = what.substr(close + 2);
+  }
+  const auto p = what.find(": ");
+  if (p != std::string::npos && what.find("parse error") < p) what = what.substr(p + 2);
+  return what;
+}
+
 Config load_config_string(const std::string& text, const std::string& origin) {
   json j;
+  auto malformed = [&](std::size_t byte, const json::exception& e) {
+    auto [line, col] = line_column(text, byte > 0 ? byte - 1 : 0);
+    return ConfigError(origin + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                       ": malformed JSON: " + json_reason(e));
+  };
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    auto [line, col] = line_column(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string what = e.what();
-    // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 5: ..."
-    auto p = what.find(": ");
-    if (p != std::string::npos && what.find("parse error") < p) what = what.substr(p + 2);
-    throw ConfigError(origin + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                      ": malformed JSON: " + what);
+    throw malformed(e.byte, e);
+  } catch (const json::exception& e) {  // e.g. 1e400: "number overflow parsing '1e400'"
+    throw malformed(json_error_byte(text), e);
   }
   if (!j.is_object()) throw ConfigError(origin + ": expected a JSON object of configuration fields");
   Config c;
@@ -611,6 +652,30 @@ void validate(const Config& c) {
   if (c.debug.schedule_perturbation < 0)
     refuse(c, "debug.schedule_perturbation",
            "must be 0 (off) or a positive seed, got " + std::to_string(c.debug.schedule_perturbation));
+  // The other end of the time range: simulated time is 64-bit picoseconds (2^64 ps, about
+  // 1.8e7 s), and a duration past it wrapped or saturated silently (a 1e9 s quantum ran
+  // as if it were another).  Every duration, and every one a count of bits or a clock
+  // makes, is held to max_duration_seconds so that time + duration stays in range too.
+  constexpr double max_duration_seconds = 1e6;
+  const std::string range_rule = "must be at most 1e6 s (simulated time counts whole picoseconds in 64 bits, "
+                                 "about 1.8e7 s in all), got ";
+  auto in_range = [&](const char* key, double seconds, const std::string& what) {
+    if (seconds > max_duration_seconds) refuse(c, key, range_rule + what);
+  };
+  in_range("quantum", c.quantum, num(c.quantum) + " s");
+  in_range("t800.clock_hz", 1 / c.t800.clock_hz, "a cycle of " + num(1 / c.t800.clock_hz) + " s");
+  const double bit_seconds = 1 / c.link.rate;
+  in_range("link.os_ack_delay_bits", c.link.os_ack_delay_bits * bit_seconds,
+           num(c.link.os_ack_delay_bits * bit_seconds) + " s at link.rate");
+  in_range("link.os_gap_bits", c.link.os_gap_bits * bit_seconds, num(c.link.os_gap_bits * bit_seconds) + " s at link.rate");
+  in_range("crossbar.hop_delay_bits", c.crossbar.hop_delay_bits * bit_seconds,
+           num(c.crossbar.hop_delay_bits * bit_seconds) + " s at link.rate");
+  in_range("crossbar.config_seconds", c.crossbar.config_seconds, num(c.crossbar.config_seconds) + " s");
+  in_range("ctrlbus.word_seconds", c.ctrlbus.word_seconds, num(c.ctrlbus.word_seconds) + " s");
+  in_range("ctrlbus.arbitration_seconds", c.ctrlbus.arbitration_seconds, num(c.ctrlbus.arbitration_seconds) + " s");
+  in_range("lbu.poll_seconds", c.lbu.poll_seconds, num(c.lbu.poll_seconds) + " s");
+  in_range("display.poll_seconds", c.display.poll_seconds, num(c.display.poll_seconds) + " s");
+  in_range("worker.poll_seconds", c.worker.poll_seconds, num(c.worker.poll_seconds) + " s");
 }
 
 void check_databases_fit(const Config& c, const std::vector<std::uint64_t>& db_bytes) {

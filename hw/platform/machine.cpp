@@ -295,6 +295,9 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
   rep.host_pss_after_setup_bytes = proportional_set_bytes();
   const std::uint32_t slots = setup->layout.slot_count();
+  // --time-limit / --stall-limit beyond simulated time's 64-bit picosecond range (1.8e7
+  // s) mean "no limit": held inside it (converting more is undefined).
+  constexpr double max_limit_seconds = 1.8e7;
   bool done = false;
   sc_core::sc_spawn(
       [&]() {
@@ -316,7 +319,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
         std::uint64_t tick = 0;
         std::uint64_t work_seen = work_done();
         std::uint64_t moved_ps = 0;
-        const std::uint64_t stall_ps = static_cast<std::uint64_t>(options.stall_limit_seconds * 1e12);
+        const std::uint64_t stall_ps = static_cast<std::uint64_t>(std::min(options.stall_limit_seconds, max_limit_seconds) * 1e12);
         for (;;) {
           sc_core::wait(step);
           // A flag is set at or before its CPU's time `finished_ps` (a CPU runs ahead of
@@ -362,7 +365,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   // sc_stop's "simulation stopped by user" note would land on stdout.
   sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
   sched::set_perturbation_seed(static_cast<std::uint64_t>(config.debug.schedule_perturbation));
-  sc_core::sc_start(sc_core::sc_time(options.time_limit_seconds, sc_core::SC_SEC));
+  sc_core::sc_start(sc_core::sc_time(std::min(options.time_limit_seconds, max_limit_seconds), sc_core::SC_SEC));
   if (options.progress) std::fprintf(stderr, "\n");
   ts.close();
   rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();

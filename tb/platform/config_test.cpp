@@ -1,5 +1,6 @@
 #define BOOST_TEST_MODULE platform_config
 #include <boost/test/unit_test.hpp>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -111,6 +112,12 @@ BOOST_AUTO_TEST_CASE(refuses_malformed_json_with_line_and_column) {
   BOOST_TEST(contains(m, "test.json:2:"), m);
   BOOST_TEST(contains(m, "malformed JSON"), m);
   BOOST_TEST(contains(refusal([] { from("[1, 2]"); }), "expected a JSON object"));
+  // A number beyond a double is the parser's out_of_range, not a parse_error: it too is
+  // a refusal at its line and column (it escaped as an uncaught exception, exit 1).
+  m = refusal([] { from("{\n  \"quantum\": 1e309\n}"); });
+  BOOST_TEST(contains(m, "test.json:2:"), m);
+  BOOST_TEST(contains(m, "malformed JSON: number overflow parsing '1e309'"), m);
+  BOOST_TEST(!contains(m, "json.exception"), m);
   BOOST_TEST(contains(refusal([] { load_config_file("/nonexistent/x.json"); }), "/nonexistent/x.json: cannot open"));
 }
 
@@ -172,6 +179,17 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
   BOOST_TEST(set("quantum=1e-12") == "");
   BOOST_TEST(contains(set("t800.clock_hz=3e12"), "t800.clock_hz (from --set): must be at most 1e12 Hz"));
   BOOST_TEST(set("t800.clock_hz=1e12") == "");
+  // Past the 64-bit picosecond range (1.8e7 s): held to 1e6 s, so time + duration fits.
+  for (const char* kv : {"quantum=1e9", "t800.clock_hz=1e-7", "link.os_ack_delay_bits=1e18", "link.os_gap_bits=1e14",
+                         "crossbar.hop_delay_bits=9e18", "crossbar.config_seconds=2e6", "ctrlbus.word_seconds=1e7",
+                         "ctrlbus.arbitration_seconds=1e300", "lbu.poll_seconds=1e9", "display.poll_seconds=1e12",
+                         "worker.poll_seconds=3e6"}) {
+    const std::string key(kv, std::strchr(kv, '='));
+    BOOST_TEST(contains(set(kv), key + " (from --set): must be at most 1e6 s"), kv);
+  }
+  BOOST_TEST(set("quantum=1e6") == "");
+  BOOST_TEST(set("t800.clock_hz=1e-6") == "");
+  BOOST_TEST(set("crossbar.hop_delay_bits=2e13") == "");  // 1e6 s at 20 Mbit/s
   // Polls shorter than one timer tick would silently wait a whole tick.
   for (const char* key : {"worker.poll_seconds", "lbu.poll_seconds", "display.poll_seconds"}) {
     BOOST_TEST(contains(set(std::string(key) + "=0.5us"), std::string(key) + " (from --set): must be at least 1e-6 s"));
