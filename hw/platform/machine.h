@@ -9,7 +9,8 @@
 //   display  the display T800 and the display switch (hw/display) on every worker's free
 //            link, its configuration link on the display transputer.
 // The firmware (sw/firmware) is loaded onto the processors and the simulation runs until
-// the master has seen the frame finished and the display has every slot.
+// the master has seen the frame finished and the display has every slot.  The modules
+// are made by elaborate.h; the stats JSON is written by stats_json.cpp.
 //
 // SystemC elaborates once per process: build one Machine per process.
 #include <cstdint>

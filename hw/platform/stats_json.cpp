@@ -1,0 +1,190 @@
+// The stats JSON of a machine run (docs/machine.md "Statistics JSON"): the native
+// renderer's keys plus the machine's, from a MachineReport.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+#include <systemc>
+
+#include "platform/machine.h"
+
+namespace transray::hw::platform {
+
+namespace {
+nlohmann::json lbu_json(const fw::LbuWorkerStats& l, std::uint64_t pairings) {
+  return {{"pairings", pairings},
+          {"gives", l.gives},
+          {"takes", l.takes},
+          {"rays_given", l.rays_given},
+          {"eye_rays_given", l.eyes_given},
+          {"rays_taken", l.rays_taken},
+          {"eye_rays_taken", l.eyes_taken},
+          {"returned", l.returned},
+          {"blocks_sent", l.blocks_sent},
+          {"blocks_received", l.blocks_received},
+          {"blocks_held", l.blocks_held},
+          {"blocks_refused", l.blocks_refused},
+          {"evictions", l.evictions},
+          {"db_bytes_sent", l.db_bytes_sent},
+          {"db_bytes_received", l.db_bytes_received},
+          {"link_bytes_out", l.link_bytes_out},
+          {"link_bytes_in", l.link_bytes_in},
+          {"borrowed_steps", l.borrowed_steps},
+          {"cache_bytes_peak", l.cache_bytes_peak}};
+}
+}  // namespace
+
+nlohmann::json machine_stats_json(const Config& config, const render::RenderSettings& settings,
+                                  const MachineReport& r, const nlohmann::json& native_keys) {
+  using nlohmann::json;
+  (void)settings;
+  json j = native_keys;
+  const double sim = static_cast<double>(r.simulated_ps) * 1e-12;
+  j["machine"] = to_json(config);
+  j["build"]["systemc"] = sc_core::sc_release();
+  j["simulated_seconds"] = sim;
+  j["last_pixel_seconds"] = static_cast<double>(r.last_pixel_ps) * 1e-12;
+  j["stopped_seconds"] = static_cast<double>(r.stopped_ps) * 1e-12;
+  j["host_seconds"] = r.host_seconds;
+  j["setup_seconds"] = r.setup_seconds;
+  j["host_memory"] = {{"pss_after_setup_bytes", r.host_pss_after_setup_bytes},
+                      {"peak_rss_bytes", r.host_peak_rss_bytes}};
+  if (config.debug.schedule_perturbation != 0)
+    j["schedule_perturbation"] = {{"seed", config.debug.schedule_perturbation},
+                                  {"shuffled_wakeups", r.schedule_shuffled},
+                                  {"dummy_notifications", r.schedule_dummies}};
+  // A T800's scheduler activity: how often it switched process, a high process pre-empted
+  // a low one, a low one's timeslice ended with another waiting; time at each priority.
+  const auto scheduler_json = [](const runtime::ProcessorStats& c) {
+    return json{{"context_switches", c.context_switches},
+                {"preemptions", c.preemptions},
+                {"timeslices", c.timeslices},
+                {"high_seconds", static_cast<double>(c.high_ps) * 1e-12},
+                {"low_seconds", static_cast<double>(c.low_ps) * 1e-12}};
+  };
+  json workers = json::array();
+  double charged = 0;
+  std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
+  std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
+  for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
+    const fw::WorkerStats& ws = r.run.workers[w];
+    const runtime::ProcessorStats& cpu = r.worker_cpu[w];
+    const double busy = static_cast<double>(r.worker_trace_ps[w]) * 1e-12;
+    charged += busy;
+    workers.push_back({{"id", w},
+                       {"busy_seconds", busy},
+                       {"route_seconds", static_cast<double>(r.worker_route_ps[w]) * 1e-12},
+                       {"idle_seconds", static_cast<double>(cpu.idle_ps) * 1e-12},
+                       {"rays_processed", ws.rays_processed},
+                       {"eye_rays", ws.eye_launched},
+                       {"forwarded", ws.forwarded},
+                       {"frames_sent", ws.frames_sent},
+                       {"frames_received", ws.frames_received},
+                       {"reports_sent", ws.reports_sent},
+                       {"max_queue", ws.max_queue},
+                       {"owned_slots", ws.owned_slots},
+                       {"chunks", ws.chunks},
+                       {"db_bytes", ws.db_bytes},
+                       {"memory_peak_bytes", r.worker_external[w].peak},
+                       {"onchip_peak_bytes", r.worker_on_chip[w].peak},
+                       {"external_workspaces", cpu.external_workspaces},
+                       {"scheduler", scheduler_json(cpu)},
+                       {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
+    lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
+    lbu_db += ws.lbu.db_bytes_sent;
+    lbu_link += ws.lbu.link_bytes_out;
+    spawned += ws.spawned;
+    terminated += ws.terminated;
+    frames += ws.frames_sent;
+    forwarded += ws.forwarded;
+    reports += ws.reports_sent;
+  }
+  j["workers"] = workers;
+  const int nw = static_cast<int>(r.run.workers.size());
+  j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
+  j["charged_work_seconds"] = charged;
+  std::uint64_t link_bytes = 0;
+  double busiest = 0;
+  std::string busiest_name;
+  json each = json::array();  // every network link, for finding hot spots
+  for (const LinkReport& l : r.links) {
+    link_bytes += l.bytes[0] + l.bytes[1];
+    double u[2];
+    for (int d = 0; d < 2; ++d) {
+      u[d] = sim > 0 ? static_cast<double>(l.busy_ps[d]) * 1e-12 / sim : 0;
+      if (u[d] > busiest) busiest = u[d], busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
+    }
+    each.push_back({{"name", l.name},
+                    {"bytes_a_to_b", l.bytes[0]},
+                    {"bytes_b_to_a", l.bytes[1]},
+                    {"utilisation_a_to_b", u[0]},
+                    {"utilisation_b_to_a", u[1]}});
+  }
+  // Every router (routers_per_worker > 0: its own T800; 0: the switch the worker runs).
+  json routers = json::array();
+  std::size_t router_cpu = 0;
+  for (std::size_t n = 0; n < r.run.switches.size(); ++n)
+    for (std::size_t k = 0; k < r.run.switches[n].size(); ++k) {
+      const fw::SwitchStats& s = r.run.switches[n][k];
+      json e = {{"node", n}, {"router", k}, {"frames_routed", s.frames_routed},
+                {"credit_frames", s.credit_frames}, {"max_queued", s.max_queued}};
+      if (config.routers_per_worker > 0 && router_cpu < r.router_cpu.size()) {
+        const runtime::ProcessorStats& c = r.router_cpu[router_cpu++];
+        e["busy_seconds"] = static_cast<double>(c.busy_ps) * 1e-12;
+        e["scheduler"] = scheduler_json(c);
+      }
+      routers.push_back(std::move(e));
+    }
+  j["routers"] = routers;
+  // The display transputer's data links (through the display switch): what the pixels
+  // and, in the farm, every result cross; `links` above is the network only.
+  json display_links = json::array();
+  for (int k = 0; k < r.display_data_links; ++k)
+    display_links.push_back({{"link", k},
+                             {"bytes_in", r.display_cpu.link_bytes_in[k]},
+                             {"bytes_out", r.display_cpu.link_bytes_out[k]},
+                             {"in_engaged_fraction", sim > 0 ? static_cast<double>(r.display_cpu.link_busy_in_ps[k]) * 1e-12 / sim : 0.0}});
+  j["links"] = {{"count", r.links.size()},
+                {"bytes", link_bytes},
+                {"busiest", busiest_name},
+                {"busiest_utilisation", busiest},
+                {"each", each},
+                {"display", display_links}};
+  // Hops: frames the routers passed on and their credit frames, and the messages the
+  // workers and routers sent on their links (a frame is a header and a body message).
+  std::uint64_t routed = 0, credit = 0, link_messages = 0;
+  for (const auto& node : r.run.switches)
+    for (const fw::SwitchStats& s : node) routed += s.frames_routed, credit += s.credit_frames;
+  for (const auto& cpus : {std::cref(r.worker_cpu), std::cref(r.router_cpu)})
+    for (const runtime::ProcessorStats& c : cpus.get())
+      for (int l = 0; l < runtime::link_count; ++l) link_messages += c.link_messages_out[l];
+  j["messages"] = {{"ray_and_report_frames", frames},
+                   {"router_frames_routed", routed},
+                   {"router_credit_frames", credit},
+                   {"link_messages", link_messages},
+                   {"forwarded_rays", forwarded},
+                   {"reports", reports},
+                   {"control_bus_sweeps", r.run.master.sweeps},
+                   {"display_polls", r.run.display.polls},
+                   {"display_polls_by_link", r.run.display.polls_by_link},
+                   {"display_pixels_written", r.run.display.pixels_written},
+                   {"display_frame_writes", r.run.display.frame_writes},
+                   {"display_switch_commands", r.display_switch_commands},
+                   {"lbu_pairings", r.run.master.lbu_pairings},
+                   {"lbu_transfers", r.run.master.lbu_transfers},
+                   {"lbu_disconnects", r.run.master.lbu_disconnects},
+                   {"lbu_max_pairs", r.run.master.lbu_max_pairs},
+                   {"lbu_rays_moved", lbu_rays},
+                   {"lbu_db_bytes", lbu_db},
+                   {"lbu_link_bytes", lbu_link},
+                   {"lbu_switch_commands", r.lbu_switch_commands},
+                   {"lbu_paths", r.lbu_paths}};
+  j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
+  j["frame_finished"] = r.finished;
+  return j;
+}
+
+}  // namespace transray::hw::platform
