@@ -7,6 +7,7 @@
 // leaves nothing behind (exit 2 for bad input, the sweep's own or a point's, 1 else) --
 // unless --keep-going, which tables a failed point's status (a machine the configuration
 // refuses, say) and goes on (exit 0 if any point ran).
+#include <algorithm>
 #include <unistd.h>
 
 #include <cstdio>
@@ -81,6 +82,8 @@ int run_sweep(int argc, char** argv) {
   try {
     for (const std::string& s : vary_specs) table.axes.push_back(parse_axis(s));
     points = expand(table.axes);
+    if (const std::string c = fixed_option_conflict(table.axes, render_args); !c.empty())
+      throw std::invalid_argument(c);
   } catch (const std::invalid_argument& e) {
     std::cerr << "transray sweep: " << e.what() << "\n";
     return 2;
@@ -262,7 +265,21 @@ int run_sweep(int argc, char** argv) {
         if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
       r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
     }
-  if (plot.empty())
+  // A metric asked for by name that no point has is most likely misspelt: say so (its
+  // column stays, empty), and draw no plot of nothing.
+  auto in_no_point = [&table](std::size_t k) {
+    return std::none_of(table.rows.begin(), table.rows.end(),
+                        [k](const Row& r) { return r.status == "ok" && !r.metrics[k].empty(); });
+  };
+  for (std::size_t k = 0; k < table.metrics.size(); ++k)
+    if ((!metrics.empty() || table.metrics[k] == plot) && in_no_point(k))
+      std::cerr << "transray sweep: warning: no point's statistics have '" << table.metrics[k]
+                << "' (a dotted path into the stats JSON, e.g. rays.total)\n";
+  const bool plot_given = !plot.empty();
+  if (plot_given && in_no_point(static_cast<std::size_t>(
+                        std::find(table.metrics.begin(), table.metrics.end(), plot) - table.metrics.begin())))
+    plot.clear();
+  if (!plot_given)
     for (std::size_t k = 0; k < table.metrics.size() && plot.empty(); ++k)
       for (const Row& r : table.rows)
         if (r.status == "ok" && !r.metrics[k].empty()) {

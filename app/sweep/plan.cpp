@@ -33,8 +33,27 @@ Axis parse_axis(const std::string& spec) {
   return a;
 }
 
+std::vector<std::string> fields_of(const Axis& a) {
+  if (a.name == "grid") return {"grid.rows", "grid.cols"};
+  if (a.name == "routers") return {"routers_per_worker"};
+  if (a.name == "link") return {"link.protocol"};
+  if (a.name == "link-rate") return {"link.rate"};
+  if (a.name == "fidelity") return {"link.fidelity"};
+  return {a.name};
+}
+
 std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
   if (axes.empty()) throw std::invalid_argument("nothing to sweep: give at least one --vary NAME=V1,V2,...");
+  // Two axes of one setting would make points that claim one value and run the other
+  // (the later option wins).
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      for (const std::string& f : fields_of(axes[i])) {
+        const std::vector<std::string> g = fields_of(axes[j]);
+        if (std::find(g.begin(), g.end(), f) != g.end())
+          throw std::invalid_argument("--vary " + axes[j].name + " and --vary " + axes[i].name + " both set " + f +
+                                      ": give all its values in one axis");
+      }
   std::size_t n = 1;
   for (const Axis& a : axes) {
     n *= a.values.size();
@@ -51,6 +70,28 @@ std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points)
     }
   }
   return points;
+}
+
+std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vector<std::string>& fixed) {
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const std::string& t = fixed[i];
+    if (t.rfind("--", 0) != 0) continue;
+    const auto eq = t.find('=');
+    Axis set_here;
+    set_here.name = t.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+    if (set_here.name == "set") {  // --set FIELD=V or --set=FIELD=V
+      const std::string kv = eq != std::string::npos ? t.substr(eq + 1) : i + 1 < fixed.size() ? fixed[i + 1] : "";
+      set_here.name = kv.substr(0, kv.find('='));
+    }
+    for (const std::string& f : fields_of(set_here))
+      for (const Axis& a : axes) {
+        const std::vector<std::string> g = fields_of(a);
+        if (std::find(g.begin(), g.end(), f) != g.end())
+          return "'" + t + (eq == std::string::npos && i + 1 < fixed.size() ? " " + fixed[i + 1] : "") +
+                 "' after -- sets " + f + ", which --vary " + a.name + " varies (it would override every point)";
+      }
+  }
+  return "";
 }
 
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p) {

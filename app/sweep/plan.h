@@ -26,8 +26,17 @@ struct Point {
   std::vector<std::string> values;  // one per axis
 };
 
-// Every combination, the last axis fastest.  Throws if there are none or too many.
+// The settings an axis sets: a machine field, or the fields a render shorthand stands
+// for (grid: grid.rows and grid.cols; routers: routers_per_worker; link-rate: link.rate).
+std::vector<std::string> fields_of(const Axis& a);
+
+// Every combination, the last axis fastest.  Throws if there are none or too many, or if
+// two axes set one setting (fields_of).
 std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points = 10000);
+
+// What in the fixed render options (after --) sets a setting an axis varies, which would
+// run every point with the fixed value; "" if nothing does.
+std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vector<std::string>& fixed);
 
 // The render arguments of one point (after `transray render SCENE`).
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p);

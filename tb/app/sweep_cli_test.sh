@@ -60,4 +60,15 @@ before=$(ls "$tmp/s" | wc -l)
 check "existing folder refused" "[ $? -eq 2 ] && grep -q 'not an empty folder' '$tmp/err'"
 check "existing folder untouched" "[ \$(ls '$tmp/s' | wc -l) -eq $before ] && [ -s '$csv' ]"
 
+# A metric no point has (misspelt) is said on stderr, and an explicit --plot of it draws
+# nothing; a fixed option after -- that an axis varies is refused before anything runs.
+"$exe" sweep "$scene" --arch "$arch" --vary grid=1x1 --dir "$tmp/w" --metric rays.total --metric rays.nope \
+  --plot rays.nope -- --resolution 8x8 >/dev/null 2>"$tmp/err"
+check "missing metric exit 0" "[ $? -eq 0 ]"
+check "missing metric warned" "grep -q \"no point's statistics have 'rays.nope'\" '$tmp/err'"
+check "no plot of nothing" "[ ! -e '$tmp/w/sweep.svg' ] && [ -e '$tmp/w/sweep.csv' ]"
+"$exe" sweep "$scene" --arch "$arch" --vary grid=1x1,2x2 --dir "$tmp/c" -- --resolution 8x8 --grid 4x4 \
+  >/dev/null 2>"$tmp/err"
+check "fixed option an axis varies exits 2" "[ $? -eq 2 ] && grep -q 'which --vary grid varies' '$tmp/err' && [ ! -e '$tmp/c' ]"
+
 exit $fail

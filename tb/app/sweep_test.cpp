@@ -41,6 +41,36 @@ BOOST_AUTO_TEST_CASE(points_are_the_product_with_the_last_axis_fastest) {
   BOOST_CHECK_THROW(expand(axes, 5), std::invalid_argument);
 }
 
+// Two ways of setting one thing: the later option would win, so points would be
+// labelled with one value and run with another.
+BOOST_AUTO_TEST_CASE(one_setting_is_varied_by_one_axis) {
+  auto refused = [](std::vector<std::string> specs) {
+    std::vector<Axis> axes;
+    for (const auto& s : specs) axes.push_back(parse_axis(s));
+    try {
+      expand(axes);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  BOOST_TEST(refused({"grid=2x2", "grid=1x1"}) == "--vary grid and --vary grid both set grid.rows: give all its values in one axis");
+  BOOST_TEST(refused({"grid=2x2", "grid.cols=1,2"}) != "");
+  BOOST_TEST(refused({"routers=0,2", "routers_per_worker=1"}) != "");
+  BOOST_TEST(refused({"link-rate=5e6", "spp=1", "link.rate=10e6"}) != "");
+  BOOST_TEST(refused({"fidelity=bit", "link.fidelity=message"}) != "");
+  BOOST_TEST(refused({"grid=2x2", "routers=0,2", "link.rate=5e6,10e6"}) == "");
+  // ... and the fixed options after -- may not set what an axis varies.
+  const std::vector<Axis> axes{parse_axis("grid=1x1,2x2"), parse_axis("link.rate=5e6,20e6")};
+  BOOST_TEST(fixed_option_conflict(axes, {"--resolution", "8x8", "--spp", "2"}) == "");
+  BOOST_TEST(fixed_option_conflict(axes, {"--grid", "4x4"}) ==
+             "'--grid 4x4' after -- sets grid.rows, which --vary grid varies (it would override every point)");
+  BOOST_TEST(fixed_option_conflict(axes, {"--grid=4x4"}) != "");
+  BOOST_TEST(fixed_option_conflict(axes, {"--set", "grid.cols=2"}) != "");
+  BOOST_TEST(fixed_option_conflict(axes, {"--link-rate", "10e6"}) != "");
+  BOOST_TEST(fixed_option_conflict(axes, {"--set", "link.protocol=ds"}) == "");
+}
+
 BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
   const std::vector<std::string> args{"--grid", "2x2", "--set", "link.rate=5e6", "--spp", "4", "--fidelity=bit",
                                       "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native"};
