@@ -3,6 +3,7 @@
 // command line (message on stderr, nothing written), 1 when an output cannot be written.
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -16,7 +17,7 @@
 
 namespace {
 
-int run_render(int argc, char** argv) {
+int render_command(int argc, char** argv) {
   using namespace transray;
   CLI::App app{"Render an NFF scene (native reference renderer)", argv[0]};
   render::RenderSettings settings;
@@ -58,9 +59,8 @@ int run_render(int argc, char** argv) {
   }
   try {
     const auto& l = result.film.layout();
-    render::write_png(settings.out_path, l.width, l.height, result.film.resolve_rgb8());
-    if (!settings.stats_path.empty())
-      render::write_json(settings.stats_path, render::stats_json(settings, result.report));
+    render::write_image_and_stats(settings.out_path, l.width, l.height, result.film.resolve_rgb8(), settings.stats_path,
+                                  settings.stats_path.empty() ? nlohmann::json() : render::stats_json(settings, result.report));
   } catch (const std::exception& e) {
     std::cerr << "transray render: " << e.what() << "\n";
     return 1;
@@ -77,6 +77,18 @@ int run_render(int argc, char** argv) {
               settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
   return 0;
+}
+
+// A frame too large for the host (a 40000x40000 film is 38 GB) ran out of memory as an
+// uncaught std::bad_alloc through SystemC's main; said plainly instead, nothing written.
+int run_render(int argc, char** argv) {
+  try {
+    return render_command(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "transray render: out of host memory (the film takes 24 bytes a pixel, and a simulated machine "
+                 "more for each transputer): try a smaller --resolution or --grid\n";
+    return 1;
+  }
 }
 
 const transray::app::RegisterCommand reg{"render", "render an NFF scene to PNG + JSON statistics",

@@ -158,10 +158,10 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
                                  std::to_string(rep.frame_unwritten) + " pixels never written)");
       rgb = rep.frame_rgb;
     }
-    render::write_png(settings.out_path, l.width, l.height, rgb);
-    if (!settings.stats_path.empty())
-      render::write_json(settings.stats_path,
-                         machine_stats_json(config, settings, rep, render::stats_json(settings, nr)));
+    render::write_image_and_stats(
+        settings.out_path, l.width, l.height, rgb, settings.stats_path,
+        settings.stats_path.empty() ? nlohmann::json()
+                                    : machine_stats_json(config, settings, rep, render::stats_json(settings, nr)));
   } catch (const std::exception& e) {
     std::cerr << "transray render: " << e.what() << "\n";
     return 1;

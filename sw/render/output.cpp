@@ -40,7 +40,9 @@ struct PngReadGuard {
 };
 }  // namespace
 
-void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+namespace {
+// Writes the PNG to its temporary name and returns that name (the caller commits it).
+std::string stage_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
   if (width < 1 || height < 1 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
     throw std::runtime_error(path + ": image size does not match its pixels");
   const std::string tmp = temp_name(path);
@@ -67,7 +69,50 @@ void write_png(const std::string& path, int width, int height, const std::vector
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot write PNG");
   }
-  commit(tmp, path);
+  return tmp;
+}
+
+std::string stage_json(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = temp_name(path);
+  {
+    std::ofstream os(tmp);
+    if (!os) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+    os << j.dump(2) << "\n";
+    os.close();
+    if (!os) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(path + ": cannot write");
+    }
+  }
+  return tmp;
+}
+}  // namespace
+
+void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  commit(stage_png(path, width, height, rgb), path);
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) { commit(stage_json(path, j), path); }
+
+void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
+                           const std::string& stats_path, const nlohmann::json& stats) {
+  const std::string png_tmp = stage_png(png_path, width, height, rgb);
+  if (!stats_path.empty()) {
+    std::string json_tmp;
+    try {
+      json_tmp = stage_json(stats_path, stats);
+    } catch (...) {
+      std::remove(png_tmp.c_str());
+      throw;
+    }
+    try {
+      commit(json_tmp, stats_path);
+    } catch (...) {
+      std::remove(png_tmp.c_str());
+      throw;
+    }
+  }
+  commit(png_tmp, png_path);
 }
 
 std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height) {
@@ -95,21 +140,6 @@ std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& hei
   std::fclose(fp);
   if (!ok) throw std::runtime_error(path + ": not an 8-bit RGB PNG");
   return out;
-}
-
-void write_json(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = temp_name(path);
-  {
-    std::ofstream os(tmp);
-    if (!os) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-    os << j.dump(2) << "\n";
-    os.close();
-    if (!os) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": cannot write");
-    }
-  }
-  commit(tmp, path);
 }
 
 }  // namespace transray::render

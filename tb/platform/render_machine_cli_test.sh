@@ -85,6 +85,13 @@ check "bad grid names the field" "grep -q grid '$tmp/bad.err'"
 check "bad grid writes no image" "[ ! -e '$tmp/bad.png' ]"
 check "bad grid writes no stats" "[ ! -e '$tmp/bad.json' ]"
 
+# The image and the stats land together or not at all.
+"$exe" render "$scene" --arch "$arch" --resolution 4x4 --out "$tmp/u.png" --stats "$tmp/no/such/u.json" \
+  --progress off >/dev/null 2>"$tmp/u.err"
+rc=$?
+check "unwritable stats exits 1" "[ $rc -eq 1 ] && grep -q 'u.json' '$tmp/u.err'"
+check "unwritable stats leaves no image" "[ ! -e '$tmp/u.png' ] && ! ls '$tmp'/u.png.* >/dev/null 2>&1"
+
 # A frame that cannot finish in time (50 s a byte on every link): exit 1, the limit and the
 # waiting processes named, no output.
 "$exe" render "$scene" --arch "$arch" --resolution 4x4 --set link.os_gap_bits=1e9 --time-limit 2 \

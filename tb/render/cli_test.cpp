@@ -167,3 +167,34 @@ BOOST_AUTO_TEST_CASE(unwritable_output_exits_1_without_leftovers) {
   BOOST_TEST(err.find("o.png") != std::string::npos);
   BOOST_TEST(d.entries() == 0u);
 }
+
+// The image and the statistics land together or not at all: a --stats that cannot be
+// written left the PNG behind until the sixteenth session.
+BOOST_AUTO_TEST_CASE(unwritable_stats_leaves_no_image) {
+  TempDir d;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err4_" + std::to_string(::getpid()));
+  std::string err;
+  const int rc = run(tb::spd_dir() + "/tetra-s2.nff --resolution 8x8 --out " + (d.path / "o.png").string() +
+                         " --stats " + (d.path / "no/such/dir/s.json").string(),
+                     &err, errfile);
+  BOOST_TEST(rc == 1);
+  BOOST_TEST(err.find("s.json") != std::string::npos, err);
+  BOOST_TEST(d.entries() == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(outputs_that_would_collide_exit_2) {
+  TempDir d;
+  const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err5_" + std::to_string(::getpid()));
+  std::string err;
+  const std::string o = (d.path / "x").string();
+  BOOST_TEST(run(tb::spd_dir() + "/tetra-s2.nff --resolution 8x8 --out " + o + " --stats " + d.path.string() + "/./x",
+                 &err, errfile) == 2);
+  BOOST_TEST(err.find("--out and --stats name the same file") != std::string::npos, err);
+  BOOST_TEST(d.entries() == 0u);
+  fs::copy_file(tb::spd_dir() + "/tetra-s2.nff", d.path / "s.nff");
+  BOOST_TEST(run((d.path / "s.nff").string() + " --resolution 8x8 --out " + (d.path / "o.png").string() + " --stats " +
+                     (d.path / "s.nff").string(),
+                 &err, errfile) == 2);
+  BOOST_TEST(err.find("would overwrite the scene file") != std::string::npos, err);
+  BOOST_TEST(d.entries() == 1u);  // the scene, untouched
+}
