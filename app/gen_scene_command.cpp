@@ -26,7 +26,8 @@ int run_gen_scene(int argc, char** argv) {
   for (const std::string& k : sc::generated_scene_kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
   app.add_option("kind", kind, "scene kind: " + kinds);
   auto* level_opt = app.add_option("--level", level, "flake: recursion depth 0..6 (default 3)");
-  app.add_option("--resolution", resolution, "image width = height written in the file (default: the scene's)");
+  auto* resolution_opt =
+      app.add_option("--resolution", resolution, "image width = height written in the file (default: the scene's)");
   app.add_option("-o,--out", out, "output file (default stdout)");
   app.add_option("--all", all_dir, "write every shipped scene (scenes/*.nff) into this folder");
   app.add_flag("--list", list, "list scene kinds and the shipped files");
@@ -48,7 +49,7 @@ int run_gen_scene(int argc, char** argv) {
       return 0;
     }
     if (!all_dir.empty()) {
-      if (!kind.empty() || !out.empty() || level_opt->count() || resolution) {
+      if (!kind.empty() || !out.empty() || level_opt->count() || resolution_opt->count()) {
         std::cerr << argv[0] << ": --all writes the shipped set and takes no kind or other options\n";
         return 2;
       }
@@ -74,7 +75,7 @@ int run_gen_scene(int argc, char** argv) {
     sc::GenOptions opt;
     opt.level = level;
     opt.resolution = resolution;
-    if (resolution < 0) {
+    if (resolution_opt->count() && resolution < 1) {  // 0 is "the scene's" only when not given
       std::cerr << argv[0] << ": --resolution must be >= 1\n";
       return 2;
     }
