@@ -367,26 +367,6 @@ std::string num(double v) {
   return os.str();
 }
 
-}  // namespace
-
-std::vector<std::string> field_keys() {
-  std::vector<std::string> k;
-  for (auto& f : fields()) k.push_back(f.key);
-  return k;
-}
-
-void set_field(Config& config, const std::string& key, const std::string& value,
-               const std::string& origin) {
-  const Field* f = find_field(key);
-  if (!f) throw ConfigError(origin + " " + key + "=" + value + ": " + unknown_key_message(key));
-  try {
-    f->set_text(config, value);
-  } catch (const BadValue& e) {
-    throw ConfigError(origin + " " + key + "=" + value + ": " + e.why);
-  }
-  config.set_by[key] = origin;
-}
-
 // Where the parser stopped: a SAX pass that accepts everything and records the position
 // of the error.  Only for errors whose exception carries no position (a number too large
 // for a double, out_of_range 406), so the message can still name line and column.
@@ -425,6 +405,26 @@ std::string json_reason(const json::exception& e) {
   const auto p = what.find(": ");
   if (p != std::string::npos && what.find("parse error") < p) what = what.substr(p + 2);
   return what;
+}
+
+}  // namespace
+
+std::vector<std::string> field_keys() {
+  std::vector<std::string> k;
+  for (auto& f : fields()) k.push_back(f.key);
+  return k;
+}
+
+void set_field(Config& config, const std::string& key, const std::string& value,
+               const std::string& origin) {
+  const Field* f = find_field(key);
+  if (!f) throw ConfigError(origin + " " + key + "=" + value + ": " + unknown_key_message(key));
+  try {
+    f->set_text(config, value);
+  } catch (const BadValue& e) {
+    throw ConfigError(origin + " " + key + "=" + value + ": " + e.why);
+  }
+  config.set_by[key] = origin;
 }
 
 Config load_config_string(const std::string& text, const std::string& origin) {
