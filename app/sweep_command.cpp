@@ -7,9 +7,9 @@
 // leaves nothing behind (exit 2 for bad input, the sweep's own or a point's, 1 else) --
 // unless --keep-going, which tables a failed point's status (a machine the configuration
 // refuses, say) and goes on (exit 0 if any point ran).
-#include <algorithm>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -38,9 +38,7 @@ struct PngReadGuard {
   png_infop info = nullptr;
   ~PngReadGuard() { png_destroy_read_struct(&png, &info, nullptr); }
 };
-}  // namespace
 
-namespace {
 // Writes the PNG to its temporary name and returns that name (the caller commits it).
 std::string stage_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
   if (width < 1 || height < 1 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
@@ -98,15 +96,8 @@ void write_image_and_stats(const std::string& png_path, int width, int height, c
                            const std::string& stats_path, const nlohmann::json& stats) {
   const std::string png_tmp = stage_png(png_path, width, height, rgb);
   if (!stats_path.empty()) {
-    std::string json_tmp;
     try {
-      json_tmp = stage_json(stats_path, stats);
-    } catch (...) {
-      std::remove(png_tmp.c_str());
-      throw;
-    }
-    try {
-      commit(json_tmp, stats_path);
+      commit(stage_json(stats_path, stats), stats_path);
     } catch (...) {
       std::remove(png_tmp.c_str());
       throw;
