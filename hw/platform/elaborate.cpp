@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
