@@ -6,7 +6,8 @@
 // when every point has succeeded; a failed point stops the sweep with its message and
 // leaves nothing behind (exit 2 for bad input, the sweep's own or a point's, 1 else) --
 // unless --keep-going, which tables a failed point's status (a machine the configuration
-// refuses, say) and goes on (exit 0 if any point ran).
+// refuses, say) and goes on (exit 0 if any point ran).  --repeat N runs every point N
+// times, round by round, for host times that a burst of load does not decide.
 #include <unistd.h>
 
 #include <algorithm>
@@ -71,6 +72,11 @@ int run_sweep(int argc, char** argv) {
   bool keep_going = false;
   app.add_flag("--keep-going,-k", keep_going,
                "table a failed point (e.g. a configuration the machine refuses) and go on");
+  unsigned repeat = 1;
+  app.add_option("--repeat", repeat,
+                 "run every point N times, round by round; the host-time metrics are the fastest run's, "
+                 "every other metric and the image must agree across the runs")
+      ->check(CLI::Range(1u, 100u));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,33 +129,42 @@ int run_sweep(int argc, char** argv) {
   }
   // points/NNN.ext and native/NNN.ext (NNN counts from 001), and the render arguments
   // that write a run's image and statistics there.
-  auto run_file = [&partial](const char* folder, std::size_t i, const char* ext) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%03zu.%s", i + 1, ext);
+  // With --repeat, round r > 0 of point i is points/NNN.rR.ext (R counts from 2).
+  auto run_file = [&partial](const char* folder, std::size_t i, const char* ext, unsigned round = 0) {
+    char name[48];
+    if (round == 0) std::snprintf(name, sizeof name, "%03zu.%s", i + 1, ext);
+    else std::snprintf(name, sizeof name, "%03zu.r%u.%s", i + 1, round + 1, ext);
     return (partial / folder / name).string();
   };
-  auto add_outputs = [&run_file](Job& j, const char* folder, std::size_t i) {
-    j.argv.insert(j.argv.end(), {"--out", run_file(folder, i, "png"), "--stats", run_file(folder, i, "json")});
-    j.log_path = run_file(folder, i, "log");
+  auto add_outputs = [&run_file](Job& j, const char* folder, std::size_t i, unsigned round = 0) {
+    j.argv.insert(j.argv.end(),
+                  {"--out", run_file(folder, i, "png", round), "--stats", run_file(folder, i, "json", round)});
+    j.log_path = run_file(folder, i, "log", round);
   };
-  auto point_file = [&run_file](std::size_t i, const char* ext) { return run_file("points", i, ext); };
+  auto point_file = [&run_file](std::size_t i, const char* ext, unsigned round = 0) {
+    return run_file("points", i, ext, round);
+  };
   auto native_file = [&run_file](std::size_t k, const char* ext) { return run_file("native", k, ext); };
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    Job j;
-    j.argv = {self, "render", scene};
-    if (!arch.empty()) {
-      j.argv.push_back("--arch");
-      j.argv.push_back(arch);
+  // Round by round (every point once per round), so a burst of host load hits the points
+  // of a round alike: job round * points + i.
+  for (unsigned round = 0; round < repeat; ++round)
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Job j;
+      j.argv = {self, "render", scene};
+      if (!arch.empty()) {
+        j.argv.push_back("--arch");
+        j.argv.push_back(arch);
+      }
+      for (std::string& a : point_arguments(table.axes, points[i])) j.argv.push_back(std::move(a));
+      for (const std::string& a : render_args) j.argv.push_back(a);
+      add_outputs(j, "points", i, round);
+      if (!arch.empty()) {
+        j.argv.push_back("--progress");
+        j.argv.push_back("off");
+      }
+      work.push_back(std::move(j));
     }
-    for (std::string& a : point_arguments(table.axes, points[i])) j.argv.push_back(std::move(a));
-    for (const std::string& a : render_args) j.argv.push_back(a);
-    add_outputs(j, "points", i);
-    if (!arch.empty()) {
-      j.argv.push_back("--progress");
-      j.argv.push_back("off");
-    }
-    work.push_back(std::move(j));
-  }
+  const std::size_t point_jobs = work.size();
   // --check-native: one native render per distinct set of render options (machine
   // options dropped), run in the same pool after the points.
   std::vector<std::size_t> native_of(points.size(), 0);
@@ -173,42 +188,52 @@ int run_sweep(int argc, char** argv) {
   }
 
   native_status.assign(native_index.size(), 0);
-  std::cout << "transray sweep: " << points.size() << " points of " << scene << ", " << jobs << " at a time -> "
-            << dir << "\n";
-  table.rows.resize(points.size());
+  std::cout << "transray sweep: " << points.size() << " points"
+            << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of " << scene << ", "
+            << jobs << " at a time -> " << dir << "\n";
+  // Each point's runs, one per round: exit status, wall time, stats document.
+  struct Run {
+    int status = -1;
+    double wall = 0;
+    nlohmann::json doc;
+  };
+  std::vector<std::vector<Run>> runs(points.size(), std::vector<Run>(repeat));
   std::size_t finished = 0;
   int failed_job = -1;
   int status = 0;
+  auto first_line = [&work](std::size_t job) {
+    const std::string log = read_file(work[job].log_path);
+    return log.substr(0, log.find('\n'));
+  };
   try {
-    status = run_jobs(work, jobs, keep_going, [&](std::size_t i, int st, double secs) {
-      if (i >= points.size()) {  // a native reference run
-        native_status[i - points.size()] = st;
-        if (st != 0 && failed_job < 0) failed_job = static_cast<int>(i);
+    status = run_jobs(work, jobs, keep_going, [&](std::size_t j, int st, double secs) {
+      if (j >= point_jobs) {  // a native reference run
+        native_status[j - point_jobs] = st;
+        if (st != 0 && failed_job < 0) failed_job = static_cast<int>(j);
         return;
       }
-      Row& r = table.rows[i];
-      r.point = points[i];
-      r.host_seconds = secs;
+      const std::size_t i = j % points.size();
+      const unsigned round = static_cast<unsigned>(j / points.size());
+      Run& run = runs[i][round];
+      run.status = st;
+      run.wall = secs;
       ++finished;
+      std::cout << "[" << finished << "/" << point_jobs << "] " << point_label(table.axes, points[i]);
+      if (repeat > 1) std::cout << " (run " << round + 1 << "/" << repeat << ")";
       if (st != 0) {
-        if (failed_job < 0) failed_job = static_cast<int>(i);
-        std::string first = read_file(work[i].log_path);
-        first = first.substr(0, first.find('\n'));
-        r.status = "exit " + std::to_string(st) + ": " + first;
-        r.metrics.assign(table.metrics.size(), "");
-        std::cout << "[" << finished << "/" << points.size() << "] " << point_label(table.axes, points[i])
-                  << ": " << r.status << std::endl;
+        if (failed_job < 0) failed_job = static_cast<int>(j);
+        std::cout << ": exit " << st << ": " << first_line(j) << std::endl;
         return;
       }
-      nlohmann::json doc;
       try {
-        doc = nlohmann::json::parse(read_file(point_file(i, "json")));
+        run.doc = nlohmann::json::parse(read_file(point_file(i, "json", round)));
       } catch (const std::exception&) {
       }
-      for (const std::string& m : table.metrics) r.metrics.push_back(metric_text(doc, m));
-      std::cout << "[" << finished << "/" << points.size() << "] " << point_label(table.axes, points[i]);
-      for (std::size_t k = 0; k < table.metrics.size() && k < 3; ++k)
-        if (!r.metrics[k].empty()) std::cout << ", " << table.metrics[k] << " " << r.metrics[k];
+      for (std::size_t k = 0, shown = 0; k < table.metrics.size() && shown < 3; ++k)
+        if (const std::string v = metric_text(run.doc, table.metrics[k]); !v.empty()) {
+          std::cout << ", " << table.metrics[k] << " " << v;
+          ++shown;
+        }
       char wall[32];
       std::snprintf(wall, sizeof wall, ", %.1f s", secs);
       std::cout << wall << std::endl;
@@ -218,14 +243,47 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
+  // The rows: a point's first failed run says its status; else the host-measured metrics
+  // are its fastest run's and every other metric is the first run's, which the others
+  // must repeat (the machine is deterministic: a difference is a bug worth seeing).
+  table.rows.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Row& r = table.rows[i];
+    r.point = points[i];
+    const std::vector<Run>& rs = runs[i];
+    const auto bad = std::find_if(rs.begin(), rs.end(), [](const Run& x) { return x.status != 0; });
+    if (bad != rs.end()) {
+      const std::size_t job = static_cast<std::size_t>(bad - rs.begin()) * points.size() + i;
+      r.status = bad->status < 0 ? "not run" : "exit " + std::to_string(bad->status) + ": " + first_line(job);
+      r.metrics.assign(table.metrics.size(), "");
+      r.host_seconds = bad->wall;
+      continue;
+    }
+    auto host_time = [](const Run& x) {
+      const nlohmann::json* h = x.doc.is_object() && x.doc.contains("host_seconds") ? &x.doc["host_seconds"] : nullptr;
+      return h && h->is_number() ? h->get<double>() : x.wall;
+    };
+    std::size_t fastest = 0;
+    for (std::size_t k = 1; k < rs.size(); ++k)
+      if (host_time(rs[k]) < host_time(rs[fastest])) fastest = k;
+    r.host_seconds = std::min_element(rs.begin(), rs.end(), [](const Run& x, const Run& y) { return x.wall < y.wall; })->wall;
+    for (const std::string& m : table.metrics) {
+      const bool host = host_measured(m);
+      r.metrics.push_back(metric_text(rs[host ? fastest : 0].doc, m));
+      if (host) continue;
+      for (std::size_t k = 1; k < rs.size() && r.status == "ok"; ++k)
+        if (metric_text(rs[k].doc, m) != r.metrics.back()) r.status = "differs across repeats: " + m;
+    }
+  }
   std::size_t ran = 0;
   for (const Row& r : table.rows) ran += r.status == "ok";
   if (status != 0 && (!keep_going || ran == 0)) {
-    const std::size_t i = static_cast<std::size_t>(failed_job);
-    const std::string what = i < points.size() ? "point " + std::to_string(i + 1) + " (" + point_label(table.axes, points[i]) + ")"
-                                               : "a native reference run";
+    const std::size_t j = static_cast<std::size_t>(failed_job);
+    const std::string what = j < point_jobs ? "point " + std::to_string(j % points.size() + 1) + " (" +
+                                                  point_label(table.axes, points[j % points.size()]) + ")"
+                                            : "a native reference run";
     std::cerr << "transray sweep: " << what << " failed (exit " << status << "); nothing written. Its output:\n"
-              << read_file(work[i].log_path);
+              << read_file(work[j].log_path);
     abandon();
     return status == 2 ? 2 : 1;
   }
@@ -240,6 +298,8 @@ int run_sweep(int argc, char** argv) {
     pngs[i] = read_file(point_file(i, "png"));
     if (!first_png) first_png = &pngs[i];
     table.rows[i].image = pngs[i] == *first_png ? "same" : "differs";
+    for (unsigned round = 1; round < repeat && table.rows[i].status == "ok"; ++round)
+      if (read_file(point_file(i, "png", round)) != pngs[i]) table.rows[i].status = "image differs across repeats";
   }
   if (check_native)
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -297,6 +357,8 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
+  ran = 0;  // again: a repeat that disagreed is not ok either
+  for (const Row& r : table.rows) ran += r.status == "ok";
   if (ran < points.size())
     std::cout << points.size() - ran << " of " << points.size() << " points failed (see the status column)\n";
   std::cout << to_markdown(table) << "table: " << dir << "/sweep.csv, " << dir << "/sweep.md"

@@ -17,6 +17,10 @@ namespace transray::app::sweep {
 // (a native run has no simulated_seconds) are left blank.
 const std::vector<std::string>& default_metrics();
 
+// Metrics measured on the host (its timers, memory and build), which vary run to run;
+// every other key describes the frame or the simulated machine and repeats exactly.
+bool host_measured(const std::string& metric);
+
 // A dotted path into a stats document ("rays.total"), as text; "" if absent.
 std::string metric_text(const nlohmann::json& doc, const std::string& path);
 
@@ -26,7 +30,7 @@ struct Row {
   std::string status = "ok";         // "ok", or "exit N: <the point's first error line>"
   std::string image;                 // "same" or "differs" (against the first point that ran)
   std::string native;                // --check-native: "same", or what differs from the native run
-  double host_seconds = 0;           // wall time of the point's process
+  double host_seconds = 0;           // wall time of the point's process (the least, with --repeat)
 };
 
 struct Table {

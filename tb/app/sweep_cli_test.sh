@@ -71,4 +71,11 @@ check "no plot of nothing" "[ ! -e '$tmp/w/sweep.svg' ] && [ -e '$tmp/w/sweep.cs
   >/dev/null 2>"$tmp/err"
 check "fixed option an axis varies exits 2" "[ $? -eq 2 ] && grep -q 'which --vary grid varies' '$tmp/err' && [ ! -e '$tmp/c' ]"
 
+# --repeat: every point run round by round, one row each, the later runs beside the first.
+"$exe" sweep "$scene" --arch "$arch" --vary link-rate=10e6,20e6 --repeat 2 --dir "$tmp/r" -- --resolution 8x8 \
+  >"$tmp/r.out" 2>&1
+check "repeat exit 0" "[ $? -eq 0 ]"
+check "repeat runs each point twice" "[ -e '$tmp/r/points/002.r2.json' ] && grep -q '\[4/4\] link-rate=20e6 (run 2/2)' '$tmp/r.out'"
+check "repeat tables one row a point" "[ \$(grep -c ',ok,' '$tmp/r/sweep.csv') -eq 2 ]"
+
 exit $fail

@@ -71,6 +71,18 @@ BOOST_AUTO_TEST_CASE(one_setting_is_varied_by_one_axis) {
   BOOST_TEST(fixed_option_conflict(axes, {"--set", "link.protocol=ds"}) == "");
 }
 
+// --repeat takes these from the fastest run and requires every other metric to repeat:
+// the keys that differ between two identical runs (native and machine) are all here.
+BOOST_AUTO_TEST_CASE(host_measured_metrics) {
+  for (const char* m : {"host_seconds", "setup_seconds", "trace_seconds", "trace_cpu_seconds", "preprocess_seconds",
+                        "eye_coverage_seconds", "rays_per_second", "host_memory.peak_rss_bytes",
+                        "host_memory.pss_after_setup_bytes", "build.commit"})
+    BOOST_TEST(host_measured(m), m);
+  for (const char* m : {"simulated_seconds", "rays.total", "parallel_efficiency", "messages.link_messages",
+                        "links.busiest_utilisation", "kernel.eye_culled", "host", "hostile_seconds"})
+    BOOST_TEST(!host_measured(m), m);
+}
+
 BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
   const std::vector<std::string> args{"--grid", "2x2", "--set", "link.rate=5e6", "--spp", "4", "--fidelity=bit",
                                       "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native"};
