@@ -94,6 +94,9 @@ void write_json(const std::string& path, const nlohmann::json& j) { commit(stage
 
 void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
                            const std::string& stats_path, const nlohmann::json& stats) {
+  // The one rename that could fail once the other has happened: onto a folder.
+  for (const std::string* p : {&png_path, &stats_path})
+    if (!p->empty() && std::filesystem::is_directory(*p)) throw std::runtime_error(*p + ": cannot write: is a directory");
   const std::string png_tmp = stage_png(png_path, width, height, rgb);
   if (!stats_path.empty()) {
     try {

@@ -180,6 +180,13 @@ BOOST_AUTO_TEST_CASE(unwritable_stats_leaves_no_image) {
   BOOST_TEST(rc == 1);
   BOOST_TEST(err.find("s.json") != std::string::npos, err);
   BOOST_TEST(d.entries() == 0u);
+  // A --stats that is a folder: refused before either file is renamed into place.
+  fs::create_directory(d.path / "s.json");
+  BOOST_TEST(run(tb::spd_dir() + "/tetra-s2.nff --resolution 8x8 --out " + (d.path / "o.png").string() + " --stats " +
+                     (d.path / "s.json").string(),
+                 &err, errfile) == 1);
+  BOOST_TEST(err.find("is a directory") != std::string::npos, err);
+  BOOST_TEST(d.entries() == 1u);  // the folder only
 }
 
 BOOST_AUTO_TEST_CASE(outputs_that_would_collide_exit_2) {
