@@ -75,7 +75,8 @@ check "fixed option an axis varies exits 2" "[ $? -eq 2 ] && grep -q 'which --va
 "$exe" sweep "$scene" --arch "$arch" --vary link-rate=10e6,20e6 --repeat 2 --dir "$tmp/r" -- --resolution 8x8 \
   >"$tmp/r.out" 2>&1
 check "repeat exit 0" "[ $? -eq 0 ]"
-check "repeat runs each point twice" "[ -e '$tmp/r/points/002.r2.json' ] && grep -q '\[4/4\] link-rate=20e6 (run 2/2)' '$tmp/r.out'"
+# (runs finish in any order: two run at once)
+check "repeat runs each point twice" "[ -e '$tmp/r/points/002.r2.json' ] && [ \$(grep -c '^\[[1-4]/4\] link-rate=.*(run [12]/2)' '$tmp/r.out') -eq 4 ] && grep -q 'link-rate=10e6 (run 2/2)' '$tmp/r.out' && grep -q 'link-rate=20e6 (run 2/2)' '$tmp/r.out'"
 check "repeat tables one row a point" "[ \$(grep -c ',ok,' '$tmp/r/sweep.csv') -eq 2 ]"
 
 exit $fail
