@@ -191,12 +191,7 @@ int run_sweep(int argc, char** argv) {
   std::cout << "transray sweep: " << points.size() << " points"
             << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of " << scene << ", "
             << jobs << " at a time -> " << dir << "\n";
-  // Each point's runs, one per round: exit status, wall time, stats document.
-  struct Run {
-    int status = -1;
-    double wall = 0;
-    nlohmann::json doc;
-  };
+  // Each point's runs, one per round.
   std::vector<std::vector<Run>> runs(points.size(), std::vector<Run>(repeat));
   std::size_t finished = 0;
   int failed_job = -1;
@@ -222,7 +217,8 @@ int run_sweep(int argc, char** argv) {
       if (repeat > 1) std::cout << " (run " << round + 1 << "/" << repeat << ")";
       if (st != 0) {
         if (failed_job < 0) failed_job = static_cast<int>(j);
-        std::cout << ": exit " << st << ": " << first_line(j) << std::endl;
+        run.first_line = first_line(j);
+        std::cout << ": exit " << st << ": " << run.first_line << std::endl;
         return;
       }
       try {
@@ -243,38 +239,8 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return 1;
   }
-  // The rows: a point's first failed run says its status; else the host-measured metrics
-  // are its fastest run's and every other metric is the first run's, which the others
-  // must repeat (the machine is deterministic: a difference is a bug worth seeing).
   table.rows.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    Row& r = table.rows[i];
-    r.point = points[i];
-    const std::vector<Run>& rs = runs[i];
-    const auto bad = std::find_if(rs.begin(), rs.end(), [](const Run& x) { return x.status != 0; });
-    if (bad != rs.end()) {
-      const std::size_t job = static_cast<std::size_t>(bad - rs.begin()) * points.size() + i;
-      r.status = bad->status < 0 ? "not run" : "exit " + std::to_string(bad->status) + ": " + first_line(job);
-      r.metrics.assign(table.metrics.size(), "");
-      r.host_seconds = bad->wall;
-      continue;
-    }
-    auto host_time = [](const Run& x) {
-      const nlohmann::json* h = x.doc.is_object() && x.doc.contains("host_seconds") ? &x.doc["host_seconds"] : nullptr;
-      return h && h->is_number() ? h->get<double>() : x.wall;
-    };
-    std::size_t fastest = 0;
-    for (std::size_t k = 1; k < rs.size(); ++k)
-      if (host_time(rs[k]) < host_time(rs[fastest])) fastest = k;
-    r.host_seconds = std::min_element(rs.begin(), rs.end(), [](const Run& x, const Run& y) { return x.wall < y.wall; })->wall;
-    for (const std::string& m : table.metrics) {
-      const bool host = host_measured(m);
-      r.metrics.push_back(metric_text(rs[host ? fastest : 0].doc, m));
-      if (host) continue;
-      for (std::size_t k = 1; k < rs.size() && r.status == "ok"; ++k)
-        if (metric_text(rs[k].doc, m) != r.metrics.back()) r.status = "differs across repeats: " + m;
-    }
-  }
+  for (std::size_t i = 0; i < points.size(); ++i) table.rows[i] = row_of_runs(points[i], runs[i], table.metrics);
   std::size_t ran = 0;
   for (const Row& r : table.rows) ran += r.status == "ok";
   if (status != 0 && (!keep_going || ran == 0)) {

@@ -45,6 +45,36 @@ std::string metric_text(const nlohmann::json& doc, const std::string& path) {
   return j->dump();  // an object or array: its JSON
 }
 
+// The machine is deterministic: a metric that does not repeat is a bug worth seeing.
+Row row_of_runs(const Point& point, const std::vector<Run>& runs, const std::vector<std::string>& metrics) {
+  Row r;
+  r.point = point;
+  const auto bad = std::find_if(runs.begin(), runs.end(), [](const Run& x) { return x.status != 0; });
+  if (runs.empty() || bad != runs.end()) {
+    r.status = runs.empty() || bad->status < 0 ? "not run" : "exit " + std::to_string(bad->status) + ": " + bad->first_line;
+    r.metrics.assign(metrics.size(), "");
+    if (!runs.empty()) r.host_seconds = bad->wall;
+    return r;
+  }
+  auto host_time = [](const Run& x) {
+    const nlohmann::json* h = x.doc.is_object() && x.doc.contains("host_seconds") ? &x.doc["host_seconds"] : nullptr;
+    return h && h->is_number() ? h->get<double>() : x.wall;
+  };
+  std::size_t fastest = 0;
+  for (std::size_t k = 1; k < runs.size(); ++k)
+    if (host_time(runs[k]) < host_time(runs[fastest])) fastest = k;
+  r.host_seconds =
+      std::min_element(runs.begin(), runs.end(), [](const Run& x, const Run& y) { return x.wall < y.wall; })->wall;
+  for (const std::string& m : metrics) {
+    const bool host = host_measured(m);
+    r.metrics.push_back(metric_text(runs[host ? fastest : 0].doc, m));
+    if (host) continue;
+    for (std::size_t k = 1; k < runs.size() && r.status == "ok"; ++k)
+      if (metric_text(runs[k].doc, m) != r.metrics.back()) r.status = "differs across repeats: " + m;
+  }
+  return r;
+}
+
 namespace {
 
 std::string csv_cell(const std::string& s) {

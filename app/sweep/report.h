@@ -33,6 +33,21 @@ struct Row {
   double host_seconds = 0;           // wall time of the point's process (the least, with --repeat)
 };
 
+// One run of a point: its exit status (-1: it never ran), wall time, stats document, and
+// for a failed run the first line of its output.
+struct Run {
+  int status = -1;
+  double wall = 0;
+  nlohmann::json doc;
+  std::string first_line;
+};
+
+// The row of a point run once or more (--repeat): the first failed run's status; else
+// the host-measured metrics from the fastest run (least host_seconds, else wall time)
+// and every other metric from the first run, which the others must repeat ("differs
+// across repeats: KEY"); the least wall time.  The image columns are left to the caller.
+Row row_of_runs(const Point& point, const std::vector<Run>& runs, const std::vector<std::string>& metrics);
+
 struct Table {
   std::vector<Axis> axes;
   std::vector<std::string> metrics;

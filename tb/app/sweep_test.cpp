@@ -83,6 +83,35 @@ BOOST_AUTO_TEST_CASE(host_measured_metrics) {
     BOOST_TEST(!host_measured(m), m);
 }
 
+BOOST_AUTO_TEST_CASE(a_row_of_repeated_runs) {
+  const Point p{{"2x2"}};
+  const std::vector<std::string> metrics{"simulated_seconds", "host_seconds", "rays.total"};
+  auto run = [](double wall, double host, double sim) {
+    Run r;
+    r.status = 0;
+    r.wall = wall;
+    r.doc = {{"simulated_seconds", sim}, {"host_seconds", host}, {"rays", {{"total", 42}}}};
+    return r;
+  };
+  // Host times from the fastest run (by its own host_seconds), the least wall time.
+  Row r = row_of_runs(p, {run(3.0, 2.9, 0.5), run(2.5, 2.0, 0.5), run(2.4, 2.2, 0.5)}, metrics);
+  BOOST_TEST(r.status == "ok");
+  BOOST_TEST((r.metrics == std::vector<std::string>{"0.5", "2", "42"}));
+  BOOST_TEST(r.host_seconds == 2.4);
+  // A simulated figure that does not repeat is named.
+  r = row_of_runs(p, {run(1, 1, 0.5), run(1, 1, 0.6)}, metrics);
+  BOOST_TEST(r.status == "differs across repeats: simulated_seconds");
+  // The first failed run says the status.
+  Run failed;
+  failed.status = 2;
+  failed.wall = 0.1;
+  failed.first_line = "transray render: bad";
+  r = row_of_runs(p, {run(1, 1, 0.5), failed}, metrics);
+  BOOST_TEST(r.status == "exit 2: transray render: bad");
+  BOOST_TEST((r.metrics == std::vector<std::string>(3, "")));
+  BOOST_TEST(row_of_runs(p, {run(1, 1, 0.5), Run{}}, metrics).status == "not run");
+}
+
 BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
   const std::vector<std::string> args{"--grid", "2x2", "--set", "link.rate=5e6", "--spp", "4", "--fidelity=bit",
                                       "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native"};
