@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -130,7 +131,10 @@ int run_bench_link(int argc, char** argv) {
     top = std::make_unique<bench_top>("top", p, bytes, chunk, bidir);
   } catch (const std::exception& e) {
     // bad parameters or an unwritable --vcd path: bad input, and no half-made VCD left
-    std::cerr << "transray bench-link: " << e.what() << "\n";
+    if (dynamic_cast<const std::bad_alloc*>(&e))
+      std::cerr << "transray bench-link: --bytes " << bytes << ": out of host memory for the transfer's buffers\n";
+    else
+      std::cerr << "transray bench-link: " << e.what() << "\n";
     if (vcd_s && vcd_s->active()) {
       const std::string f = transray::hw::trace::trace_service::instance().file();
       vcd_s.reset();

@@ -42,4 +42,8 @@ bad --protocol ds --rate 100000000 --bytes 5 --fidelity fast
 bad --protocol ds --rate 100000000 --bytes 5 --trace 'top.*'
 bad --protocol os --rate 20000000 --bytes 5 --fidelity bit --ack-delay-bits 1 --vcd "$tmp/x.vcd" --trace '*'
 check "no half-made vcd" "[ ! -e '$tmp/x.vcd' ]"
+# A delay past simulated time's 64-bit picosecond range wrapped (a transfer "finished"
+# at 2^63 ps); refused like any other bad parameter.
+bad --protocol os --rate 20000000 --bytes 10 --ack-delay-bits 1e300
+bad --protocol os --rate 20000000 --bytes 10 --hop-delay-bits 1e14 --hops 1
 exit $fail
