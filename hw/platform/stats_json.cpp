@@ -1,5 +1,6 @@
 // The stats JSON of a machine run (docs/machine.md "Statistics JSON"): the native
 // renderer's keys plus the machine's, from a MachineReport.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -69,6 +70,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
   std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
+  std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
     const runtime::ProcessorStats& cpu = r.worker_cpu[w];
@@ -93,6 +95,10 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"external_workspaces", cpu.external_workspaces},
                        {"scheduler", scheduler_json(cpu)},
                        {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
+    db_max = std::max<std::uint64_t>(db_max, ws.db_bytes);
+    db_sum += ws.db_bytes;
+    peak_max = std::max<std::uint64_t>(peak_max, r.worker_external[w].peak);
+    onchip_max = std::max<std::uint64_t>(onchip_max, r.worker_on_chip[w].peak);
     lbu_rays += ws.lbu.rays_given + ws.lbu.eyes_given;
     lbu_db += ws.lbu.db_bytes_sent;
     lbu_link += ws.lbu.link_bytes_out;
@@ -104,6 +110,12 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   }
   j["workers"] = workers;
   const int nw = static_cast<int>(r.run.workers.size());
+  // The workers' memory in one place, for a sweep's --metric (the per-worker figures are
+  // in workers[]): what the distributed database saves against the farm's whole copy.
+  j["worker_memory"] = {{"db_bytes_max", db_max},
+                        {"db_bytes_mean", nw > 0 ? static_cast<double>(db_sum) / nw : 0.0},
+                        {"peak_bytes_max", peak_max},
+                        {"onchip_peak_bytes_max", onchip_max}};
   j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
   j["charged_work_seconds"] = charged;
   std::uint64_t link_bytes = 0;
