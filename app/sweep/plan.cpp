@@ -42,18 +42,25 @@ std::vector<std::string> fields_of(const Axis& a) {
   return {a.name};
 }
 
+namespace {
+// The first setting both axes set, "" if none.
+std::string shared_field(const Axis& a, const Axis& b) {
+  const std::vector<std::string> fb = fields_of(b);
+  for (const std::string& f : fields_of(a))
+    if (std::find(fb.begin(), fb.end(), f) != fb.end()) return f;
+  return "";
+}
+}  // namespace
+
 std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
   if (axes.empty()) throw std::invalid_argument("nothing to sweep: give at least one --vary NAME=V1,V2,...");
   // Two axes of one setting would make points that claim one value and run the other
   // (the later option wins).
   for (std::size_t i = 0; i < axes.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      for (const std::string& f : fields_of(axes[i])) {
-        const std::vector<std::string> g = fields_of(axes[j]);
-        if (std::find(g.begin(), g.end(), f) != g.end())
-          throw std::invalid_argument("--vary " + axes[j].name + " and --vary " + axes[i].name + " both set " + f +
-                                      ": give all its values in one axis");
-      }
+      if (const std::string f = shared_field(axes[i], axes[j]); !f.empty())
+        throw std::invalid_argument("--vary " + axes[j].name + " and --vary " + axes[i].name + " both set " + f +
+                                    ": give all its values in one axis");
   std::size_t n = 1;
   for (const Axis& a : axes) {
     n *= a.values.size();
@@ -83,13 +90,10 @@ std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vect
       const std::string kv = eq != std::string::npos ? t.substr(eq + 1) : i + 1 < fixed.size() ? fixed[i + 1] : "";
       set_here.name = kv.substr(0, kv.find('='));
     }
-    for (const std::string& f : fields_of(set_here))
-      for (const Axis& a : axes) {
-        const std::vector<std::string> g = fields_of(a);
-        if (std::find(g.begin(), g.end(), f) != g.end())
-          return "'" + t + (eq == std::string::npos && i + 1 < fixed.size() ? " " + fixed[i + 1] : "") +
-                 "' after -- sets " + f + ", which --vary " + a.name + " varies (it would override every point)";
-      }
+    for (const Axis& a : axes)
+      if (const std::string f = shared_field(set_here, a); !f.empty())
+        return "'" + t + (eq == std::string::npos && i + 1 < fixed.size() ? " " + fixed[i + 1] : "") +
+               "' after -- sets " + f + ", which --vary " + a.name + " varies (it would override every point)";
   }
   return "";
 }
