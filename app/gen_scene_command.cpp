@@ -1,5 +1,6 @@
 // `transray gen-scene`: writes the scenes the project ships (sw/scene/generators.cpp).
 // Deterministic; a file is written to a temporary and renamed into place.
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
@@ -20,7 +21,9 @@ int run_gen_scene(int argc, char** argv) {
                "or all shipped scenes into a folder (--all DIR)."};
   app.name(argv[0]);
   std::string kind, out, all_dir;
-  int level = 3, resolution = 0;
+  int level = 3, resolution = 0, primitives = 24;
+  std::uint64_t seed = 1;
+  double scale = 1;
   bool list = false;
   std::string kinds;
   for (const std::string& k : sc::generated_scene_kinds()) kinds += (kinds.empty() ? "" : ", ") + k;
@@ -28,6 +31,10 @@ int run_gen_scene(int argc, char** argv) {
   auto* level_opt = app.add_option("--level", level, "flake: recursion depth 0..6 (default 3)");
   auto* resolution_opt =
       app.add_option("--resolution", resolution, "image width = height written in the file (default: the scene's)");
+  auto* seed_opt = app.add_option("--seed", seed, "random: which scene (default 1)");
+  auto* primitives_opt =
+      app.add_option("--primitives", primitives, "random: number of primitives 1..100000 (default 24)");
+  auto* scale_opt = app.add_option("--scale", scale, "random: every coordinate times this, 1e-6..1e6 (default 1)");
   app.add_option("-o,--out", out, "output file (default stdout)");
   app.add_option("--all", all_dir, "write every shipped scene (scenes/*.nff) into this folder");
   app.add_flag("--list", list, "list scene kinds and the shipped files");
@@ -49,7 +56,8 @@ int run_gen_scene(int argc, char** argv) {
       return 0;
     }
     if (!all_dir.empty()) {
-      if (!kind.empty() || !out.empty() || level_opt->count() || resolution_opt->count()) {
+      if (!kind.empty() || !out.empty() || level_opt->count() || resolution_opt->count() || seed_opt->count() ||
+          primitives_opt->count() || scale_opt->count()) {
         std::cerr << argv[0] << ": --all writes the shipped set and takes no kind or other options\n";
         return 2;
       }
@@ -72,9 +80,16 @@ int run_gen_scene(int argc, char** argv) {
       std::cerr << argv[0] << ": --level applies to flake only\n";
       return 2;
     }
+    if ((seed_opt->count() || primitives_opt->count() || scale_opt->count()) && kind != "random") {
+      std::cerr << argv[0] << ": --seed, --primitives and --scale apply to random only\n";
+      return 2;
+    }
     sc::GenOptions opt;
     opt.level = level;
     opt.resolution = resolution;
+    opt.seed = seed;
+    opt.primitives = primitives;
+    opt.scale = scale;
     if (resolution_opt->count() && resolution < 1) {  // 0 is "the scene's" only when not given
       std::cerr << argv[0] << ": --resolution must be >= 1\n";
       return 2;

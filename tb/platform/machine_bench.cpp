@@ -1,11 +1,12 @@
 // The simulated machine against the native renderer: image to the last bit, ray
 // statistics equal, conservation exact, for grid sizes, both strategies, the three link
-// fidelities, both link protocols, routers per node, boundary and eye-inside scenes.
+// fidelities, both link protocols, routers per node, boundary, eye-inside and random scenes.
 // One machine per case (SystemC elaborates once per process).
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
 #include <utility>
 
 #include "common/source_dir.h"
@@ -14,6 +15,8 @@
 #include "platform/machine.h"
 #include "render/native_renderer.h"
 #include "scene/nff_reader.h"
+#include "scene/nff_writer.h"
+#include "scene/random_scene.h"
 
 using namespace transray;
 using namespace transray::hw::platform;
@@ -42,13 +45,11 @@ struct Sampling {
   int spp = 1;
 };
 
-MachineReport run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
-                       render::Precision prec = render::Precision::single_, bool inline_scene = false,
-                       Sampling sampling = {}) {
-  scene::Scene sc = inline_scene ? scene::read_nff_string(eye_inside_nff, "eye_inside.nff")
-                                 : scene::read_nff_file(scene_path);
+MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res,
+                        const std::vector<Override>& overrides, render::Precision prec = render::Precision::single_,
+                        Sampling sampling = {}) {
   render::RenderSettings s;
-  s.scene_path = inline_scene ? "eye_inside.nff" : scene_path;
+  s.scene_path = name;
   s.width = s.height = res;
   s.resolution_given = true;
   s.precision = prec;
@@ -64,6 +65,28 @@ MachineReport run_case(const std::string& scene_path, int res, const std::vector
   tb::check_machine_equals_native(rep, native);
   BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, host " << rep.host_seconds << " s");
   return rep;
+}
+
+MachineReport run_case(const std::string& scene_path, int res, const std::vector<Override>& overrides,
+                       render::Precision prec = render::Precision::single_, bool inline_scene = false,
+                       Sampling sampling = {}) {
+  if (inline_scene)
+    return run_scene(scene::read_nff_string(eye_inside_nff, "eye_inside.nff"), "eye_inside.nff", res, overrides, prec,
+                     sampling);
+  return run_scene(scene::read_nff_file(scene_path), scene_path, res, overrides, prec, sampling);
+}
+
+// A scene of scene/random_scene.h, as `transray gen-scene random --seed SEED --primitives
+// 40 --scale SCALE` writes it (read back from its text, as a user's run would).
+MachineReport run_random(std::uint64_t seed, double scale, const std::vector<Override>& overrides,
+                         render::Precision prec = render::Precision::single_) {
+  scene::RandomSceneOptions o;
+  o.seed = seed;
+  o.primitives = 40;
+  o.scale = scale;
+  const std::string name = "random-" + std::to_string(seed) + ".nff";
+  return run_scene(scene::read_nff_string(scene::nff_string(scene::random_scene(o)), name), name, 16, overrides,
+                   prec);
 }
 
 // Slots collected per worker: the largest and the smallest share.
@@ -135,6 +158,27 @@ BOOST_AUTO_TEST_CASE(boundary_double_4x4) {
   run_case(shipped("boundary.nff"), 12, {{"--grid", "4x4"}}, render::Precision::double_);
 }
 BOOST_AUTO_TEST_CASE(eye_inside_scene_box) { run_case("", 16, {{"--grid", "2x3"}}, render::Precision::single_, true); }
+// Random scenes (faces on boundary planes, spheres tangent to them, cylinder axes on cell
+// edges, concave and zero-area polygons, patches; seeds chosen for what else they hold):
+// scripts/soak runs many more.
+// Seed 1: glass and two lights.
+BOOST_AUTO_TEST_CASE(random_scene_refraction_3x3) { run_random(1, 1, {{"--grid", "3x3"}}); }
+// Seed 15: the eye inside the scene, glass.
+BOOST_AUTO_TEST_CASE(random_scene_eye_inside_double_2x2) {
+  run_random(15, 1, {{"--grid", "2x2"}}, render::Precision::double_);
+}
+// Seed 12: looking down an axis (eye rays parallel to region faces), glass.
+BOOST_AUTO_TEST_CASE(random_scene_axis_view_adaptive_4x4) {
+  run_random(12, 1, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}});
+}
+// Seed 19: glass over a floor far larger than the scene, on the farm.
+BOOST_AUTO_TEST_CASE(random_scene_farm_2x3) { run_random(19, 1, {{"--grid", "2x3"}, {"--strategy", "farm"}}); }
+// Seed 18 at 1e-4: tiny coordinates, the eye inside, an axis view.
+BOOST_AUTO_TEST_CASE(random_scene_tiny_2x2) { run_random(18, 1e-4, {{"--grid", "2x2"}}); }
+// Seed 5 at 1e4: huge coordinates, glass, three lights, in double.
+BOOST_AUTO_TEST_CASE(random_scene_huge_double_4x4) {
+  run_random(5, 1e4, {{"--grid", "4x4"}}, render::Precision::double_);
+}
 BOOST_AUTO_TEST_CASE(adaptive_regions) { run_case(spd("balls-s2.nff"), 12, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}); }
 BOOST_AUTO_TEST_CASE(one_router_per_node) { run_case(shipped("flake1.nff"), 12, {{"--routers", "1"}}); }
 BOOST_AUTO_TEST_CASE(no_router_worker_routes) { run_case(shipped("flake1.nff"), 12, {{"--routers", "0"}}); }
