@@ -128,6 +128,9 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   const bool with_display = b.display != nullptr;
   const int nodes = config.workers();
   fw::deploy(*setup, b.params, b.deployment, rep.run);
+  if (options.utilisation_bin_ps)
+    for (auto& nd : b.node)
+      for (auto* t : nd) t->record_utilisation(options.utilisation_bin_ps);
 
   // ---- run ----
   trace::trace_service& ts = trace::trace_service::instance();
@@ -194,6 +197,24 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     }
     rep.worker_trace_ps.push_back(trace_ps);
     rep.worker_route_ps.push_back(route_ps);
+    if (options.utilisation_bin_ps) {
+      NodeUtilisation u{nd[0]->utilisation(), {}};
+      for (std::size_t t = 1; t < nd.size(); ++t) u.routers.push_back(nd[t]->utilisation());
+      rep.utilisation.push_back(std::move(u));
+    }
+  }
+  if (options.utilisation_bin_ps) {
+    // A long frame may have widened some CPUs' bins (UtilisationTimeline::max_bins): all to the widest.
+    std::uint64_t w = options.utilisation_bin_ps;
+    for (const NodeUtilisation& u : rep.utilisation) {
+      w = std::max(w, u.worker.bin_ps());
+      for (const auto& t : u.routers) w = std::max(w, t.bin_ps());
+    }
+    for (NodeUtilisation& u : rep.utilisation) {
+      u.worker.coarsen_to(w);
+      for (auto& t : u.routers) t.coarsen_to(w);
+    }
+    rep.utilisation_bin_ps = w;
   }
   for (std::size_t i = 0; i < b.links.size(); ++i) {
     LinkReport lr;

@@ -27,6 +27,7 @@
 #include "render/native_renderer.h"
 #include "render/settings.h"
 #include "scene/scene.h"
+#include "t800/utilisation.h"
 
 namespace transray::hw::platform {
 
@@ -39,6 +40,15 @@ struct RunOptions {
   // unfinished.  The firmware's polls keep time moving in a deadlock, so without this it
   // would run to the limit.
   double stall_limit_seconds = 10;
+  // > 0: every worker's and router's busy time binned over simulated time in bins of
+  // this many ps (MachineReport::utilisation); 0: not recorded (nothing is paid).
+  std::uint64_t utilisation_bin_ps = 0;
+};
+
+// A node's CPUs over time (RunOptions::utilisation_bin_ps): the worker, then its routers.
+struct NodeUtilisation {
+  t800::UtilisationTimeline worker;
+  std::vector<t800::UtilisationTimeline> routers;
 };
 
 struct LinkReport {
@@ -85,6 +95,8 @@ struct MachineReport {
   // empty without a display.
   std::vector<std::uint8_t> frame_rgb;
   std::uint64_t frame_unwritten = 0;
+  std::vector<NodeUtilisation> utilisation;  // per node; empty unless recorded
+  std::uint64_t utilisation_bin_ps = 0;      // their common bin width (>= the one asked for)
 };
 
 // Builds, runs and reports.  Throws ConfigError when the databases do not fit the

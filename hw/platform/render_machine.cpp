@@ -12,6 +12,7 @@
 
 #include "platform/machine.h"
 #include "render/native_renderer.h"
+#include "platform/timeline.h"
 #include "render/output.h"
 
 namespace transray::hw::platform {
@@ -78,13 +79,22 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
                  "give up (exit 1, nothing written) once the frame's work has not moved for this much simulated "
                  "time, seconds (a deadlock: the firmware's polls keep time moving)")
       ->check(positive_seconds());
+  app.add_option("--timeline", m.timeline_csv,
+                 "write every worker's utilisation over simulated time as CSV (time_s, worker, row, col, compute, "
+                 "worker_other, routers: fractions of each --timeline-step bin)");
+  app.add_option("--timeline-svg", m.timeline_svg, "the same as heat maps, a worker a row (SVG)");
+  app.add_option("--timeline-step", m.timeline_step,
+                 "bin width of --timeline/--timeline-svg, seconds of simulated time (default 1e-3; a frame longer "
+                 "than 4096 bins doubles it until it fits)")
+      ->check(positive_seconds());
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
 }
 
 std::string machine_only_option(const CLI::App& app, const MachineOptions& m) {
   if (!m.overrides.empty()) return m.overrides.front().option;
-  for (const char* name : {"--vcd", "--trace", "--time-limit", "--stall-limit"})
+  for (const char* name : {"--vcd", "--trace", "--time-limit", "--stall-limit", "--timeline", "--timeline-svg",
+                           "--timeline-step"})
     if (app.count(name) > 0) return name;
   return "";
 }
@@ -101,12 +111,41 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     std::cerr << "transray render: --trace needs --vcd FILE\n";
     return 2;
   }
+  const bool timeline = !m.timeline_csv.empty() || !m.timeline_svg.empty();
+  if (!timeline && m.timeline_step != MachineOptions{}.timeline_step) {
+    std::cerr << "transray render: --timeline-step needs --timeline FILE.csv or --timeline-svg FILE.svg\n";
+    return 2;
+  }
+  if (timeline && !(m.timeline_step * 1e12 >= 1 && m.timeline_step <= 1e6)) {
+    std::cerr << "transray render: --timeline-step must be 1e-12..1e6 seconds, got " << m.timeline_step << "\n";
+    return 2;
+  }
+  {  // every output its own file (one would overwrite another, or the scene)
+    const std::pair<const char*, const std::string*> outs[] = {{"--out", &settings.out_path},
+                                                              {"--stats", &settings.stats_path},
+                                                              {"--vcd", &m.vcd_file},
+                                                              {"--timeline", &m.timeline_csv},
+                                                              {"--timeline-svg", &m.timeline_svg}};
+    for (std::size_t i = 0; i < std::size(outs); ++i) {
+      if (render::same_file(*outs[i].second, settings.scene_path)) {
+        std::cerr << "transray render: " << outs[i].first << " would overwrite the scene file\n";
+        return 2;
+      }
+      for (std::size_t j = i + 1; j < std::size(outs); ++j)
+        if (render::same_file(*outs[i].second, *outs[j].second)) {
+          std::cerr << "transray render: " << outs[i].first << " and " << outs[j].first << " name the same file, '"
+                    << *outs[j].second << "'\n";
+          return 2;
+        }
+    }
+  }
   RunOptions ro;
   ro.vcd_file = m.vcd_file;
   ro.trace_patterns = m.trace_patterns;
   ro.progress = m.progress == "on" || (m.progress == "auto" && isatty(2));
   ro.time_limit_seconds = m.time_limit;
   ro.stall_limit_seconds = m.stall_limit;
+  if (timeline) ro.utilisation_bin_ps = static_cast<std::uint64_t>(m.timeline_step * 1e12 + 0.5);
   MachineReport rep;
   try {
     rep = run_machine(config, scene, settings, ro);
@@ -158,10 +197,21 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
                                  std::to_string(rep.frame_unwritten) + " pixels never written)");
       rgb = rep.frame_rgb;
     }
+    std::vector<render::TextOutput> extra;
+    if (timeline) {
+      if (!m.timeline_csv.empty()) extra.push_back({m.timeline_csv, utilisation_csv(config, rep)});
+      if (!m.timeline_svg.empty()) {
+        char bin[32];
+        std::snprintf(bin, sizeof bin, "%g", static_cast<double>(rep.utilisation_bin_ps) * 1e-9);
+        extra.push_back({m.timeline_svg, utilisation_svg(config, rep, settings.scene_path + " on " + config.name +
+                                                                          ": utilisation in " + bin + " ms bins")});
+      }
+    }
     render::write_image_and_stats(
         settings.out_path, l.width, l.height, rgb, settings.stats_path,
         settings.stats_path.empty() ? nlohmann::json()
-                                    : machine_stats_json(config, settings, rep, render::stats_json(settings, nr)));
+                                    : machine_stats_json(config, settings, rep, render::stats_json(settings, nr)),
+        extra);
   } catch (const std::exception& e) {
     std::cerr << "transray render: " << e.what() << "\n";
     return 1;

@@ -22,11 +22,13 @@ struct MachineOptions {
   std::string progress = "auto";    // --progress auto|on|off
   double time_limit = 3600;         // --time-limit SECONDS of simulated time
   double stall_limit = 10;          // --stall-limit SECONDS of simulated time without progress
+  std::string timeline_csv, timeline_svg;  // --timeline FILE.csv, --timeline-svg FILE.svg
+  double timeline_step = 1e-3;             // --timeline-step SECONDS (bin width)
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);
 // The first option given on the command line that only the simulated machine uses (an
-// override, --vcd, --trace, --time-limit, --stall-limit), or "" if none: a native render
+// override, --vcd, --trace, --time-limit, --stall-limit, --timeline...), or "" if none: a native render
 // refuses them rather than ignore them (a sweep over --grid without --arch would
 // otherwise table the same native frame at every point).
 std::string machine_only_option(const CLI::App& app, const MachineOptions& m);

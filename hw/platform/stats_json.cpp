@@ -11,6 +11,7 @@
 #include <systemc>
 
 #include "platform/machine.h"
+#include "platform/timeline.h"
 
 namespace transray::hw::platform {
 
@@ -116,6 +117,11 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                         {"db_bytes_mean", nw > 0 ? static_cast<double>(db_sum) / nw : 0.0},
                         {"peak_bytes_max", peak_max},
                         {"onchip_peak_bytes_max", onchip_max}};
+  // --timeline: the bin width used (wider than asked when the frame had more than
+  // t800::UtilisationTimeline::max_bins of them) and how many there were.
+  if (r.utilisation_bin_ps)
+    j["timeline"] = {{"step_seconds", static_cast<double>(r.utilisation_bin_ps) * 1e-12},
+                     {"bins", utilisation_bins(r)}};
   j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
   j["charged_work_seconds"] = charged;
   std::uint64_t link_bytes = 0;

@@ -176,17 +176,31 @@ Process* Cpu::pick(bool& resumed) {
   return p;
 }
 
-void Cpu::end_segment() {
+void Cpu::end_segment(bool to_timeline) {
   if (!current_) return;
   const std::uint64_t seg = local_ps_ - seg_start_ps_;
   st_.busy_ps += seg;
   current_->busy_ps += seg;
   (current_->prio == Priority::high ? st_.high_ps : st_.low_ps) += seg;
+  if (timeline_ && to_timeline) timeline_->add(seg_start_ps_, local_ps_, current_->prio);
+}
+
+void Cpu::record_utilisation(std::uint64_t bin_ps) { timeline_ = std::make_unique<UtilisationTimeline>(bin_ps); }
+
+UtilisationTimeline Cpu::utilisation() const {
+  if (!timeline_) throw std::logic_error(pname_ + ": utilisation not recorded (record_utilisation before sc_start)");
+  UtilisationTimeline u = *timeline_;
+  if (current_) u.add(seg_start_ps_, local_ps_, current_->prio);  // the running segment so far
+  // Work a rewind moved behind the running process, charged (in the busy times) but not
+  // yet resumed: where it will run, right after.
+  if (rewind_debt_ && interrupted_) u.add(local_ps_, local_ps_ + rewind_debt_, interrupted_->prio);
+  return u;
 }
 
 void Cpu::start(Process* next, bool resumed, std::uint32_t sw) {
   rewind_floor_ps_ = local_ps_;
   if (resumed && rewind_debt_) {  // the interrupted process had run ahead this far
+    if (timeline_) timeline_->add(local_ps_, local_ps_ + rewind_debt_, next->prio);  // that work, done now
     local_ps_ += rewind_debt_;
     rewind_debt_ = 0;
     resumed_with_debt_ = true;
@@ -311,7 +325,15 @@ void Cpu::sync() {
     sched::wait(ps(local_ps_ - now), wakeup_ev_);
     const std::uint64_t t = std::max(now_sc_ps(), rewind_floor_ps_);
     if (t < local_ps_ && fresh_high()) {
-      end_segment();  // the low process did run up to local_ps_: credit it now
+      end_segment(false);  // the low process did run up to local_ps_: credit it now
+      // On the timeline it ran up to t; the rest runs when it resumes (start()).  A cut
+      // before the segment's start falls in the debt of its own last resume.
+      if (timeline_) {
+        if (t >= seg_start_ps_)
+          timeline_->add(seg_start_ps_, t, current_->prio);
+        else
+          timeline_->remove(t, seg_start_ps_, current_->prio);
+      }
       rewind_debt_ = local_ps_ - t;
       local_ps_ = t;
       seg_start_ps_ = t;

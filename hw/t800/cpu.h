@@ -192,6 +192,11 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   // waits.  Exact: both edges fall where the CPU's local time equals SystemC time (it
   // catches up before it idles, and wakes at SystemC time); written only when traced.
   const sc_core::sc_signal<bool>& busy_signal() const { return busy_sig_; }
+  // Bin the CPU's busy time by priority over simulated time (utilisation.h); call before
+  // sc_start.  Nothing is recorded unless asked.
+  void record_utilisation(std::uint64_t bin_ps);
+  // The bins so far, the running segment included; throws std::logic_error if not recorded.
+  UtilisationTimeline utilisation() const;
 
   // --- used by Process --------------------------------------------------------------
   // Advance the CPU's time by `cycles` (the whole fast path of charge()).
@@ -257,7 +262,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   Process* pick(bool& resumed);
   void switch_from(Process* self, SwitchKind kind);
   void start(Process* next, bool resumed, std::uint32_t switch_cycles);
-  void end_segment();
+  void end_segment(bool to_timeline = true);
   void recompute_limit();
   std::uint64_t next_slice_tick(std::uint64_t t) const;
 
@@ -303,6 +308,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   runtime::MemoryUsage usage_[2];
   std::map<void*, std::pair<std::size_t, runtime::Memory>> allocations_;
   std::exception_ptr failure_;
+  std::unique_ptr<UtilisationTimeline> timeline_;  // null unless record_utilisation()
 };
 
 }  // namespace transray::hw::t800

@@ -40,5 +40,7 @@ void T800::rethrow_failure() const {
 }
 std::vector<std::string> T800::unfinished() const { return cpu_->unfinished(); }
 std::vector<ProcessTime> T800::process_times() const { return cpu_->process_times(); }
+void T800::record_utilisation(std::uint64_t bin_ps) { cpu_->record_utilisation(bin_ps); }
+UtilisationTimeline T800::utilisation() const { return cpu_->utilisation(); }
 
 }  // namespace transray::hw::t800

@@ -23,6 +23,7 @@
 #include "link/link_if.h"
 #include "runtime/runtime.h"
 #include "t800/t800_params.h"
+#include "t800/utilisation.h"
 
 namespace transray::hw::t800 {
 
@@ -67,6 +68,10 @@ class T800 : public sc_core::sc_module {
   std::vector<std::string> unfinished() const;
   // CPU time of every process spawned so far, in spawn order.
   std::vector<ProcessTime> process_times() const;
+  // Busy time by priority, binned over simulated time (utilisation.h): record_utilisation
+  // before sc_start, utilisation() after (or during) the run.
+  void record_utilisation(std::uint64_t bin_ps);
+  UtilisationTimeline utilisation() const;
 
  private:
   Params params_;

@@ -70,12 +70,12 @@ std::string stage_png(const std::string& path, int width, int height, const std:
   return tmp;
 }
 
-std::string stage_json(const std::string& path, const nlohmann::json& j) {
+std::string stage_text(const std::string& path, const std::string& text) {
   const std::string tmp = temp_name(path);
   {
     std::ofstream os(tmp);
     if (!os) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-    os << j.dump(2) << "\n";
+    os << text;
     os.close();
     if (!os) {
       std::remove(tmp.c_str());
@@ -84,6 +84,8 @@ std::string stage_json(const std::string& path, const nlohmann::json& j) {
   }
   return tmp;
 }
+
+std::string stage_json(const std::string& path, const nlohmann::json& j) { return stage_text(path, j.dump(2) + "\n"); }
 }  // namespace
 
 void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
@@ -93,20 +95,31 @@ void write_png(const std::string& path, int width, int height, const std::vector
 void write_json(const std::string& path, const nlohmann::json& j) { commit(stage_json(path, j), path); }
 
 void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
-                           const std::string& stats_path, const nlohmann::json& stats) {
-  // The one rename that could fail once the other has happened: onto a folder.
-  for (const std::string* p : {&png_path, &stats_path})
+                           const std::string& stats_path, const nlohmann::json& stats,
+                           const std::vector<TextOutput>& extra) {
+  // The one rename that could fail once another has happened: onto a folder.
+  std::vector<const std::string*> targets{&png_path, &stats_path};
+  for (const TextOutput& e : extra) targets.push_back(&e.path);
+  for (const std::string* p : targets)
     if (!p->empty() && std::filesystem::is_directory(*p)) throw std::runtime_error(*p + ": cannot write: is a directory");
-  const std::string png_tmp = stage_png(png_path, width, height, rgb);
-  if (!stats_path.empty()) {
+  std::vector<std::pair<std::string, std::string>> staged;  // temporary, target
+  try {
+    staged.emplace_back(stage_png(png_path, width, height, rgb), png_path);
+    if (!stats_path.empty()) staged.emplace_back(stage_json(stats_path, stats), stats_path);
+    for (const TextOutput& e : extra) staged.emplace_back(stage_text(e.path, e.content), e.path);
+  } catch (...) {
+    for (const auto& s : staged) std::remove(s.first.c_str());
+    throw;
+  }
+  // The image last: its presence says the run's outputs are all there.
+  for (std::size_t i = staged.size(); i-- > 0;) {
     try {
-      commit(stage_json(stats_path, stats), stats_path);
+      commit(staged[i].first, staged[i].second);
     } catch (...) {
-      std::remove(png_tmp.c_str());
+      for (std::size_t j = 0; j < i; ++j) std::remove(staged[j].first.c_str());
       throw;
     }
   }
-  commit(png_tmp, png_path);
 }
 
 std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height) {

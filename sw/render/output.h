@@ -17,10 +17,17 @@ std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& hei
 
 void write_json(const std::string& path, const nlohmann::json& j);
 
+// Another output of a render, as text (the machine's --timeline CSV and SVG).
+struct TextOutput {
+  std::string path, content;
+};
+
 // A render's outputs as one unit: the image and, unless `stats_path` is empty, the
-// statistics are both written to their temporaries before either replaces its target,
-// so a failure of either leaves neither (an unwritable --stats left the PNG behind).
+// statistics, and every `extra` file are all written to their temporaries before any
+// replaces its target, so a failure of one leaves none (an unwritable --stats left the
+// PNG behind).
 void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
-                           const std::string& stats_path, const nlohmann::json& stats);
+                           const std::string& stats_path, const nlohmann::json& stats,
+                           const std::vector<TextOutput>& extra = {});
 
 }  // namespace transray::render

@@ -79,6 +79,14 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;  // a scene read from memory (tests) has no path
+  std::error_code ea, eb;
+  const auto pa = std::filesystem::absolute(a, ea).lexically_normal();
+  const auto pb = std::filesystem::absolute(b, eb).lexically_normal();
+  return !ea && !eb && pa == pb;
+}
+
 void resolve(RenderSettings& s, const scene::Scene& scene) {
   if (s.spd) {
     if (s.spp_given && s.spp != 1)
@@ -96,13 +104,6 @@ void resolve(RenderSettings& s, const scene::Scene& scene) {
     if (s.out_path == ".png") s.out_path = "render.png";
   }
   // One file for both would keep only whichever was written last.
-  auto same_file = [](const std::string& a, const std::string& b) {
-    if (a.empty() || b.empty()) return false;  // a scene read from memory (tests) has no path
-    std::error_code ea, eb;
-    const auto pa = std::filesystem::absolute(a, ea).lexically_normal();
-    const auto pb = std::filesystem::absolute(b, eb).lexically_normal();
-    return !ea && !eb && pa == pb;
-  };
   if (!s.stats_path.empty() && same_file(s.out_path, s.stats_path))
     throw std::invalid_argument("--out and --stats name the same file, '" + s.stats_path + "'");
   if (same_file(s.out_path, s.scene_path) || (!s.stats_path.empty() && same_file(s.stats_path, s.scene_path)))

@@ -48,6 +48,9 @@ void add_render_options(CLI::App& app, RenderSettings& s);
 // Fills defaults from the scene (resolution, output name) and applies --spd.  Throws
 // std::invalid_argument naming the option when the combination is impossible.
 void resolve(RenderSettings& s, const scene::Scene& scene);
+// Do two output paths name one file (after making them absolute and normal)?  False if
+// either is empty.
+bool same_file(const std::string& a, const std::string& b);
 
 // Light intensity of every light for a scene with `lights` lights: the SPD rule
 // sqrt(L)/(2L) (also the default: NFF itself does not say).

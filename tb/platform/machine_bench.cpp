@@ -47,7 +47,7 @@ struct Sampling {
 
 MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res,
                         const std::vector<Override>& overrides, render::Precision prec = render::Precision::single_,
-                        Sampling sampling = {}) {
+                        Sampling sampling = {}, const RunOptions& options = {}) {
   render::RenderSettings s;
   s.scene_path = name;
   s.width = s.height = res;
@@ -61,7 +61,7 @@ MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res
   render::resolve(s, sc);
   const render::RenderResult native = render::render_native(sc, s);
   const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
-  const MachineReport rep = run_machine(config, sc, s, RunOptions{});
+  const MachineReport rep = run_machine(config, sc, s, options);
   tb::check_machine_equals_native(rep, native);
   BOOST_TEST_MESSAGE("simulated " << rep.simulated_ps * 1e-12 << " s, host " << rep.host_seconds << " s");
   return rep;
@@ -178,6 +178,40 @@ BOOST_AUTO_TEST_CASE(random_scene_tiny_2x2) { run_random(18, 1e-4, {{"--grid", "
 // Seed 5 at 1e4: huge coordinates, glass, three lights, in double.
 BOOST_AUTO_TEST_CASE(random_scene_huge_double_4x4) {
   run_random(5, 1e4, {{"--grid", "4x4"}}, render::Precision::double_);
+}
+// The utilisation timeline (--timeline) on a 2x2 machine at a 1 ms quantum, where low
+// processes are often wound back: every CPU's bins add up to its busy times exactly, no
+// bin holds more than its width, and the frame is still the native one.
+BOOST_AUTO_TEST_CASE(utilisation_timeline_2x2) {
+  RunOptions o;
+  o.utilisation_bin_ps = 200'000'000;  // 200 us
+  const MachineReport rep =
+      run_scene(scene::read_nff_file(shipped("flake1.nff")), shipped("flake1.nff"), 16, {{"--set", "quantum=1ms"}},
+                render::Precision::single_, {}, o);
+  BOOST_REQUIRE_EQUAL(rep.utilisation.size(), 4u);
+  BOOST_TEST(rep.utilisation_bin_ps == o.utilisation_bin_ps);
+  std::size_t over = 0;
+  auto no_bin_over = [&](const hw::t800::UtilisationTimeline& u) {
+    for (std::size_t b = 0; b < u.bins(); ++b)
+      over += u.busy_ps(b, runtime::Priority::high) + u.busy_ps(b, runtime::Priority::low) > u.bin_ps();
+  };
+  std::size_t r = 0;
+  for (std::size_t n = 0; n < rep.utilisation.size(); ++n) {
+    const NodeUtilisation& u = rep.utilisation[n];
+    BOOST_TEST(u.worker.total_ps(runtime::Priority::low) == rep.worker_trace_ps[n]);  // busy_seconds
+    BOOST_TEST(u.worker.total_ps(runtime::Priority::high) == rep.worker_cpu[n].high_ps);
+    BOOST_TEST(u.worker.bins() * u.worker.bin_ps() >= rep.worker_trace_ps[n]);
+    no_bin_over(u.worker);
+    BOOST_REQUIRE_EQUAL(u.routers.size(), 2u);
+    for (const auto& t : u.routers) {
+      BOOST_TEST(t.total_ps(runtime::Priority::high) + t.total_ps(runtime::Priority::low) == rep.router_cpu[r++].busy_ps);
+      no_bin_over(t);
+    }
+  }
+  BOOST_TEST(over == 0u);
+  std::uint64_t preemptions = 0;
+  for (const auto& c : rep.worker_cpu) preemptions += c.preemptions;
+  BOOST_TEST(preemptions > 0u);
 }
 BOOST_AUTO_TEST_CASE(adaptive_regions) { run_case(spd("balls-s2.nff"), 12, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}); }
 BOOST_AUTO_TEST_CASE(one_router_per_node) { run_case(shipped("flake1.nff"), 12, {{"--routers", "1"}}); }

@@ -122,4 +122,37 @@ check "stalled frame names a waiting process" "grep -q \"^  n0_0_w.w0.*: \" '$tm
 check "stalled frame writes no image" "[ ! -e '$tmp/stall.png' ]"
 check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
 
+# --timeline / --timeline-svg: a row per worker and 1 ms bin, shares within [0, 1], the
+# compute column adding up to busy_seconds; recording it changes nothing of the frame.
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
+  --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --progress off >/dev/null
+check "timeline exit 0" "[ $? -eq 0 ]"
+check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers' ]"
+bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
+sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/tl.json")
+check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
+check "4 workers a bin" "[ \$(( \$(wc -l < '$tmp/tl.csv') - 1 )) -eq \$(( bins * 4 )) ]"
+check "shares within 0..1" "awk -F, 'NR > 1 && (\$5 < 0 || \$5 + \$6 > 1.00001 || \$7 > 1) { bad = 1 } END { exit bad }' '$tmp/tl.csv'"
+check "compute adds up to worker 0's busy_seconds" "python3 -c \"
+import csv, json, sys
+rows = [r for r in csv.DictReader(open('$tmp/tl.csv')) if r['worker'] == '0']
+busy = json.load(open('$tmp/tl.json'))['workers'][0]['busy_seconds']
+sys.exit(abs(sum(float(r['compute']) for r in rows) * 1e-3 - busy) > 1e-8 + 1e-6 * busy)\""
+check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
+check "timeline: same image" "cmp -s '$tmp/m.png' '$tmp/tl.png'"
+for k in simulated_seconds last_pixel_seconds workers messages links conservation; do
+  block "$tmp/m.json" "$k" | grep -v '_seconds_host\|host_' >"$tmp/m.k"
+  block "$tmp/tl.json" "$k" | grep -v '_seconds_host\|host_' >"$tmp/tl.k"
+  check "timeline: same $k" "cmp -s '$tmp/m.k' '$tmp/tl.k'"
+done
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl2.png" --timeline "$tmp/tl2.png" --progress off \
+  >/dev/null 2>"$tmp/tl2.err"
+check "--timeline onto --out exits 2" "[ $? -eq 2 ] && grep -q -- '--out and --timeline name the same file' '$tmp/tl2.err'"
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl3.png" --timeline-step 1e-4 --progress off \
+  >/dev/null 2>"$tmp/tl3.err"
+check "--timeline-step alone exits 2" "[ $? -eq 2 ] && grep -q -- '--timeline-step needs --timeline' '$tmp/tl3.err'"
+"$exe" render "$scene" --native --resolution 8x8 --out "$tmp/tl4.png" --timeline "$tmp/tl4.csv" >/dev/null 2>"$tmp/tl4.err"
+check "--timeline on a native render exits 2" "[ $? -eq 2 ]"
+check "refused timelines write nothing" "[ ! -e '$tmp/tl2.png' ] && [ ! -e '$tmp/tl3.png' ] && [ ! -e '$tmp/tl4.png' ] && [ ! -e '$tmp/tl4.csv' ]"
+
 exit $fail

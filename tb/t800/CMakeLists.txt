@@ -2,7 +2,7 @@ transray_sc_bench(NAME t800_bench SOURCES t800_bench.cpp LIBS transray_hw_t800
   CASES clock_periods busy_signal_edges high_preempts_low high_runs_until_it_blocks timeslicing
         soft_rendezvous_timing soft_rendezvous_writer_first alt_with_timeout
         memory_cost workspace_placement_prices_locals
-        no_on_chip_ram_puts_every_workspace_external precision_cost calibration_mix quantum_effect outside_event_between_own_scheduling_points synchronise_brings_systemc_time_to_the_process rewinds_do_not_compound memory_is_finite
+        no_on_chip_ram_puts_every_workspace_external precision_cost calibration_mix quantum_effect outside_event_between_own_scheduling_points synchronise_brings_systemc_time_to_the_process rewinds_do_not_compound utilisation_follows_rewinds utilisation_bins_and_widening memory_is_finite
         firmware_error_stops_simulation host_speed
         many_processes round_robin_and_spawn_preemption spawn_between_runs)
 # Hard channels over hw/link's link models.

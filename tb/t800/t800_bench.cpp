@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -687,6 +688,79 @@ BOOST_AUTO_TEST_CASE(rewinds_do_not_compound) {
   const auto st = w.stats();
   BOOST_TEST(st.busy_ps + st.idle_ps == w.local_time_ps());
   BOOST_TEST(st.preemptions == static_cast<std::uint64_t>(highs));
+}
+
+// The utilisation timeline (record_utilisation) of the same rewinding CPU: the bins add
+// up to the busy times, no bin holds more than its width (a rewind's cut-off work is
+// placed where the low process resumes, not over the high process that pre-empted it),
+// the CPU is busy every ps until the low process ends, and each 50 us bin holds exactly
+// one high process with its pre-emption switch.
+BOOST_AUTO_TEST_CASE(utilisation_follows_rewinds) {
+  constexpr std::uint64_t quantum = 100 * us, charge = 20000, bin = 50 * us;
+  T800 w("w", quiet(quantum));
+  w.record_utilisation(bin);
+  std::uint64_t l_end = 0;
+  w.processor().spawn(Priority::low, "l", [&](Context& c) {
+    for (int i = 0; i < 20; ++i) c.charge_cycles(charge);
+    l_end = c.now_ps();
+  });
+  constexpr int highs = 300;
+  Stim stim("stim", [&] {
+    sc_core::wait(sc_core::sc_time::from_value(25 * us));
+    for (int i = 0; i < highs; ++i) {
+      w.processor().spawn(Priority::high, "h" + std::to_string(i), [](Context& c) { c.charge_cycles(100); });
+      sc_core::wait(sc_core::sc_time::from_value(50 * us));
+    }
+  });
+  sc_core::sc_start();
+  const auto st = w.stats();
+  BOOST_REQUIRE(st.preemptions == static_cast<std::uint64_t>(highs));
+  const UtilisationTimeline u = w.utilisation();
+  BOOST_TEST(u.bin_ps() == bin);
+  BOOST_TEST(u.total_ps(Priority::high) == st.high_ps);
+  BOOST_TEST(u.total_ps(Priority::low) == st.low_ps);
+  const std::uint64_t high_each = (w.params().preempt_cycles + 100) * cyc;
+  std::size_t over = 0, gaps = 0, wrong_high = 0;
+  for (std::size_t b = 0; b < u.bins(); ++b) {
+    const std::uint64_t busy = u.busy_ps(b, Priority::high) + u.busy_ps(b, Priority::low);
+    over += busy > bin;
+    if ((b + 1) * bin <= l_end) gaps += busy != bin;
+    if (b < static_cast<std::size_t>(highs)) wrong_high += u.busy_ps(b, Priority::high) != high_each;
+  }
+  BOOST_TEST(over == 0u);
+  BOOST_TEST(gaps == 0u);
+  BOOST_TEST(wrong_high == 0u);
+  BOOST_TEST(u.bins() == (l_end - 1) / bin + 1);
+}
+
+// UtilisationTimeline on its own: segments spread over bins, a cut taken back, and past
+// max_bins the width doubles with every ps kept.
+BOOST_AUTO_TEST_CASE(utilisation_bins_and_widening) {
+  UtilisationTimeline u(10);
+  u.add(5, 27, Priority::low);  // 5 + 10 + 7
+  BOOST_TEST(u.bins() == 3u);
+  BOOST_TEST(u.busy_ps(0, Priority::low) == 5u);
+  BOOST_TEST(u.busy_ps(1, Priority::low) == 10u);
+  BOOST_TEST(u.busy_ps(2, Priority::low) == 7u);
+  u.remove(18, 27, Priority::low);
+  BOOST_TEST(u.busy_ps(1, Priority::low) == 8u);
+  BOOST_TEST(u.busy_ps(2, Priority::low) == 0u);
+  u.add(18, 20, Priority::high);
+  BOOST_TEST(u.busy_ps(1, Priority::high) == 2u);
+  const std::uint64_t far = 10 * UtilisationTimeline::max_bins * 3;  // needs 4x wider bins
+  u.add(far - 40, far, Priority::high);
+  BOOST_TEST(u.bin_ps() == 40u);
+  BOOST_TEST(u.bins() <= UtilisationTimeline::max_bins);
+  BOOST_TEST(u.total_ps(Priority::low) == 13u);
+  BOOST_TEST(u.total_ps(Priority::high) == 42u);
+  BOOST_TEST(u.busy_ps(0, Priority::low) == 13u);  // [0, 40): 5 + 8
+  UtilisationTimeline v(10);
+  v.add(0, 100, Priority::low);
+  v.coarsen_to(40);
+  BOOST_TEST(v.busy_ps(0, Priority::low) == 40u);
+  BOOST_TEST(v.busy_ps(2, Priority::low) == 20u);
+  BOOST_CHECK_THROW(v.coarsen_to(60), std::invalid_argument);
+  BOOST_CHECK_THROW(UtilisationTimeline(0), std::invalid_argument);
 }
 
 BOOST_AUTO_TEST_CASE(memory_is_finite) {

@@ -1,0 +1,26 @@
+#pragma once
+// `render --arch ... --timeline FILE.csv [--timeline-svg FILE.svg]`: every worker's
+// utilisation over simulated time, from the CPUs' own binned busy times
+// (t800/utilisation.h, RunOptions::utilisation_bin_ps).  Per worker and bin:
+//   compute       the worker's low-priority processes (the ray kernel; busy_seconds),
+//   worker_other  its high-priority ones (links, LBU, control, display answers),
+//   routers       the mean busy share of its router transputers (0 without routers),
+// each a fraction of the bin.  The bins cover the frame (simulated_seconds); the last is
+// counted over its whole width, though the frame may end inside it.
+#include <string>
+
+#include "platform/config.h"
+#include "platform/machine.h"
+
+namespace transray::hw::platform {
+
+// The bins of the report's timeline: the frame (simulated_seconds), the idle tail after
+// the last CPU's last run included.
+std::size_t utilisation_bins(const MachineReport& report);
+// CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers.
+std::string utilisation_csv(const Config& config, const MachineReport& report);
+// SVG: two heat maps (compute; worker_other + routers), a worker a row, time across.
+std::string utilisation_svg(const Config& config, const MachineReport& report,
+                            const std::string& title);
+
+}  // namespace transray::hw::platform
