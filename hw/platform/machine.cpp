@@ -124,25 +124,27 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   rep.database = render::database_shape(*setup->full);
 
   // ---- elaboration, and the firmware loaded ----
+  // The trace file first: a --trace pattern that names a link's wires makes elaborate()
+  // build that link at bit fidelity.
+  trace::trace_service& ts = trace::trace_service::instance();
+  if (!options.vcd_file.empty()) ts.open(options.vcd_file, options.trace_patterns.empty() ? "*" : options.trace_patterns);
   Elaborated b = elaborate(config, setup->layout);
   const bool with_display = b.display != nullptr;
   const int nodes = config.workers();
   fw::deploy(*setup, b.params, b.deployment, rep.run);
-  if (options.utilisation_bin_ps)
-    for (auto& nd : b.node)
-      for (auto* t : nd) t->record_utilisation(options.utilisation_bin_ps);
-
-  // ---- run ----
-  trace::trace_service& ts = trace::trace_service::instance();
-  if (!options.vcd_file.empty()) {
-    ts.open(options.vcd_file, options.trace_patterns.empty() ? "*" : options.trace_patterns);
+  if (ts.is_open()) {
     // Said before the run, which may take minutes: a pattern that names nothing on this
-    // machine (misspelt, or a bit-level wire at message fidelity) traces nothing.
+    // machine (misspelt, say) traces nothing.
     const std::vector<std::string> names = ts.registered_names();
     for (const std::string& p : ts.unmatched_patterns())
       std::cerr << "warning: --trace pattern '" << p << "' matches none of this machine's " << names.size()
                 << " traceable signals" << (names.empty() ? "" : " (e.g. '" + names.front() + "')") << "\n";
   }
+  if (options.utilisation_bin_ps)
+    for (auto& nd : b.node)
+      for (auto* t : nd) t->record_utilisation(options.utilisation_bin_ps);
+
+  // ---- run ----
   const auto t1 = clock_type::now();
   rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
   rep.host_pss_after_setup_bytes = proportional_set_bytes();
@@ -219,6 +221,8 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   for (std::size_t i = 0; i < b.links.size(); ++i) {
     LinkReport lr;
     lr.name = b.link_names[i];
+    const link::fidelity f = b.links[i]->params().level;
+    lr.fidelity = f == link::fidelity::bit ? "bit" : f == link::fidelity::character ? "character" : "message";
     for (unsigned dir = 0; dir < 2; ++dir) {
       const link::direction_stats st = b.links[i]->stats(dir);
       lr.bytes[dir] = st.bytes;

@@ -53,6 +53,7 @@ struct NodeUtilisation {
 
 struct LinkReport {
   std::string name;
+  std::string fidelity;        // message, character or bit (a traced wire makes its link bit)
   std::uint64_t bytes[2]{};    // per direction
   std::uint64_t busy_ps[2]{};
 };

@@ -136,6 +136,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
       if (u[d] > busiest) busiest = u[d], busiest_name = l.name + (d ? ".b_to_a" : ".a_to_b");
     }
     each.push_back({{"name", l.name},
+                    {"fidelity", l.fidelity},
                     {"bytes_a_to_b", l.bytes[0]},
                     {"bytes_b_to_a", l.bytes[1]},
                     {"utilisation_a_to_b", u[0]},

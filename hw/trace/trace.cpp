@@ -100,6 +100,13 @@ bool trace_service::matches(const std::string& name) const {
   return false;
 }
 
+bool trace_service::selects_apart(const std::string& name, const std::string& sibling) const {
+  if (!tf_) return false;
+  for (const auto& p : patterns_)
+    if (glob_match(p, name) && !glob_match(p, sibling)) return true;
+  return false;
+}
+
 bool trace_service::try_trace(entry& e) {
   if (!matches(e.name)) return false;
   if (sc_core::sc_start_of_simulation_invoked()) {

@@ -31,6 +31,9 @@ class trace_service {
 
   // Does `name` match the selection?  (false while no file is open)
   bool matches(const std::string& name) const;
+  // Does one pattern of the selection match `name` without matching `sibling`?  (A
+  // pattern that names a link's wires, not the whole link: '*.os.*' does, '*' does not.)
+  bool selects_apart(const std::string& name, const std::string& sibling) const;
 
   // Register a signal / value under its hierarchical name.  Returns true if it is traced
   // now.  The referenced object must outlive the trace file (until close()).

@@ -77,6 +77,43 @@ check "repeated trace exit 0" "[ $? -eq 0 ]"
 check "repeated trace = one list" "cmp -s <(undated '$tmp/t.vcd') <(undated '$tmp/t2.vcd')"
 check "repeated trace names the unmatched" "grep -q \"pattern 'no.such.signal\\*' matches none\" '$tmp/t2.err'"
 
+# A --trace pattern that names one link's wires builds that link at bit fidelity (the
+# only one with wires) and leaves the rest at message fidelity: the waveform has the
+# wires toggling, and the frame is the all-message machine's to the picosecond (OS, and
+# DS-links at the same rate).
+same_but_fidelity() {  # A.json B.json LINK: equal but for host keys and LINK's fidelity
+  python3 - "$1" "$2" "$3" <<'PY'
+import json, sys
+def strip(o):
+    if isinstance(o, dict):
+        return {k: strip(v) for k, v in o.items() if "host" not in k and k not in ("build", "setup_seconds", "trace_seconds",
+                "trace_cpu_seconds", "preprocess_seconds", "rays_per_second", "eye_coverage_seconds")}
+    return [strip(x) for x in o] if isinstance(o, list) else o
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+bits = [l["name"] for l in b["links"]["each"] if l["fidelity"] == "bit"]
+for l in b["links"]["each"]:
+    l["fidelity"] = "message"
+sys.exit(0 if a == b and bits == [sys.argv[3]] else 1)
+PY
+}
+for proto in os ds; do
+  wire=data0; [ $proto = ds ] && wire=d0
+  "$exe" render "$scene" --arch "$arch" --link $proto --resolution 8x8 --out "$tmp/wm.png" --stats "$tmp/wm.json" \
+    --progress off >/dev/null
+  "$exe" render "$scene" --arch "$arch" --link $proto --resolution 8x8 --out "$tmp/wb.png" --stats "$tmp/wb.json" \
+    --vcd "$tmp/wb.vcd" --trace "link_0_0_0_0_1_0.$proto.*" --progress off >/dev/null 2>"$tmp/wb.err"
+  check "$proto wire trace exit 0" "[ $? -eq 0 ] && [ ! -s '$tmp/wb.err' ]"
+  check "$proto wire traced" "grep -q '\$var wire *1 .* $wire ' '$tmp/wb.vcd'"
+  check "$proto wire toggles" "[ \$(grep -c '^#' '$tmp/wb.vcd') -gt 1000 ]"
+  check "$proto traced link bit, the frame unchanged" "same_but_fidelity '$tmp/wm.json' '$tmp/wb.json' link_0_0_0_0_1_0"
+  check "$proto same image" "cmp -s '$tmp/wm.png' '$tmp/wb.png'"
+done
+# '*' (the default pattern) names every signal, wires no more than busy ones: nothing
+# is built at bit fidelity.
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wa.png" --stats "$tmp/wa.json" \
+  --vcd "$tmp/wa.vcd" --progress off >/dev/null
+check "a VCD of everything keeps message fidelity" "! grep -q '\"fidelity\": \"bit\"' '$tmp/wa.json'"
+
 # A configuration that cannot be built: exit 2, a message naming the field, no output.
 "$exe" render "$scene" --arch "$arch" --grid 0x2 --out "$tmp/bad.png" --stats "$tmp/bad.json" \
   >"$tmp/bad.out" 2>"$tmp/bad.err"
