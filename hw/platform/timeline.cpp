@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <functional>
 #include <sstream>
+#include <vector>
+
+#include "render/output.h"
 
 namespace transray::hw::platform {
 
@@ -48,6 +50,22 @@ std::string xml_escaped(const std::string& t) {
   return o;
 }
 
+std::string base64(const std::vector<std::uint8_t>& in) {
+  static const char* const abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((in.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < in.size(); i += 3) {
+    const std::uint32_t v = static_cast<std::uint32_t>(in[i]) << 16 |
+                            (i + 1 < in.size() ? static_cast<std::uint32_t>(in[i + 1]) << 8 : 0) |
+                            (i + 2 < in.size() ? in[i + 2] : 0);
+    o += abc[v >> 18 & 63];
+    o += abc[v >> 12 & 63];
+    o += i + 1 < in.size() ? abc[v >> 6 & 63] : '=';
+    o += i + 2 < in.size() ? abc[v & 63] : '=';
+  }
+  return o;
+}
+
 std::string fixed(double v, int digits) {
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
@@ -73,83 +91,73 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
   return os.str();
 }
 
-std::string utilisation_svg(const Config& config, const MachineReport& r,
-                            const std::string& title) {
+std::string utilisation_svg(const Config& config, const MachineReport& r, const std::string& title) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   const std::size_t bins = std::max<std::size_t>(1, utilisation_bins(r));
-  const std::size_t workers = r.utilisation.size();
-  const double cell_w = std::clamp(900.0 / static_cast<double>(bins), 0.5, 12.0);
-  const double row_h = std::clamp(240.0 / static_cast<double>(std::max<std::size_t>(1, workers)), 1.0, 14.0);
+  const std::size_t workers = std::max<std::size_t>(1, r.utilisation.size());
+  // A heat map is a raster (a pixel a bin and worker, PNG inside the SVG, drawn without
+  // smoothing): a vector cell per bin made 4 MB files for 64 workers over 670 bins.
+  const double plot_w = std::clamp(static_cast<double>(bins), 600.0, 1200.0);
+  const double panel_h = std::clamp(4.0 * static_cast<double>(workers), 160.0, 512.0);
   const double left = 70, top = 40, panel_gap = 46;
-  const double plot_w = cell_w * static_cast<double>(bins), panel_h = row_h * static_cast<double>(workers);
   struct Panel {
     const char* name;
-    std::function<double(const Shares&)> value;
+    double (*value)(const Shares&);
   };
   std::vector<Panel> panels = {{"compute (worker, low priority)", [](const Shares& s) { return s.compute; }},
                                {"worker, high priority (links, LBU, control, display)",
                                 [](const Shares& s) { return s.worker_other; }}};
   if (config.routers_per_worker > 0)
     panels.push_back({"routers (mean of the node's)", [](const Shares& s) { return s.routers; }});
-  const double height = top + static_cast<double>(panels.size()) * (panel_h + panel_gap) + 30;
+  const double height = top + static_cast<double>(panels.size()) * (panel_h + panel_gap);
   const double width = left + plot_w + 110;
-  std::ostringstream os;
-  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fixed(width, 0) << "\" height=\"" << fixed(height, 0)
-     << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
-     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << xml_escaped(title) << "</text>\n";
-  // Twenty levels from white to dark blue; a run of equal cells in a row is one rectangle.
-  constexpr int levels = 20;
-  auto colour = [](int level) {
-    const double f = static_cast<double>(level) / levels;
-    const int rr = static_cast<int>(255 - f * 235), gg = static_cast<int>(255 - f * 185), bb = static_cast<int>(255 - f * 95);
+  // White (idle) to dark blue (busy the whole bin).
+  auto colour = [](double f, std::uint8_t* px) {
+    f = std::clamp(f, 0.0, 1.0);
+    px[0] = static_cast<std::uint8_t>(255 - f * 235 + 0.5);
+    px[1] = static_cast<std::uint8_t>(255 - f * 185 + 0.5);
+    px[2] = static_cast<std::uint8_t>(255 - f * 95 + 0.5);
+  };
+  auto hex = [&](double f) {
+    std::uint8_t px[3];
+    colour(f, px);
     char b[16];
-    std::snprintf(b, sizeof b, "#%02x%02x%02x", rr, gg, bb);
+    std::snprintf(b, sizeof b, "#%02x%02x%02x", px[0], px[1], px[2]);
     return std::string(b);
   };
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\""
+     << fixed(width, 0) << "\" height=\"" << fixed(height, 0) << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
+     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << xml_escaped(title) << "</text>\n";
   const double end_s = static_cast<double>(bins * bin_ps) * 1e-12;
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const double y0 = top + static_cast<double>(p) * (panel_h + panel_gap);
-    os << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\">" << panels[p].name << "</text>\n";
-    for (std::size_t n = 0; n < workers; ++n) {
-      const double y = y0 + static_cast<double>(n) * row_h;
-      std::size_t run_start = 0;
-      int run_level = -1;
-      auto flush = [&](std::size_t end) {
-        if (run_level > 0)
-          os << "<rect x=\"" << fixed(left + static_cast<double>(run_start) * cell_w, 2) << "\" y=\"" << fixed(y, 2)
-             << "\" width=\"" << fixed(static_cast<double>(end - run_start) * cell_w, 2) << "\" height=\""
-             << fixed(row_h, 2) << "\" fill=\"" << colour(run_level) << "\"/>\n";
-      };
-      for (std::size_t b = 0; b < bins; ++b) {
-        const double v = std::clamp(panels[p].value(shares(r.utilisation[n], b, bin_ps)), 0.0, 1.0);
-        const int level = static_cast<int>(v * levels + 0.5);
-        if (level != run_level) {
-          flush(b);
-          run_start = b;
-          run_level = level;
-        }
-      }
-      flush(bins);
-    }
-    os << "<rect x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
-       << fixed(panel_h, 1) << "\" fill=\"none\" stroke=\"#444\"/>\n";
-    os << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + 9, 1) << "\" text-anchor=\"end\">w0</text>\n";
-    os << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + panel_h, 1) << "\" text-anchor=\"end\">w" << workers - 1
-       << "</text>\n";
-    for (int k = 0; k <= 4; ++k) {
-      const double x = left + plot_w * k / 4;
-      os << "<text x=\"" << fixed(x, 1) << "\" y=\"" << fixed(y0 + panel_h + 14, 1) << "\" text-anchor=\"middle\">"
-         << fixed(end_s * k / 4 * 1e3, 2) << " ms</text>\n";
-    }
+    std::vector<std::uint8_t> rgb(bins * workers * 3, 255);
+    for (std::size_t n = 0; n < r.utilisation.size(); ++n)
+      for (std::size_t b = 0; b < bins; ++b)
+        colour(panels[p].value(shares(r.utilisation[n], b, bin_ps)), &rgb[(n * bins + b) * 3]);
+    const std::vector<std::uint8_t> png = render::encode_png(static_cast<int>(bins), static_cast<int>(workers), rgb);
+    os << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\">" << panels[p].name << "</text>\n"
+       << "<image x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
+       << fixed(panel_h, 1) << "\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" "
+       << "xlink:href=\"data:image/png;base64," << base64(png) << "\"/>\n"
+       << "<rect x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
+       << fixed(panel_h, 1) << "\" fill=\"none\" stroke=\"#444\"/>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + 9, 1) << "\" text-anchor=\"end\">w0</text>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + panel_h, 1) << "\" text-anchor=\"end\">w"
+       << r.utilisation.size() - 1 << "</text>\n";
+    for (int k = 0; k <= 4; ++k)
+      os << "<text x=\"" << fixed(left + plot_w * k / 4, 1) << "\" y=\"" << fixed(y0 + panel_h + 14, 1)
+         << "\" text-anchor=\"middle\">" << fixed(end_s * k / 4 * 1e3, 2) << " ms</text>\n";
   }
-  // The scale.
-  const double sx = left + plot_w + 20;
-  for (int l = 0; l <= levels; ++l)
-    os << "<rect x=\"" << fixed(sx, 1) << "\" y=\"" << fixed(top + (levels - l) * 8.0, 1)
-       << "\" width=\"14\" height=\"8\" fill=\"" << colour(l) << "\"/>\n";
+  const double sx = left + plot_w + 20;  // the scale
+  constexpr int steps = 20;
+  for (int l = 0; l <= steps; ++l)
+    os << "<rect x=\"" << fixed(sx, 1) << "\" y=\"" << fixed(top + (steps - l) * 8.0, 1)
+       << "\" width=\"14\" height=\"8\" fill=\"" << hex(static_cast<double>(l) / steps) << "\"/>\n";
   os << "<text x=\"" << fixed(sx + 18, 1) << "\" y=\"" << fixed(top + 8, 1) << "\">100 %</text>\n"
-     << "<text x=\"" << fixed(sx + 18, 1) << "\" y=\"" << fixed(top + levels * 8.0 + 8, 1) << "\">0 %</text>\n"
+     << "<text x=\"" << fixed(sx + 18, 1) << "\" y=\"" << fixed(top + steps * 8.0 + 8, 1) << "\">0 %</text>\n"
      << "</svg>\n";
   return os.str();
 }

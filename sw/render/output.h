@@ -12,6 +12,8 @@ namespace transray::render {
 
 // 8-bit RGB, rows top first.
 void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+// The same PNG in memory (a figure embedded in an SVG, say).
+std::vector<std::uint8_t> encode_png(int width, int height, const std::vector<std::uint8_t>& rgb);
 // Reads what write_png wrote (tests, comparisons); throws on anything else.
 std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height);
 
