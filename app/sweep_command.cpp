@@ -90,6 +90,7 @@ int run_sweep(int argc, char** argv) {
     points = expand(table.axes);
     if (const std::string c = fixed_option_conflict(table.axes, render_args); !c.empty())
       throw std::invalid_argument(c);
+    if (const std::string c = fixed_output_refusal(render_args); !c.empty()) throw std::invalid_argument(c);
   } catch (const std::invalid_argument& e) {
     std::cerr << "transray sweep: " << e.what() << "\n";
     return 2;
@@ -156,7 +157,9 @@ int run_sweep(int argc, char** argv) {
         j.argv.push_back(arch);
       }
       for (std::string& a : point_arguments(table.axes, points[i])) j.argv.push_back(std::move(a));
-      for (const std::string& a : render_args) j.argv.push_back(a);
+      for (const std::string& a :
+           with_point_outputs(render_args, [&](const char* ext) { return point_file(i, ext, round); }))
+        j.argv.push_back(a);
       add_outputs(j, "points", i, round);
       if (!arch.empty()) {
         j.argv.push_back("--progress");

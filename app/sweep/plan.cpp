@@ -1,7 +1,10 @@
 #include "sweep/plan.h"
 
 #include <algorithm>
+#include <functional>
 #include <stdexcept>
+
+#include "platform/machine_options.h"
 
 namespace transray::app::sweep {
 
@@ -113,11 +116,12 @@ std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Po
 }
 
 std::vector<std::string> native_arguments(const std::vector<std::string>& args) {
-  static const char* const machine[] = {"--arch", "--set",     "--grid",     "--strategy", "--routers", "--link",
-                                        "--link-rate", "--fidelity", "--vcd", "--trace",    "--progress"};
   auto is_machine = [](const std::string& a) {
     const std::string name = a.substr(0, a.find('='));
-    return std::find(std::begin(machine), std::end(machine), name) != std::end(machine);
+    if (name == "--arch" || name == "--progress") return true;
+    for (const char* m : hw::platform::machine_only_options)
+      if (name == m) return true;
+    return false;
   };
   std::vector<std::string> out{"--native"};
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -127,6 +131,54 @@ std::vector<std::string> native_arguments(const std::vector<std::string>& args) 
     }
     if (args[i] == "--native") continue;
     out.push_back(args[i]);
+  }
+  return out;
+}
+
+namespace {
+// A fixed option's name and value, for both "--name value" (value at i + 1) and "--name=value".
+struct OptionAt {
+  std::string name, value;
+  bool joined;  // "--name=value"
+};
+OptionAt option_at(const std::vector<std::string>& args, std::size_t i) {
+  const std::string& a = args[i];
+  const auto eq = a.find('=');
+  if (eq != std::string::npos) return {a.substr(0, eq), a.substr(eq + 1), true};
+  return {a, i + 1 < args.size() ? args[i + 1] : "", false};
+}
+// The per-point file of each output option a sweep takes after --.
+const char* point_output_ext(const std::string& name) {
+  if (name == "--vcd") return "vcd";
+  if (name == "--timeline") return "timeline.csv";
+  if (name == "--timeline-svg") return "timeline.svg";
+  return nullptr;
+}
+}  // namespace
+
+std::string fixed_output_refusal(const std::vector<std::string>& fixed) {
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const std::string name = option_at(fixed, i).name;
+    if (name == "--out" || name == "--stats")
+      return "'" + name + "' after --: the sweep writes each point's image and statistics itself (DIR/points/NNN.png, "
+             "NNN.json)";
+  }
+  return "";
+}
+
+std::vector<std::string> with_point_outputs(const std::vector<std::string>& fixed,
+                                            const std::function<std::string(const char* ext)>& file) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const OptionAt o = option_at(fixed, i);
+    const char* ext = point_output_ext(o.name);
+    if (!ext) {
+      out.push_back(fixed[i]);
+      continue;
+    }
+    out.push_back(o.name);
+    out.push_back(file(ext));
+    if (!o.joined) ++i;  // the value given, replaced
   }
   return out;
 }

@@ -2,6 +2,7 @@
 // The points of a design-space sweep (`transray sweep`): the cartesian product of the
 // --vary axes, in command-line order with the LAST axis varying fastest, and the
 // `transray render` command line of each point.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,10 +43,18 @@ std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vect
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p);
 
 // The arguments of the native render of the same image: `args` (a point's render
-// arguments) without the machine's options (--arch, --set, --grid, --strategy, --routers,
-// --link, --link-rate, --fidelity, --vcd, --trace, --progress, each with its value),
-// with --native.
+// arguments) without the machine's options (platform/machine_options.h, --arch and
+// --progress, each with its value), with --native.
 std::vector<std::string> native_arguments(const std::vector<std::string>& args);
+
+// --out or --stats among the fixed render options (the sweep writes those per point): a
+// message saying so, else "".
+std::string fixed_output_refusal(const std::vector<std::string>& fixed);
+// The fixed render options with each output file a point writes (--vcd, --timeline,
+// --timeline-svg) replaced by that point's own, file("vcd"), file("timeline.csv"),
+// file("timeline.svg"): the points run at once and would write one file.
+std::vector<std::string> with_point_outputs(const std::vector<std::string>& fixed,
+                                            const std::function<std::string(const char* ext)>& file);
 
 // "grid=2x2 link-rate=10e6": how a point is named in progress lines and errors.
 std::string point_label(const std::vector<Axis>& axes, const Point& p);

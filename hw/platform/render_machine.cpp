@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "platform/machine.h"
+#include "platform/machine_options.h"
 #include "render/native_renderer.h"
 #include "platform/timeline.h"
 #include "render/output.h"
@@ -92,9 +93,8 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
 }
 
 std::string machine_only_option(const CLI::App& app, const MachineOptions& m) {
-  if (!m.overrides.empty()) return m.overrides.front().option;
-  for (const char* name : {"--vcd", "--trace", "--time-limit", "--stall-limit", "--timeline", "--timeline-svg",
-                           "--timeline-step"})
+  if (!m.overrides.empty()) return m.overrides.front().option;  // the first given
+  for (const char* name : machine_only_options)
     if (app.count(name) > 0) return name;
   return "";
 }

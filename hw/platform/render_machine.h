@@ -27,8 +27,8 @@ struct MachineOptions {
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);
-// The first option given on the command line that only the simulated machine uses (an
-// override, --vcd, --trace, --time-limit, --stall-limit, --timeline...), or "" if none: a native render
+// The first option given on the command line that only the simulated machine uses
+// (machine_options.h), or "" if none: a native render
 // refuses them rather than ignore them (a sweep over --grid without --arch would
 // otherwise table the same native frame at every point).
 std::string machine_only_option(const CLI::App& app, const MachineOptions& m);

@@ -3,7 +3,7 @@
 transray_unit_test(NAME app_sweep
   SOURCES sweep_test.cpp ${PROJECT_SOURCE_DIR}/app/sweep/plan.cpp ${PROJECT_SOURCE_DIR}/app/sweep/report.cpp
   LIBS nlohmann_json::nlohmann_json)
-target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app ${PROJECT_SOURCE_DIR}/hw)
 if(TARGET transray)
   add_test(NAME app_sweep_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh $<TARGET_FILE:transray>
