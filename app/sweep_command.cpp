@@ -51,7 +51,7 @@ int run_sweep(int argc, char** argv) {
   std::string scene, dir, arch, plot;
   std::vector<std::string> vary_specs, metrics, render_args;
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
-  app.add_option("SCENE", scene, "NFF scene file")->required();
+  app.add_option("SCENE", scene, "NFF scene file (omitted with --vary scene=A.nff,B.nff,...)");
   app.add_option("RENDER-OPTIONS", render_args, "after --: passed to every `transray render` (e.g. --resolution 64x64)");
   app.add_option("--vary", vary_specs,
                  "NAME=V1,V2,...: an axis; NAME is a render option (grid, link-rate, fidelity, spp, ...) or any "
@@ -91,6 +91,15 @@ int run_sweep(int argc, char** argv) {
     if (const std::string c = fixed_option_conflict(table.axes, render_args); !c.empty())
       throw std::invalid_argument(c);
     if (const std::string c = fixed_output_refusal(render_args); !c.empty()) throw std::invalid_argument(c);
+    if (scene_axis(table.axes) >= 0 && !scene.empty()) {
+      // Without a SCENE, CLI11 fills it with the first option after --.
+      if (scene.rfind("-", 0) != 0)
+        throw std::invalid_argument("SCENE '" + scene + "' and --vary scene both name the scene: give one");
+      render_args.insert(render_args.begin(), scene);
+      scene.clear();
+    }
+    if (scene_axis(table.axes) < 0 && (scene.empty() || scene.rfind("-", 0) == 0))
+      throw std::invalid_argument("a SCENE is required (or --vary scene=A.nff,B.nff,...)");
   } catch (const std::invalid_argument& e) {
     std::cerr << "transray sweep: " << e.what() << "\n";
     return 2;
@@ -98,11 +107,14 @@ int run_sweep(int argc, char** argv) {
   table.metrics = metrics.empty() ? default_metrics() : metrics;
   if (!plot.empty() && std::find(table.metrics.begin(), table.metrics.end(), plot) == table.metrics.end())
     table.metrics.push_back(plot);
-  if (!fs::exists(scene)) {
-    std::cerr << "transray sweep: " << scene << ": no such scene file\n";
-    return 2;
-  }
-  if (dir.empty()) dir = "sweep-" + fs::path(scene).stem().string();
+  const int varied_scene = scene_axis(table.axes);
+  for (const std::string& sc : varied_scene < 0 ? std::vector<std::string>{scene}
+                                                : table.axes[static_cast<std::size_t>(varied_scene)].values)
+    if (!fs::exists(sc)) {
+      std::cerr << "transray sweep: " << sc << ": no such scene file\n";
+      return 2;
+    }
+  if (dir.empty()) dir = varied_scene < 0 ? "sweep-" + fs::path(scene).stem().string() : "sweep-scenes";
   const fs::path out = fs::absolute(dir);
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out))) {
     std::cerr << "transray sweep: " << dir << " exists and is not an empty folder (choose another --dir)\n";
@@ -151,7 +163,7 @@ int run_sweep(int argc, char** argv) {
   for (unsigned round = 0; round < repeat; ++round)
     for (std::size_t i = 0; i < points.size(); ++i) {
       Job j;
-      j.argv = {self, "render", scene};
+      j.argv = {self, "render", point_scene(table.axes, points[i], scene)};
       if (!arch.empty()) {
         j.argv.push_back("--arch");
         j.argv.push_back(arch);
@@ -179,11 +191,14 @@ int run_sweep(int argc, char** argv) {
       std::vector<std::string> args = point_arguments(table.axes, points[i]);
       args.insert(args.end(), render_args.begin(), render_args.end());
       const std::vector<std::string> nat = native_arguments(args);
-      auto [it, fresh] = native_index.emplace(nat, native_index.size());
+      const std::string sc = point_scene(table.axes, points[i], scene);
+      std::vector<std::string> key = nat;
+      key.insert(key.begin(), sc);
+      auto [it, fresh] = native_index.emplace(key, native_index.size());
       native_of[i] = it->second;
       if (!fresh) continue;
       Job j;
-      j.argv = {self, "render", scene};
+      j.argv = {self, "render", sc};
       j.argv.insert(j.argv.end(), nat.begin(), nat.end());
       add_outputs(j, "native", it->second);
       work.push_back(std::move(j));
@@ -192,7 +207,8 @@ int run_sweep(int argc, char** argv) {
 
   native_status.assign(native_index.size(), 0);
   std::cout << "transray sweep: " << points.size() << " points"
-            << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of " << scene << ", "
+            << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of "
+            << (varied_scene < 0 ? scene : std::to_string(table.axes[static_cast<std::size_t>(varied_scene)].values.size()) + " scenes") << ", "
             << jobs << " at a time -> " << dir << "\n";
   // Each point's runs, one per round.
   std::vector<std::vector<Run>> runs(points.size(), std::vector<Run>(repeat));
@@ -256,17 +272,18 @@ int run_sweep(int argc, char** argv) {
     abandon();
     return status == 2 ? 2 : 1;
   }
-  // Images against the first point that ran.
+  // Images against the first point of the same scene that ran.
   std::vector<std::string> pngs(points.size());
-  const std::string* first_png = nullptr;
+  std::map<std::string, const std::string*> first_png;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (table.rows[i].status != "ok") {
       table.rows[i].image = "-";
       continue;
     }
     pngs[i] = read_file(point_file(i, "png"));
-    if (!first_png) first_png = &pngs[i];
-    table.rows[i].image = pngs[i] == *first_png ? "same" : "differs";
+    const std::string*& first = first_png[point_scene(table.axes, points[i], scene)];
+    if (!first) first = &pngs[i];
+    table.rows[i].image = pngs[i] == *first ? "same" : "differs";
     for (unsigned round = 1; round < repeat && table.rows[i].status == "ok"; ++round)
       if (read_file(point_file(i, "png", round)) != pngs[i]) table.rows[i].status = "image differs across repeats";
   }

@@ -15,6 +15,17 @@ bool is_render_option(const std::string& name) {
   return std::find(std::begin(names), std::end(names), name) != std::end(names);
 }
 
+int scene_axis(const std::vector<Axis>& axes) {
+  for (std::size_t k = 0; k < axes.size(); ++k)
+    if (axes[k].name == "scene") return static_cast<int>(k);
+  return -1;
+}
+
+std::string point_scene(const std::vector<Axis>& axes, const Point& p, const std::string& scene) {
+  const int k = scene_axis(axes);
+  return k < 0 ? scene : p.values[static_cast<std::size_t>(k)];
+}
+
 Axis parse_axis(const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -104,6 +115,7 @@ std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vect
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p) {
   std::vector<std::string> args;
   for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (axes[k].name == "scene") continue;  // the SCENE itself
     if (axes[k].render_option) {
       args.push_back("--" + axes[k].name);
       args.push_back(p.values[k]);

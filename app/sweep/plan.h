@@ -9,8 +9,9 @@
 namespace transray::app::sweep {
 
 // One --vary NAME=V1,V2,...: NAME is a `transray render` option without its dashes
-// (grid, link-rate, spp, ...; passed as --NAME V) or any machine field (passed as
-// --set NAME=V, which the machine's configuration checks).
+// (grid, link-rate, spp, ...; passed as --NAME V), `scene` (the scene file itself, in
+// place of the SCENE argument), or any machine field (passed as --set NAME=V, which the
+// machine's configuration checks).
 struct Axis {
   std::string name;
   std::vector<std::string> values;
@@ -22,6 +23,9 @@ Axis parse_axis(const std::string& spec);
 
 // Names that are `transray render` options rather than machine fields.
 bool is_render_option(const std::string& name);
+
+// The axis that varies the scene file (--vary scene=a.nff,b.nff), or -1.
+int scene_axis(const std::vector<Axis>& axes);
 
 struct Point {
   std::vector<std::string> values;  // one per axis
@@ -39,8 +43,11 @@ std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points 
 // run every point with the fixed value; "" if nothing does.
 std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vector<std::string>& fixed);
 
-// The render arguments of one point (after `transray render SCENE`).
+// The render arguments of one point (after `transray render SCENE`; a scene axis is the
+// SCENE, point_scene, not an argument).
 std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Point& p);
+// The scene file a point renders: its scene axis's value, else `scene`.
+std::string point_scene(const std::vector<Axis>& axes, const Point& p, const std::string& scene);
 
 // The arguments of the native render of the same image: `args` (a point's render
 // arguments) without the machine's options (platform/machine_options.h, --arch and

@@ -94,4 +94,19 @@ check "native reference ran" "[ \$(grep -c ',same,same,ok,' '$tmp/o/sweep.csv') 
   >/dev/null 2>"$tmp/o2.err"
 check "--out after -- exits 2" "[ $? -eq 2 ] && grep -q \"'--out' after --\" '$tmp/o2.err' && [ ! -e '$tmp/o2' ] && [ ! -e '$tmp/x.png' ]"
 
+# --vary scene: one table over several scenes; images compared within a scene, one native
+# reference per scene; SCENE and a scene axis together, or neither, refused.
+glass=$scene
+flake=$(dirname "$scene")/flake1.nff
+"$exe" sweep --vary scene="$glass,$flake" --vary grid=1x2,2x2 --arch "$arch" --check-native --dir "$tmp/sc" \
+  -- --resolution 8x8 >/dev/null 2>"$tmp/sc.err"
+check "scene axis exit 0" "[ $? -eq 0 ]"
+check "scene axis: a row per scene and grid" "[ \$(grep -c ',same,same,ok,' '$tmp/sc/sweep.csv') -eq 4 ] && grep -q 'flake1.nff,2x2' '$tmp/sc/sweep.csv'"
+check "scene axis: one native run per scene" "[ -s '$tmp/sc/native/002.png' ] && [ ! -e '$tmp/sc/native/003.png' ]"
+check "scene axis: each scene its own image" "! cmp -s '$tmp/sc/points/001.png' '$tmp/sc/points/003.png'"
+"$exe" sweep "$glass" --vary scene="$glass" --dir "$tmp/sc2" >/dev/null 2>"$tmp/sc2.err"
+check "SCENE with a scene axis exits 2" "[ $? -eq 2 ] && grep -q 'both name the scene' '$tmp/sc2.err' && [ ! -e '$tmp/sc2' ]"
+"$exe" sweep --vary spp=1,2 --dir "$tmp/sc3" -- --resolution 8x8 >/dev/null 2>"$tmp/sc3.err"
+check "no scene exits 2" "[ $? -eq 2 ] && grep -q 'a SCENE is required' '$tmp/sc3.err' && [ ! -e '$tmp/sc3' ]"
+
 exit $fail

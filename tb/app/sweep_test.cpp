@@ -139,6 +139,18 @@ BOOST_AUTO_TEST_CASE(each_point_writes_its_own_waveform_and_timeline) {
   BOOST_TEST(fixed_output_refusal({"--stats=x.json"}).find("'--stats' after --") == 0u);
 }
 
+BOOST_AUTO_TEST_CASE(a_scene_axis_is_the_scene_not_an_argument) {
+  const std::vector<Axis> axes{parse_axis("scene=a.nff,b.nff"), parse_axis("spp=1,2")};
+  BOOST_TEST(scene_axis(axes) == 0);
+  const auto p = expand(axes);
+  BOOST_REQUIRE_EQUAL(p.size(), 4u);
+  BOOST_TEST((point_arguments(axes, p[3]) == std::vector<std::string>{"--spp", "2"}));
+  BOOST_TEST(point_scene(axes, p[3], "") == "b.nff");
+  BOOST_TEST(point_scene({parse_axis("spp=1")}, Point{{"1"}}, "c.nff") == "c.nff");
+  BOOST_TEST(scene_axis({parse_axis("spp=1")}) == -1);
+  BOOST_CHECK_THROW(expand({parse_axis("scene=a.nff"), parse_axis("scene=b.nff")}), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(metrics_are_read_by_dotted_path) {
   const auto doc = nlohmann::json::parse(R"({"simulated_seconds": 0.25, "rays": {"total": 42},
                                              "precision": "float", "frame_finished": true})");
