@@ -138,7 +138,8 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     const std::vector<std::string> names = ts.registered_names();
     for (const std::string& p : ts.unmatched_patterns())
       std::cerr << "warning: --trace pattern '" << p << "' matches none of this machine's " << names.size()
-                << " traceable signals" << (names.empty() ? "" : " (e.g. '" + names.front() + "')") << "\n";
+                << " traceable signals" << (names.empty() ? "" : " (e.g. '" + names.front() + "'")
+                << "; transray machine --arch FILE --signals lists them)\n";
   }
   if (options.utilisation_bin_ps)
     for (auto& nd : b.node)

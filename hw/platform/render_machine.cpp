@@ -33,8 +33,7 @@ CLI::Validator positive_seconds() {
 }
 }  // namespace
 
-void add_machine_options(CLI::App& app, MachineOptions& m) {
-  app.add_option("--arch", m.arch, "render on the simulated machine described by this JSON file");
+void add_override_options(CLI::App& app, std::vector<Override>& overrides) {
   // trigger_on_parse keeps the overrides in command-line order (later ones win).
   struct Spec {
     const char* name;
@@ -53,14 +52,19 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
     const std::string name = s.name;
     app.add_option_function<std::vector<std::string>>(
            name,
-           [&m, name](const std::vector<std::string>& values) {
-             for (const auto& v : values) m.overrides.push_back({name, v});
+           [&overrides, name](const std::vector<std::string>& values) {
+             for (const auto& v : values) overrides.push_back({name, v});
            },
            s.help)
         ->trigger_on_parse()
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->allow_extra_args(false);  // one value each: `--grid 2x2 SCENE` leaves SCENE to the positional
   }
+}
+
+void add_machine_options(CLI::App& app, MachineOptions& m) {
+  app.add_option("--arch", m.arch, "render on the simulated machine described by this JSON file");
+  add_override_options(app, m.overrides);
   app.add_option("--vcd", m.vcd_file, "write a VCD waveform of the signals chosen by --trace");
   // --trace may be given more than once: its patterns add up (`--trace 'a*' --trace 'b*'`
   // is `--trace 'a*,b*'`).

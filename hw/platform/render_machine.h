@@ -27,6 +27,8 @@ struct MachineOptions {
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);
+// Just the overrides (--set and the shorthands), in command-line order: `transray machine`.
+void add_override_options(CLI::App& app, std::vector<Override>& overrides);
 // The first option given on the command line that only the simulated machine uses
 // (machine_options.h), or "" if none: a native render
 // refuses them rather than ignore them (a sweep over --grid without --arch would

@@ -23,6 +23,10 @@ if(TARGET transray)
   add_test(NAME platform_render_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_machine_cli_test.sh $<TARGET_FILE:transray>
             ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+  # transray machine: description, effective JSON, traceable signals.
+  add_test(NAME platform_machine_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/machine_cli_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/hw/configs ${PROJECT_SOURCE_DIR}/scenes/glass.nff)
   # OS and DS links at message and character fidelity finish the frame with the native image.
   add_test(NAME platform_link_matrix
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/link_matrix_test.sh $<TARGET_FILE:transray>

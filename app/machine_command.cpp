@@ -1,0 +1,141 @@
+// `transray machine --arch FILE [overrides] [--json] [--signals [PATTERN]]`: what a
+// configuration builds, without rendering: the transputers and links of a node and of the
+// whole machine, the memories, switches and timing (or the effective configuration as
+// JSON), and with --signals every name a `render --vcd --trace` pattern can select.
+// Exit 2 for a configuration the builder refuses (the same message `render` gives).
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "platform/config.h"
+#include "platform/elaborate.h"
+#include "platform/render_machine.h"
+#include "trace/trace.h"
+
+namespace {
+
+namespace pf = transray::hw::platform;
+
+std::string mib(std::uint64_t bytes) {
+  char b[32];
+  if (bytes >= (1u << 20) && bytes % (1u << 20) == 0)
+    std::snprintf(b, sizeof b, "%llu MiB", static_cast<unsigned long long>(bytes >> 20));
+  else if (bytes >= 1024 && bytes % 1024 == 0)
+    std::snprintf(b, sizeof b, "%llu KiB", static_cast<unsigned long long>(bytes >> 10));
+  else
+    std::snprintf(b, sizeof b, "%llu bytes", static_cast<unsigned long long>(bytes));
+  return b;
+}
+
+void describe(const pf::Config& c) {
+  const int workers = c.workers(), routers = workers * c.routers_per_worker;
+  const bool display = c.display.enabled;
+  const transray::fw::Attachments at = pf::attachments(c);
+  const std::size_t grid_links =
+      transray::fw::grid_links(c.grid.rows, c.grid.cols, c.routers_per_worker, at).size();
+  std::printf("%s%s%s\n", c.name.c_str(), c.description.empty() ? "" : ": ", c.description.c_str());
+  std::printf("  workers      %d (%dx%d %s), %s strategy, %s regions\n", workers, c.grid.rows, c.grid.cols,
+              pf::to_string(c.topology), pf::to_string(c.strategy), pf::to_string(c.subdivision));
+  std::printf("  transputers  %d: %d workers, %d routers (%d a worker), the master%s\n",
+              workers + routers + 1 + (display ? 1 : 0), workers, routers, c.routers_per_worker,
+              display ? ", the display" : "");
+  std::printf("  a node       ");
+  bool first = true;
+  for (const pf::TransputerLinks& t : pf::node_wiring(c)) {
+    std::printf("%s%s [", first ? "" : "; ", t.role.c_str());
+    for (std::size_t l = 0; l < t.links.size(); ++l) std::printf("%s%s", l ? " " : "", pf::to_string(t.links[l]));
+    std::printf("]");
+    first = false;
+  }
+  std::printf("\n");
+  std::printf("  links        %zu on the grid, %s at %g Mbit/s, %s fidelity\n", grid_links,
+              pf::to_string(c.link.protocol), c.link.rate / 1e6, pf::to_string(c.link.fidelity));
+  std::printf("  T800         %g MHz, %s on-chip, %s external (%d wait state%s), quantum %g us%s\n",
+              c.t800.clock_hz / 1e6, mib(c.t800.onchip_bytes).c_str(), mib(c.t800.external_memory_bytes).c_str(),
+              c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6, c.t800.sync_on_communication ? ", syncs on communication" : "");
+  if (at.lbu_switch)
+    std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
+                c.lbu.poll_seconds * 1e3, c.lbu.disparity);
+  else
+    std::printf("  LBU          none\n");
+  if (display)
+    std::printf("  display      switch of %d ports, %d display links, polls every %g ms\n", c.display.switch_ports,
+                c.display.links, c.display.poll_seconds * 1e3);
+  else
+    std::printf("  display      none (the host collects the image)\n");
+}
+
+int run_machine_command(int argc, char** argv) {
+  CLI::App app{"Describe the machine a configuration builds (nothing is rendered): its nodes, links, memories and "
+               "switches, the effective configuration (--json), or the signals a VCD can trace (--signals)",
+               argv[0]};
+  std::string arch;
+  std::vector<pf::Override> overrides;
+  bool json = false;
+  std::string signals;
+  app.add_option("--arch", arch, "the machine's JSON file")->required();
+  pf::add_override_options(app, overrides);
+  app.add_flag("--json", json, "print the effective configuration as JSON (what a render's stats call `machine`)");
+  auto* signals_opt = app.add_option("--signals", signals,
+                                     "list the traceable signals matching PATTERN (comma-separated globs; "
+                                     "default *), one a line")
+                          ->expected(0, 1)
+                          ->default_str("*");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  pf::Config config;
+  try {
+    config = pf::load_machine(arch, overrides);
+  } catch (const pf::ConfigError& e) {
+    std::cerr << "transray machine: " << e.what() << "\n";
+    return 2;
+  }
+  if (signals_opt->count() > 0) {
+    if (signals.empty()) signals = "*";
+    // Build the machine (SystemC elaboration, no simulation): every model registers what
+    // it can trace as it is constructed.
+    transray::render::FilmLayout layout;
+    layout.width = layout.height = 1;
+    try {
+      (void)pf::elaborate(config, layout);
+    } catch (const std::exception& e) {
+      std::cerr << "transray machine: " << e.what() << "\n";
+      return 2;
+    }
+    const auto patterns = transray::hw::trace::split_patterns(signals);
+    std::size_t n = 0;
+    for (const std::string& name : transray::hw::trace::trace_service::instance().registered_names()) {
+      bool hit = false;
+      for (const std::string& p : patterns) hit = hit || transray::hw::trace::glob_match(p, name);
+      if (!hit) continue;
+      std::printf("%s\n", name.c_str());
+      ++n;
+    }
+    if (config.link.fidelity != pf::Fidelity::bit)
+      std::fprintf(stderr,
+                   "(%zu signals; a link's wires, LINK.%s, exist at bit fidelity: a --trace pattern that names "
+                   "them builds that link so)\n",
+                   n, config.link.protocol == pf::LinkProtocol::os ? "os.data0/1" : "ds.d0/s0/d1/s1");
+    return 0;
+  }
+  if (json) {
+    std::cout << pf::to_json(config).dump(2) << "\n";
+    return 0;
+  }
+  describe(config);
+  return 0;
+}
+
+const transray::app::RegisterCommand reg{"machine", "describe a machine configuration (nodes, links, signals)",
+                                         &run_machine_command};
+
+}  // namespace

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# `transray machine`: the description of a configuration, its effective JSON (the same
+# as a render's stats call `machine`), the traceable signals, and a refusal.
+set -u
+exe=$1
+configs=$2
+scene=$3
+# shellcheck source=../common/cli_check.sh
+source "$(dirname "$0")/../common/cli_check.sh"
+
+"$exe" machine --arch "$configs/supernode64.json" >"$tmp/d.out"
+check "describe exit 0" "[ $? -eq 0 ]"
+check "194 transputers" "grep -q 'transputers  194: 64 workers, 128 routers' '$tmp/d.out'"
+check "a node's links" "grep -q 'worker \[row router column router LBU crossbar display switch\]' '$tmp/d.out'"
+check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
+"$exe" machine --arch "$configs/grid2x2.json" --routers 0 --set display.enabled=false --set lbu.enabled=false \
+  --grid 4x4 >"$tmp/d2.out"
+check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep -q 'worker \[east west south north\]' '$tmp/d2.out' && grep -q 'LBU          none' '$tmp/d2.out'"
+
+"$exe" machine --arch "$configs/grid2x2.json" --grid 1x2 --json >"$tmp/m.json"
+check "json exit 0" "[ $? -eq 0 ]"
+"$exe" render "$scene" --arch "$configs/grid2x2.json" --grid 1x2 --resolution 4x4 --out "$tmp/r.png" \
+  --stats "$tmp/r.json" --progress off >/dev/null
+check "json is the stats' machine" "python3 -c \"
+import json, sys
+sys.exit(json.load(open('$tmp/m.json')) != json.load(open('$tmp/r.json'))['machine'])\""
+
+"$exe" machine --arch "$configs/grid2x2.json" --signals 'n0_0*' >"$tmp/s.out" 2>"$tmp/s.err"
+check "signals exit 0" "[ $? -eq 0 ]"
+check "node 0's CPUs" "[ \"\$(cat '$tmp/s.out')\" = \"\$(printf 'n0_0_w.cpu.busy\nn0_0_rx.cpu.busy\nn0_0_ry.cpu.busy')\" ]"
+check "wires explained" "grep -q 'exist at bit fidelity' '$tmp/s.err'"
+"$exe" machine --arch "$configs/grid2x2.json" --signals >"$tmp/all.out" 2>/dev/null
+check "every signal by default" "grep -q '^link_0_0_0_0_1_0.busy0\$' '$tmp/all.out' && grep -q '^display_switch.xbar.out0\$' '$tmp/all.out'"
+check "no wires at message fidelity" "! grep -q '\.os\.data' '$tmp/all.out'"
+"$exe" machine --arch "$configs/grid2x2.json" --fidelity bit --signals '*.os.data0' >"$tmp/b.out" 2>/dev/null
+check "wires at bit fidelity" "grep -q '^link_0_0_0_0_1_0.os.data0\$' '$tmp/b.out'"
+
+"$exe" machine --arch "$configs/grid2x2.json" --grid 0x2 >/dev/null 2>"$tmp/bad.err"
+check "bad grid exits 2" "[ $? -eq 2 ] && grep -q 'grid.rows (from --grid)' '$tmp/bad.err'"
+exit $fail
