@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include "render/output.h"
+
 namespace transray::app::sweep {
 
 const std::vector<std::string>& default_metrics() {
@@ -109,17 +111,6 @@ std::vector<std::string> cells(const Table& t, std::size_t i) {
   return c;
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
-
 bool number(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -198,8 +189,8 @@ std::string to_svg(const Table& t, const std::string& metric) {
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << L << "\" y=\"22\" font-size=\"14\">" << xml_escape(metric) << " against "
-    << xml_escape(x_axis.name) << "</text>\n";
+    << "<text x=\"" << L << "\" y=\"22\" font-size=\"14\">" << render::xml_escaped(metric) << " against "
+    << render::xml_escaped(x_axis.name) << "</text>\n";
   for (int k = 0; k <= 5; ++k) {
     const double v = top * k / 5, y = Y(v);
     char buf[32];
@@ -209,9 +200,9 @@ std::string to_svg(const Table& t, const std::string& metric) {
       << "</text>\n";
   }
   for (std::size_t i = 0; i < nx; ++i)
-    o << "<text x=\"" << X(i) << "\" y=\"" << T + ph + 18 << "\" text-anchor=\"middle\">" << xml_escape(x_axis.values[i])
+    o << "<text x=\"" << X(i) << "\" y=\"" << T + ph + 18 << "\" text-anchor=\"middle\">" << render::xml_escaped(x_axis.values[i])
       << "</text>\n";
-  o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << xml_escape(x_axis.name)
+  o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << render::xml_escaped(x_axis.name)
     << "</text>\n<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"black\"/>\n";
   for (std::size_t s = 0; s < series_names.size(); ++s) {
@@ -224,7 +215,7 @@ std::string to_svg(const Table& t, const std::string& metric) {
     for (const auto& [xi, v] : pts) o << "<circle cx=\"" << X(xi) << "\" cy=\"" << Y(v) << "\" r=\"3\" fill=\"" << c << "\"/>\n";
     if (!series_names[s].empty())
       o << "<text x=\"" << L + pw + 12 << "\" y=\"" << T + 14 + 18 * static_cast<double>(s) << "\" fill=\"" << c << "\">"
-        << xml_escape(series_names[s]) << "</text>\n";
+        << render::xml_escaped(series_names[s]) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

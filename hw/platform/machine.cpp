@@ -104,6 +104,21 @@ bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots
   return done;
 }
 
+// A long frame may have widened some CPUs' bins (UtilisationTimeline::max_bins): every
+// timeline to the widest, which is returned.
+std::uint64_t align_bins(std::vector<NodeUtilisation>& nodes, std::uint64_t asked_ps) {
+  std::uint64_t w = asked_ps;
+  for (const NodeUtilisation& u : nodes) {
+    w = std::max(w, u.worker.bin_ps());
+    for (const auto& t : u.routers) w = std::max(w, t.bin_ps());
+  }
+  for (NodeUtilisation& u : nodes) {
+    u.worker.coarsen_to(w);
+    for (auto& t : u.routers) t.coarsen_to(w);
+  }
+  return w;
+}
+
 template <class R>
 MachineReport run_typed(const Config& config, const scene::Scene& scene, const render::RenderSettings& settings,
                         const RunOptions& options) {
@@ -206,19 +221,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       rep.utilisation.push_back(std::move(u));
     }
   }
-  if (options.utilisation_bin_ps) {
-    // A long frame may have widened some CPUs' bins (UtilisationTimeline::max_bins): all to the widest.
-    std::uint64_t w = options.utilisation_bin_ps;
-    for (const NodeUtilisation& u : rep.utilisation) {
-      w = std::max(w, u.worker.bin_ps());
-      for (const auto& t : u.routers) w = std::max(w, t.bin_ps());
-    }
-    for (NodeUtilisation& u : rep.utilisation) {
-      u.worker.coarsen_to(w);
-      for (auto& t : u.routers) t.coarsen_to(w);
-    }
-    rep.utilisation_bin_ps = w;
-  }
+  if (options.utilisation_bin_ps) rep.utilisation_bin_ps = align_bins(rep.utilisation, options.utilisation_bin_ps);
   for (std::size_t i = 0; i < b.links.size(); ++i) {
     LinkReport lr;
     lr.name = b.link_names[i];

@@ -36,20 +36,6 @@ Shares shares(const NodeUtilisation& u, std::size_t bin, std::uint64_t bin_ps) {
           u.routers.empty() ? 0.0 : routers / (w * static_cast<double>(u.routers.size()))};
 }
 
-std::string xml_escaped(const std::string& t) {
-  std::string o;
-  for (char c : t) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-
 std::string base64(const std::vector<std::uint8_t>& in) {
   static const char* const abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string o;
@@ -129,7 +115,7 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\""
      << fixed(width, 0) << "\" height=\"" << fixed(height, 0) << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << xml_escaped(title) << "</text>\n";
+     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << render::xml_escaped(title) << "</text>\n";
   const double end_s = static_cast<double>(bins * bin_ps) * 1e-12;
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const double y0 = top + static_cast<double>(p) * (panel_h + panel_gap);

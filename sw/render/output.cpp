@@ -115,6 +115,20 @@ void write_png(const std::string& path, int width, int height, const std::vector
 
 void write_json(const std::string& path, const nlohmann::json& j) { commit(stage_json(path, j), path); }
 
+std::string xml_escaped(const std::string& text) {
+  std::string o;
+  for (char c : text) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
 void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
                            const std::string& stats_path, const nlohmann::json& stats,
                            const std::vector<TextOutput>& extra) {

@@ -19,6 +19,9 @@ std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& hei
 
 void write_json(const std::string& path, const nlohmann::json& j);
 
+// Text for an XML (SVG) element or attribute: & < > " escaped.
+std::string xml_escaped(const std::string& text);
+
 // Another output of a render, as text (the machine's --timeline CSV and SVG).
 struct TextOutput {
   std::string path, content;
