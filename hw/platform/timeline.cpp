@@ -136,6 +136,23 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
     for (int k = 0; k <= 4; ++k)
       os << "<text x=\"" << fixed(left + plot_w * k / 4, 1) << "\" y=\"" << fixed(y0 + panel_h + 14, 1)
          << "\" text-anchor=\"middle\">" << fixed(end_s * k / 4 * 1e3, 2) << " ms</text>\n";
+    // The LBU's pairings on the compute map: where the master paired a giver (orange)
+    // with a taker (green).
+    if (p == 0 && !r.run.master.lbu_log.empty()) {
+      const double row_h = panel_h / static_cast<double>(workers);
+      auto mark = [&](std::uint64_t at_ps, int w, const char* colour) {
+        const double x = left + plot_w * static_cast<double>(at_ps) * 1e-12 / end_s;
+        os << "<rect x=\"" << fixed(x - 1, 1) << "\" y=\"" << fixed(y0 + row_h * w, 1) << "\" width=\"2\" height=\""
+           << fixed(std::max(1.0, row_h), 1) << "\" fill=\"" << colour << "\"/>\n";
+      };
+      for (const auto& e : r.run.master.lbu_log) {
+        mark(e.at_ps, e.giver, "#e6550d");
+        mark(e.at_ps, e.taker, "#31a354");
+      }
+      os << "<text x=\"" << fixed(left + plot_w - 4, 1) << "\" y=\"" << fixed(y0 - 6, 1)
+         << "\" text-anchor=\"end\"><tspan fill=\"#e6550d\">LBU giver</tspan> / <tspan fill=\"#31a354\">taker</tspan> ("
+         << r.run.master.lbu_log.size() << " pairings)</text>\n";
+    }
   }
   const double sx = left + plot_w + 20;  // the scale
   constexpr int steps = 20;

@@ -73,6 +73,7 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
     if (stats->lbu_pairings_of.size() < static_cast<std::size_t>(n)) stats->lbu_pairings_of.resize(static_cast<std::size_t>(n), 0);
     ++stats->lbu_pairings_of[static_cast<std::size_t>(o)];
     ++stats->lbu_pairings_of[static_cast<std::size_t>(u)];
+    stats->lbu_log.push_back({ctx.now_ps(), o, u});
     pending.push_back({o, u});
   }
   // The new paths settle before the workers are told to use them.

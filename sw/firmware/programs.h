@@ -121,6 +121,13 @@ struct MasterStats {
   std::uint64_t lbu_switch_commands = 0, lbu_switch_bytes = 0;  // on the crossbar's configuration link
   std::uint64_t lbu_max_pairs = 0;     // pairs connected at once, at most
   std::vector<std::uint64_t> lbu_pairings_of;  // per worker: pairings it was part of
+  // Every pairing, at the master's time when it programmed the crossbar (a host-side
+  // record, charged nothing; the --timeline SVG marks them).
+  struct LbuPairing {
+    std::uint64_t at_ps;
+    int giver, taker;
+  };
+  std::vector<LbuPairing> lbu_log;
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   std::uint64_t finished_ps = 0;  // its time when it set `finished` (after the end commands)
   bool finished = false;

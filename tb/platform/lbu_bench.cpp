@@ -98,6 +98,17 @@ void expect_balanced(const Outcome& o) {
   // Connect + disconnect per pairing (a pair still connected at the end has no disconnect).
   BOOST_TEST(o.rep.lbu_switch_commands >= o.rep.run.master.lbu_pairings);
   BOOST_TEST(o.rep.lbu_switch_refused == 0u);
+  // The pairing log (the --timeline SVG's marks): one entry a pairing, in time order,
+  // each a giver and another worker, within the frame.
+  const auto& log = o.rep.run.master.lbu_log;
+  BOOST_TEST(log.size() == o.rep.run.master.lbu_pairings);
+  const int n = static_cast<int>(o.rep.run.workers.size());
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    BOOST_TEST((log[i].giver >= 0 && log[i].giver < n && log[i].taker >= 0 && log[i].taker < n));
+    BOOST_TEST(log[i].giver != log[i].taker);
+    BOOST_TEST(log[i].at_ps <= o.rep.simulated_ps);
+    if (i) BOOST_TEST(log[i].at_ps >= log[i - 1].at_ps);
+  }
 }
 
 void expect_idle(const Outcome& o) {
@@ -106,6 +117,7 @@ void expect_idle(const Outcome& o) {
   BOOST_TEST(o.taken == 0u);
   BOOST_TEST(o.blocks == 0u);
   BOOST_TEST(o.rep.lbu_switch_commands == 0u);
+  BOOST_TEST(o.rep.run.master.lbu_log.empty());
 }
 
 }  // namespace

@@ -176,6 +176,8 @@ rows = [r for r in csv.DictReader(open('$tmp/tl.csv')) if r['worker'] == '0']
 busy = json.load(open('$tmp/tl.json'))['workers'][0]['busy_seconds']
 sys.exit(abs(sum(float(r['compute']) for r in rows) * 1e-3 - busy) > 1e-8 + 1e-6 * busy)\""
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
+pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
+check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
 check "timeline: same image" "cmp -s '$tmp/m.png' '$tmp/tl.png'"
 for k in simulated_seconds last_pixel_seconds workers messages links conservation; do
   block "$tmp/m.json" "$k" | grep -v '_seconds_host\|host_' >"$tmp/m.k"
