@@ -80,12 +80,14 @@ int run_machine_command(int argc, char** argv) {
   std::string signals;
   app.add_option("--arch", arch, "the machine's JSON file")->required();
   pf::add_override_options(app, overrides);
-  app.add_flag("--json", json, "print the effective configuration as JSON (what a render's stats call `machine`)");
+  auto* json_opt =
+      app.add_flag("--json", json, "print the effective configuration as JSON (what a render's stats call `machine`)");
   auto* signals_opt = app.add_option("--signals", signals,
                                      "list the traceable signals matching PATTERN (comma-separated globs; "
                                      "default *), one a line")
                           ->expected(0, 1)
-                          ->default_str("*");
+                          ->default_str("*")
+                          ->excludes(json_opt);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
