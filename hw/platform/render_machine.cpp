@@ -12,8 +12,8 @@
 
 #include "platform/machine.h"
 #include "platform/machine_options.h"
-#include "render/native_renderer.h"
 #include "platform/timeline.h"
+#include "render/native_renderer.h"
 #include "render/output.h"
 
 namespace transray::hw::platform {
@@ -116,12 +116,13 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     return 2;
   }
   const bool timeline = !m.timeline_csv.empty() || !m.timeline_svg.empty();
-  if (!timeline && m.timeline_step != MachineOptions{}.timeline_step) {
+  if (!timeline && m.timeline_step != 0) {
     std::cerr << "transray render: --timeline-step needs --timeline FILE.csv or --timeline-svg FILE.svg\n";
     return 2;
   }
-  if (timeline && !(m.timeline_step * 1e12 >= 1 && m.timeline_step <= 1e6)) {
-    std::cerr << "transray render: --timeline-step must be 1e-12..1e6 seconds, got " << m.timeline_step << "\n";
+  const double step = m.timeline_step != 0 ? m.timeline_step : 1e-3;
+  if (timeline && !(step * 1e12 >= 1 && step <= 1e6)) {
+    std::cerr << "transray render: --timeline-step must be 1e-12..1e6 seconds, got " << step << "\n";
     return 2;
   }
   {  // every output its own file (one would overwrite another, or the scene)
@@ -149,7 +150,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   ro.progress = m.progress == "on" || (m.progress == "auto" && isatty(2));
   ro.time_limit_seconds = m.time_limit;
   ro.stall_limit_seconds = m.stall_limit;
-  if (timeline) ro.utilisation_bin_ps = static_cast<std::uint64_t>(m.timeline_step * 1e12 + 0.5);
+  if (timeline) ro.utilisation_bin_ps = static_cast<std::uint64_t>(step * 1e12 + 0.5);
   MachineReport rep;
   try {
     rep = run_machine(config, scene, settings, ro);

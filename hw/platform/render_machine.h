@@ -23,7 +23,7 @@ struct MachineOptions {
   double time_limit = 3600;         // --time-limit SECONDS of simulated time
   double stall_limit = 10;          // --stall-limit SECONDS of simulated time without progress
   std::string timeline_csv, timeline_svg;  // --timeline FILE.csv, --timeline-svg FILE.svg
-  double timeline_step = 1e-3;             // --timeline-step SECONDS (bin width)
+  double timeline_step = 0;                // --timeline-step SECONDS (bin width); 0: not given, 1 ms
 };
 
 void add_machine_options(CLI::App& app, MachineOptions& m);

@@ -187,7 +187,7 @@ done
 "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl2.png" --timeline "$tmp/tl2.png" --progress off \
   >/dev/null 2>"$tmp/tl2.err"
 check "--timeline onto --out exits 2" "[ $? -eq 2 ] && grep -q -- '--out and --timeline name the same file' '$tmp/tl2.err'"
-"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl3.png" --timeline-step 1e-4 --progress off \
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl3.png" --timeline-step 1e-3 --progress off \
   >/dev/null 2>"$tmp/tl3.err"
 check "--timeline-step alone exits 2" "[ $? -eq 2 ] && grep -q -- '--timeline-step needs --timeline' '$tmp/tl3.err'"
 "$exe" render "$scene" --native --resolution 8x8 --out "$tmp/tl4.png" --timeline "$tmp/tl4.csv" >/dev/null 2>"$tmp/tl4.err"
