@@ -1,5 +1,5 @@
 // `transray sweep SCENE --vary NAME=V1,V2,... [...] [-- RENDER-OPTIONS]`: a design-space
-// sweep.  Renders the scene once per combination of the --vary axes (each point its own
+// sweep.  Renders the scene (or each of --vary scene=...) once per combination of the --vary axes (each point its own
 // `transray render` process, several at a time), then tables the chosen metrics of every
 // point's stats as CSV and Markdown, says whether each image equals the first point's,
 // and plots one metric against the first axis as SVG.  Everything goes into --dir only
@@ -206,10 +206,12 @@ int run_sweep(int argc, char** argv) {
   }
 
   native_status.assign(native_index.size(), 0);
+  const std::string of = varied_scene < 0 ? scene
+                                          : std::to_string(table.axes[static_cast<std::size_t>(varied_scene)].values.size()) +
+                                                " scenes";
   std::cout << "transray sweep: " << points.size() << " points"
-            << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of "
-            << (varied_scene < 0 ? scene : std::to_string(table.axes[static_cast<std::size_t>(varied_scene)].values.size()) + " scenes") << ", "
-            << jobs << " at a time -> " << dir << "\n";
+            << (repeat > 1 ? " x " + std::to_string(repeat) + " runs" : std::string()) << " of " << of << ", " << jobs
+            << " at a time -> " << dir << "\n";
   // Each point's runs, one per round.
   std::vector<std::vector<Run>> runs(points.size(), std::vector<Run>(repeat));
   std::size_t finished = 0;
