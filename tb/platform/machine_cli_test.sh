@@ -21,9 +21,8 @@ check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep
 check "json exit 0" "[ $? -eq 0 ]"
 "$exe" render "$scene" --arch "$configs/grid2x2.json" --grid 1x2 --resolution 4x4 --out "$tmp/r.png" \
   --stats "$tmp/r.json" --progress off >/dev/null
-check "json is the stats' machine" "python3 -c \"
-import json, sys
-sys.exit(json.load(open('$tmp/m.json')) != json.load(open('$tmp/r.json'))['machine'])\""
+# The same object: the stats' copy is indented one level and ends in a comma.
+check "json is the stats' machine" "cmp -s <(sed 's/^ *//' '$tmp/m.json') <(block '$tmp/r.json' machine | sed '1s/.*/{/; \$s/.*/}/; s/^ *//')"
 
 "$exe" machine --arch "$configs/grid2x2.json" --signals 'n0_0*' >"$tmp/s.out" 2>"$tmp/s.err"
 check "signals exit 0" "[ $? -eq 0 ]"

@@ -10,12 +10,6 @@ arch=$3
 # shellcheck source=../common/cli_check.sh
 source "$(dirname "$0")/../common/cli_check.sh"
 
-# One top-level key of a pretty-printed stats document (scalar or whole object/array).
-block() {
-  awk -v k="$2" '
-    !p && index($0, "  \"" k "\":") == 1 { p = 1; print; if ($0 !~ /[{[]$/) exit; next }
-    p { print; if ($0 ~ /^  [}\]]/) exit }' "$1"
-}
 
 "$exe" render "$scene" --native --resolution 16x16 --out "$tmp/n.png" --stats "$tmp/n.json" >/dev/null
 check "native exit 0" "[ $? -eq 0 ]"
@@ -81,20 +75,15 @@ check "repeated trace names the unmatched" "grep -q \"pattern 'no.such.signal\\*
 # only one with wires) and leaves the rest at message fidelity: the waveform has the
 # wires toggling, and the frame is the all-message machine's to the picosecond (OS, and
 # DS-links at the same rate).
-same_but_fidelity() {  # A.json B.json LINK: equal but for host keys and LINK's fidelity
-  python3 - "$1" "$2" "$3" <<'PY'
-import json, sys
-def strip(o):
-    if isinstance(o, dict):
-        return {k: strip(v) for k, v in o.items() if "host" not in k and k not in ("build", "setup_seconds", "trace_seconds",
-                "trace_cpu_seconds", "preprocess_seconds", "rays_per_second", "eye_coverage_seconds")}
-    return [strip(x) for x in o] if isinstance(o, list) else o
-a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
-bits = [l["name"] for l in b["links"]["each"] if l["fidelity"] == "bit"]
-for l in b["links"]["each"]:
-    l["fidelity"] = "message"
-sys.exit(0 if a == b and bits == [sys.argv[3]] else 1)
-PY
+same_but_fidelity() {  # A.json B.json LINK: the same frame, and LINK the one link at bit fidelity
+  local k
+  for k in simulated_seconds last_pixel_seconds rays intersection_tests contributions workers routers messages \
+           conservation parallel_efficiency; do
+    cmp -s <(block "$1" $k) <(block "$2" $k) || return 1
+  done
+  cmp -s <(block "$1" links | grep -v '"fidelity"') <(block "$2" links | grep -v '"fidelity"') || return 1
+  # links.each[]: "fidelity" comes just before "name" (keys in order)
+  [ "$(block "$2" links | awk '/"fidelity": "bit"/ { getline; sub(/.*"name": "/, ""); sub(/".*/, ""); print }')" = "$3" ]
 }
 for proto in os ds; do
   wire=data0; [ $proto = ds ] && wire=d0
@@ -170,11 +159,9 @@ sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$t
 check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
 check "4 workers a bin" "[ \$(( \$(wc -l < '$tmp/tl.csv') - 1 )) -eq \$(( bins * 4 )) ]"
 check "shares within 0..1" "awk -F, 'NR > 1 && (\$5 < 0 || \$5 + \$6 > 1.00001 || \$7 > 1) { bad = 1 } END { exit bad }' '$tmp/tl.csv'"
-check "compute adds up to worker 0's busy_seconds" "python3 -c \"
-import csv, json, sys
-rows = [r for r in csv.DictReader(open('$tmp/tl.csv')) if r['worker'] == '0']
-busy = json.load(open('$tmp/tl.json'))['workers'][0]['busy_seconds']
-sys.exit(abs(sum(float(r['compute']) for r in rows) * 1e-3 - busy) > 1e-8 + 1e-6 * busy)\""
+busy0=$(block "$tmp/tl.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/,/, "", $2); print $2; exit }')
+check "compute adds up to worker 0's busy_seconds" "awk -F, -v b='$busy0' 'NR > 1 && \$2 == 0 { s += \$5 * 1e-3 }
+  END { d = s - b; if (d < 0) d = -d; exit !(b > 0 && d <= 1e-8 + 1e-6 * b) }' '$tmp/tl.csv'"
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
 check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
