@@ -596,7 +596,9 @@ void validate(const Config& c) {
   if (c.t800.external_memory_bytes == 0) refuse(c, "t800.external_memory_bytes", "must be positive");
   if (c.t800.wait_states < 0)
     refuse(c, "t800.wait_states", "cannot be negative, got " + std::to_string(c.t800.wait_states));
-  if (c.crossbar.ports < c.workers())
+  // The crossbar exists only where the workers have LBU links (attachments); its size
+  // matters only then (a 16x16 machine without the LBU needs no 256-port crossbar).
+  if (attachments(c).lbu_switch && c.crossbar.ports < c.workers())
     refuse(c, "crossbar.ports",
            std::to_string(c.crossbar.ports) + " ports cannot connect " + std::to_string(c.workers()) +
                " workers (one LBU link each)");

@@ -289,6 +289,16 @@ BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {
                                                               {"--set", "display.enabled=false"},
                                                               {"--set", "lbu.enabled=false"}});
              }) == "");
+  // Without the LBU there is no crossbar: its port count does not matter (it refused a
+  // 16x16 machine with the LBU off unless crossbar.ports was raised too).
+  BOOST_TEST(refusal([] {
+               load_machine(configs() + "supernode64.json",
+                            {{"--grid", "16x16"}, {"--set", "display.enabled=false"}, {"--set", "lbu.enabled=false"}});
+             }) == "");
+  BOOST_TEST(refusal([] {
+               load_machine(configs() + "supernode64.json", {{"--grid", "9x9"}, {"--strategy", "farm"},
+                                                              {"--set", "display.switch_ports=90"}});
+             }) == "");
 }
 
 BOOST_AUTO_TEST_CASE(refuses_database_larger_than_memory) {
