@@ -59,13 +59,18 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                                   {"shuffled_wakeups", r.schedule_shuffled},
                                   {"dummy_notifications", r.schedule_dummies}};
   // A T800's scheduler activity: how often it switched process, a high process pre-empted
-  // a low one, a low one's timeslice ended with another waiting; time at each priority.
+  // a low one, a low one's timeslice ended with another waiting; time at each priority;
+  // and the decoupling's error: high processes readied from outside while a low one ran
+  // ahead, seen only at its next sync point (how many, the latest and the total delay).
   const auto scheduler_json = [](const runtime::ProcessorStats& c) {
     return json{{"context_switches", c.context_switches},
                 {"preemptions", c.preemptions},
                 {"timeslices", c.timeslices},
                 {"high_seconds", static_cast<double>(c.high_ps) * 1e-12},
-                {"low_seconds", static_cast<double>(c.low_ps) * 1e-12}};
+                {"low_seconds", static_cast<double>(c.low_ps) * 1e-12},
+                {"late_preemptions", c.late_preemptions},
+                {"late_preemption_max_seconds", static_cast<double>(c.late_preemption_max_ps) * 1e-12},
+                {"late_preemption_total_seconds", static_cast<double>(c.late_preemption_total_ps) * 1e-12}};
   };
   json workers = json::array();
   double charged = 0;
