@@ -42,6 +42,8 @@ check "every router routed" "! grep -q '\"frames_routed\": 0,' '$tmp/m.json'"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
 check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
+# exact pre-emption (rewind, the default): no high process is seen late
+check "no late pre-emption with rewind" "[ \$(grep -c '\"late_preemptions\": 0,' '$tmp/m.json') -eq 12 ]"
 check "workers pre-empted" "grep -q '\"preemptions\": [1-9]' '$tmp/m.json'"
 check "build provenance" "grep -q '\"systemc\": \"2\.3' '$tmp/m.json' && grep -q '\"commit\": \"' '$tmp/m.json'"
 # On Linux both host-memory figures are read: a process of this size has megabytes of each.
