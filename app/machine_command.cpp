@@ -32,13 +32,18 @@ std::string mib(std::uint64_t bytes) {
   return b;
 }
 
-void describe(const pf::Config& c) {
+void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
   const int workers = c.workers(), routers = workers * c.routers_per_worker;
   const bool display = c.display.enabled;
   const transray::fw::Attachments at = pf::attachments(c);
   const std::size_t grid_links =
       transray::fw::grid_links(c.grid.rows, c.grid.cols, c.routers_per_worker, at).size();
   std::printf("%s%s%s\n", c.name.c_str(), c.description.empty() ? "" : ": ", c.description.c_str());
+  if (!overrides.empty()) {  // the description is the file's: say what the command line changed
+    std::printf("  overridden  ");
+    for (const pf::Override& o : overrides) std::printf(" %s %s", o.option.c_str(), o.value.c_str());
+    std::printf("\n");
+  }
   std::printf("  workers      %d (%dx%d %s), %s strategy, %s regions\n", workers, c.grid.rows, c.grid.cols,
               pf::to_string(c.topology), pf::to_string(c.strategy), pf::to_string(c.subdivision));
   std::printf("  transputers  %d: %d workers, %d routers (%d a worker), the master%s\n",
@@ -133,7 +138,7 @@ int run_machine_command(int argc, char** argv) {
     std::cout << pf::to_json(config).dump(2) << "\n";
     return 0;
   }
-  describe(config);
+  describe(config, overrides);
   return 0;
 }
 

@@ -15,6 +15,7 @@ check "a node's links" "grep -q 'worker \[row router column router LBU crossbar 
 check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
 "$exe" machine --arch "$configs/grid2x2.json" --routers 0 --set display.enabled=false --set lbu.enabled=false \
   --grid 4x4 >"$tmp/d2.out"
+check "overrides named" "grep -q 'overridden   --routers 0 --set display.enabled=false --set lbu.enabled=false --grid 4x4' '$tmp/d2.out'"
 check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep -q 'worker \[east west south north\]' '$tmp/d2.out' && grep -q 'LBU          none' '$tmp/d2.out'"
 
 "$exe" machine --arch "$configs/grid2x2.json" --grid 1x2 --json >"$tmp/m.json"
