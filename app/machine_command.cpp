@@ -46,7 +46,7 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
   }
   std::printf("  workers      %d (%dx%d %s), %s strategy, %s regions\n", workers, c.grid.rows, c.grid.cols,
               pf::to_string(c.topology), pf::to_string(c.strategy), pf::to_string(c.subdivision));
-  std::printf("  transputers  %d: %d workers, %d routers (%d a worker), the master%s\n",
+  std::printf("  transputers  %d: %d workers, %d routers (%d per worker), the master%s\n",
               workers + routers + 1 + (display ? 1 : 0), workers, routers, c.routers_per_worker,
               display ? ", the display" : "");
   std::printf("  a node       ");
@@ -62,7 +62,8 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
               pf::to_string(c.link.protocol), c.link.rate / 1e6, pf::to_string(c.link.fidelity));
   std::printf("  T800         %g MHz, %s on-chip, %s external (%d wait state%s), quantum %g us%s\n",
               c.t800.clock_hz / 1e6, mib(c.t800.onchip_bytes).c_str(), mib(c.t800.external_memory_bytes).c_str(),
-              c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6, c.t800.sync_on_communication ? ", syncs on communication" : "");
+              c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6,
+              c.t800.sync_on_communication ? ", syncs on communication" : "");
   if (at.lbu_switch)
     std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
                 c.lbu.poll_seconds * 1e3, c.lbu.disparity);

@@ -10,7 +10,7 @@ source "$(dirname "$0")/../common/cli_check.sh"
 
 "$exe" machine --arch "$configs/supernode64.json" >"$tmp/d.out"
 check "describe exit 0" "[ $? -eq 0 ]"
-check "194 transputers" "grep -q 'transputers  194: 64 workers, 128 routers' '$tmp/d.out'"
+check "194 transputers" "grep -q 'transputers  194: 64 workers, 128 routers (2 per worker)' '$tmp/d.out'"
 check "a node's links" "grep -q 'worker \[row router column router LBU crossbar display switch\]' '$tmp/d.out'"
 check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
 "$exe" machine --arch "$configs/grid2x2.json" --routers 0 --set display.enabled=false --set lbu.enabled=false \
