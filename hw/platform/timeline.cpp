@@ -63,15 +63,24 @@ std::string fixed(double v, int digits) {
 std::string utilisation_csv(const Config& config, const MachineReport& r) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   std::ostringstream os;
-  os << "time_s,worker,row,col,compute,worker_other,routers\n";
-  const std::size_t bins = utilisation_bins(r);
+  os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes\n";
+  const std::size_t bins = utilisation_bins(r), workers = r.utilisation.size();
+  // The LBU's pairings in each bin, by giver and by taker (the master's log).
+  std::vector<std::uint32_t> gives(bins * workers, 0), takes(bins * workers, 0);
+  for (const auto& e : r.run.master.lbu_log) {
+    if (bins == 0) break;
+    const std::size_t b = std::min<std::size_t>(bins - 1, static_cast<std::size_t>(e.at_ps / bin_ps));
+    ++gives[b * workers + static_cast<std::size_t>(e.giver)];
+    ++takes[b * workers + static_cast<std::size_t>(e.taker)];
+  }
   for (std::size_t b = 0; b < bins; ++b) {
     const std::string t = fixed(static_cast<double>(b * bin_ps) * 1e-12, 9);
-    for (std::size_t n = 0; n < r.utilisation.size(); ++n) {
+    for (std::size_t n = 0; n < workers; ++n) {
       const Shares s = shares(r.utilisation[n], b, bin_ps);
       os << t << ',' << n << ',' << n / static_cast<std::size_t>(config.grid.cols) << ','
          << n % static_cast<std::size_t>(config.grid.cols) << ',' << fixed(s.compute, 6) << ','
-         << fixed(s.worker_other, 6) << ',' << fixed(s.routers, 6) << '\n';
+         << fixed(s.worker_other, 6) << ',' << fixed(s.routers, 6) << ',' << gives[b * workers + n] << ','
+         << takes[b * workers + n] << '\n';
     }
   }
   return os.str();

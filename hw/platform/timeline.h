@@ -5,7 +5,8 @@
 //   compute       the worker's low-priority processes (the ray kernel; busy_seconds),
 //   worker_other  its high-priority ones (links, LBU, control, display answers),
 //   routers       the mean busy share of its router transputers (0 without routers),
-// each a fraction of the bin.  The bins cover the frame (simulated_seconds); the last is
+// each a fraction of the bin, and the LBU pairings that began in the bin with the worker
+// as giver (lbu_gives) and as taker (lbu_takes).  The bins cover the frame (simulated_seconds); the last is
 // counted over its whole width, though the frame may end inside it.
 #include <string>
 
@@ -17,7 +18,7 @@ namespace transray::hw::platform {
 // The bins of the report's timeline: the frame (simulated_seconds), the idle tail after
 // the last CPU's last run included.
 std::size_t utilisation_bins(const MachineReport& report);
-// CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers.
+// CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes.
 std::string utilisation_csv(const Config& config, const MachineReport& report);
 // SVG: two heat maps (compute; worker_other + routers), a worker a row, time across.
 std::string utilisation_svg(const Config& config, const MachineReport& report,

@@ -155,7 +155,7 @@ check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
   --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --progress off >/dev/null
 check "timeline exit 0" "[ $? -eq 0 ]"
-check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers' ]"
+check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes' ]"
 bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
 sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/tl.json")
 check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
@@ -167,6 +167,7 @@ check "compute adds up to worker 0's busy_seconds" "awk -F, -v b='$busy0' 'NR > 
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
 check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
+check "timeline CSV counts them, once as giver, once as taker" "awk -F, -v n='$pairings' 'NR > 1 { g += \$8; t += \$9 } END { exit !(g == n && t == n) }' '$tmp/tl.csv'"
 check "timeline: same image" "cmp -s '$tmp/m.png' '$tmp/tl.png'"
 for k in simulated_seconds last_pixel_seconds workers messages links conservation; do
   block "$tmp/m.json" "$k" | grep -v '_seconds_host\|host_' >"$tmp/m.k"
