@@ -148,16 +148,16 @@ std::vector<std::string> native_arguments(const std::vector<std::string>& args) 
 }
 
 namespace {
-// A fixed option's name and value, for both "--name value" (value at i + 1) and "--name=value".
+// A fixed option's name, for both "--name value" (the value next) and "--name=value".
 struct OptionAt {
-  std::string name, value;
+  std::string name;
   bool joined;  // "--name=value"
 };
 OptionAt option_at(const std::vector<std::string>& args, std::size_t i) {
   const std::string& a = args[i];
   const auto eq = a.find('=');
-  if (eq != std::string::npos) return {a.substr(0, eq), a.substr(eq + 1), true};
-  return {a, i + 1 < args.size() ? args[i + 1] : "", false};
+  if (eq != std::string::npos) return {a.substr(0, eq), true};
+  return {a, false};
 }
 // The per-point file of each output option a sweep takes after --.
 const char* point_output_ext(const std::string& name) {

@@ -39,53 +39,44 @@ struct PngReadGuard {
   ~PngReadGuard() { png_destroy_read_struct(&png, &info, nullptr); }
 };
 
-// Encodes 8-bit RGB rows into `put` (a libpng write callback and its state); false on failure.
-bool encode_png_rows(png_rw_ptr put, void* state, FILE* fp, int width, int height, const std::vector<std::uint8_t>& rgb) {
-  volatile bool ok = false;  // set after setjmp
-  PngWriteGuard g;
-  g.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  if (g.png) g.info = png_create_info_struct(g.png);
-  if (g.png && g.info && !setjmp(png_jmpbuf(g.png))) {
-    if (fp)
-      png_init_io(g.png, fp);
-    else
-      png_set_write_fn(g.png, state, put, nullptr);
-    png_set_IHDR(g.png, g.info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(g.png, g.info);
-    for (int y = 0; y < height; ++y)
-      png_write_row(g.png, const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3));
-    png_write_end(g.png, nullptr);
-    ok = true;
-  }
-  return ok;
-}
-
 bool size_matches(int width, int height, const std::vector<std::uint8_t>& rgb) {
   return width >= 1 && height >= 1 && rgb.size() == static_cast<std::size_t>(width) * height * 3;
 }
 
-// Writes the PNG to its temporary name and returns that name (the caller commits it).
-std::string stage_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-  if (!size_matches(width, height, rgb)) throw std::runtime_error(path + ": image size does not match its pixels");
-  const std::string tmp = temp_name(path);
-  FILE* fp = std::fopen(tmp.c_str(), "wb");
-  if (!fp) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  bool ok = encode_png_rows(nullptr, nullptr, fp, width, height, rgb);
-  if (std::fclose(fp) != 0) ok = false;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write PNG");
+// The PNG of 8-bit RGB rows, in memory (the one encoder: files and embedded figures).
+std::vector<std::uint8_t> png_bytes(int width, int height, const std::vector<std::uint8_t>& rgb) {
+  std::vector<std::uint8_t> out;
+  auto put = [](png_structp png, png_bytep data, png_size_t n) {
+    auto* v = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+    v->insert(v->end(), data, data + n);
+  };
+  volatile bool ok = false;  // set after setjmp
+  {
+    PngWriteGuard g;
+    g.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    if (g.png) g.info = png_create_info_struct(g.png);
+    if (g.png && g.info && !setjmp(png_jmpbuf(g.png))) {
+      png_set_write_fn(g.png, &out, put, nullptr);
+      png_set_IHDR(g.png, g.info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                   PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+      png_write_info(g.png, g.info);
+      for (int y = 0; y < height; ++y)
+        png_write_row(g.png, const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3));
+      png_write_end(g.png, nullptr);
+      ok = true;
+    }
   }
-  return tmp;
+  if (!ok) throw std::runtime_error("libpng could not encode the image");
+  return out;
 }
 
-std::string stage_text(const std::string& path, const std::string& text) {
+// Writes `n` bytes to `path`'s temporary name and returns that name (the caller commits it).
+std::string stage_bytes(const std::string& path, const char* data, std::size_t n) {
   const std::string tmp = temp_name(path);
   {
-    std::ofstream os(tmp);
+    std::ofstream os(tmp, std::ios::binary);
     if (!os) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-    os << text;
+    os.write(data, static_cast<std::streamsize>(n));
     os.close();
     if (!os) {
       std::remove(tmp.c_str());
@@ -95,18 +86,27 @@ std::string stage_text(const std::string& path, const std::string& text) {
   return tmp;
 }
 
+std::string stage_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  if (!size_matches(width, height, rgb)) throw std::runtime_error(path + ": image size does not match its pixels");
+  std::vector<std::uint8_t> png;
+  try {
+    png = png_bytes(width, height, rgb);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error(path + ": cannot write PNG");
+  }
+  return stage_bytes(path, reinterpret_cast<const char*>(png.data()), png.size());
+}
+
+std::string stage_text(const std::string& path, const std::string& text) {
+  return stage_bytes(path, text.data(), text.size());
+}
+
 std::string stage_json(const std::string& path, const nlohmann::json& j) { return stage_text(path, j.dump(2) + "\n"); }
 }  // namespace
 
 std::vector<std::uint8_t> encode_png(int width, int height, const std::vector<std::uint8_t>& rgb) {
   if (!size_matches(width, height, rgb)) throw std::runtime_error("encode_png: image size does not match its pixels");
-  std::vector<std::uint8_t> out;
-  auto put = [](png_structp png, png_bytep data, png_size_t n) {
-    auto* v = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
-    v->insert(v->end(), data, data + n);
-  };
-  if (!encode_png_rows(put, &out, nullptr, width, height, rgb)) throw std::runtime_error("encode_png: libpng failed");
-  return out;
+  return png_bytes(width, height, rgb);
 }
 
 void write_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
