@@ -164,6 +164,7 @@ const char* point_output_ext(const std::string& name) {
   if (name == "--vcd") return "vcd";
   if (name == "--timeline") return "timeline.csv";
   if (name == "--timeline-svg") return "timeline.svg";
+  if (name == "--timeline-links") return "timeline-links.csv";
   return nullptr;
 }
 }  // namespace

@@ -158,6 +158,7 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
     if (lp.level != link::fidelity::bit && wires_traced(nm, lp.proto)) this_link.level = link::fidelity::bit;
     b.links.push_back(link::make_link(nm, this_link));
     b.link_names.push_back(nm);
+    b.link_ends.push_back(g);
     b.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)]->bind_link(g.link_a, b.links.back()->end(0));
     b.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)]->bind_link(g.link_b, b.links.back()->end(1));
   }

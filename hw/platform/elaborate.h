@@ -26,6 +26,7 @@ struct Elaborated {
   t800::T800* display = nullptr;               // null without a display
   std::vector<std::unique_ptr<link::link_if>> links;  // the grid's links, wiring.h's grid_links order
   std::vector<std::string> link_names;
+  std::vector<fw::GridLink> link_ends;  // which transputer and link each end is on
   display::display_switch* dswitch = nullptr;
   xbar::crossbar* lbu_xbar = nullptr;  // the LBU switch, programmed by the master (null: none)
   xbar::fabric* lbu_fabric = nullptr;

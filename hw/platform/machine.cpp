@@ -106,16 +106,20 @@ bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots
 
 // A long frame may have widened some CPUs' bins (UtilisationTimeline::max_bins): every
 // timeline to the widest, which is returned.
-std::uint64_t align_bins(std::vector<NodeUtilisation>& nodes, std::uint64_t asked_ps) {
+std::uint64_t align_bins(MachineReport& rep, std::uint64_t asked_ps) {
   std::uint64_t w = asked_ps;
-  for (const NodeUtilisation& u : nodes) {
+  for (const NodeUtilisation& u : rep.utilisation) {
     w = std::max(w, u.worker.bin_ps());
     for (const auto& t : u.routers) w = std::max(w, t.bin_ps());
   }
-  for (NodeUtilisation& u : nodes) {
+  for (const LinkReport& l : rep.links)
+    for (const auto& s : l.sending) w = std::max(w, s.bin_ps());
+  for (NodeUtilisation& u : rep.utilisation) {
     u.worker.coarsen_to(w);
     for (auto& t : u.routers) t.coarsen_to(w);
   }
+  for (LinkReport& l : rep.links)
+    for (auto& s : l.sending) s.coarsen_to(w);
   return w;
 }
 
@@ -221,10 +225,18 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       rep.utilisation.push_back(std::move(u));
     }
   }
-  if (options.utilisation_bin_ps) rep.utilisation_bin_ps = align_bins(rep.utilisation, options.utilisation_bin_ps);
   for (std::size_t i = 0; i < b.links.size(); ++i) {
     LinkReport lr;
     lr.name = b.link_names[i];
+    const fw::GridLink& g = b.link_ends[i];
+    const t800::T800* ta = b.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)];
+    const t800::T800* tb = b.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)];
+    lr.end_names[0] = ta->name();
+    lr.end_names[1] = tb->name();
+    if (options.utilisation_bin_ps) {
+      lr.sending.push_back(ta->link_engagement(g.link_a, true));
+      lr.sending.push_back(tb->link_engagement(g.link_b, true));
+    }
     const link::fidelity f = b.links[i]->params().level;
     lr.fidelity = f == link::fidelity::bit ? "bit" : f == link::fidelity::character ? "character" : "message";
     for (unsigned dir = 0; dir < 2; ++dir) {
@@ -234,6 +246,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     }
     rep.links.push_back(lr);
   }
+  if (options.utilisation_bin_ps) rep.utilisation_bin_ps = align_bins(rep, options.utilisation_bin_ps);
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
   if (b.display) {
     rep.display_cpu = b.display->stats();

@@ -56,6 +56,10 @@ struct LinkReport {
   std::string fidelity;        // message, character or bit (a traced wire makes its link bit)
   std::uint64_t bytes[2]{};    // per direction
   std::uint64_t busy_ps[2]{};
+  std::string end_names[2];    // the transputers at ends a and b (n0_0_w, n0_0_rx, ...)
+  // With a timeline: the sending end's engaged time (a message started there and not yet
+  // complete) binned, a_to_b then b_to_a; empty unless recorded.
+  std::vector<t800::BinnedTime> sending;
 };
 
 struct MachineReport {

@@ -87,9 +87,13 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
   app.add_option("--timeline", m.timeline_csv,
                  "write every worker's utilisation over simulated time as CSV (time_s, worker, row, col, compute, "
                  "worker_other, routers: fractions of each --timeline-step bin)");
-  app.add_option("--timeline-svg", m.timeline_svg, "the same as heat maps, a worker a row (SVG)");
+  app.add_option("--timeline-svg", m.timeline_svg,
+                 "the same as heat maps, a worker a row, and the network links' traffic, a link a row (SVG)");
+  app.add_option("--timeline-links", m.timeline_links,
+                 "write every network link's traffic over simulated time as CSV (time_s, link, a, b, a_to_b, "
+                 "b_to_a: the share of each bin in which that direction's sending end had a message in transit)");
   app.add_option("--timeline-step", m.timeline_step,
-                 "bin width of --timeline/--timeline-svg, seconds of simulated time (default 1e-3; a frame longer "
+                 "bin width of --timeline/--timeline-svg/--timeline-links, seconds of simulated time (default 1e-3; a frame longer "
                  "than 4096 bins doubles it until it fits)")
       ->check(positive_seconds());
   app.add_option("--progress", m.progress, "progress bar on stderr: auto (when a terminal), on, off")
@@ -115,9 +119,10 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     std::cerr << "transray render: --trace needs --vcd FILE\n";
     return 2;
   }
-  const bool timeline = !m.timeline_csv.empty() || !m.timeline_svg.empty();
+  const bool timeline = !m.timeline_csv.empty() || !m.timeline_svg.empty() || !m.timeline_links.empty();
   if (!timeline && m.timeline_step != 0) {
-    std::cerr << "transray render: --timeline-step needs --timeline FILE.csv or --timeline-svg FILE.svg\n";
+    std::cerr << "transray render: --timeline-step needs --timeline FILE.csv, --timeline-svg FILE.svg or "
+                 "--timeline-links FILE.csv\n";
     return 2;
   }
   const double step = m.timeline_step != 0 ? m.timeline_step : 1e-3;
@@ -130,7 +135,8 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
                                                               {"--stats", &settings.stats_path},
                                                               {"--vcd", &m.vcd_file},
                                                               {"--timeline", &m.timeline_csv},
-                                                              {"--timeline-svg", &m.timeline_svg}};
+                                                              {"--timeline-svg", &m.timeline_svg},
+                                                              {"--timeline-links", &m.timeline_links}};
     for (std::size_t i = 0; i < std::size(outs); ++i) {
       if (render::same_file(*outs[i].second, settings.scene_path)) {
         std::cerr << "transray render: " << outs[i].first << " would overwrite the scene file\n";
@@ -205,6 +211,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     std::vector<render::TextOutput> extra;
     if (timeline) {
       if (!m.timeline_csv.empty()) extra.push_back({m.timeline_csv, utilisation_csv(config, rep)});
+      if (!m.timeline_links.empty()) extra.push_back({m.timeline_links, link_timeline_csv(rep)});
       if (!m.timeline_svg.empty()) {
         char bin[32];
         std::snprintf(bin, sizeof bin, "%g", static_cast<double>(rep.utilisation_bin_ps) * 1e-9);

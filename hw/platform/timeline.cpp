@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <sstream>
 #include <vector>
 
@@ -18,6 +19,8 @@ std::size_t utilisation_bins(const MachineReport& r) {
     n = std::max(n, u.worker.bins());
     for (const auto& t : u.routers) n = std::max(n, t.bins());
   }
+  for (const LinkReport& l : r.links)
+    for (const auto& s : l.sending) n = std::max(n, s.bins());
   return n;
 }
 
@@ -86,25 +89,61 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
   return os.str();
 }
 
+std::string link_timeline_csv(const MachineReport& r) {
+  const std::uint64_t bin_ps = r.utilisation_bin_ps;
+  std::ostringstream os;
+  os << "time_s,link,a,b,a_to_b,b_to_a\n";
+  const std::size_t bins = utilisation_bins(r);
+  const double w = static_cast<double>(bin_ps);
+  for (std::size_t b = 0; b < bins; ++b) {
+    const std::string t = fixed(static_cast<double>(b * bin_ps) * 1e-12, 9);
+    for (const LinkReport& l : r.links) {
+      if (l.sending.size() != 2) continue;
+      os << t << ',' << l.name << ',' << l.end_names[0] << ',' << l.end_names[1] << ','
+         << fixed(static_cast<double>(l.sending[0].busy_ps(b)) / w, 6) << ','
+         << fixed(static_cast<double>(l.sending[1].busy_ps(b)) / w, 6) << '\n';
+    }
+  }
+  return os.str();
+}
+
 std::string utilisation_svg(const Config& config, const MachineReport& r, const std::string& title) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   const std::size_t bins = std::max<std::size_t>(1, utilisation_bins(r));
-  const std::size_t workers = std::max<std::size_t>(1, r.utilisation.size());
-  // A heat map is a raster (a pixel a bin and worker, PNG inside the SVG, drawn without
+  const std::size_t workers = r.utilisation.size();
+  // A heat map is a raster (a pixel a bin and row, PNG inside the SVG, drawn without
   // smoothing): a vector cell per bin made 4 MB files for 64 workers over 670 bins.
   const double plot_w = std::clamp(static_cast<double>(bins), 600.0, 1200.0);
-  const double panel_h = std::clamp(4.0 * static_cast<double>(workers), 160.0, 512.0);
   const double left = 70, top = 40, panel_gap = 46;
   struct Panel {
-    const char* name;
-    double (*value)(const Shares&);
+    std::string name;
+    std::size_t rows;
+    std::function<double(std::size_t row, std::size_t bin)> value;
+    std::string first, last;  // the top and bottom rows' labels
   };
-  std::vector<Panel> panels = {{"compute (worker, low priority)", [](const Shares& s) { return s.compute; }},
-                               {"worker, high priority (links, LBU, control, display)",
-                                [](const Shares& s) { return s.worker_other; }}};
+  auto worker_panel = [&](const char* name, double (*pick)(const Shares&)) {
+    return Panel{name, workers,
+                 [&r, bin_ps, pick](std::size_t n, std::size_t b) { return pick(shares(r.utilisation[n], b, bin_ps)); },
+                 "w0", "w" + std::to_string(workers ? workers - 1 : 0)};
+  };
+  std::vector<Panel> panels;
+  panels.push_back(worker_panel("compute (worker, low priority)", [](const Shares& s) { return s.compute; }));
+  panels.push_back(worker_panel("worker, high priority (links, LBU, control, display)",
+                                [](const Shares& s) { return s.worker_other; }));
   if (config.routers_per_worker > 0)
-    panels.push_back({"routers (mean of the node's)", [](const Shares& s) { return s.routers; }});
-  const double height = top + static_cast<double>(panels.size()) * (panel_h + panel_gap);
+    panels.push_back(worker_panel("routers (mean of the node's)", [](const Shares& s) { return s.routers; }));
+  if (!r.links.empty() && !r.links.front().sending.empty())
+    panels.push_back(Panel{"network links: a message in transit, the busier direction (links.each order)",
+                           r.links.size(),
+                           [&r, bin_ps](std::size_t l, std::size_t b) {
+                             const auto& s = r.links[l].sending;
+                             return static_cast<double>(std::max(s[0].busy_ps(b), s[1].busy_ps(b))) /
+                                    static_cast<double>(bin_ps);
+                           },
+                           "l0", "l" + std::to_string(r.links.size() - 1)});
+  auto panel_h = [](const Panel& p) { return std::clamp(4.0 * static_cast<double>(p.rows), 160.0, 512.0); };
+  double height = top;
+  for (const Panel& p : panels) height += panel_h(p) + panel_gap;
   const double width = left + plot_w + 110;
   // White (idle) to dark blue (busy the whole bin).
   auto colour = [](double f, std::uint8_t* px) {
@@ -126,29 +165,32 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
      << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << render::xml_escaped(title) << "</text>\n";
   const double end_s = static_cast<double>(bins * bin_ps) * 1e-12;
+  double y0 = top;
   for (std::size_t p = 0; p < panels.size(); ++p) {
-    const double y0 = top + static_cast<double>(p) * (panel_h + panel_gap);
-    std::vector<std::uint8_t> rgb(bins * workers * 3, 255);
-    for (std::size_t n = 0; n < r.utilisation.size(); ++n)
-      for (std::size_t b = 0; b < bins; ++b)
-        colour(panels[p].value(shares(r.utilisation[n], b, bin_ps)), &rgb[(n * bins + b) * 3]);
-    const std::vector<std::uint8_t> png = render::encode_png(static_cast<int>(bins), static_cast<int>(workers), rgb);
-    os << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\">" << panels[p].name << "</text>\n"
+    const Panel& pn = panels[p];
+    const double ph = panel_h(pn);
+    const std::size_t rows = std::max<std::size_t>(1, pn.rows);
+    std::vector<std::uint8_t> rgb(bins * rows * 3, 255);
+    for (std::size_t n = 0; n < pn.rows; ++n)
+      for (std::size_t b = 0; b < bins; ++b) colour(pn.value(n, b), &rgb[(n * bins + b) * 3]);
+    const std::vector<std::uint8_t> png = render::encode_png(static_cast<int>(bins), static_cast<int>(rows), rgb);
+    os << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\">" << render::xml_escaped(pn.name) << "</text>\n"
        << "<image x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
-       << fixed(panel_h, 1) << "\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" "
+       << fixed(ph, 1) << "\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" "
        << "xlink:href=\"data:image/png;base64," << base64(png) << "\"/>\n"
        << "<rect x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
-       << fixed(panel_h, 1) << "\" fill=\"none\" stroke=\"#444\"/>\n"
-       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + 9, 1) << "\" text-anchor=\"end\">w0</text>\n"
-       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + panel_h, 1) << "\" text-anchor=\"end\">w"
-       << r.utilisation.size() - 1 << "</text>\n";
+       << fixed(ph, 1) << "\" fill=\"none\" stroke=\"#444\"/>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + 9, 1) << "\" text-anchor=\"end\">" << pn.first
+       << "</text>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + ph, 1) << "\" text-anchor=\"end\">" << pn.last
+       << "</text>\n";
     for (int k = 0; k <= 4; ++k)
-      os << "<text x=\"" << fixed(left + plot_w * k / 4, 1) << "\" y=\"" << fixed(y0 + panel_h + 14, 1)
+      os << "<text x=\"" << fixed(left + plot_w * k / 4, 1) << "\" y=\"" << fixed(y0 + ph + 14, 1)
          << "\" text-anchor=\"middle\">" << fixed(end_s * k / 4 * 1e3, 2) << " ms</text>\n";
     // The LBU's pairings on the compute map: where the master paired a giver (orange)
     // with a taker (green).
     if (p == 0 && !r.run.master.lbu_log.empty()) {
-      const double row_h = panel_h / static_cast<double>(workers);
+      const double row_h = ph / static_cast<double>(rows);
       auto mark = [&](std::uint64_t at_ps, int w, const char* colour) {
         const double x = left + plot_w * static_cast<double>(at_ps) * 1e-12 / end_s;
         os << "<rect x=\"" << fixed(x - 1, 1) << "\" y=\"" << fixed(y0 + row_h * w, 1) << "\" width=\"2\" height=\""
@@ -162,6 +204,7 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
          << "\" text-anchor=\"end\"><tspan fill=\"#e6550d\">LBU giver</tspan> / <tspan fill=\"#31a354\">taker</tspan> ("
          << r.run.master.lbu_log.size() << " pairings)</text>\n";
     }
+    y0 += ph + panel_gap;
   }
   const double sx = left + plot_w + 20;  // the scale
   constexpr int steps = 20;

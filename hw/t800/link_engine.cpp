@@ -82,6 +82,11 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
 }
 
+void LinkEngine::record_engagement(std::uint64_t bin_ps) {
+  out_bins_ = std::make_unique<BinnedTime>(bin_ps);
+  in_bins_ = std::make_unique<BinnedTime>(bin_ps);
+}
+
 void LinkEngine::start_out() {
   out_job_.t0 = sc_time_stamp().value();
   if (out_job_.n == 0) return out_finished();
@@ -118,6 +123,7 @@ void log_transfer(const char* who, bool out, std::uint64_t t0, std::size_t n) {
 void LinkEngine::out_finished() {
   log_transfer(name(), true, out_job_.t0, out_job_.n);
   counters_.busy_out_ps += sc_time_stamp().value() - out_job_.t0;
+  if (out_bins_) out_bins_->add(out_job_.t0, sc_time_stamp().value());
   ++counters_.messages_out;
   counters_.bytes_out += out_job_.n;
   out_job_.pending = false;
@@ -127,6 +133,7 @@ void LinkEngine::out_finished() {
 void LinkEngine::in_finished() {
   log_transfer(name(), false, in_job_.t0, in_job_.n);
   counters_.busy_in_ps += sc_time_stamp().value() - in_job_.t0;
+  if (in_bins_) in_bins_->add(in_job_.t0, sc_time_stamp().value());
   ++counters_.messages_in;
   counters_.bytes_in += in_job_.n;
   in_job_.pending = false;

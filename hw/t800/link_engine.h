@@ -6,12 +6,14 @@
 // local time); the engine completes it over link_end_if and calls its client back.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include <systemc>
 #include <tlm>
 #include <tlm_utils/simple_target_socket.h>
 
 #include "link/link_if.h"
+#include "t800/utilisation.h"
 
 namespace transray::hw::t800 {
 
@@ -47,6 +49,10 @@ class LinkEngine : public sc_core::sc_module {
     std::uint64_t messages_in = 0, bytes_in = 0, busy_in_ps = 0;
   };
   const Counters& counters() const { return counters_; }
+  // Bin each transfer's engaged time (its start to its completion, as busy_out_ps and
+  // busy_in_ps count it) over simulated time; call before sc_start.  Null unless asked.
+  void record_engagement(std::uint64_t bin_ps);
+  const BinnedTime* engagement(bool out) const { return (out ? out_bins_ : in_bins_).get(); }
 
  private:
   struct Job {
@@ -88,6 +94,7 @@ class LinkEngine : public sc_core::sc_module {
   Job out_job_, in_job_;
   Counters counters_;
   Done out_done_, in_done_;
+  std::unique_ptr<BinnedTime> out_bins_, in_bins_;  // record_engagement
 
  public:
   tlm_utils::simple_target_socket<LinkEngine> in;  // from the CPU

@@ -40,7 +40,17 @@ void T800::rethrow_failure() const {
 }
 std::vector<std::string> T800::unfinished() const { return cpu_->unfinished(); }
 std::vector<ProcessTime> T800::process_times() const { return cpu_->process_times(); }
-void T800::record_utilisation(std::uint64_t bin_ps) { cpu_->record_utilisation(bin_ps); }
+void T800::record_utilisation(std::uint64_t bin_ps) {
+  cpu_->record_utilisation(bin_ps);
+  for (auto& e : engines_) e->record_engagement(bin_ps);
+}
 UtilisationTimeline T800::utilisation() const { return cpu_->utilisation(); }
+BinnedTime T800::link_engagement(int link, bool out) const {
+  if (link < 0 || link >= runtime::link_count)
+    throw std::invalid_argument(std::string(name()) + ": link " + std::to_string(link) + " does not exist");
+  const BinnedTime* b = engines_[link]->engagement(out);
+  if (!b) throw std::logic_error(std::string(name()) + ": link engagement not recorded (record_utilisation before sc_start)");
+  return *b;
+}
 
 }  // namespace transray::hw::t800

@@ -68,10 +68,12 @@ class T800 : public sc_core::sc_module {
   std::vector<std::string> unfinished() const;
   // CPU time of every process spawned so far, in spawn order.
   std::vector<ProcessTime> process_times() const;
-  // Busy time by priority, binned over simulated time (utilisation.h): record_utilisation
-  // before sc_start, utilisation() after (or during) the run.
+  // Busy time by priority, binned over simulated time (utilisation.h), and each link's
+  // engaged time out and in (a transfer started and not yet complete): record_utilisation
+  // before sc_start, utilisation() and link_engagement() after (or during) the run.
   void record_utilisation(std::uint64_t bin_ps);
   UtilisationTimeline utilisation() const;
+  BinnedTime link_engagement(int link, bool out) const;
 
  private:
   Params params_;

@@ -83,12 +83,14 @@ check "repeat tables one row a point" "[ \$(grep -c ',ok,' '$tmp/r/sweep.csv') -
 # native reference that drops the machine's options (--time-limit, --timeline), and
 # --out/--stats refused (the sweep writes those itself).
 "$exe" sweep "$scene" --arch "$arch" --vary grid=1x2,2x2 --check-native --dir "$tmp/o" -- --resolution 8x8 \
-  --vcd "$tmp/one.vcd" --trace '*.busy*' --timeline "$tmp/one.csv" --timeline-svg "$tmp/one.svg" --time-limit 5 \
+  --vcd "$tmp/one.vcd" --trace '*.busy*' --timeline "$tmp/one.csv" --timeline-svg "$tmp/one.svg" \
+  --timeline-links "$tmp/onel.csv" --time-limit 5 \
   >/dev/null 2>"$tmp/o.err"
 check "per-point outputs exit 0" "[ $? -eq 0 ]"
 check "a waveform per point" "grep -q 'busy' '$tmp/o/points/001.vcd' && grep -q 'busy' '$tmp/o/points/002.vcd'"
-check "a timeline per point" "[ \$(( \$(wc -l < '$tmp/o/points/002.timeline.csv') - 1 )) -gt \$(( \$(wc -l < '$tmp/o/points/001.timeline.csv') - 1 )) ] && grep -q '<svg' '$tmp/o/points/001.timeline.svg'"
-check "no shared output file" "[ ! -e '$tmp/one.vcd' ] && [ ! -e '$tmp/one.csv' ] && [ ! -e '$tmp/one.svg' ]"
+check "a timeline per point" "[ \$(( \$(wc -l < '$tmp/o/points/002.timeline.csv') - 1 )) -gt \$(( \$(wc -l < '$tmp/o/points/001.timeline.csv') - 1 )) ] && grep -q '<svg' '$tmp/o/points/001.timeline.svg' \
+  && head -1 '$tmp/o/points/002.timeline-links.csv' | grep -q '^time_s,link,a,b,a_to_b,b_to_a$'"
+check "no shared output file" "[ ! -e '$tmp/one.vcd' ] && [ ! -e '$tmp/one.csv' ] && [ ! -e '$tmp/one.svg' ] && [ ! -e '$tmp/onel.csv' ]"
 check "native reference ran" "[ \$(grep -c ',same,same,ok,' '$tmp/o/sweep.csv') -eq 2 ]"
 "$exe" sweep "$scene" --arch "$arch" --vary grid=1x2 --dir "$tmp/o2" -- --resolution 8x8 --out "$tmp/x.png" \
   >/dev/null 2>"$tmp/o2.err"

@@ -122,18 +122,19 @@ BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
 // given --time-limit or --timeline was refused (exit 2) and failed the sweep.
 BOOST_AUTO_TEST_CASE(the_native_run_drops_every_machine_only_option) {
   const std::vector<std::string> args{"--time-limit", "5", "--stall-limit=1", "--timeline", "t.csv", "--timeline-svg",
-                                      "t.svg", "--timeline-step", "1e-4", "--vcd", "v.vcd", "--trace", "*", "--spp",
-                                      "2"};
+                                      "t.svg", "--timeline-step", "1e-4", "--timeline-links", "l.csv", "--vcd", "v.vcd",
+                                      "--trace", "*", "--spp", "2"};
   BOOST_TEST((native_arguments(args) == std::vector<std::string>{"--native", "--spp", "2"}));
 }
 
 BOOST_AUTO_TEST_CASE(each_point_writes_its_own_waveform_and_timeline) {
   const std::vector<std::string> fixed{"--resolution", "8x8", "--vcd", "a.vcd", "--timeline=t.csv", "--timeline-svg",
-                                       "t.svg", "--trace", "*.busy*"};
+                                       "t.svg", "--timeline-links", "l.csv", "--trace", "*.busy*"};
   const auto out = with_point_outputs(fixed, [](const char* ext) { return std::string("points/007.") + ext; });
   BOOST_TEST((out == std::vector<std::string>{"--resolution", "8x8", "--vcd", "points/007.vcd", "--timeline",
                                               "points/007.timeline.csv", "--timeline-svg", "points/007.timeline.svg",
-                                              "--trace", "*.busy*"}));
+                                              "--timeline-links", "points/007.timeline-links.csv", "--trace",
+                                              "*.busy*"}));
   BOOST_TEST(fixed_output_refusal(fixed).empty());
   BOOST_TEST(fixed_output_refusal({"--spp", "2", "--out", "x.png"}).find("'--out' after --") == 0u);
   BOOST_TEST(fixed_output_refusal({"--stats=x.json"}).find("'--stats' after --") == 0u);

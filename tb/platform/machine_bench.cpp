@@ -209,6 +209,25 @@ BOOST_AUTO_TEST_CASE(utilisation_timeline_2x2) {
     }
   }
   BOOST_TEST(over == 0u);
+  // The network links' sending ends: each transfer's engaged time binned at the same
+  // width, no bin over its width, and the routers' ends (all their links are network
+  // links) adding up to the routers' own link_busy_out_ps.
+  std::uint64_t router_sending = 0, router_busy_out = 0, link_over = 0;
+  BOOST_REQUIRE(!rep.links.empty());
+  for (const LinkReport& l : rep.links) {
+    BOOST_REQUIRE_EQUAL(l.sending.size(), 2u);
+    for (int d = 0; d < 2; ++d) {
+      BOOST_TEST(l.sending[d].bin_ps() == rep.utilisation_bin_ps);
+      for (std::size_t b = 0; b < l.sending[d].bins(); ++b) link_over += l.sending[d].busy_ps(b) > l.sending[d].bin_ps();
+      const std::string& end = l.end_names[d];
+      if (end.size() > 2 && end.compare(end.size() - 2, 2, "_w") != 0) router_sending += l.sending[d].total_ps();
+    }
+  }
+  for (const auto& c : rep.router_cpu)
+    for (int k = 0; k < runtime::link_count; ++k) router_busy_out += c.link_busy_out_ps[k];
+  BOOST_TEST(link_over == 0u);
+  BOOST_TEST(router_sending > 0u);
+  BOOST_TEST(router_sending == router_busy_out);
   std::uint64_t preemptions = 0;
   for (const auto& c : rep.worker_cpu) preemptions += c.preemptions;
   BOOST_TEST(preemptions > 0u);

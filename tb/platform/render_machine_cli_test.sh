@@ -153,7 +153,7 @@ check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
 # --timeline / --timeline-svg: a row per worker and 1 ms bin, shares within [0, 1], the
 # compute column adding up to busy_seconds; recording it changes nothing of the frame.
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
-  --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --progress off >/dev/null
+  --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --timeline-links "$tmp/tll.csv" --progress off >/dev/null
 check "timeline exit 0" "[ $? -eq 0 ]"
 check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes' ]"
 bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
@@ -164,6 +164,14 @@ check "shares within 0..1" "awk -F, 'NR > 1 && (\$5 < 0 || \$5 + \$6 > 1.00001 |
 busy0=$(block "$tmp/tl.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/,/, "", $2); print $2; exit }')
 check "compute adds up to worker 0's busy_seconds" "awk -F, -v b='$busy0' 'NR > 1 && \$2 == 0 { s += \$5 * 1e-3 }
   END { d = s - b; if (d < 0) d = -d; exit !(b > 0 && d <= 1e-8 + 1e-6 * b) }' '$tmp/tl.csv'"
+# --timeline-links: a row per network link and bin, the ends named, shares within 0..1.
+links=$(block "$tmp/tl.json" links | awk -F': ' '/^    "count":/ { gsub(/,/, "", $2); print $2; exit }')
+check "link timeline CSV header" "[ \"\$(head -1 '$tmp/tll.csv')\" = 'time_s,link,a,b,a_to_b,b_to_a' ]"
+check "a row per link and bin" "[ '$links' -gt 0 ] && [ \$(( \$(wc -l < '$tmp/tll.csv') - 1 )) -eq \$(( bins * links )) ]"
+check "link shares within 0..1, some traffic" "awk -F, 'NR > 1 { if (\$5 < 0 || \$5 > 1 || \$6 < 0 || \$6 > 1) bad = 1; if (\$5 > 0) n++ }
+  END { exit bad || n == 0 }' '$tmp/tll.csv'"
+check "link ends named" "awk -F, 'NR == 2 { exit !(\$2 ~ /^link_/ && \$3 ~ /^n[0-9]+_[0-9]+_/ && \$4 ~ /^n[0-9]+_[0-9]+_/) }' '$tmp/tll.csv'"
+check "timeline SVG has the links' map" "grep -q 'network links: a message in transit' '$tmp/tl.svg'"
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
 check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
@@ -182,6 +190,9 @@ check "--timeline onto --out exits 2" "[ $? -eq 2 ] && grep -q -- '--out and --t
 check "--timeline-step alone exits 2" "[ $? -eq 2 ] && grep -q -- '--timeline-step needs --timeline' '$tmp/tl3.err'"
 "$exe" render "$scene" --native --resolution 8x8 --out "$tmp/tl4.png" --timeline "$tmp/tl4.csv" >/dev/null 2>"$tmp/tl4.err"
 check "--timeline on a native render exits 2" "[ $? -eq 2 ]"
-check "refused timelines write nothing" "[ ! -e '$tmp/tl2.png' ] && [ ! -e '$tmp/tl3.png' ] && [ ! -e '$tmp/tl4.png' ] && [ ! -e '$tmp/tl4.csv' ]"
+"$exe" render "$scene" --native --resolution 8x8 --out "$tmp/tl5.png" --timeline-links "$tmp/tl5.csv" >/dev/null 2>"$tmp/tl5.err"
+check "--timeline-links on a native render exits 2" "[ $? -eq 2 ] && grep -q -- '--timeline-links' '$tmp/tl5.err'"
+check "refused timelines write nothing" "[ ! -e '$tmp/tl2.png' ] && [ ! -e '$tmp/tl3.png' ] && [ ! -e '$tmp/tl4.png' ] && [ ! -e '$tmp/tl4.csv' ] \
+  && [ ! -e '$tmp/tl5.png' ] && [ ! -e '$tmp/tl5.csv' ]"
 
 exit $fail

@@ -7,6 +7,6 @@ transray_sc_bench(NAME t800_bench SOURCES t800_bench.cpp LIBS transray_hw_t800
         many_processes round_robin_and_spawn_preemption spawn_between_runs)
 # Hard channels over hw/link's link models.
 transray_sc_bench(NAME t800_link_bench SOURCES t800_link_bench.cpp LIBS transray_hw_t800
-  CASES hard_channel_transfer hard_channel_all_fidelities hard_channel_is_a_byte_stream link_dma_concurrent_with_cpu alt_on_link quantum_effect_over_links
+  CASES hard_channel_transfer link_engagement_binned hard_channel_all_fidelities hard_channel_is_a_byte_stream link_dma_concurrent_with_cpu alt_on_link quantum_effect_over_links
         unbound_link_is_an_error same_results_as_native machine_host_speed
         coroutine_waits_and_link_blocks alt_after_buffered_receive)

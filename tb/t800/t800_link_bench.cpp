@@ -92,6 +92,65 @@ std::vector<std::uint8_t> pattern(std::size_t n) {
 // out on w0's link 1 -> in on w1's link 2.  The engines start at the CPUs' local time of
 // the instruction and the transfer takes exactly what the link model says: compared
 // against the same transfer made directly over an identical link.
+// --timeline's link traffic: each transfer's engaged time (start to completion, as
+// link_busy_out_ps / link_busy_in_ps count it) lands in the bins it spans.  Three
+// messages of 100 bytes with pauses between them, in 50 us bins: the bins add up to the
+// counters, each message's time is where the transfer was, and the pauses are empty.
+BOOST_AUTO_TEST_CASE(link_engagement_binned) {
+  constexpr std::size_t n = 100;
+  constexpr std::uint64_t bin = 50 * us;
+  auto lk = link::make_link("lk", os20());
+  T800 w0("w0", with_quantum(100 * us)), w1("w1", with_quantum(100 * us));
+  w0.bind_link(1, lk->end(0));
+  w1.bind_link(2, lk->end(1));
+  w0.record_utilisation(bin);
+  w1.record_utilisation(bin);
+  const std::vector<std::uint8_t> src = pattern(n);
+  std::vector<std::uint8_t> dst(n);
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> sent;  // the sender's view: out() called, returned
+  w0.processor().spawn(Priority::low, "tx", [&](Context& c) {
+    for (int k = 0; k < 3; ++k) {
+      if (k > 0) c.charge_cycles(8000);  // 400 us of work at 20 MHz between messages
+      const std::uint64_t t0 = c.now_ps();
+      c.out(c.link_out(1), src.data(), n);
+      sent.emplace_back(t0, c.now_ps());
+    }
+  });
+  w1.processor().spawn(Priority::low, "rx", [&](Context& c) {
+    for (int k = 0; k < 3; ++k) c.in(c.link_in(2), dst.data(), n);
+  });
+  sc_core::sc_start();
+  w0.rethrow_failure();
+  w1.rethrow_failure();
+  const auto s0 = w0.stats(), s1 = w1.stats();
+  const BinnedTime out = w0.link_engagement(1, true), in = w1.link_engagement(2, false);
+  BOOST_TEST(out.bin_ps() == bin);
+  BOOST_TEST(out.total_ps() == s0.link_busy_out_ps[1]);
+  BOOST_TEST(in.total_ps() == s1.link_busy_in_ps[2]);
+  BOOST_TEST(w0.link_engagement(1, false).total_ps() == 0u);  // nothing came back
+  BOOST_TEST(w0.link_engagement(0, true).total_ps() == 0u);   // an unbound link
+  BOOST_REQUIRE_EQUAL(sent.size(), 3u);
+  // The three transfers are alike on an idle link (about 57 us: 100 bytes at 11.5 bit
+  // times, the last ack's return): each lies inside its out() call, and the bins that
+  // call spans hold exactly a third of the counter.
+  BOOST_TEST(s0.link_busy_out_ps[1] % 3 == 0u);
+  for (const auto& [t0, t1] : sent) {
+    std::uint64_t inside = 0;
+    for (std::uint64_t b = t0 / bin; b <= (t1 - 1) / bin; ++b) inside += out.busy_ps(b);
+    BOOST_TEST(inside == s0.link_busy_out_ps[1] / 3);
+    BOOST_TEST(inside > 56'000'000u);
+    BOOST_TEST(inside <= t1 - t0);
+  }
+  for (std::size_t b = 0; b < out.bins(); ++b) {
+    BOOST_TEST(out.busy_ps(b) <= bin);
+    const std::uint64_t lo = b * bin, hi = lo + bin;
+    bool during = false;
+    for (const auto& [t0, t1] : sent) during = during || (t0 < hi && lo < t1);
+    if (!during) BOOST_TEST(out.busy_ps(b) == 0u, "bin " << b << " outside every message");
+  }
+  BOOST_CHECK_THROW(w0.link_engagement(4, true), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(hard_channel_transfer) {
   constexpr std::size_t n = 1000;
   auto lk = link::make_link("lk", os20());
