@@ -149,4 +149,11 @@ class link_if {
 // elaboration).  Throws std::invalid_argument on bad parameters.
 std::unique_ptr<link_if> make_link(const std::string& name, const link_params& p);
 
+// Whether the open VCD's --trace patterns name one of the wires the link `full_name`
+// (its hierarchical name) has at bit fidelity, apart from its busy signals (so '*' and
+// 'link_0_0_*' do not, 'link_0_0_0_0_1_0.os.*' does): the platform builds such a link at
+// bit fidelity and leaves the others at the machine's (the fidelities give the same
+// machine, docs/links.md 5, so only host time changes).  False with no trace open.
+bool trace_names_wires(const std::string& full_name, protocol proto);
+
 }  // namespace transray::hw::link

@@ -93,27 +93,6 @@ link::link_params link_params_of(const Config& c) {
   return p;
 }
 
-// A --trace pattern that names a link's wires (matches one and not the link's busy
-// signal: '*.os.*' or 'link_0_0_0_0_1_0.os.data0', not '*' or 'link_0_0_*') builds that
-// link at bit fidelity, the only one with wires; the others keep the machine's.  The
-// fidelities give the same machine (docs/links.md 5), so only host time changes.
-bool wires_traced(const std::string& link, link::protocol proto) {
-  const trace::trace_service& ts = trace::trace_service::instance();
-  if (!ts.is_open()) return false;
-  static const char* const os_wires[] = {".os.data0", ".os.data1", ".os.data0_far", ".os.data1_far"};
-  static const char* const ds_wires[] = {".ds.d0", ".ds.s0", ".ds.d1", ".ds.s1",
-                                         ".ds.d0_far", ".ds.s0_far", ".ds.d1_far", ".ds.s1_far"};
-  const std::string busy = link + ".busy0";
-  if (proto == link::protocol::os) {
-    for (const char* w : os_wires)
-      if (ts.selects_apart(link + w, busy)) return true;
-  } else {
-    for (const char* w : ds_wires)
-      if (ts.selects_apart(link + w, busy)) return true;
-  }
-  return false;
-}
-
 t800::Params t800_params_of(const Config& c) {
   t800::Params p;
   p.clock_mhz = static_cast<std::uint32_t>(std::llround(c.t800.clock_hz / 1e6));
@@ -155,7 +134,9 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
                            std::to_string(g.link_a) + "_" + std::to_string(g.node_b) + "_" +
                            std::to_string(g.t_b) + "_" + std::to_string(g.link_b);
     link::link_params this_link = lp;
-    if (lp.level != link::fidelity::bit && wires_traced(nm, lp.proto)) this_link.level = link::fidelity::bit;
+    // A --trace pattern that names this link's wires builds it at bit fidelity, the only
+    // one with wires; the others keep the machine's (link::trace_names_wires).
+    if (lp.level != link::fidelity::bit && link::trace_names_wires(nm, lp.proto)) this_link.level = link::fidelity::bit;
     b.links.push_back(link::make_link(nm, this_link));
     b.link_names.push_back(nm);
     b.link_ends.push_back(g);

@@ -92,7 +92,14 @@ fabric::fabric(sc_core::sc_module_name name, std::vector<crossbar*> switches,
     for (unsigned i = 0; i < params_.pool[h]; ++i) {
       pool_link& pl = links_.emplace_back();
       pl.hops = lp.hops;
-      pl.l = link::make_link("hop" + std::to_string(h + 1) + "_link" + std::to_string(i), lp);
+      const std::string nm = "hop" + std::to_string(h + 1) + "_link" + std::to_string(i);
+      // A --trace pattern naming this pool link's wires builds it at bit fidelity (the
+      // platform's rule for its grid links, link::trace_names_wires).
+      link::link_params this_link = lp;
+      if (lp.level != link::fidelity::bit && lp.trace &&
+          link::trace_names_wires(std::string(this->name()) + "." + nm, lp.proto))
+        this_link.level = link::fidelity::bit;
+      pl.l = link::make_link(nm, this_link);
     }
   }
   for (std::size_t i = 0; i < links_.size(); ++i)

@@ -87,6 +87,13 @@ same_but_fidelity() {  # A.json B.json LINK: the same frame, and LINK the one li
   # links.each[]: "fidelity" comes just before "name" (keys in order)
   [ "$(block "$2" links | awk '/"fidelity": "bit"/ { getline; sub(/.*"name": "/, ""); sub(/".*/, ""); print }')" = "$3" ]
 }
+same_but_fidelity_none() {  # A.json B.json: the same frame, network links included
+  local k
+  for k in simulated_seconds last_pixel_seconds rays intersection_tests contributions workers routers messages \
+           conservation parallel_efficiency links; do
+    cmp -s <(block "$1" $k) <(block "$2" $k) || return 1
+  done
+}
 for proto in os ds; do
   wire=data0; [ $proto = ds ] && wire=d0
   "$exe" render "$scene" --arch "$arch" --link $proto --resolution 8x8 --out "$tmp/wm.png" --stats "$tmp/wm.json" \
@@ -99,6 +106,17 @@ for proto in os ds; do
   check "$proto traced link bit, the frame unchanged" "same_but_fidelity '$tmp/wm.json' '$tmp/wb.json' link_0_0_0_0_1_0"
   check "$proto same image" "cmp -s '$tmp/wm.png' '$tmp/wb.png'"
 done
+# The switches' pool links too: a pattern naming the display fabric's first link's wires
+# builds that pool link at bit fidelity (every pixel to the display crosses it); the
+# frame, network links included, is the untraced one's.
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wp0.png" --stats "$tmp/wp0.json" --progress off >/dev/null
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wp.png" --stats "$tmp/wp.json" \
+  --vcd "$tmp/wp.vcd" --trace 'display_switch.fabric.hop1_link0.os.*' --progress off >/dev/null 2>"$tmp/wp.err"
+check "pool link wire trace exit 0" "[ $? -eq 0 ] && [ ! -s '$tmp/wp.err' ]"
+check "pool link wires traced and toggling" "grep -q '\$var wire *1 .* data0 ' '$tmp/wp.vcd' && [ \$(grep -c '^#' '$tmp/wp.vcd') -gt 1000 ]"
+check "pool link traced: no network link at bit, the frame unchanged" \
+  "! grep -q '\"fidelity\": \"bit\"' '$tmp/wp.json' && same_but_fidelity_none '$tmp/wp0.json' '$tmp/wp.json'"
+check "pool link traced: same image" "cmp -s '$tmp/wp0.png' '$tmp/wp.png'"
 # '*' (the default pattern) names every signal, wires no more than busy ones: nothing
 # is built at bit fidelity.
 "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wa.png" --stats "$tmp/wa.json" \
