@@ -114,12 +114,16 @@ std::uint64_t align_bins(MachineReport& rep, std::uint64_t asked_ps) {
   }
   for (const LinkReport& l : rep.links)
     for (const auto& s : l.sending) w = std::max(w, s.bin_ps());
+  for (const auto* v : {&rep.master_utilisation, &rep.display_utilisation})
+    for (const auto& u : *v) w = std::max(w, u.bin_ps());
   for (NodeUtilisation& u : rep.utilisation) {
     u.worker.coarsen_to(w);
     for (auto& t : u.routers) t.coarsen_to(w);
   }
   for (LinkReport& l : rep.links)
     for (auto& s : l.sending) s.coarsen_to(w);
+  for (auto* v : {&rep.master_utilisation, &rep.display_utilisation})
+    for (auto& u : *v) u.coarsen_to(w);
   return w;
 }
 
@@ -160,9 +164,12 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
                 << " traceable signals" << (names.empty() ? "" : " (e.g. '" + names.front() + "'")
                 << "; transray machine --arch FILE --signals lists them)\n";
   }
-  if (options.utilisation_bin_ps)
+  if (options.utilisation_bin_ps) {
     for (auto& nd : b.node)
       for (auto* t : nd) t->record_utilisation(options.utilisation_bin_ps);
+    b.master->record_utilisation(options.utilisation_bin_ps);
+    if (b.display) b.display->record_utilisation(options.utilisation_bin_ps);
+  }
 
   // ---- run ----
   const auto t1 = clock_type::now();
@@ -246,8 +253,13 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     }
     rep.links.push_back(lr);
   }
-  if (options.utilisation_bin_ps) rep.utilisation_bin_ps = align_bins(rep, options.utilisation_bin_ps);
+  if (options.utilisation_bin_ps) {
+    rep.master_utilisation.push_back(b.master->utilisation());
+    if (b.display) rep.display_utilisation.push_back(b.display->utilisation());
+    rep.utilisation_bin_ps = align_bins(rep, options.utilisation_bin_ps);
+  }
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
+  rep.master_cpu = b.master->stats();
   if (b.display) {
     rep.display_cpu = b.display->stats();
     rep.display_data_links = config.display.links;

@@ -73,6 +73,7 @@ struct MachineReport {
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
   std::vector<runtime::ProcessorStats> router_cpu;
   runtime::ProcessorStats display_cpu;  // the display transputer's (zero without a display)
+  runtime::ProcessorStats master_cpu;   // the master controller's
   int display_data_links = 0;
   std::vector<LinkReport> links;
   // The frame's simulated time: when the master saw every credit back and, with a
@@ -101,6 +102,9 @@ struct MachineReport {
   std::vector<std::uint8_t> frame_rgb;
   std::uint64_t frame_unwritten = 0;
   std::vector<NodeUtilisation> utilisation;  // per node; empty unless recorded
+  // The master's and the display transputer's, with the nodes' (empty unless recorded;
+  // no display: none for it).
+  std::vector<t800::UtilisationTimeline> master_utilisation, display_utilisation;
   std::uint64_t utilisation_bin_ps = 0;      // their common bin width (>= the one asked for)
 };
 

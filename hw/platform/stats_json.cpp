@@ -127,6 +127,10 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   if (r.utilisation_bin_ps)
     j["timeline"] = {{"step_seconds", static_cast<double>(r.utilisation_bin_ps) * 1e-12},
                      {"bins", utilisation_bins(r)}};
+  // The master controller's and the display transputer's CPU time (0 without a display):
+  // the LBU's and termination's sweeps, the display's polls and pixel traffic.
+  j["master_busy_seconds"] = static_cast<double>(r.master_cpu.busy_ps) * 1e-12;
+  j["display_busy_seconds"] = static_cast<double>(r.display_cpu.busy_ps) * 1e-12;
   j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
   j["charged_work_seconds"] = charged;
   std::uint64_t link_bytes = 0;

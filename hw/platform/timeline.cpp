@@ -21,6 +21,8 @@ std::size_t utilisation_bins(const MachineReport& r) {
   }
   for (const LinkReport& l : r.links)
     for (const auto& s : l.sending) n = std::max(n, s.bins());
+  for (const auto* v : {&r.master_utilisation, &r.display_utilisation})
+    for (const auto& u : *v) n = std::max(n, u.bins());
   return n;
 }
 
@@ -37,6 +39,13 @@ Shares shares(const NodeUtilisation& u, std::size_t bin, std::uint64_t bin_ps) {
   return {static_cast<double>(u.worker.busy_ps(bin, Priority::low)) / w,
           static_cast<double>(u.worker.busy_ps(bin, Priority::high)) / w,
           u.routers.empty() ? 0.0 : routers / (w * static_cast<double>(u.routers.size()))};
+}
+
+// A transputer's busy share of a bin, both priorities (0 when there is none).
+double busy_share(const std::vector<t800::UtilisationTimeline>& v, std::size_t bin, std::uint64_t bin_ps) {
+  if (v.empty()) return 0;
+  return static_cast<double>(v[0].busy_ps(bin, Priority::high) + v[0].busy_ps(bin, Priority::low)) /
+         static_cast<double>(bin_ps);
 }
 
 std::string base64(const std::vector<std::uint8_t>& in) {
@@ -66,7 +75,7 @@ std::string fixed(double v, int digits) {
 std::string utilisation_csv(const Config& config, const MachineReport& r) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   std::ostringstream os;
-  os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes\n";
+  os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display\n";
   const std::size_t bins = utilisation_bins(r), workers = r.utilisation.size();
   // The LBU's pairings in each bin, by giver and by taker (the master's log).
   std::vector<std::uint32_t> gives(bins * workers, 0), takes(bins * workers, 0);
@@ -78,12 +87,14 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
   }
   for (std::size_t b = 0; b < bins; ++b) {
     const std::string t = fixed(static_cast<double>(b * bin_ps) * 1e-12, 9);
+    const std::string others = fixed(busy_share(r.master_utilisation, b, bin_ps), 6) + ',' +
+                               fixed(busy_share(r.display_utilisation, b, bin_ps), 6);
     for (std::size_t n = 0; n < workers; ++n) {
       const Shares s = shares(r.utilisation[n], b, bin_ps);
       os << t << ',' << n << ',' << n / static_cast<std::size_t>(config.grid.cols) << ','
          << n % static_cast<std::size_t>(config.grid.cols) << ',' << fixed(s.compute, 6) << ','
          << fixed(s.worker_other, 6) << ',' << fixed(s.routers, 6) << ',' << gives[b * workers + n] << ','
-         << takes[b * workers + n] << '\n';
+         << takes[b * workers + n] << ',' << others << '\n';
     }
   }
   return os.str();
@@ -132,6 +143,15 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
                                 [](const Shares& s) { return s.worker_other; }));
   if (config.routers_per_worker > 0)
     panels.push_back(worker_panel("routers (mean of the node's)", [](const Shares& s) { return s.routers; }));
+  if (!r.master_utilisation.empty()) {
+    const bool display = !r.display_utilisation.empty();
+    panels.push_back(Panel{display ? "master and display transputers (both priorities)" : "master transputer (both priorities)",
+                           display ? 2u : 1u,
+                           [&r, bin_ps](std::size_t row, std::size_t b) {
+                             return busy_share(row == 0 ? r.master_utilisation : r.display_utilisation, b, bin_ps);
+                           },
+                           "master", display ? "display" : ""});
+  }
   if (!r.links.empty() && !r.links.front().sending.empty())
     panels.push_back(Panel{"network links: a message in transit, the busier direction (links.each order)",
                            r.links.size(),

@@ -1,13 +1,15 @@
 #pragma once
-// `render --arch ... --timeline FILE.csv [--timeline-svg FILE.svg]`: every worker's
+// `render --arch ... --timeline FILE.csv [--timeline-svg FILE.svg] [--timeline-links F.csv]`: every worker's
 // utilisation over simulated time, from the CPUs' own binned busy times
 // (t800/utilisation.h, RunOptions::utilisation_bin_ps).  Per worker and bin:
 //   compute       the worker's low-priority processes (the ray kernel; busy_seconds),
 //   worker_other  its high-priority ones (links, LBU, control, display answers),
 //   routers       the mean busy share of its router transputers (0 without routers),
 // each a fraction of the bin, and the LBU pairings that began in the bin with the worker
-// as giver (lbu_gives) and as taker (lbu_takes).  The bins cover the frame (simulated_seconds); the last is
-// counted over its whole width, though the frame may end inside it.
+// as giver (lbu_gives) and as taker (lbu_takes); per bin, the master's and the display
+// transputer's busy shares; per network link and bin, its sending ends' engaged shares
+// (--timeline-links).  The bins cover the frame (simulated_seconds); the last is counted
+// over its whole width, though the frame may end inside it.
 #include <string>
 
 #include "platform/config.h"
@@ -18,7 +20,9 @@ namespace transray::hw::platform {
 // The bins of the report's timeline: the frame (simulated_seconds), the idle tail after
 // the last CPU's last run included.
 std::size_t utilisation_bins(const MachineReport& report);
-// CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes.
+// CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers,lbu_gives,
+// lbu_takes,master,display (the last two: the master's and the display transputer's busy
+// share of the bin, both priorities, the same on each worker's row; 0 without a display).
 std::string utilisation_csv(const Config& config, const MachineReport& report);
 // CSV, a row per (bin, network link): time_s,link,a,b,a_to_b,b_to_a, the share of the bin
 // in which the sending end (a, resp. b: transputer names) had a message in transit on it

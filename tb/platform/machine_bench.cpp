@@ -228,6 +228,18 @@ BOOST_AUTO_TEST_CASE(utilisation_timeline_2x2) {
   BOOST_TEST(link_over == 0u);
   BOOST_TEST(router_sending > 0u);
   BOOST_TEST(router_sending == router_busy_out);
+  // The master's and the display transputer's bins add up to their busy times.
+  BOOST_REQUIRE_EQUAL(rep.master_utilisation.size(), 1u);
+  BOOST_REQUIRE_EQUAL(rep.display_utilisation.size(), 1u);
+  const auto both = [](const hw::t800::UtilisationTimeline& u) {
+    return u.total_ps(runtime::Priority::high) + u.total_ps(runtime::Priority::low);
+  };
+  BOOST_TEST(both(rep.master_utilisation[0]) == rep.master_cpu.busy_ps);
+  BOOST_TEST(both(rep.display_utilisation[0]) == rep.display_cpu.busy_ps);
+  BOOST_TEST(rep.display_cpu.busy_ps > 0u);
+  no_bin_over(rep.master_utilisation[0]);
+  no_bin_over(rep.display_utilisation[0]);
+  BOOST_TEST(over == 0u);
   std::uint64_t preemptions = 0;
   for (const auto& c : rep.worker_cpu) preemptions += c.preemptions;
   BOOST_TEST(preemptions > 0u);

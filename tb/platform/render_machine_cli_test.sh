@@ -173,7 +173,7 @@ check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
   --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --timeline-links "$tmp/tll.csv" --progress off >/dev/null
 check "timeline exit 0" "[ $? -eq 0 ]"
-check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes' ]"
+check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display' ]"
 bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
 sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/tl.json")
 check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
@@ -190,6 +190,13 @@ check "link shares within 0..1, some traffic" "awk -F, 'NR > 1 { if (\$5 < 0 || 
   END { exit bad || n == 0 }' '$tmp/tll.csv'"
 check "link ends named" "awk -F, 'NR == 2 { exit !(\$2 ~ /^link_/ && \$3 ~ /^n[0-9]+_[0-9]+_/ && \$4 ~ /^n[0-9]+_[0-9]+_/) }' '$tmp/tll.csv'"
 check "timeline SVG has the links' map" "grep -q 'network links: a message in transit' '$tmp/tl.svg'"
+for who in master display; do
+  col=10; [ $who = display ] && col=11
+  busy=$(awk -F': ' -v k="\"${who}_busy_seconds\"" '$1 ~ k { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
+  check "timeline $who column adds up to ${who}_busy_seconds" "awk -F, -v b='$busy' -v c=$col 'NR > 1 && \$2 == 0 { s += \$c * 1e-3 }
+    END { d = s - b; if (d < 0) d = -d; exit !(b > 0 && d <= 1e-8 + 1e-5 * b) }' '$tmp/tl.csv'"
+done
+check "timeline SVG has the master's and display's map" "grep -q 'master and display transputers' '$tmp/tl.svg'"
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
 check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
