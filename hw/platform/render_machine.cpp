@@ -86,9 +86,11 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
       ->check(positive_seconds());
   app.add_option("--timeline", m.timeline_csv,
                  "write every worker's utilisation over simulated time as CSV (time_s, worker, row, col, compute, "
-                 "worker_other, routers: fractions of each --timeline-step bin)");
+                 "worker_other, routers: fractions of each --timeline-step bin; lbu_gives, lbu_takes: pairings begun; "
+                 "master, display: those transputers' busy fractions)");
   app.add_option("--timeline-svg", m.timeline_svg,
-                 "the same as heat maps, a worker a row, and the network links' traffic, a link a row (SVG)");
+                 "the same as heat maps, a worker a row, the master and display, and the network links' traffic, a "
+                 "link a row (SVG)");
   app.add_option("--timeline-links", m.timeline_links,
                  "write every network link's traffic over simulated time as CSV (time_s, link, a, b, a_to_b, "
                  "b_to_a: the share of each bin in which that direction's sending end had a message in transit)");
