@@ -161,7 +161,11 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
                                     static_cast<double>(bin_ps);
                            },
                            "l0", "l" + std::to_string(r.links.size() - 1)});
-  auto panel_h = [](const Panel& p) { return std::clamp(4.0 * static_cast<double>(p.rows), 160.0, 512.0); };
+  // 4 px a row within 160..512 px; a map of one or two rows (master, display) 40 px a row.
+  auto panel_h = [](const Panel& p) {
+    const double rows = static_cast<double>(p.rows);
+    return std::clamp(4.0 * rows, std::min(160.0, 40.0 * rows), 512.0);
+  };
   double height = top;
   for (const Panel& p : panels) height += panel_h(p) + panel_gap;
   const double width = left + plot_w + 110;
