@@ -15,7 +15,7 @@ using namespace sc_core;
 
 LinkEngine::LinkEngine(sc_module_name name, int index, LinkEngineClient& client)
     : sc_module(name), index_(index), client_(client), in("in") {
-  in.register_b_transport(this, &LinkEngine::b_transport);
+  in.bind(*this);
   out_done_.e = in_done_.e = this;
   out_done_.out = true;
   SC_HAS_PROCESS(LinkEngine);
@@ -38,6 +38,8 @@ void LinkEngine::bind(link::link_end_if& end) {
   o.set_sensitivity(&end.data_arrived_event());
   sc_spawn([this] { watch(); }, sc_gen_unique_name("watch"), &o);
   if (!nonblocking_) {  // DMA threads only for ends that need blocking calls
+    out_thread_ev_ = std::make_unique<sc_event>();
+    in_thread_ev_ = std::make_unique<sc_event>();
     sc_spawn([this] { out_thread(); }, sc_gen_unique_name("out_thread"));
     sc_spawn([this] { in_thread(); }, sc_gen_unique_name("in_thread"));
   }
@@ -78,7 +80,7 @@ void LinkEngine::b_transport(tlm::tlm_generic_payload& trans, sc_time& delay) {
   j.process = tag ? tag->process : nullptr;
   j.pending = true;
   if (!out) pending_ = recheck_ = false;  // the receive takes what has arrived
-  sched::notify(nonblocking_ ? (out ? out_ev_ : in_ev_) : (out ? out_thread_ev_ : in_thread_ev_), delay);
+  sched::notify(nonblocking_ ? (out ? out_ev_ : in_ev_) : (out ? *out_thread_ev_ : *in_thread_ev_), delay);
   trans.set_response_status(tlm::TLM_OK_RESPONSE);
 }
 
@@ -86,6 +88,13 @@ void LinkEngine::record_engagement(std::uint64_t bin_ps) {
   out_bins_ = std::make_unique<BinnedTime>(bin_ps);
   in_bins_ = std::make_unique<BinnedTime>(bin_ps);
 }
+
+tlm::tlm_sync_enum LinkEngine::nb_transport_fw(tlm::tlm_generic_payload& trans, tlm::tlm_phase&, sc_time&) {
+  trans.set_response_status(tlm::TLM_COMMAND_ERROR_RESPONSE);
+  return tlm::TLM_COMPLETED;
+}
+bool LinkEngine::get_direct_mem_ptr(tlm::tlm_generic_payload&, tlm::tlm_dmi&) { return false; }
+unsigned int LinkEngine::transport_dbg(tlm::tlm_generic_payload&) { return 0; }
 
 void LinkEngine::start_out() {
   out_job_.t0 = sc_time_stamp().value();
@@ -144,7 +153,7 @@ void LinkEngine::in_finished() {
 
 void LinkEngine::out_thread() {
   for (;;) {
-    wait(out_thread_ev_);
+    wait(*out_thread_ev_);
     if (!nonblocking_) out_job_.t0 = sc_time_stamp().value();  // else start_out set it
     if (out_job_.n) end_->send(out_job_.data, out_job_.n);
     out_finished();
@@ -153,7 +162,7 @@ void LinkEngine::out_thread() {
 
 void LinkEngine::in_thread() {
   for (;;) {
-    wait(in_thread_ev_);
+    wait(*in_thread_ev_);
     if (!nonblocking_) in_job_.t0 = sc_time_stamp().value();
     if (in_job_.n) end_->receive(in_job_.data, in_job_.n);
     in_finished();

@@ -10,7 +10,6 @@
 
 #include <systemc>
 #include <tlm>
-#include <tlm_utils/simple_target_socket.h>
 
 #include "link/link_if.h"
 #include "t800/utilisation.h"
@@ -33,7 +32,10 @@ class LinkEngineClient {
   virtual void link_data_arrived(int link) = 0;
 };
 
-class LinkEngine : public sc_core::sc_module {
+// The CPU's target socket is a plain tlm_target_socket bound to the engine itself (only
+// b_transport is used): tlm_utils::simple_target_socket makes an event and an nb->b
+// adapter per socket, some 29 k instructions of elaboration each, 3 076 sockets at 16x16.
+class LinkEngine : public sc_core::sc_module, public tlm::tlm_fw_transport_if<> {
  public:
   LinkEngine(sc_core::sc_module_name name, int index, LinkEngineClient& client);
   void bind(link::link_end_if& end);
@@ -68,7 +70,12 @@ class LinkEngine : public sc_core::sc_module {
     bool out = false;
     void link_complete() override { out ? e->out_finished() : e->in_finished(); }
   };
-  void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
+  void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) override;
+  // Not used by the CPU: refused.
+  tlm::tlm_sync_enum nb_transport_fw(tlm::tlm_generic_payload& trans, tlm::tlm_phase& phase,
+                                     sc_core::sc_time& delay) override;
+  bool get_direct_mem_ptr(tlm::tlm_generic_payload& trans, tlm::tlm_dmi& dmi) override;
+  unsigned int transport_dbg(tlm::tlm_generic_payload& trans) override;
   // Transfers start at the CPU's local time in a method (start_out/start_in) over the
   // link's non-blocking calls; a link end that has none (bit fidelity, switched ends)
   // gets the blocking call from a thread (out_thread/in_thread), woken only then.
@@ -97,11 +104,13 @@ class LinkEngine : public sc_core::sc_module {
   std::unique_ptr<BinnedTime> out_bins_, in_bins_;  // record_engagement
 
  public:
-  tlm_utils::simple_target_socket<LinkEngine> in;  // from the CPU
+  tlm::tlm_target_socket<> in;  // from the CPU
 
  private:
-  sc_core::sc_event out_ev_, in_ev_;              // start at the CPU's local time
-  sc_core::sc_event out_thread_ev_, in_thread_ev_;  // hand the job to the blocking thread
+  sc_core::sc_event out_ev_, in_ev_;  // start at the CPU's local time
+  // Hand the job to the blocking thread: made at bind() for an end without non-blocking
+  // calls only (every sc_event costs its SystemC name and registration).
+  std::unique_ptr<sc_core::sc_event> out_thread_ev_, in_thread_ev_;
 };
 
 }  // namespace transray::hw::t800
