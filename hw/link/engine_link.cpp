@@ -100,19 +100,22 @@ class engine_link<Engine>::end_port : public link_end_if {
   sc_core::sc_event arrived_;
 
  private:
+  // The turn event is made when a second caller first has to wait (the T800's link
+  // engines never do: one send and one receive at a time per end), not for every link.
   struct queue {
     std::uint64_t next = 0, serving = 0;
-    sc_core::sc_event turn;
+    std::unique_ptr<sc_core::sc_event> turn;
   };
   // Hands the end to the next caller; the notification only when one is waiting (an
   // empty delta notification per call showed in profiles, and wakes nobody).
   static void release(queue& q) {
-    if (++q.serving != q.next) q.turn.notify(sc_core::SC_ZERO_TIME);
+    if (++q.serving != q.next) q.turn->notify(sc_core::SC_ZERO_TIME);
   }
   struct ticket {
     explicit ticket(queue& q) : q_(q) {
       const auto mine = q_.next++;
-      while (q_.serving != mine) sc_core::wait(q_.turn);
+      if (q_.serving != mine && !q_.turn) q_.turn = std::make_unique<sc_core::sc_event>();
+      while (q_.serving != mine) sc_core::wait(*q_.turn);
     }
     ~ticket() { release(q_); }
     queue& q_;
@@ -135,6 +138,7 @@ engine_link<Engine>::engine_link(const sc_core::sc_module_name& nm, const link_p
   ends_[1] = std::make_unique<end_port>(*this, 1);
   if (character_) {
     shadow_ = std::make_unique<Engine>(eng0_);
+    stepper_wake_ = std::make_unique<sc_core::sc_event>();
     SC_HAS_PROCESS(engine_link);
     SC_THREAD(stepper);
   } else {
@@ -250,7 +254,7 @@ typename engine_link<Engine>::waiter* engine_link<Engine>::input(bool is_send, u
   handle(out_, now, true);
   if (character_) {
     *shadow_ = *main_;
-    stepper_wake_.notify(sc_core::SC_ZERO_TIME);
+    stepper_wake_->notify(sc_core::SC_ZERO_TIME);
   } else {
     forecast();
   }
@@ -361,9 +365,9 @@ void engine_link<Engine>::stepper() {
     std::uint64_t t = shadow_->next_time();
     for (unsigned w = 0; w < 2; ++w) t = std::min(t, busy_clear_[w]);
     if (t == never) {
-      sc_core::wait(stepper_wake_);
+      sc_core::wait(*stepper_wake_);
     } else if (t > now) {
-      sched::wait(ps(t - now), stepper_wake_);
+      sched::wait(ps(t - now), *stepper_wake_);
     }
     now = now_ps();
     unsigned ev_dir = 0;

@@ -104,7 +104,7 @@ class engine_link : public sc_core::sc_module, public link_if {
   // calls, each with a method process sensitive to its event (no thread per call).
   waiter async_[2][2];
   byte_fifo payload_[2];  // bytes in flight, per direction
-  sc_core::sc_event stepper_wake_;
+  std::unique_ptr<sc_core::sc_event> stepper_wake_;  // character fidelity's stepper only
   sc_core::sc_event error_ev_[2];
   // "send in progress" per end: written by whichever process calls send() on that end
   // (link_if allows several callers over time), so the signals accept many writers.
