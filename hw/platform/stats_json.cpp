@@ -158,7 +158,10 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
     for (std::size_t k = 0; k < r.run.switches[n].size(); ++k) {
       const fw::SwitchStats& s = r.run.switches[n][k];
       json e = {{"node", n}, {"router", k}, {"frames_routed", s.frames_routed},
-                {"credit_frames", s.credit_frames}, {"max_queued", s.max_queued}};
+                {"credit_frames", s.credit_frames}, {"max_queued", s.max_queued},
+                {"queue_wait_mean_seconds",
+                 s.frames_routed ? static_cast<double>(s.queue_wait_ps) * 1e-12 / static_cast<double>(s.frames_routed) : 0.0},
+                {"queue_wait_max_seconds", static_cast<double>(s.queue_wait_max_ps) * 1e-12}};
       if (config.routers_per_worker > 0 && router_cpu < r.router_cpu.size()) {
         const runtime::ProcessorStats& c = r.router_cpu[router_cpu++];
         e["busy_seconds"] = static_cast<double>(c.busy_ps) * 1e-12;
@@ -183,15 +186,22 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                 {"display", display_links}};
   // Hops: frames the routers passed on and their credit frames, and the messages the
   // workers and routers sent on their links (a frame is a header and a body message).
-  std::uint64_t routed = 0, credit = 0, link_messages = 0;
+  std::uint64_t routed = 0, credit = 0, link_messages = 0, wait_ps = 0, wait_max_ps = 0;
   for (const auto& node : r.run.switches)
-    for (const fw::SwitchStats& s : node) routed += s.frames_routed, credit += s.credit_frames;
+    for (const fw::SwitchStats& s : node) {
+      routed += s.frames_routed, credit += s.credit_frames;
+      wait_ps += s.queue_wait_ps;
+      wait_max_ps = std::max(wait_max_ps, s.queue_wait_max_ps);
+    }
   for (const auto& cpus : {std::cref(r.worker_cpu), std::cref(r.router_cpu)})
     for (const runtime::ProcessorStats& c : cpus.get())
       for (int l = 0; l < runtime::link_count; ++l) link_messages += c.link_messages_out[l];
   j["messages"] = {{"ray_and_report_frames", frames},
                    {"router_frames_routed", routed},
                    {"router_credit_frames", credit},
+                   // a routed frame's wait in a router's output queue, over every hop
+                   {"router_queue_wait_mean_seconds", routed ? static_cast<double>(wait_ps) * 1e-12 / static_cast<double>(routed) : 0.0},
+                   {"router_queue_wait_max_seconds", static_cast<double>(wait_max_ps) * 1e-12},
                    {"link_messages", link_messages},
                    {"forwarded_rays", forwarded},
                    {"reports", reports},

@@ -20,6 +20,7 @@ using Slot = FramePool::Slot;
 struct Held {
   Slot slot;
   std::uint8_t in_port, in_cls;
+  std::uint64_t queued_ps;  // when it was queued (statistics only)
 };
 
 struct SwitchState {
@@ -68,7 +69,8 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
       const Hop hop = route(s.spec.role, s.spec.at, f.h.dest, f.h.cls, f.h.dim, injected);
       const int out = s.port_of_kind[static_cast<int>(hop.port)];
       if (out < 0) throw runtime::RuntimeError(ctx.name() + ": no port " + port_name(hop.port));
-      const Held h{slot, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(f.h.cls & 1)};
+      const Held h{slot, static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(f.h.cls & 1),
+                   s.stats ? ctx.now_ps() : 0};
       s.pool[slot].h.cls = hop.cls;
       s.pool[slot].h.dim = hop.dim;
       s.q[hop.cls][static_cast<std::size_t>(out)].push_back(h);
@@ -96,6 +98,11 @@ void switch_process(runtime::Context& ctx, SwitchState& s) {
         ++s.port[h.in_port].owed[h.in_cls];
         slot = h.slot;
         attach_credits(ps.owed[0], ps.owed[1], s.pool[slot].h);  // the credit rides along
+        if (s.stats) {
+          const std::uint64_t waited = ctx.now_ps() - h.queued_ps;
+          s.stats->queue_wait_ps += waited;
+          s.stats->queue_wait_max_ps = std::max(s.stats->queue_wait_max_ps, waited);
+        }
       } else {
         slot = s.pool.take();
         take_credit_frame(ps.owed[0], ps.owed[1], s.pool[slot]);  // `ready`: a credit frame is due

@@ -30,6 +30,11 @@ struct SwitchStats {
   std::uint64_t frames_routed = 0;
   std::uint64_t credit_frames = 0;
   std::uint64_t max_queued = 0;
+  // How long routed frames waited in the switch's output queues (from being queued to
+  // being handed to the output port's process: for credit and for the port), in the
+  // router's own time: the network's congestion per hop.  Statistics only (the modelled
+  // router keeps no such record).
+  std::uint64_t queue_wait_ps = 0, queue_wait_max_ps = 0;
   std::vector<std::uint64_t> port_frames_out, port_bytes_out;
 };
 

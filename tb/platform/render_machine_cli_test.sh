@@ -39,6 +39,15 @@ done
 check "every link listed" "[ \$(grep -c '\"bytes_a_to_b\":' '$tmp/m.json') -eq 16 ]"
 check "every router listed" "[ \$(grep -c '\"max_queued\":' '$tmp/m.json') -eq 8 ]"
 check "every router routed" "! grep -q '\"frames_routed\": 0,' '$tmp/m.json'"
+# Each router's queueing: a mean no larger than its maximum, some frames waiting, and the
+# machine-wide figures among the messages.
+# (Keys in alphabetical order: each router's max comes just before its mean.)
+check "router queue waits: mean <= max, some wait" "block '$tmp/m.json' routers | awk -F': ' '
+  /\"queue_wait_max_seconds\"/ { gsub(/,/, \"\", \$2); mx = \$2 + 0; if (mx > 0) any = 1 }
+  /\"queue_wait_mean_seconds\"/ { gsub(/,/, \"\", \$2); if (\$2 + 0 > mx) bad = 1; n++ }
+  END { exit bad || !any || n != 8 }'"
+check "machine-wide queue wait reported" "block '$tmp/m.json' messages | grep -q '\"router_queue_wait_mean_seconds\": [0-9]' \
+  && block '$tmp/m.json' messages | grep -q '\"router_queue_wait_max_seconds\": [0-9]'"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
 check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
