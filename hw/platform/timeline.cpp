@@ -72,11 +72,31 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
+// The image's progress per bin: slots complete at their owners (per worker) and slots
+// received by the display (0 without one).
+struct Progress {
+  std::vector<std::uint32_t> done;       // [bin * workers + worker]
+  std::vector<std::uint32_t> displayed;  // [bin]
+};
+Progress progress(const MachineReport& r, std::size_t bins) {
+  const std::size_t workers = r.utilisation.size();
+  Progress p{std::vector<std::uint32_t>(bins * workers, 0), std::vector<std::uint32_t>(bins, 0)};
+  if (bins == 0) return p;
+  const std::uint64_t bin_ps = r.utilisation_bin_ps;
+  auto bin_of = [&](std::uint64_t t) { return std::min<std::size_t>(bins - 1, static_cast<std::size_t>(t / bin_ps)); };
+  for (std::size_t w = 0; w < workers && w < r.run.workers.size(); ++w)
+    for (std::uint64_t t : r.run.workers[w].finished_ps) ++p.done[bin_of(t) * workers + w];
+  for (std::uint64_t t : r.run.display.received_ps) ++p.displayed[bin_of(t)];
+  return p;
+}
+
 std::string utilisation_csv(const Config& config, const MachineReport& r) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   std::ostringstream os;
-  os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display\n";
+  os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display,slots_done,"
+        "slots_displayed\n";
   const std::size_t bins = utilisation_bins(r), workers = r.utilisation.size();
+  const Progress pr = progress(r, bins);
   // The LBU's pairings in each bin, by giver and by taker (the master's log).
   std::vector<std::uint32_t> gives(bins * workers, 0), takes(bins * workers, 0);
   for (const auto& e : r.run.master.lbu_log) {
@@ -94,7 +114,8 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
       os << t << ',' << n << ',' << n / static_cast<std::size_t>(config.grid.cols) << ','
          << n % static_cast<std::size_t>(config.grid.cols) << ',' << fixed(s.compute, 6) << ','
          << fixed(s.worker_other, 6) << ',' << fixed(s.routers, 6) << ',' << gives[b * workers + n] << ','
-         << takes[b * workers + n] << ',' << others << '\n';
+         << takes[b * workers + n] << ',' << others << ',' << pr.done[b * workers + n] << ','
+         << pr.displayed[b] << '\n';
     }
   }
   return os.str();
@@ -166,7 +187,8 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
     const double rows = static_cast<double>(p.rows);
     return std::clamp(4.0 * rows, std::min(160.0, 40.0 * rows), 512.0);
   };
-  double height = top;
+  const double chart_h = 120;  // the image's progress, below the maps
+  double height = top + chart_h + panel_gap;
   for (const Panel& p : panels) height += panel_h(p) + panel_gap;
   const double width = left + plot_w + 110;
   // White (idle) to dark blue (busy the whole bin).
@@ -229,6 +251,37 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
          << r.run.master.lbu_log.size() << " pairings)</text>\n";
     }
     y0 += ph + panel_gap;
+  }
+  {  // The image's progress: the share of the slots complete at their owners and at the display.
+    const Progress pr = progress(r, bins);
+    std::vector<double> done(bins, 0), shown(bins, 0);
+    double total = 0, total_shown = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      for (std::size_t n = 0; n < workers; ++n) total += pr.done[b * workers + n];
+      total_shown += pr.displayed[b];
+      done[b] = total;
+      shown[b] = total_shown;
+    }
+    auto line = [&](const std::vector<double>& cum, const char* colour) {
+      os << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" points=\"" << fixed(left, 1)
+         << ',' << fixed(y0 + chart_h, 1);
+      for (std::size_t b = 0; b < bins; ++b)
+        os << ' ' << fixed(left + plot_w * static_cast<double>(b + 1) / static_cast<double>(bins), 1) << ','
+           << fixed(y0 + chart_h * (1 - cum[b] / std::max(1.0, total)), 1);
+      os << "\"/>\n";
+    };
+    os << "<text x=\"" << left << "\" y=\"" << fixed(y0 - 6, 1) << "\">the image: slots complete at their owners "
+       << "(<tspan fill=\"#08519c\">blue</tspan>)" << (total_shown > 0 ? " and at the display (<tspan fill=\"#e6550d\">orange</tspan>)" : "")
+       << ", share of " << fixed(total, 0) << "</text>\n"
+       << "<rect x=\"" << left << "\" y=\"" << fixed(y0, 1) << "\" width=\"" << fixed(plot_w, 1) << "\" height=\""
+       << fixed(chart_h, 1) << "\" fill=\"none\" stroke=\"#444\"/>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + 9, 1) << "\" text-anchor=\"end\">100 %</text>\n"
+       << "<text x=\"" << left - 6 << "\" y=\"" << fixed(y0 + chart_h, 1) << "\" text-anchor=\"end\">0 %</text>\n";
+    line(done, "#08519c");
+    if (total_shown > 0) line(shown, "#e6550d");
+    for (int k = 0; k <= 4; ++k)
+      os << "<text x=\"" << fixed(left + plot_w * k / 4, 1) << "\" y=\"" << fixed(y0 + chart_h + 14, 1)
+         << "\" text-anchor=\"middle\">" << fixed(end_s * k / 4 * 1e3, 2) << " ms</text>\n";
   }
   const double sx = left + plot_w + 20;  // the scale
   constexpr int steps = 20;

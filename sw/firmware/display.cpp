@@ -71,6 +71,7 @@ class PixelBook {
     seen_[v.slot] = 1;
     st_->frame[v.slot] = v.rgb;
     ++st_->slots_received;
+    st_->received_ps.push_back(ctx.now_ps());
     std::uint32_t idx[4];
     for (int k = 0, m = pixels_of_slot(spec_.layout, v.slot, idx); k < m; ++k)
       if (--missing_[idx[k]] == 0) ready_.push_back(idx[k]);

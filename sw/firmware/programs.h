@@ -59,6 +59,7 @@ struct WorkerStats {
   // master's or the display's polls have seen it.
   std::uint64_t last_slot_ps = 0;
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
+  std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)
   LbuWorkerStats lbu;
   bool ended = false;
 };
@@ -163,6 +164,7 @@ struct DisplaySpec {
 struct DisplayStats {
   std::vector<render::FixedRgb> frame;  // slot sums as received, by slot
   std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
+  std::vector<std::uint64_t> received_ps;  // when each slot arrived, in arrival order (its own time)
   std::vector<std::uint64_t> polls_by_link;  // per data link
   std::uint64_t pixels_written = 0, frame_writes = 0;  // into the frame store: pixels, write calls
   std::uint64_t end_ps = 0;

@@ -157,6 +157,7 @@ void apply_report(WorkerState<R>& s, const ReportBody& r, std::uint64_t now_ps) 
     SlotValue v{r.slot, 0, s.film[i]};
     s.for_display.push_back(v);
     s.stats->finished.push_back(v);
+    s.stats->finished_ps.push_back(now_ps);
     ++s.stats->finished_slots;
     s.stats->last_slot_ps = now_ps;
   } else if (s.got[i] > s.target) {
@@ -906,8 +907,9 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
       }
       if (s.finished) ctx.out(*s.finished, v);
       s.stats->finished.push_back(v);
-      ++s.stats->finished_slots;
       s.stats->last_slot_ps = ctx.now_ps();
+      s.stats->finished_ps.push_back(s.stats->last_slot_ps);
+      ++s.stats->finished_slots;
     }
     ++completed;
     ++s.stats->chunks;

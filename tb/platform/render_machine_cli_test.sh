@@ -182,7 +182,7 @@ check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
   --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --timeline-links "$tmp/tll.csv" --progress off >/dev/null
 check "timeline exit 0" "[ $? -eq 0 ]"
-check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display' ]"
+check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display,slots_done,slots_displayed' ]"
 bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
 sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/tl.json")
 check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
@@ -205,6 +205,11 @@ for who in master display; do
   check "timeline $who column adds up to ${who}_busy_seconds" "awk -F, -v b='$busy' -v c=$col 'NR > 1 && \$2 == 0 { s += \$c * 1e-3 }
     END { d = s - b; if (d < 0) d = -d; exit !(b > 0 && d <= 1e-8 + 1e-5 * b) }' '$tmp/tl.csv'"
 done
+# The image's progress: every one of the 16x16 slots completed once at its owner and
+# received once by the display.
+check "timeline: every slot done once, displayed once" "awk -F, 'NR > 1 { d += \$12 } NR > 1 && \$2 == 0 { s += \$13 }
+  END { exit !(d == 256 && s == 256) }' '$tmp/tl.csv'"
+check "timeline SVG draws the image's progress" "grep -q 'the image: slots complete at their owners' '$tmp/tl.svg'"
 check "timeline SVG has the master's and display's map" "grep -q 'master and display transputers' '$tmp/tl.svg'"
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
