@@ -108,22 +108,8 @@ bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots
 // timeline to the widest, which is returned.
 std::uint64_t align_bins(MachineReport& rep, std::uint64_t asked_ps) {
   std::uint64_t w = asked_ps;
-  for (const NodeUtilisation& u : rep.utilisation) {
-    w = std::max(w, u.worker.bin_ps());
-    for (const auto& t : u.routers) w = std::max(w, t.bin_ps());
-  }
-  for (const LinkReport& l : rep.links)
-    for (const auto& s : l.sending) w = std::max(w, s.bin_ps());
-  for (const auto* v : {&rep.master_utilisation, &rep.display_utilisation})
-    for (const auto& u : *v) w = std::max(w, u.bin_ps());
-  for (NodeUtilisation& u : rep.utilisation) {
-    u.worker.coarsen_to(w);
-    for (auto& t : u.routers) t.coarsen_to(w);
-  }
-  for (LinkReport& l : rep.links)
-    for (auto& s : l.sending) s.coarsen_to(w);
-  for (auto* v : {&rep.master_utilisation, &rep.display_utilisation})
-    for (auto& u : *v) u.coarsen_to(w);
+  for_each_timeline(rep, [&](const auto& t) { w = std::max(w, t.bin_ps()); });
+  for_each_timeline(rep, [&](auto& t) { t.coarsen_to(w); });
   return w;
 }
 

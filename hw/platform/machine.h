@@ -108,6 +108,21 @@ struct MachineReport {
   std::uint64_t utilisation_bin_ps = 0;      // their common bin width (>= the one asked for)
 };
 
+// Calls f on every binned series of a report's timelines: each node's worker and routers,
+// each network link's two sending ends, the master and the display (MachineReport or
+// const MachineReport).
+template <class Report, class F>
+void for_each_timeline(Report& r, F&& f) {
+  for (auto& u : r.utilisation) {
+    f(u.worker);
+    for (auto& t : u.routers) f(t);
+  }
+  for (auto& l : r.links)
+    for (auto& s : l.sending) f(s);
+  for (auto& u : r.master_utilisation) f(u);
+  for (auto& u : r.display_utilisation) f(u);
+}
+
 // Builds, runs and reports.  Throws ConfigError when the databases do not fit the
 // workers' memory (before any simulation), std::runtime_error when the run fails.
 MachineReport run_machine(const Config& config, const scene::Scene& scene,

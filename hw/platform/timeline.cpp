@@ -15,14 +15,7 @@ using runtime::Priority;
 std::size_t utilisation_bins(const MachineReport& r) {
   if (!r.utilisation_bin_ps) return 0;
   std::size_t n = static_cast<std::size_t>((r.simulated_ps + r.utilisation_bin_ps - 1) / r.utilisation_bin_ps);
-  for (const NodeUtilisation& u : r.utilisation) {
-    n = std::max(n, u.worker.bins());
-    for (const auto& t : u.routers) n = std::max(n, t.bins());
-  }
-  for (const LinkReport& l : r.links)
-    for (const auto& s : l.sending) n = std::max(n, s.bins());
-  for (const auto* v : {&r.master_utilisation, &r.display_utilisation})
-    for (const auto& u : *v) n = std::max(n, u.bins());
+  for_each_timeline(r, [&](const auto& t) { n = std::max(n, t.bins()); });
   return n;
 }
 
