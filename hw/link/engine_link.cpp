@@ -30,7 +30,7 @@ ds_engine make_engine<ds_engine>(const link_timing& t, const link_params& p) {
 template <class Engine>
 class engine_link<Engine>::end_port : public link_end_if {
  public:
-  end_port(engine_link& l, unsigned e) : l_(l), e_(e) {}
+  end_port(engine_link& l, unsigned e) : arrived_(e ? "arrived1" : "arrived0"), l_(l), e_(e) {}
 
   void send(const std::uint8_t* data, std::size_t n) override {
     if (n == 0) return;

@@ -44,7 +44,11 @@ class engine_link : public sc_core::sc_module, public link_if {
 
  private:
   class end_port;
+  // Events are named where the link makes a fixed number of them: SystemC's generated
+  // names cost some 4 k instructions of elaboration an event more (1 280 links at 16x16).
   struct waiter {
+    waiter() = default;
+    explicit waiter(const char* name) : ev(name) {}
     sc_core::sc_event ev;
     std::uint64_t id = 0;
     std::uint64_t notified_at = never;  // absolute time of the pending forecast notification
@@ -102,10 +106,11 @@ class engine_link : public sc_core::sc_module, public link_if {
   std::vector<std::unique_ptr<waiter>> pool_;
   // Message fidelity: one waiter per end and kind (0 send, 1 receive) for non-blocking
   // calls, each with a method process sensitive to its event (no thread per call).
-  waiter async_[2][2];
+  waiter async_[2][2] = {{waiter("send_done0"), waiter("receive_done0")},
+                         {waiter("send_done1"), waiter("receive_done1")}};
   byte_fifo payload_[2];  // bytes in flight, per direction
   std::unique_ptr<sc_core::sc_event> stepper_wake_;  // character fidelity's stepper only
-  sc_core::sc_event error_ev_[2];
+  sc_core::sc_event error_ev_[2] = {sc_core::sc_event("error0"), sc_core::sc_event("error1")};
   // "send in progress" per end: written by whichever process calls send() on that end
   // (link_if allows several callers over time), so the signals accept many writers.
   using busy_signal = sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>;

@@ -107,7 +107,9 @@ class LinkEngine : public sc_core::sc_module, public tlm::tlm_fw_transport_if<> 
   tlm::tlm_target_socket<> in;  // from the CPU
 
  private:
-  sc_core::sc_event out_ev_, in_ev_;  // start at the CPU's local time
+  // Start at the CPU's local time.  Named: a generated name costs some 4 k instructions of
+  // elaboration more (3 076 engines at 16x16).
+  sc_core::sc_event out_ev_{"start_out_ev"}, in_ev_{"start_in_ev"};
   // Hand the job to the blocking thread: made at bind() for an end without non-blocking
   // calls only (every sc_event costs its SystemC name and registration).
   std::unique_ptr<sc_core::sc_event> out_thread_ev_, in_thread_ev_;
