@@ -1,7 +1,6 @@
-// Random scenes (random_scene.h).  The draws come from splitmix64 and are turned into
-// numbers by our own arithmetic, never by <random>'s distributions (whose results the
-// standard leaves to the library), and every number is rounded to 9 digits (Builder):
-// a seed gives the same file on every host.
+// Random scenes (random_scene.h).  The draws come from splitmix64 (splitmix64.h), never
+// from <random>'s distributions, and every number is rounded to 9 digits (Builder): a
+// seed gives the same file on every host.
 #include "scene/random_scene.h"
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 
 #include "scene/polygon_area.h"
 #include "scene/scene_builder.h"
+#include "scene/splitmix64.h"
 
 namespace transray::scene {
 
@@ -19,24 +19,13 @@ namespace {
 using detail::Builder;
 using detail::q;
 
-class Draw {
+class Draw : public SplitMix64 {
  public:
-  explicit Draw(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double unit() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double a, double b) { return a + (b - a) * unit(); }
+  using SplitMix64::SplitMix64;
   int below(int n) { return static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
   bool chance(double p) { return unit() < p; }
   template <class T, std::size_t N>
   T pick(const T (&v)[N]) { return v[below(static_cast<int>(N))]; }
-
- private:
-  std::uint64_t s_;
 };
 
 // The lattice of quarter units in [-2, 2]: a uniform subdivision of a box with corners on

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "rt/vec.h"
+#include "scene/splitmix64.h"
 
 namespace transray::rt::test {
 
@@ -17,18 +18,12 @@ using Vld = glm::vec<3, long double, glm::defaultp>;
 template <class R> constexpr const char* real_name() { return sizeof(R) == 4 ? "float" : "double"; }
 template <class R> constexpr ld eps() { return std::numeric_limits<R>::epsilon() / 2; }
 
-// splitmix64
-class Rng {
+// The scene layer's splitmix64, with the draws the rt tests use.
+class Rng : public scene::SplitMix64 {
  public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  using SplitMix64::SplitMix64;
+  using SplitMix64::uniform;
+  double uniform() { return SplitMix64::unit(); }  // [0, 1)
   dvec3 unit() {  // uniform on the sphere
     for (;;) {
       dvec3 v(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
@@ -36,8 +31,6 @@ class Rng {
       if (l2 > 1e-4 && l2 <= 1) return v / std::sqrt(l2);
     }
   }
- private:
-  std::uint64_t s_;
 };
 
 template <class R> Vec3<R> to(const dvec3& v) { return Vec3<R>(R(v.x), R(v.y), R(v.z)); }
