@@ -70,8 +70,9 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
   else
     std::printf("  LBU          none\n");
   if (display)
-    std::printf("  display      switch of %d ports, %d display links, polls every %g ms\n", c.display.switch_ports,
-                c.display.links, c.display.poll_seconds * 1e3);
+    std::printf("  display      switch of %d ports, %d display links, polls every %g ms, workers reply with %s\n",
+                c.display.switch_ports, c.display.links, c.display.poll_seconds * 1e3,
+                c.display.reply == transray::fw::DisplayReply::pixels ? "resolved pixels (6 bytes)" : "slot sums (32 bytes)");
   else
     std::printf("  display      none (the host collects the image)\n");
 }

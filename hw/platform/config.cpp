@@ -267,6 +267,8 @@ const std::vector<Field>& fields() {
       int_field("display.switch_ports", TR_ACC(display.switch_ports)),
       int_field("display.links", TR_ACC(display.links)),
       duration_field("display.poll_seconds", TR_ACC(display.poll_seconds)),
+      enum_field<fw::DisplayReply>("display.reply", TR_ACC(display.reply),
+                                   {fw::DisplayReply::pixels, fw::DisplayReply::sums}),
       int_field("farm.chunk_pixels", TR_ACC(farm.chunk_pixels)),
       int_field("router.buffers_per_class", TR_ACC(router.buffers_per_class)),
       int_field("regions.block", TR_ACC(regions.block)),

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "firmware/display_protocol.h"
 #include "firmware/wiring.h"
 
 namespace transray::hw::platform {
@@ -87,6 +88,10 @@ struct DisplayConfig {
   int switch_ports = 72;        // display switch: one free link of every worker + display's
   int links = 2;                // display transputer links on the display switch
   double poll_seconds = 5e-3;   // between two sweeps over the workers
+  // What a worker answers a poll with: its resolved pixels (the seed's three colour bytes
+  // a pixel, plus a 3-byte pixel number) or its slots' fixed-point sums (32 bytes a
+  // slot).  SPD corner slots always go as sums (fw::reply_for).
+  fw::DisplayReply reply = fw::DisplayReply::pixels;
 };
 
 struct FarmConfig {

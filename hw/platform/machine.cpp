@@ -187,10 +187,11 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
 
   // ---- report ----
   rep.worker_film = fw::collect_film(setup->layout, rep.run);
-  if (with_display) {
+  if (with_display && rep.run.display.reply == fw::DisplayReply::sums) {
+    // The display's own slot sums: checked against the workers' copies and the native film.
     rep.film = render::Film(setup->layout);
     for (std::uint32_t s = 0; s < slots && s < rep.run.display.frame.size(); ++s) rep.film.add(s, rep.run.display.frame[s]);
-  } else {
+  } else {  // the display had resolved pixels only (its frame buffer is checked against this film)
     rep.film = rep.worker_film;
   }
   rep.rays = fw::total_rays(rep.run);

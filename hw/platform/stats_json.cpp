@@ -207,6 +207,9 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"reports", reports},
                    {"control_bus_sweeps", r.run.master.sweeps},
                    {"display_polls", r.run.display.polls},
+                   // what the workers' replies carried (fw::reply_for: SPD corners go as sums)
+                   {"display_reply", r.display_data_links ? fw::to_string(r.run.display.reply) : "none"},
+                   {"display_bytes", r.run.display.bytes},
                    {"display_polls_by_link", r.run.display.polls_by_link},
                    {"display_pixels_written", r.run.display.pixels_written},
                    {"display_frame_writes", r.run.display.frame_writes},

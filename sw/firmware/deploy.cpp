@@ -46,6 +46,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ws.poll_seconds = p.worker_poll_seconds;
     ws.buffers_per_class = p.buffers_per_class;
     ws.chunk_slots = p.chunk_slots;
+    ws.display_reply = p.display_reply;
     start_worker<R>(wp, ws, setup, &run.workers[static_cast<std::size_t>(n)],
                     p.routers == 0 ? &run.switches[static_cast<std::size_t>(n)][0] : nullptr);
     for (std::size_t t = 1; t < ports.size(); ++t) {
@@ -89,6 +90,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ds.layout = setup.layout;
     ds.frame_store = d.frame_store;
     ds.poll_seconds = p.display_poll_seconds;
+    ds.reply = p.display_reply;
     start_display(*d.display, ds, &run.display);
   }
 }

@@ -1,34 +1,20 @@
 // The display transputer's program (programs.h, DisplaySpec): poll the workers in turn
-// through the display switch, keep the slot sums, and write each pixel into the frame
-// store the moment its last slot arrives.
+// through the display switch and write each pixel into the frame store the moment it is
+// known: as it arrives, resolved by its owner (pixel replies), or when the last of its
+// slots' sums arrives (sums replies: SPD corners, or display.reply = sums).
 #include <algorithm>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "firmware/costs.h"
 #include "firmware/programs.h"
 #include "firmware/workspaces.h"
 
 namespace transray::fw {
 
 namespace {
-
-
-// What resolving one pixel asks of the CPU: sum its slots (double-length integers on a
-// 32-bit transputer: two adds per channel and slot), then per channel a divide, two
-// compares for the clamp, a multiply and a rounding add, and a byte store.
-rt::OpCounts resolve_ops(int slots_per_pixel) {
-  rt::OpCounts o;
-  o[rt::Op::int_alu] = 6 * static_cast<std::uint64_t>(slots_per_pixel - 1) + 6;
-  o[rt::Op::fp_div] = 3;
-  o[rt::Op::fp_cmp] = 6;
-  o[rt::Op::fp_mul] = 3;
-  o[rt::Op::fp_add] = 3;
-  o[rt::Op::branch] = 6;
-  o[rt::Op::local_store] = 3;
-  return o;
-}
 
 // Pixels a newly arrived slot belongs to: itself (centres) or the up to four pixels that
 // share a corner slot.
@@ -47,62 +33,77 @@ int pixels_of_slot(const render::FilmLayout& l, std::uint32_t slot, std::uint32_
   return n;
 }
 
-// What the display's processes share: the slot sums, and the slots and pixels still to
-// come.  They run on one CPU, one at a time, and none waits while it holds a reply half
-// taken, so they need no lock.
+// What the display's processes share: the slots and pixels still to come, and with sums
+// replies the slot sums.  They run on one CPU, one at a time, and none waits while it
+// holds a reply half taken, so they need no lock.
 class PixelBook {
  public:
   PixelBook(const DisplaySpec& spec, DisplayStats* st)
-      : spec_(spec), st_(st), slot_count_(spec.layout.slot_count()),
+      : spec_(spec), st_(st), reply_(reply_for(spec.reply, spec.layout)), slot_count_(spec.layout.slot_count()),
         pixel_count_(static_cast<std::uint64_t>(spec.layout.width) * static_cast<std::uint64_t>(spec.layout.height)) {
-    st_->frame.assign(slot_count_, {});
+    st_->reply = reply_;
     seen_.assign(slot_count_, 0);
+    rgb_of_.assign(3 * pixel_count_, 0);
+    if (reply_ == DisplayReply::pixels) return;
+    st_->frame.assign(slot_count_, {});
     missing_.assign(pixel_count_, 0);
     std::uint32_t idx[4];
     for (std::uint32_t s = 0; s < slot_count_; ++s)
       for (int k = 0, m = pixels_of_slot(spec.layout, s, idx); k < m; ++k) ++missing_[idx[k]];
   }
 
+  DisplayReply reply() const { return reply_; }
   bool complete() const { return st_->slots_received == slot_count_; }
 
+  // A slot's sum (sums replies): the pixels it completes are resolved at the next flush.
   void take(runtime::Context& ctx, const SlotValue& v) {
-    if (v.slot >= slot_count_ || seen_[v.slot])
-      throw runtime::RuntimeError(ctx.name() + ": bad or repeated slot " + std::to_string(v.slot));
-    seen_[v.slot] = 1;
+    arrived(ctx, v.slot);
     st_->frame[v.slot] = v.rgb;
-    ++st_->slots_received;
-    st_->received_ps.push_back(ctx.now_ps());
     std::uint32_t idx[4];
     for (int k = 0, m = pixels_of_slot(spec_.layout, v.slot, idx); k < m; ++k)
       if (--missing_[idx[k]] == 0) ready_.push_back(idx[k]);
   }
+  // A pixel its owner resolved (pixel replies): slot and pixel are one.
+  void take(runtime::Context& ctx, const PixelValue& v) {
+    const std::uint32_t p = v.pixel();
+    arrived(ctx, p);
+    std::copy(v.rgb(), v.rgb() + 3, rgb_of(p));
+    ctx.charge(cost::store_pixel);
+    ready_.push_back(p);
+  }
 
-  // Resolve the pixels completed by this reply and write them as runs of consecutive
-  // pixels, one frame-store write per run.
+  // Write the pixels completed by this reply as runs of consecutive pixels, one
+  // frame-store write per run; with sums replies, resolve them first.
   void flush_pixels(runtime::Context& ctx) {
     if (ready_.empty()) return;
     std::sort(ready_.begin(), ready_.end());
     const render::FilmLayout& l = spec_.layout;
     const double spp = l.samples_per_pixel();
     std::uint32_t idx[4];
-    rgb_.clear();
+    if (reply_ == DisplayReply::sums) {
+      for (const std::uint32_t p : ready_) {
+        const int x = static_cast<int>(p % static_cast<std::uint32_t>(l.width));
+        const int y = static_cast<int>(p / static_cast<std::uint32_t>(l.width));
+        render::FixedRgb s;
+        const int m = l.pixel_slots(x, y, idx);
+        for (int k = 0; k < m; ++k) s += st_->frame[idx[k]];
+        ctx.charge(cost::resolve_pixel(m));
+        std::uint8_t* out = rgb_of(p);
+        out[0] = render::to_rgb8(s.r, spp);
+        out[1] = render::to_rgb8(s.g, spp);
+        out[2] = render::to_rgb8(s.b, spp);
+      }
+    }
+    run_.clear();
     std::size_t run_start = 0;
     for (std::size_t i = 0; i < ready_.size(); ++i) {
       const std::uint32_t p = ready_[i];
-      const int x = static_cast<int>(p % static_cast<std::uint32_t>(l.width));
-      const int y = static_cast<int>(p / static_cast<std::uint32_t>(l.width));
-      render::FixedRgb s;
-      const int m = l.pixel_slots(x, y, idx);
-      for (int k = 0; k < m; ++k) s += st_->frame[idx[k]];
-      ctx.charge(resolve_ops(m));
-      rgb_.push_back(render::to_rgb8(s.r, spp));
-      rgb_.push_back(render::to_rgb8(s.g, spp));
-      rgb_.push_back(render::to_rgb8(s.b, spp));
+      run_.insert(run_.end(), rgb_of(p), rgb_of(p) + 3);
       const bool run_ends = i + 1 == ready_.size() || ready_[i + 1] != p + 1;
       if (run_ends) {
         const std::uint64_t n = i + 1 - run_start;
         if (spec_.frame_store) {
-          spec_.frame_store->write_pixels(ctx, ready_[run_start], rgb_.data() + 3 * run_start, n);
+          spec_.frame_store->write_pixels(ctx, ready_[run_start], run_.data() + 3 * run_start, n);
           ++st_->frame_writes;
         }
         st_->pixels_written += n;
@@ -123,14 +124,25 @@ class PixelBook {
   }
 
  private:
+  void arrived(runtime::Context& ctx, std::uint32_t slot) {
+    if (slot >= slot_count_ || seen_[slot])
+      throw runtime::RuntimeError(ctx.name() + ": bad or repeated slot " + std::to_string(slot));
+    seen_[slot] = 1;
+    ++st_->slots_received;
+    st_->received_ps.push_back(ctx.now_ps());
+  }
+  std::uint8_t* rgb_of(std::uint32_t p) { return rgb_of_.data() + 3 * static_cast<std::size_t>(p); }
+
   const DisplaySpec& spec_;
   DisplayStats* st_;
+  const DisplayReply reply_;
   const std::uint32_t slot_count_;
   const std::uint64_t pixel_count_;
   std::vector<char> seen_;
-  std::vector<std::uint8_t> missing_;  // slots still to come, per pixel
+  std::vector<std::uint8_t> missing_;  // sums: slots still to come, per pixel
+  std::vector<std::uint8_t> rgb_of_;   // every pixel's colour, 3 bytes each, once known
   std::vector<std::uint32_t> ready_;   // pixels completed by the current reply
-  std::vector<std::uint8_t> rgb_;
+  std::vector<std::uint8_t> run_;
 };
 
 // One data link's polling process: sweeps its share of the workers until every slot has
@@ -143,7 +155,8 @@ class Poller {
          Program program)
       : ctx_(ctx), spec_(spec), link_(spec.data[link]), first_(link), stride_(spec.data.size()), frame_(frame),
         st_(st), program_(std::move(program)) {
-    buf_.resize(spec.max_per_poll);
+    sums_.resize(spec.max_per_poll);
+    pixels_.resize(spec.max_per_poll);
   }
 
   void run() {
@@ -177,9 +190,14 @@ class Poller {
       ++st_->polls;
       ++st_->polls_by_link[first_];
       if (count > max) throw runtime::RuntimeError(ctx_.name() + ": worker sent too many slots");
-      if (count) ctx_.in(*link_.in, buf_.data(), count * sizeof(SlotValue));
-      st_->bytes += 8 + count * sizeof(SlotValue);
-      for (std::uint32_t i = 0; i < count; ++i) frame_.take(ctx_, buf_[i]);
+      if (frame_.reply() == DisplayReply::pixels) {
+        if (count) ctx_.in(*link_.in, pixels_.data(), count * sizeof(PixelValue));
+        for (std::uint32_t i = 0; i < count; ++i) frame_.take(ctx_, pixels_[i]);
+      } else {
+        if (count) ctx_.in(*link_.in, sums_.data(), count * sizeof(SlotValue));
+        for (std::uint32_t i = 0; i < count; ++i) frame_.take(ctx_, sums_[i]);
+      }
+      st_->bytes += 8 + count * reply_value_bytes(frame_.reply());
       got += count;
       ctx_.charge_cycles(20 + 10 * static_cast<std::uint64_t>(count));
       frame_.flush_pixels(ctx_);
@@ -196,7 +214,8 @@ class Poller {
   PixelBook& frame_;
   DisplayStats* st_;
   Program program_;
-  std::vector<SlotValue> buf_;
+  std::vector<SlotValue> sums_;
+  std::vector<PixelValue> pixels_;
 };
 
 }  // namespace

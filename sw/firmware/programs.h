@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "firmware/control.h"
+#include "firmware/display_protocol.h"
 #include "firmware/frame_store.h"
 #include "firmware/setup.h"
 #include "firmware/switch.h"
@@ -18,13 +19,6 @@
 #include "runtime/runtime.h"
 
 namespace transray::fw {
-
-// A finished slot as the display receives it.
-struct SlotValue {
-  std::uint32_t slot = 0;
-  std::uint32_t pad = 0;
-  render::FixedRgb rgb;
-};
 
 // The worker's LBU transfers (lbu.h).
 struct LbuWorkerStats {
@@ -83,6 +77,7 @@ struct WorkerSpec {
   double poll_seconds = 50e-6;
   int buffers_per_class = 4;
   std::uint32_t chunk_slots = 16;  // farm: slots per chunk (as the master's)
+  DisplayReply display_reply = DisplayReply::pixels;  // as configured (reply_for decides)
 };
 
 template <class R>
@@ -136,9 +131,10 @@ struct MasterStats {
 
 void start_master(runtime::Processor& proc, const MasterSpec& spec, MasterStats* stats);
 
-// Display transputer: polls the workers over the display switch for finished slots, keeps
-// their sums, and as soon as every slot of a pixel has arrived resolves the pixel
-// (render::to_rgb8, the host's rule) and writes it into the frame store; it stops when
+// Display transputer: polls the workers over the display switch for finished slots and
+// writes each pixel into the frame store as soon as it is known: as it arrives when the
+// workers resolve their pixels (DisplayReply::pixels), or, with sums, once every slot of
+// the pixel has arrived, resolved here (render::to_rgb8, the host's rule); it stops when
 // every slot has arrived.  The switch is programmed with C004 link-pair commands
 // ([1, a, b]) on `config_out`; worker w's display link is switch port `worker_port[w]`.
 // Each data link (the seed: two of the display transputer's links are on the switch) has
@@ -158,11 +154,13 @@ struct DisplaySpec {
   render::FilmLayout layout;          // slots -> pixels
   FrameStore* frame_store = nullptr;  // where resolved pixels go (may be null: slots only)
   std::uint32_t max_per_poll = 256;  // slots a worker returns per request
+  DisplayReply reply = DisplayReply::pixels;  // as configured (reply_for decides)
   double poll_seconds = 5e-3;        // pause after a sweep that brought nothing
 };
 
 struct DisplayStats {
-  std::vector<render::FixedRgb> frame;  // slot sums as received, by slot
+  DisplayReply reply = DisplayReply::sums;  // the reply the frame used
+  std::vector<render::FixedRgb> frame;  // slot sums as received, by slot (sums replies only)
   std::uint64_t slots_received = 0, polls = 0, sweeps = 0, bytes = 0;
   std::vector<std::uint64_t> received_ps;  // when each slot arrived, in arrival order (its own time)
   std::vector<std::uint64_t> polls_by_link;  // per data link

@@ -718,10 +718,14 @@ void lbu_process(runtime::Context& ctx, WorkerState<R>& s) {
   }
 }
 
-// Answers the display: request = max slots wanted (u32); reply = count (u32) + values.
+// Answers the display: request = max slots wanted (u32); reply = count (u32) + values,
+// SlotValues or, with pixel replies, the slots resolved here into PixelValues (their
+// resolve is charged to this worker, at the display's request).
 template <class Take>
-void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channel& out, Take take) {
+void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channel& out, DisplayReply reply,
+                    double samples_per_pixel, Take take) {
   std::vector<SlotValue> batch;
+  std::vector<PixelValue> pixels;
   for (;;) {
     std::uint32_t max;
     ctx.in(in, max);
@@ -729,7 +733,18 @@ void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channe
     take(max, batch);
     const std::uint32_t count = static_cast<std::uint32_t>(batch.size());
     ctx.out(out, count);
-    if (count) ctx.out(out, batch.data(), count * sizeof(SlotValue));
+    if (!count) continue;
+    if (reply == DisplayReply::sums) {
+      ctx.out(out, batch.data(), count * sizeof(SlotValue));
+      continue;
+    }
+    pixels.clear();
+    for (const SlotValue& v : batch)
+      pixels.push_back(PixelValue::of(v.slot, render::to_rgb8(v.rgb.r, samples_per_pixel),
+                                      render::to_rgb8(v.rgb.g, samples_per_pixel),
+                                      render::to_rgb8(v.rgb.b, samples_per_pixel)));
+    ctx.charge((cost::resolve_pixel(1) + cost::pack_pixel) * count);
+    ctx.out(out, pixels.data(), count * sizeof(PixelValue));
   }
 }
 
@@ -739,8 +754,9 @@ template <class State>
 void spawn_display(runtime::Processor& proc, const std::shared_ptr<State>& s) {
   if (!s->spec.display_in || !s->spec.display_out) return;
   proc.spawn(runtime::Priority::high, s->spec.name + ".display", [s](runtime::Context& ctx) {
-    display_server(ctx, *s->spec.display_in, *s->spec.display_out,
-                   [s](std::uint32_t max, std::vector<SlotValue>& out) {
+    const render::FilmLayout& layout = s->setup->layout;
+    display_server(ctx, *s->spec.display_in, *s->spec.display_out, reply_for(s->spec.display_reply, layout),
+                   layout.samples_per_pixel(), [s](std::uint32_t max, std::vector<SlotValue>& out) {
                      while (out.size() < max && !s->for_display.empty()) {
                        out.push_back(s->for_display.front());
                        s->for_display.pop_front();

@@ -142,6 +142,7 @@ BOOST_AUTO_TEST_CASE(refuses_wrong_types) {
   BOOST_TEST(contains(refusal([] { from(R"({"t800": {"external_memory_bytes": -1}})"); }), "cannot be negative"));
   Config c;
   BOOST_TEST(contains(refusal([&] { set_field(c, "lbu.enabled", "maybe"); }), "expected true or false"));
+  BOOST_TEST(contains(refusal([&] { set_field(c, "display.reply", "rgb"); }), "expected one of pixels, sums"));
   BOOST_TEST(contains(refusal([&] { set_field(c, "grid.rows", "8x"); }), "--set grid.rows=8x: expected an integer"));
 }
 

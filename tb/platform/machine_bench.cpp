@@ -133,7 +133,8 @@ BOOST_AUTO_TEST_CASE(distributed_8x8) { run_case(spd("balls-s1.nff"), 12, {{"--g
 BOOST_AUTO_TEST_CASE(farm_2x2) {
   const MachineReport rep = run_case(shipped("flake1.nff"), 16, {{"--strategy", "farm"}});
   BOOST_TEST(rep.display_data_links == 2);
-  const std::uint64_t pixel_bytes = 16u * 16u * sizeof(fw::SlotValue);
+  BOOST_TEST((rep.run.display.reply == fw::DisplayReply::pixels));
+  const std::uint64_t pixel_bytes = 16u * 16u * sizeof(fw::PixelValue);
   BOOST_TEST(rep.display_cpu.link_bytes_in[0] + rep.display_cpu.link_bytes_in[1] >= pixel_bytes);
   BOOST_TEST(rep.display_cpu.link_bytes_in[0] > 0u);
   BOOST_TEST(rep.display_cpu.link_bytes_in[1] > 0u);
@@ -326,10 +327,42 @@ BOOST_AUTO_TEST_CASE(display_polls_over_one_link) {
   BOOST_REQUIRE_EQUAL(rep.run.display.polls_by_link.size(), 1u);
   BOOST_TEST(rep.run.display.polls_by_link[0] == rep.run.display.polls);
 }
-// The display resolves a pixel from four shared corner slots (SPD) or from spp samples.
+// What crossed the display links: a count per poll and `value` bytes per slot.
+void check_display_bytes(const MachineReport& rep, std::size_t value) {
+  const auto& d = rep.run.display;
+  BOOST_TEST(d.slots_received == rep.film.layout().slot_count());
+  BOOST_TEST(d.bytes == 8 * d.polls + value * d.slots_received);
+  BOOST_TEST(d.pixels_written == static_cast<std::uint64_t>(rep.film.layout().width) * rep.film.layout().height);
+}
+// The owners resolve their pixels and send three colour bytes and a 3-byte number each
+// (display.reply = pixels, shipped); with sums the display resolves them from 32-byte slot
+// sums, which check_machine_equals_native compares with the workers' and the native film.
+// Either way the frame buffer holds the native image.
+BOOST_AUTO_TEST_CASE(display_pixel_replies) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {});
+  BOOST_TEST((rep.run.display.reply == fw::DisplayReply::pixels));
+  BOOST_TEST(rep.run.display.frame.empty());
+  check_display_bytes(rep, 6);
+}
+BOOST_AUTO_TEST_CASE(display_sum_replies) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {{"--set", "display.reply=sums"}});
+  BOOST_TEST((rep.run.display.reply == fw::DisplayReply::sums));
+  BOOST_TEST(rep.run.display.frame.size() == rep.film.layout().slot_count());
+  check_display_bytes(rep, 32);
+}
+// The display resolves a pixel from four shared corner slots (SPD): those go as sums
+// whatever display.reply says; spp samples summed in one slot are resolved by the owner.
 BOOST_AUTO_TEST_CASE(display_spd_corners) {
-  run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
+  const MachineReport rep = run_case(shipped("flake1.nff"), 12, {}, render::Precision::single_, false, Sampling{true, 1});
+  BOOST_TEST((rep.run.display.reply == fw::DisplayReply::sums));
+  check_display_bytes(rep, 32);
 }
 BOOST_AUTO_TEST_CASE(display_three_samples) {
-  run_case(shipped("glass.nff"), 10, {}, render::Precision::single_, false, Sampling{false, 3});
+  const MachineReport rep = run_case(shipped("glass.nff"), 10, {}, render::Precision::single_, false, Sampling{false, 3});
+  BOOST_TEST((rep.run.display.reply == fw::DisplayReply::pixels));
+  check_display_bytes(rep, 6);
+}
+BOOST_AUTO_TEST_CASE(display_three_samples_as_sums) {
+  run_case(shipped("glass.nff"), 10, {{"--set", "display.reply=sums"}}, render::Precision::single_, false,
+           Sampling{false, 3});
 }
