@@ -48,6 +48,17 @@ check "router queue waits: mean <= max, some wait" "block '$tmp/m.json' routers 
   END { exit bad || !any || n != 8 }'"
 check "machine-wide queue wait reported" "block '$tmp/m.json' messages | grep -q '\"router_queue_wait_mean_seconds\": [0-9]' \
   && block '$tmp/m.json' messages | grep -q '\"router_queue_wait_max_seconds\": [0-9]'"
+# The display's replies: resolved pixels (6 bytes each, plus 8 bytes of request and count
+# a poll) for 16x16 pixels, and what --set display.reply=sums sends (32 bytes a slot).
+check "display replies are pixels" "block '$tmp/m.json' messages | grep -q '\"display_reply\": \"pixels\"'"
+display_bytes() { block "$1" messages | awk -F': ' '/"display_bytes"/ { gsub(/,/, "", $2); b = $2 }
+  /"display_polls"/ { gsub(/,/, "", $2); p = $2 } END { print b - 8 * p }'; }
+check "6 bytes a pixel" "[ \"\$(display_bytes '$tmp/m.json')\" = $((16 * 16 * 6)) ]"
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/s.png" --stats "$tmp/s.json" \
+  --progress off --set display.reply=sums >/dev/null
+check "sums: same image" "cmp -s '$tmp/n.png' '$tmp/s.png'"
+check "sums reported" "block '$tmp/s.json' messages | grep -q '\"display_reply\": \"sums\"'"
+check "32 bytes a slot" "[ \"\$(display_bytes '$tmp/s.json')\" = $((16 * 16 * 32)) ]"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
 check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
