@@ -23,6 +23,7 @@
 
 #include "firmware/costs.h"
 #include "firmware/credit.h"
+#include "firmware/display_queue.h"
 #include "firmware/frame_pool.h"
 #include "firmware/lbu.h"
 #include "firmware/programs.h"
@@ -112,7 +113,7 @@ struct WorkerState {
   std::size_t eye_total = 0;
   std::vector<char> eye_gone;        // given away over the LBU before it was launched
   std::uint64_t eye_left = 0;        // not launched and not given
-  std::deque<SlotValue> for_display;
+  DisplayQueue for_display;
   // LBU: borrowed sub-regions (lbu.h), queued work in each, transfers finished
   std::unique_ptr<lbu::BorrowCache<R>> cache;
   std::vector<char> borrowed;
@@ -144,7 +145,8 @@ struct WorkerState {
 };
 
 template <class R>
-void apply_report(WorkerState<R>& s, const ReportBody& r, std::uint64_t now_ps) {
+void apply_report(runtime::Context& ctx, WorkerState<R>& s, const ReportBody& r) {
+  const std::uint64_t now_ps = ctx.now_ps();
   auto it = s.slot_index.find(r.slot);
   if (it == s.slot_index.end()) throw runtime::RuntimeError(s.spec.name + ": report for a slot it does not own");
   const std::uint32_t i = it->second;
@@ -155,7 +157,7 @@ void apply_report(WorkerState<R>& s, const ReportBody& r, std::uint64_t now_ps) 
   if (s.got[i] == s.target) {
     --s.unfinished;
     SlotValue v{r.slot, 0, s.film[i]};
-    s.for_display.push_back(v);
+    if (s.spec.display_out) s.for_display.push(ctx, v);
     s.stats->finished.push_back(v);
     s.stats->finished_ps.push_back(now_ps);
     ++s.stats->finished_slots;
@@ -309,7 +311,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
         w.ray = f.get<RayBody<R>>();
         s.work.push_back(w);
       } else {
-        apply_report(s, f.get<ReportBody>(), ctx.now_ps());
+        apply_report(ctx, s, f.get<ReportBody>());
       }
       s.pool.give_back(slot);
     } else if (k == n) {  // results of a kernel step
@@ -317,7 +319,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
       ctx.in(*s.results, r);
       for (auto& w : r->local) s.work.push_back(w);
       for (auto& f : r->remote) enqueue_frame(s, f);
-      for (auto& rep : r->reports) apply_report(s, rep, ctx.now_ps());
+      for (auto& rep : r->reports) apply_report(ctx, s, rep);
     } else if (k == n + 1) {  // end of frame
       std::uint8_t b;
       ctx.in(*s.stop, b);
@@ -718,50 +720,26 @@ void lbu_process(runtime::Context& ctx, WorkerState<R>& s) {
   }
 }
 
-// Answers the display: request = max slots wanted (u32); reply = count (u32) + values,
-// SlotValues or, with pixel replies, the slots resolved here into PixelValues (their
-// resolve is charged to this worker, at the display's request).
-template <class Take>
-void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channel& out, DisplayReply reply,
-                    double samples_per_pixel, Take take) {
-  std::vector<SlotValue> batch;
-  std::vector<PixelValue> pixels;
+// Answers the display: request = max slots wanted (u32); reply = count (u32) + values
+// (display_queue.h: already in the reply's form).
+inline void display_server(runtime::Context& ctx, runtime::Channel& in, runtime::Channel& out, DisplayQueue& q) {
+  std::vector<std::uint8_t> bytes;
   for (;;) {
     std::uint32_t max;
     ctx.in(in, max);
-    batch.clear();
-    take(max, batch);
-    const std::uint32_t count = static_cast<std::uint32_t>(batch.size());
+    const std::uint32_t count = q.take(max, bytes);
     ctx.out(out, count);
-    if (!count) continue;
-    if (reply == DisplayReply::sums) {
-      ctx.out(out, batch.data(), count * sizeof(SlotValue));
-      continue;
-    }
-    pixels.clear();
-    for (const SlotValue& v : batch)
-      pixels.push_back(PixelValue::of(v.slot, render::to_rgb8(v.rgb.r, samples_per_pixel),
-                                      render::to_rgb8(v.rgb.g, samples_per_pixel),
-                                      render::to_rgb8(v.rgb.b, samples_per_pixel)));
-    ctx.charge((cost::resolve_pixel(1) + cost::pack_pixel) * count);
-    ctx.out(out, pixels.data(), count * sizeof(PixelValue));
+    if (count) ctx.out(out, bytes.data(), bytes.size());
   }
 }
 
 // The display process of either program: it hands over the worker's finished slots
-// (`for_display`, filled by the mux or the farm process) in the order they finished.
+// (`for_display`, filled by the mux or the farm's collector) in the order they finished.
 template <class State>
 void spawn_display(runtime::Processor& proc, const std::shared_ptr<State>& s) {
   if (!s->spec.display_in || !s->spec.display_out) return;
   proc.spawn(runtime::Priority::high, s->spec.name + ".display", [s](runtime::Context& ctx) {
-    const render::FilmLayout& layout = s->setup->layout;
-    display_server(ctx, *s->spec.display_in, *s->spec.display_out, reply_for(s->spec.display_reply, layout),
-                   layout.samples_per_pixel(), [s](std::uint32_t max, std::vector<SlotValue>& out) {
-                     while (out.size() < max && !s->for_display.empty()) {
-                       out.push_back(s->for_display.front());
-                       s->for_display.pop_front();
-                     }
-                   });
+    display_server(ctx, *s->spec.display_in, *s->spec.display_out, s->for_display);
   }, workspace::small_server);
 }
 
@@ -772,6 +750,7 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->spec = spec;
   s->setup = &setup;
   s->stats = stats;
+  s->for_display.configure(spec.display_reply, setup.layout);
   s->db = &setup.slices[static_cast<std::size_t>(spec.id)];
   stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
   const auto& owned = setup.owned_slots[static_cast<std::size_t>(spec.id)];
@@ -865,7 +844,7 @@ struct FarmState {
   WorkerSpec spec;
   const SceneSetup<R>* setup;
   WorkerStats* stats;
-  std::deque<SlotValue> for_display;
+  DisplayQueue for_display;
   // With a display: the farm process hands each finished slot over this channel to a
   // high-priority collector, which queues it for the display process.  The handover is a
   // rendezvous at the farm process's own time, so the display never hands out a slot
@@ -939,6 +918,7 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
   s->spec = spec;
   s->setup = &setup;
   s->stats = stats;
+  s->for_display.configure(spec.display_reply, setup.layout);
   stats->db_bytes = setup.db_bytes[static_cast<std::size_t>(spec.id)];
   if (spec.display_in && spec.display_out) {
     s->finished = &proc.make_channel(spec.name + ".finished");
@@ -946,7 +926,7 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
       for (;;) {
         SlotValue v;
         ctx.in(*s->finished, v);
-        s->for_display.push_back(v);
+        s->for_display.push(ctx, v);
       }
     }, workspace::small_server);
   }
