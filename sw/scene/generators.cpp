@@ -105,6 +105,18 @@ Scene floor_scene(const GenOptions& o) {
   return b.take();
 }
 
+// One small sphere in an otherwise empty view: almost every eye ray misses the scene box,
+// so a machine's frame is the display collecting the image (scripts/bench-machine item 5,
+// the seed's "1000 x 1000 pixels ... in less than 15 seconds").
+Scene empty_view(const GenOptions& o) {
+  Builder b(res(o, 1000));
+  b.camera({0, 0, 10}, {0, 0, 0}, {0, 1, 0}, 30, 1);
+  b.background({0.2, 0.3, 0.4});
+  b.light({3, 4, 10});
+  b.sphere({0, 0, 0}, 0.01, b.material({1, 0.5, 0.2}, 1, 0, 0, 0, 1));
+  return b.take();
+}
+
 // Closed unit sphere of 2208 triangles (24 rings x 48 segments, pole fans), each vertex
 // computed once and shared, so neighbouring triangles share edges bit for bit; faces
 // counter-clockwise seen from outside.
@@ -185,6 +197,7 @@ const Kind kKinds[] = {
     {"floor", "one large diffuse square under one light, grazing view: shadow acne", &floor_scene},
     {"tess-sphere", "closed sphere of 2208 triangles sharing edges exactly: leak tests", &tess_sphere},
     {"boundary", "faces, spheres and a cylinder on typical region / cell boundary planes", &boundary},
+    {"empty-view", "one tiny sphere in an empty view: the display path's throughput", &empty_view},
     {"random", "random scene (--seed, --primitives, --scale): faces on boundary planes, eye inside, axis views", &random},
 };
 
@@ -242,7 +255,7 @@ const std::vector<ShippedScene>& shipped_scenes() {
       {"flake3.nff", "flake", {3, 0}},         {"flake1.nff", "flake", {1, 0}},
       {"handedness.nff", "handedness", {}},    {"glass.nff", "glass", {}},
       {"floor.nff", "floor", {}},              {"tess-sphere.nff", "tess-sphere", {}},
-      {"boundary.nff", "boundary", {}},
+      {"boundary.nff", "boundary", {}},        {"empty_view.nff", "empty-view", {}},
   };
   return list;
 }
