@@ -269,6 +269,7 @@ const std::vector<Field>& fields() {
       duration_field("display.poll_seconds", TR_ACC(display.poll_seconds)),
       enum_field<fw::DisplayReply>("display.reply", TR_ACC(display.reply),
                                    {fw::DisplayReply::pixels, fw::DisplayReply::sums}),
+      int_field("display.max_per_poll", TR_ACC(display.max_per_poll)),
       int_field("farm.chunk_pixels", TR_ACC(farm.chunk_pixels)),
       int_field("router.buffers_per_class", TR_ACC(router.buffers_per_class)),
       int_field("regions.block", TR_ACC(regions.block)),
@@ -638,6 +639,10 @@ void validate(const Config& c) {
                " workers and " + std::to_string(c.display.links) + " display links");
   if (!(c.display.poll_seconds >= 1e-6) || !std::isfinite(c.display.poll_seconds))
     refuse(c, "display.poll_seconds", poll_rule + num(c.display.poll_seconds));
+  // The display keeps a buffer of max_per_poll values for a reply (2 MiB of sums at the bound).
+  if (c.display.max_per_poll < 1 || c.display.max_per_poll > 65536)
+    refuse(c, "display.max_per_poll",
+           "must be 1 to 65536 slots a request; got " + std::to_string(c.display.max_per_poll));
   if (c.farm.chunk_pixels < 1)
     refuse(c, "farm.chunk_pixels", "must be at least 1, got " + std::to_string(c.farm.chunk_pixels));
   if (c.router.buffers_per_class < 1)

@@ -92,6 +92,7 @@ struct DisplayConfig {
   // a pixel, plus a 3-byte pixel number) or its slots' fixed-point sums (32 bytes a
   // slot).  SPD corner slots always go as sums (fw::reply_for).
   fw::DisplayReply reply = fw::DisplayReply::pixels;
+  int max_per_poll = 256;       // slots the display asks a worker for in one request
 };
 
 struct FarmConfig {

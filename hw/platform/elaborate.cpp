@@ -229,6 +229,7 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
   mp.chunk_slots = static_cast<std::uint32_t>(config.farm.chunk_pixels);
   mp.display_poll_seconds = config.display.poll_seconds;
   mp.display_reply = config.display.reply;
+  mp.display_max_per_poll = static_cast<std::uint32_t>(config.display.max_per_poll);
   mp.lbu_disparity = config.lbu.disparity;
   mp.lbu_min_load = static_cast<std::uint32_t>(config.lbu.min_load);
   mp.lbu_max_transfer_rays = static_cast<std::uint32_t>(config.lbu.max_transfer_rays);

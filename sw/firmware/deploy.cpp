@@ -91,6 +91,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ds.frame_store = d.frame_store;
     ds.poll_seconds = p.display_poll_seconds;
     ds.reply = p.display_reply;
+    ds.max_per_poll = p.display_max_per_poll;
     start_display(*d.display, ds, &run.display);
   }
 }

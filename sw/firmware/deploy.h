@@ -29,6 +29,7 @@ struct MachineParams {
   int chunks_ahead = 2;
   double display_poll_seconds = 5e-3;
   DisplayReply display_reply = DisplayReply::pixels;  // what workers answer a display poll with
+  std::uint32_t display_max_per_poll = 256;            // slots asked for in one request
   // LBU (used when the deployment has an LBU crossbar: Deployment::lbu_config_link).
   double lbu_disparity = 4;
   std::uint32_t lbu_min_load = 8;

@@ -202,6 +202,8 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
   BOOST_TEST(contains(set("router.buffers_per_class=0"), "router.buffers_per_class"));
   BOOST_TEST(contains(set("worker.collect_window=-1"), "worker.collect_window"));
   BOOST_TEST(contains(set("display.links=3"), "display.links"));
+  BOOST_TEST(contains(set("display.max_per_poll=0"), "display.max_per_poll (from --set): must be 1 to 65536"));
+  BOOST_TEST(set("display.max_per_poll=1") == "");
   BOOST_TEST(contains(set("debug.schedule_perturbation=-1"), "debug.schedule_perturbation (from --set): must be 0 (off)"));
   BOOST_TEST(contains(set("rows=3"), "unknown key 'rows'"));
   BOOST_TEST(contains(set("grid.rows"), "expected KEY=VALUE"));

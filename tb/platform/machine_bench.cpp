@@ -344,6 +344,13 @@ BOOST_AUTO_TEST_CASE(display_pixel_replies) {
   BOOST_TEST(rep.run.display.frame.empty());
   check_display_bytes(rep, 6);
 }
+// One slot a request: a poll that brings a pixel is followed by another, until a reply
+// is short (empty), so there are more polls than pixels.
+BOOST_AUTO_TEST_CASE(display_one_slot_a_poll) {
+  const MachineReport rep = run_case(shipped("glass.nff"), 12, {{"--set", "display.max_per_poll=1"}});
+  BOOST_TEST(rep.run.display.polls > rep.run.display.slots_received);
+  check_display_bytes(rep, 6);
+}
 BOOST_AUTO_TEST_CASE(display_sum_replies) {
   const MachineReport rep = run_case(shipped("glass.nff"), 12, {{"--set", "display.reply=sums"}});
   BOOST_TEST((rep.run.display.reply == fw::DisplayReply::sums));
