@@ -5,6 +5,7 @@
 #include <string>
 
 #include "link/link_if.h"
+#include "sched/time_range.h"
 
 namespace transray::hw::link {
 
@@ -33,14 +34,14 @@ bool parse_fidelity(const std::string& s, fidelity& out) {
 }
 
 namespace {
-// At most 1e6 s (1e18 ps): simulated time is 64-bit picoseconds (1.8e7 s in all), and a
-// delay past it wrapped (an ack delay of 1e300 bits finished a transfer at 2^63 ps).
-// The machine's configuration holds its durations to the same bound (hw/platform).
+// At most sched::max_duration_seconds (1e6 s): a delay past simulated time's range
+// wrapped (an ack delay of 1e300 bits finished a transfer at 2^63 ps).  The machine's
+// configuration holds its durations to the same bound (hw/platform).
 std::uint64_t bits_to_ps(double bits, std::uint64_t bit_ps, const char* field) {
   if (!(bits >= 0.0) || !std::isfinite(bits))
     throw std::invalid_argument(std::string(field) + ": expected a non-negative number of bit times");
   const double ps = bits * static_cast<double>(bit_ps);
-  if (ps > 1e18) {
+  if (ps > sched::max_duration_ps) {
     char got[32];
     std::snprintf(got, sizeof got, "%g", ps * 1e-12);
     throw std::invalid_argument(std::string(field) + ": at most 1e6 s of bit times (simulated time is 64-bit "

@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sched/time_range.h"
+
 namespace transray::hw::platform {
 
 using nlohmann::json;
@@ -661,11 +663,10 @@ void validate(const Config& c) {
   if (c.debug.schedule_perturbation < 0)
     refuse(c, "debug.schedule_perturbation",
            "must be 0 (off) or a positive seed, got " + std::to_string(c.debug.schedule_perturbation));
-  // The other end of the time range: simulated time is 64-bit picoseconds (2^64 ps, about
-  // 1.8e7 s), and a duration past it wrapped or saturated silently (a 1e9 s quantum ran
-  // as if it were another).  Every duration, and every one a count of bits or a clock
-  // makes, is held to max_duration_seconds so that time + duration stays in range too.
-  constexpr double max_duration_seconds = 1e6;
+  // The other end of the time range (sched/time_range.h): a duration past it wrapped or
+  // saturated silently (a 1e9 s quantum ran as if it were another).  Every duration, and
+  // every one a count of bits or a clock makes, is held to the same bound.
+  using sched::max_duration_seconds;
   const std::string range_rule = "must be at most 1e6 s (simulated time counts whole picoseconds in 64 bits, "
                                  "about 1.8e7 s in all), got ";
   auto in_range = [&](const char* key, double seconds, const std::string& what) {

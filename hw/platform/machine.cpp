@@ -15,6 +15,7 @@
 #include "render/kernel_ops.h"
 #include "render/native_renderer.h"
 #include "sched/schedule_perturbation.h"
+#include "sched/time_range.h"
 #include "t800/t800.h"
 #include "trace/trace.h"
 
@@ -30,9 +31,9 @@ using clock_type = std::chrono::steady_clock;
 // frame finished.
 bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots, bool with_display,
               int perturbation_seed) {
-  // --time-limit / --stall-limit beyond simulated time's 64-bit picosecond range (1.8e7
-  // s) mean "no limit": held inside it (converting more is undefined).
-  constexpr double max_limit_seconds = 1.8e7;
+  // --time-limit / --stall-limit beyond simulated time's range mean "no limit": held
+  // inside it (converting more is undefined).
+  constexpr double max_limit_seconds = sched::time_range_seconds;
   bool done = false;
   sc_core::sc_spawn(
       [&]() {

@@ -15,6 +15,7 @@
 #include "platform/timeline.h"
 #include "render/native_renderer.h"
 #include "render/output.h"
+#include "sched/time_range.h"
 
 namespace transray::hw::platform {
 
@@ -128,7 +129,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
     return 2;
   }
   const double step = m.timeline_step != 0 ? m.timeline_step : 1e-3;
-  if (timeline && !(step * 1e12 >= 1 && step <= 1e6)) {
+  if (timeline && !(step * 1e12 >= 1 && step <= sched::max_duration_seconds)) {
     std::cerr << "transray render: --timeline-step must be 1e-12..1e6 seconds, got " << step << "\n";
     return 2;
   }
