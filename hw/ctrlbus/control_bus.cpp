@@ -26,6 +26,9 @@ control_bus::control_bus(sc_core::sc_module_name name, bus_params params)
       arbiter_("arbiter", params_.policy, params_.masters) {
   in.register_b_transport(this, &control_bus::b_transport);
   in.register_transport_dbg(this, &control_bus::transport_dbg);
+  SC_METHOD(apply_waves);
+  sensitive << wave_ev_;
+  dont_initialize();
   if (params_.waveforms) {
     trace::trace_service::instance().add(master_sig_);
     trace::trace_service::instance().add(worker_sig_);
@@ -50,36 +53,94 @@ sc_core::sc_time control_bus::transfer_time(unsigned bytes) const {
          params_.cycle * static_cast<double>(params_.overhead_cycles + data_cycles);
 }
 
+sc_core::sc_time control_bus::address_phase() const {
+  return params_.arbitration + params_.cycle * static_cast<double>(params_.overhead_cycles);
+}
+
+sc_core::sc_time control_bus::address_target(tlm::tlm_generic_payload& gp, int& worker) {
+  const std::uint64_t a = gp.get_address();
+  const std::uint64_t w = a / params_.window;
+  if (w >= out.size()) {
+    ++stats_.address_errors;
+    gp.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    worker = -1;
+    return sc_core::SC_ZERO_TIME;
+  }
+  worker = static_cast<int>(w);
+  gp.set_address(a - w * params_.window);
+  sc_core::sc_time target_delay = sc_core::SC_ZERO_TIME;
+  out[worker]->b_transport(gp, target_delay);
+  gp.set_address(a);
+  return transfer_time(gp.get_data_length()) - address_phase() + target_delay;
+}
+
 void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_time& delay) {
   sched::wait(delay);
   delay = sc_core::SC_ZERO_TIME;
   arbiter_.acquire(id);
   ++stats_.transactions;
   if (traced_) master_sig_.write(id);
-  const sc_core::sc_time address_phase =
-      params_.arbitration + params_.cycle * static_cast<double>(params_.overhead_cycles);
-  sched::wait(address_phase);
-  const std::uint64_t a = gp.get_address();
-  const std::uint64_t w = a / params_.window;
-  if (w >= out.size()) {
-    ++stats_.address_errors;
-    gp.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+  sched::wait(address_phase());
+  // The worker's waveform is set before its target is reached, as on the timed path.
+  const std::uint64_t w = gp.get_address() / params_.window;
+  if (traced_ && w < out.size()) worker_sig_.write(static_cast<int>(w));
+  int worker;
+  const sc_core::sc_time rest = address_target(gp, worker);
+  if (worker < 0) {
     if (traced_) master_sig_.write(-1);
     arbiter_.release();
     return;
   }
-  if (traced_) worker_sig_.write(static_cast<int>(w));
-  gp.set_address(a - w * params_.window);
-  sc_core::sc_time target_delay = sc_core::SC_ZERO_TIME;
-  out[static_cast<int>(w)]->b_transport(gp, target_delay);
-  gp.set_address(a);
-  const sc_core::sc_time rest = transfer_time(gp.get_data_length()) - address_phase + target_delay;
   sched::wait(rest);
   if (traced_) {
     master_sig_.write(-1);
     worker_sig_.write(-1);
   }
   arbiter_.release();
+}
+
+void control_bus::begin_timed(sc_core::sc_time start) {
+  if (params_.masters != 1)
+    throw std::logic_error(std::string(name()) + ": a timed transaction needs a bus with one master");
+  ++stats_.transactions;
+  schedule_wave({start, 0, kKeep});
+}
+
+sc_core::sc_time control_bus::timed_access(tlm::tlm_generic_payload& gp) {
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  const std::uint64_t w = gp.get_address() / params_.window;
+  if (w < out.size()) schedule_wave({now, kKeep, static_cast<int>(w)});
+  int worker;
+  const sc_core::sc_time rest = address_target(gp, worker);
+  schedule_wave(worker < 0 ? wave_change{now, -1, kKeep} : wave_change{now + rest, -1, -1});
+  return rest;
+}
+
+// The timed path's waveform changes, applied in order at their times by apply_waves (a
+// method woken at the earliest pending one).  A master's transactions come one after
+// another, so the changes arrive in time order.
+void control_bus::schedule_wave(const wave_change& c) {
+  if (!traced_) return;
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  if (c.at < now || (!waves_.empty() && c.at < waves_.back().at))
+    throw std::logic_error(std::string(name()) + ": a timed transaction's waveform change out of time order");
+  waves_.push_back(c);
+  if (wave_next_ == waves_.size() - 1) wave_ev_.notify(c.at - now);
+}
+
+void control_bus::apply_waves() {
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  while (wave_next_ < waves_.size() && waves_[wave_next_].at <= now) {
+    const wave_change& c = waves_[wave_next_++];
+    if (c.master != kKeep) master_sig_.write(c.master);
+    if (c.worker != kKeep) worker_sig_.write(c.worker);
+  }
+  if (wave_next_ == waves_.size()) {
+    waves_.clear();
+    wave_next_ = 0;
+  } else {
+    wave_ev_.notify(waves_[wave_next_].at - now);
+  }
 }
 
 unsigned control_bus::transport_dbg(int, tlm::tlm_generic_payload& gp) {

@@ -15,8 +15,16 @@
 // free: set at the grant, cleared at the release), and `<bus>.worker`, the worker its
 // transaction addresses (set once the address phase is over, cleared at the release;
 // never set for an address error).  Written only when traced.
+//
+// A bus with one master can also be driven by a caller that keeps the transaction's time
+// itself (a CPU model that charges the bus time to its processor and catches SystemC up
+// when it must): begin_timed at the grant, timed_access once SystemC is at the end of
+// the address phase.  The timing, the target access, the statistics and the waveforms are
+// b_transport's; only the waits are the caller's (the T800's quantum keeping: no SystemC
+// thread of the bus's own).
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include <systemc>
 #include <tlm>
@@ -54,11 +62,22 @@ class control_bus : public sc_core::sc_module {
   tlm_utils::multi_passthrough_target_socket<control_bus> in;    // masters, requester = bind order
   tlm_utils::multi_passthrough_initiator_socket<control_bus> out;  // worker w = bind order
 
+  SC_HAS_PROCESS(control_bus);
   control_bus(sc_core::sc_module_name name, bus_params params = {});
 
   // Time one transaction of `bytes` data bytes holds the bus (target time excluded):
   // arbitration + (overhead_cycles + ceil(8 * bytes / width_bits)) * cycle.
   sc_core::sc_time transfer_time(unsigned bytes) const;
+  // Grant, address (and turnaround) phase: arbitration + overhead_cycles * cycle.
+  sc_core::sc_time address_phase() const;
+
+  // One master only.  begin_timed: the caller's transaction is granted at `start` (not
+  // before SystemC's time: the master's waveform is set then).  timed_access, called
+  // once SystemC is at start + address_phase(): the target is accessed now and the
+  // transaction ends after the returned time (its data phase plus the target's access
+  // time), when the waveforms are cleared.  An address error ends it at once.
+  void begin_timed(sc_core::sc_time start);
+  sc_core::sc_time timed_access(tlm::tlm_generic_payload& gp);
   const bus_params& params() const { return params_; }
   const bus_stats& stats() const { return stats_; }
   const xbar::arbiter_stats& arbitration_stats() const { return arbiter_.stats(); }
@@ -69,6 +88,18 @@ class control_bus : public sc_core::sc_module {
   unsigned transport_dbg(int id, tlm::tlm_generic_payload& gp);
   void before_end_of_elaboration() override;
   void start_of_simulation() override;
+  // The target side of a transaction, shared by both paths: the worker addressed, its
+  // access, and the time left after it (the data phase and the target's own time).
+  // `worker` is -1 after an address error (the response says so; nothing is left).
+  sc_core::sc_time address_target(tlm::tlm_generic_payload& gp, int& worker);
+  // Timed waveform changes (begin_timed / timed_access), applied at their times.
+  struct wave_change {
+    sc_core::sc_time at;
+    int master, worker;  // worker: kKeep leaves it
+  };
+  static constexpr int kKeep = -2;
+  void schedule_wave(const wave_change& c);
+  void apply_waves();
 
   bus_params params_;
   xbar::arbiter arbiter_;
@@ -77,6 +108,9 @@ class control_bus : public sc_core::sc_module {
   sc_core::sc_signal<int, sc_core::SC_MANY_WRITERS> master_sig_{"master", -1};
   sc_core::sc_signal<int, sc_core::SC_MANY_WRITERS> worker_sig_{"worker", -1};
   bool traced_ = false;  // decided at start_of_simulation (hw/trace)
+  std::vector<wave_change> waves_;  // pending, in time order
+  std::size_t wave_next_ = 0;
+  sc_core::sc_event wave_ev_{"wave_ev"};
 };
 
 }  // namespace transray::hw::ctrlbus

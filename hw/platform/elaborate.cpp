@@ -40,43 +40,47 @@ class HwRegisters : public fw::ControlRegisters {
   ctrlbus::worker_target* t_;
 };
 
-// Master side: one transaction per access on the control bus.  The master is the bus's
-// only initiator, so a transaction takes arbitration + one word, charged to the master
-// CPU (which waits for it); the register access itself goes through the target's TLM
-// socket (response status checked).
+// Master side: one transaction per access on the control bus, timed by the bus
+// (ctrlbus::control_bus, begin_timed / timed_access): the master CPU waits for it, so
+// its phases are charged to the master's CPU (the address phase, then, once SystemC is
+// there and the register has been accessed, the data phase), and the bus needs no
+// SystemC thread of its own.  The master is the bus's only initiator, so arbitration
+// never acts.
 class HwBus : public fw::ControlBus {
  public:
-  HwBus(std::vector<ctrlbus::worker_target*> t, std::uint64_t cycles) : t_(std::move(t)), cycles_(cycles) {}
-  int workers() const override { return static_cast<int>(t_.size()); }
+  HwBus(ctrlbus::control_bus* bus, int workers, std::uint64_t cycle_ps)
+      : bus_(bus), workers_(workers), cycle_ps_(cycle_ps),
+        address_cycles_(cycles_of(bus->address_phase())) {}
+  int workers() const override { return workers_; }
   std::uint32_t read_load(runtime::Context& ctx, int w) override {
-    ctx.charge_cycles(cycles_);
-    ctx.synchronise();
-    ++transactions;
-    return access(w, tlm::TLM_READ_COMMAND, ctrlbus::reg_load, 0);
+    return access(ctx, w, tlm::TLM_READ_COMMAND, ctrlbus::reg_load, 0);
   }
   void write_command(runtime::Context& ctx, int w, std::uint32_t word) override {
-    ctx.charge_cycles(cycles_);
-    ctx.synchronise();
-    ++transactions;
-    access(w, tlm::TLM_WRITE_COMMAND, ctrlbus::reg_command, word);
+    access(ctx, w, tlm::TLM_WRITE_COMMAND, ctrlbus::reg_command, word);
   }
-  std::uint64_t transactions = 0;
 
  private:
-  std::uint32_t access(int w, tlm::tlm_command cmd, std::uint32_t reg, std::uint32_t value) {
+  std::uint64_t cycles_of(const sc_core::sc_time& t) const {
+    return (static_cast<std::uint64_t>(t.value()) + cycle_ps_ - 1) / cycle_ps_;
+  }
+  std::uint32_t access(runtime::Context& ctx, int w, tlm::tlm_command cmd, std::uint32_t reg, std::uint32_t value) {
+    bus_->begin_timed(sc_core::sc_time::from_value(ctx.now_ps()));
+    ctx.charge_cycles(address_cycles_);
+    ctx.synchronise();
     // One payload for every access (the master's accesses are sequential): constructing
     // one allocates its extension array, and a 16x16 frame makes some 190 000 accesses.
     tlm::tlm_generic_payload& gp = gp_;
-    ctrlbus::set_register_access(gp, cmd, reg, value);
-    sc_core::sc_time delay = sc_core::SC_ZERO_TIME;
-    t_[static_cast<std::size_t>(w)]->in.get_base_export()->b_transport(gp, delay);
+    ctrlbus::set_register_access(gp, cmd, static_cast<std::uint64_t>(w) * bus_->params().window + reg, value);
+    const sc_core::sc_time rest = bus_->timed_access(gp);
     if (gp.get_response_status() != tlm::TLM_OK_RESPONSE)
       throw runtime::RuntimeError("control bus: worker " + std::to_string(w) + " refused " +
                                   gp.get_response_string());
+    ctx.charge_cycles(cycles_of(bus_->address_phase() + rest) - address_cycles_);
     return value;
   }
-  std::vector<ctrlbus::worker_target*> t_;
-  std::uint64_t cycles_;
+  ctrlbus::control_bus* bus_;
+  int workers_;
+  std::uint64_t cycle_ps_, address_cycles_;
   tlm::tlm_generic_payload gp_;
 };
 
@@ -145,13 +149,16 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
   }
   b.master = new t800::T800("master", tp);
   // The control bus with its master-side initiator and a target on every worker.  The
-  // master firmware's accesses are charged at the bus's transfer time and reach the
-  // targets through their sockets (HwBus; docs/machine.md "Control bus"): the master is
-  // the only initiator, so the bus's arbitration never acts and its transactions are
-  // not used; it binds the targets.  Hence no bus waveforms (they would stay flat).
+  // master firmware's accesses are timed by the bus (HwBus; docs/machine.md "Control
+  // bus"), a 32-bit bus with one word per ctrlbus.word_seconds after the grant's
+  // ctrlbus.arbitration_seconds: an access costs both.
   ctrlbus::bus_params cbp;
-  cbp.waveforms = false;
+  cbp.cycle = sc_core::sc_time(config.ctrlbus.word_seconds, sc_core::SC_SEC);
+  cbp.width_bits = 32;
+  cbp.overhead_cycles = 0;
+  cbp.arbitration = sc_core::sc_time(config.ctrlbus.arbitration_seconds, sc_core::SC_SEC);
   auto* cbus = new ctrlbus::control_bus("ctrlbus", cbp);
+  b.ctrlbus = cbus;
   auto* cmaster = new ctrlbus::bus_master("ctrlbus_master");
   cmaster->out.bind(cbus->in);
   std::vector<ctrlbus::worker_target*> targets;
@@ -159,9 +166,7 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
     targets.push_back(new ctrlbus::worker_target(("ctl" + std::to_string(w)).c_str(), static_cast<std::uint32_t>(w)));
     cbus->out.bind(targets.back()->in);
   }
-  const std::uint64_t bus_cycles = static_cast<std::uint64_t>(
-      std::ceil((config.ctrlbus.arbitration_seconds + config.ctrlbus.word_seconds) * 1e12 / static_cast<double>(t800::cycle_ps(tp))));
-  auto* bus = new HwBus(targets, bus_cycles);
+  auto* bus = new HwBus(cbus, nodes, t800::cycle_ps(tp));
 
   if (attach.display_switch) {
     display::display_switch_params dp;

@@ -12,6 +12,7 @@
 #include "display/frame_buffer.h"
 #include "firmware/deploy.h"
 #include "link/link_if.h"
+#include "ctrlbus/control_bus.h"
 #include "platform/config.h"
 #include "render/film.h"
 #include "switch/crossbar.h"
@@ -31,6 +32,7 @@ struct Elaborated {
   xbar::crossbar* lbu_xbar = nullptr;  // the LBU switch, programmed by the master (null: none)
   xbar::fabric* lbu_fabric = nullptr;
   display::frame_buffer* fb = nullptr;
+  ctrlbus::control_bus* ctrlbus = nullptr;     // the master's accesses to the workers' registers
   // For fw::deploy: the processors and links each program runs on, and its parameters.
   fw::Deployment deployment;
   fw::MachineParams params;

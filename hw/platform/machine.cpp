@@ -246,6 +246,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     if (b.display) rep.display_utilisation.push_back(b.display->utilisation());
     rep.utilisation_bin_ps = align_bins(rep, options.utilisation_bin_ps);
   }
+  rep.control_bus_transactions = b.ctrlbus->stats().transactions;
   if (b.dswitch) rep.display_switch_commands = b.dswitch->crossbar().stats().commands;
   rep.master_cpu = b.master->stats();
   if (b.display) {

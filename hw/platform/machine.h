@@ -97,6 +97,7 @@ struct MachineReport {
   std::uint64_t display_switch_commands = 0;
   // The LBU crossbar: commands applied and refused, data paths made (0: no crossbar).
   std::uint64_t lbu_switch_commands = 0, lbu_switch_refused = 0, lbu_paths = 0;
+  std::uint64_t control_bus_transactions = 0;
   // The display's frame buffer (8-bit RGB, rows top first) and its pixels never written;
   // empty without a display.
   std::vector<std::uint8_t> frame_rgb;

@@ -206,6 +206,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"forwarded_rays", forwarded},
                    {"reports", reports},
                    {"control_bus_sweeps", r.run.master.sweeps},
+                   {"control_bus_transactions", r.control_bus_transactions},
                    {"display_polls", r.run.display.polls},
                    // what the workers' replies carried (fw::reply_for: SPD corners go as sums)
                    {"display_reply", r.display_data_links ? fw::to_string(r.run.display.reply) : "none"},

@@ -15,6 +15,7 @@
 #include "common/read_text.h"
 #include "ctrlbus/bus_master.h"
 #include "ctrlbus/control_bus.h"
+#include "ctrlbus/register_payload.h"
 #include "ctrlbus/worker_target.h"
 #include "trace/trace.h"
 #include <tlm_utils/simple_initiator_socket.h>
@@ -373,4 +374,92 @@ BOOST_AUTO_TEST_CASE(trace_vcd) {
   BOOST_CHECK_EQUAL(as_int(value_after(w, 1'700'000)), 1);
   BOOST_CHECK_EQUAL(as_int(value_after(m, 2'500'000)), -1);      // free after 2.4 us
   BOOST_CHECK_EQUAL(as_int(value_after(w, 2'500'000)), -1);
+}
+
+// The timed path (begin_timed / timed_access, the caller keeping the time, as the
+// machine's master CPU does) against b_transport on a twin bus: the same transactions
+// at the same times give the same waveforms, change for change, the same register
+// accesses at the same instants, and the same statistics.  Both buses are traced; an
+// address error is among the transactions.
+BOOST_AUTO_TEST_CASE(timed_path_matches_b_transport) {
+  const std::string file = "/tmp/transray_ctrlbus_timed_" + std::to_string(::getpid()) + ".vcd";
+  transray::hw::trace::vcd_session vcd(file, "*bus.*");
+  bench b(1, 3);  // "bus", driven by b_transport through master0
+  control_bus xbus("xbus", bus_params{});
+  bus_master xmaster("xmaster");  // bound, never used: the timed path needs no initiator
+  xmaster.out.bind(xbus.in);
+  std::vector<std::unique_ptr<worker_target>> xworkers;
+  for (int w = 0; w < 3; ++w) {
+    xworkers.push_back(std::make_unique<worker_target>(("xworker" + std::to_string(w)).c_str(), w));
+    xbus.out.bind(xworkers.back()->in);
+  }
+  // Every change of both buses' waveforms, as (time, value), by signal.
+  using changes = std::vector<std::pair<sc_time, int>>;
+  changes seen[4];
+  const char* names[4] = {"bus.master", "bus.worker", "xbus.master", "xbus.worker"};
+  for (int i = 0; i < 4; ++i) {
+    auto* sig = dynamic_cast<sc_core::sc_signal<int, sc_core::SC_MANY_WRITERS>*>(sc_core::sc_find_object(names[i]));
+    BOOST_REQUIRE(sig);
+    sc_core::sc_spawn_options o;
+    o.spawn_method();
+    o.set_sensitivity(&sig->value_changed_event());
+    o.dont_initialize();
+    sc_core::sc_spawn([&seen, i, sig] { seen[i].push_back({sc_core::sc_time_stamp(), sig->read()}); }, nullptr, &o);
+  }
+  // The schedule: a read, then a command, back to back; a pause; an address error; a read.
+  struct access {
+    double at_us;
+    tlm::tlm_command cmd;
+    std::uint64_t address;
+  };
+  const std::uint64_t win = bus_params{}.window;
+  const std::vector<access> schedule = {{0.0, tlm::TLM_READ_COMMAND, 1 * win + reg_load},
+                                        {1.2, tlm::TLM_WRITE_COMMAND, 2 * win + reg_command},
+                                        {5.0, tlm::TLM_READ_COMMAND, 7 * win + reg_load},
+                                        {7.0, tlm::TLM_READ_COMMAND, 0 * win + reg_id}};
+  const std::uint32_t word = command{opcode::send_work, 1, 9}.encode();
+  std::vector<tlm::tlm_response_status> status[2];
+  spawn([&] {  // b_transport, from a thread
+    for (const access& a : schedule) {
+      sc_core::wait(us(a.at_us) - sc_core::sc_time_stamp());
+      std::uint32_t v = word;
+      tlm::tlm_generic_payload gp;
+      set_register_access(gp, a.cmd, a.address, v);
+      sc_time d = sc_core::SC_ZERO_TIME;
+      b.bus.in.get_base_export()->b_transport(gp, d);  // as bus_master's socket does
+      status[0].push_back(gp.get_response_status());
+    }
+  });
+  spawn([&] {  // the timed path: the caller waits out the phases itself
+    for (const access& a : schedule) {
+      sc_core::wait(us(a.at_us) - sc_core::sc_time_stamp());
+      std::uint32_t v = word;
+      tlm::tlm_generic_payload gp;
+      set_register_access(gp, a.cmd, a.address, v);
+      xbus.begin_timed(sc_core::sc_time_stamp());
+      sc_core::wait(xbus.address_phase());
+      sc_core::wait(xbus.timed_access(gp));
+      status[1].push_back(gp.get_response_status());
+    }
+  });
+  sc_time taken[2];
+  spawn([&] { b.workers[2]->take_command(); taken[0] = sc_core::sc_time_stamp(); });
+  spawn([&] { xworkers[2]->take_command(); taken[1] = sc_core::sc_time_stamp(); });
+  b.workers[1]->publish_load(5);
+  xworkers[1]->publish_load(5);
+  sc_core::sc_start(us(20));
+  BOOST_TEST((status[0] == status[1]));
+  BOOST_REQUIRE_EQUAL(status[1].size(), 4u);
+  BOOST_TEST(status[1][2] == tlm::TLM_ADDRESS_ERROR_RESPONSE);
+  BOOST_TEST((seen[0] == seen[2]), "the master waveforms differ");
+  BOOST_TEST((seen[1] == seen[3]), "the worker waveforms differ");
+  BOOST_TEST(seen[0].size() >= 4u);
+  BOOST_TEST(seen[1].size() >= 6u);
+  // The command reached worker 2 after the address phase of the transaction at 1.2 us.
+  BOOST_TEST((taken[0] == us(1.6)));
+  BOOST_TEST((taken[1] == taken[0]));
+  BOOST_TEST(b.bus.stats().transactions == xbus.stats().transactions);
+  BOOST_TEST(b.bus.stats().address_errors == xbus.stats().address_errors);
+  BOOST_TEST(xbus.stats().address_errors == 1u);
+  std::remove(file.c_str());
 }

@@ -137,6 +137,16 @@ check "pool link wires traced and toggling" "grep -q '\$var wire *1 .* data0 ' '
 check "pool link traced: no network link at bit, the frame unchanged" \
   "! grep -q '\"fidelity\": \"bit\"' '$tmp/wp.json' && same_but_fidelity_none '$tmp/wp0.json' '$tmp/wp.json'"
 check "pool link traced: same image" "cmp -s '$tmp/wp0.png' '$tmp/wp.png'"
+# The control bus's waveforms on the machine: the master's transactions (ctrlbus.master
+# held by master 0, ctrlbus.worker the worker addressed), and the same frame as untraced.
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wc.png" --stats "$tmp/wc.json" \
+  --vcd "$tmp/wc.vcd" --trace 'ctrlbus.*' --progress off >/dev/null 2>"$tmp/wc.err"
+check "control bus trace exit 0" "[ $? -eq 0 ] && [ ! -s '$tmp/wc.err' ]"
+check "control bus waveforms traced" "grep -q '\$var .* master ' '$tmp/wc.vcd' && grep -q '\$var .* worker ' '$tmp/wc.vcd'"
+check "control bus waveforms change" "[ \$(grep -c '^#' '$tmp/wc.vcd') -gt 100 ]"
+check "control bus traced: the frame unchanged" "same_but_fidelity_none '$tmp/wp0.json' '$tmp/wc.json'"
+check "control bus traced: same image" "cmp -s '$tmp/wp0.png' '$tmp/wc.png'"
+check "control bus transactions counted" "block '$tmp/wc.json' messages | grep -q '\"control_bus_transactions\": [1-9]'"
 # '*' (the default pattern) names every signal, wires no more than busy ones: nothing
 # is built at bit fidelity.
 "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/wa.png" --stats "$tmp/wa.json" \
