@@ -64,6 +64,9 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
               c.t800.clock_hz / 1e6, mib(c.t800.onchip_bytes).c_str(), mib(c.t800.external_memory_bytes).c_str(),
               c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6,
               c.t800.sync_on_communication ? ", syncs on communication" : "");
+  std::printf("  control bus  the master and %d worker registers, %g us a register access (%g us grant + %g us word)\n",
+              c.workers(), (c.ctrlbus.arbitration_seconds + c.ctrlbus.word_seconds) * 1e6,
+              c.ctrlbus.arbitration_seconds * 1e6, c.ctrlbus.word_seconds * 1e6);
   if (at.lbu_switch)
     std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
                 c.lbu.poll_seconds * 1e3, c.lbu.disparity);

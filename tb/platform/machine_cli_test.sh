@@ -13,6 +13,10 @@ check "describe exit 0" "[ $? -eq 0 ]"
 check "194 transputers" "grep -q 'transputers  194: 64 workers, 128 routers (2 per worker)' '$tmp/d.out'"
 check "a node's links" "grep -q 'worker \[row router column router LBU crossbar display switch\]' '$tmp/d.out'"
 check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
+check "control bus described" "grep -q 'control bus  the master and 64 worker registers, 1.5 us a register access' '$tmp/d.out'"
+check "display replies described" "grep -q 'workers reply with resolved pixels (6 bytes)' '$tmp/d.out'"
+"$exe" machine --arch "$configs/supernode64.json" --set display.reply=sums | grep -q 'workers reply with slot sums (32 bytes)'
+check "sum replies described" "[ $? -eq 0 ]"
 "$exe" machine --arch "$configs/grid2x2.json" --routers 0 --set display.enabled=false --set lbu.enabled=false \
   --grid 4x4 >"$tmp/d2.out"
 check "overrides named" "grep -q 'overridden   --routers 0 --set display.enabled=false --set lbu.enabled=false --grid 4x4' '$tmp/d2.out'"
@@ -28,6 +32,8 @@ check "json is the stats' machine" "cmp -s <(sed 's/^ *//' '$tmp/m.json') <(bloc
 "$exe" machine --arch "$configs/grid2x2.json" --signals 'n0_0*' >"$tmp/s.out" 2>"$tmp/s.err"
 check "signals exit 0" "[ $? -eq 0 ]"
 check "node 0's CPUs" "[ \"\$(cat '$tmp/s.out')\" = \"\$(printf 'n0_0_w.cpu.busy\nn0_0_rx.cpu.busy\nn0_0_ry.cpu.busy')\" ]"
+"$exe" machine --arch "$configs/grid2x2.json" --signals 'ctrlbus.*' >"$tmp/c.out"
+check "the control bus's waveforms are traceable" "[ \"\$(cat '$tmp/c.out')\" = \"\$(printf 'ctrlbus.master\nctrlbus.worker')\" ]"
 check "wires explained" "grep -q 'exist at bit fidelity' '$tmp/s.err'"
 "$exe" machine --arch "$configs/grid2x2.json" --signals >"$tmp/all.out" 2>/dev/null
 check "every signal by default" "grep -q '^link_0_0_0_0_1_0.busy0\$' '$tmp/all.out' && grep -q '^display_switch.xbar.out0\$' '$tmp/all.out'"
