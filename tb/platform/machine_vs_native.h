@@ -38,7 +38,9 @@ inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
     differ += !(a[i] == rep.worker_film.slots()[i]);
   }
   BOOST_TEST(wrong == 0u);
-  // The display's slots and the workers' own copies agree.
+  // The display's slots and the workers' own copies agree.  (With pixel replies the
+  // display keeps no sums and rep.film is the workers' own: the frame buffer check below
+  // is then the display's.)
   BOOST_TEST(differ == 0u);
   const std::vector<std::uint8_t> image = native.film.resolve_rgb8();
   BOOST_TEST((rep.film.resolve_rgb8() == image));
