@@ -146,15 +146,50 @@ void write_image_and_stats(const std::string& png_path, int width, int height, c
     for (const auto& s : staged) std::remove(s.first.c_str());
     throw;
   }
-  // The image last: its presence says the run's outputs are all there.
-  for (std::size_t i = staged.size(); i-- > 0;) {
-    try {
-      commit(staged[i].first, staged[i].second);
-    } catch (...) {
-      for (std::size_t j = 0; j < i; ++j) std::remove(staged[j].first.c_str());
-      throw;
+  detail::commit_all(staged, [](const std::string& from, const std::string& to, std::error_code& ec) {
+    std::filesystem::rename(from, to, ec);
+  });
+}
+
+void detail::commit_all(const std::vector<std::pair<std::string, std::string>>& staged, const Rename& rename) {
+  struct Placed {
+    std::string target, backup;  // backup empty: the target did not exist
+  };
+  std::vector<Placed> placed;
+  // Every target back as it was, every temporary gone (those placed are already moved).
+  auto undo = [&] {
+    std::error_code ec;
+    for (auto it = placed.rbegin(); it != placed.rend(); ++it) {
+      std::filesystem::remove(it->target, ec);
+      if (!it->backup.empty()) rename(it->backup, it->target, ec);
     }
+    for (const auto& s : staged) std::filesystem::remove(s.first, ec);
+  };
+  for (std::size_t i = staged.size(); i-- > 0;) {
+    const std::string& tmp = staged[i].first;
+    const std::string& target = staged[i].second;
+    std::error_code ec;
+    Placed p{target, {}};
+    if (std::filesystem::exists(target, ec)) {
+      p.backup = target + ".old." + std::to_string(::getpid());
+      rename(target, p.backup, ec);
+      if (ec) {
+        undo();
+        throw std::runtime_error(target + ": cannot write: " + ec.message());
+      }
+    }
+    rename(tmp, target, ec);
+    if (ec) {
+      std::error_code ignored;
+      if (!p.backup.empty()) rename(p.backup, target, ignored);
+      undo();
+      throw std::runtime_error(target + ": cannot write: " + ec.message());
+    }
+    placed.push_back(std::move(p));
   }
+  std::error_code ec;
+  for (const Placed& p : placed)
+    if (!p.backup.empty()) std::filesystem::remove(p.backup, ec);
 }
 
 std::vector<std::uint8_t> read_png(const std::string& path, int& width, int& height) {

@@ -3,7 +3,10 @@
 // same folder and renamed over `path` only when complete.  Errors throw
 // std::runtime_error naming the file.
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -34,5 +37,16 @@ struct TextOutput {
 void write_image_and_stats(const std::string& png_path, int width, int height, const std::vector<std::uint8_t>& rgb,
                            const std::string& stats_path, const nlohmann::json& stats,
                            const std::vector<TextOutput>& extra = {});
+
+namespace detail {
+// How write_image_and_stats puts its staged files (temporary, target) in place: the last
+// first, so the first (the image) goes last and its presence says all are there.  A
+// target that exists is moved aside to "<target>.old.<pid>" before its new file takes its
+// place, and if any rename fails every target is put back as it was and every temporary
+// removed: either all the outputs are new or none is.  `rename` is std::filesystem::rename;
+// a test passes one that fails.
+using Rename = std::function<void(const std::string& from, const std::string& to, std::error_code& ec)>;
+void commit_all(const std::vector<std::pair<std::string, std::string>>& staged, const Rename& rename);
+}  // namespace detail
 
 }  // namespace transray::render
