@@ -19,7 +19,6 @@ class DisplayQueue {
     reply_ = reply_for(asked, layout);
     samples_ = layout.samples_per_pixel();
   }
-  DisplayReply reply() const { return reply_; }
 
   // A slot complete at its owner; resolving it is charged to `ctx`.
   void push(runtime::Context& ctx, const SlotValue& v) {
