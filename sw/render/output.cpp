@@ -180,10 +180,11 @@ void detail::commit_all(const std::vector<std::pair<std::string, std::string>>& 
     }
     rename(tmp, target, ec);
     if (ec) {
-      std::error_code ignored;
-      if (!p.backup.empty()) rename(p.backup, target, ignored);
+      std::error_code back;
+      if (!p.backup.empty()) rename(p.backup, target, back);
       undo();
-      throw std::runtime_error(target + ": cannot write: " + ec.message());
+      throw std::runtime_error(target + ": cannot write: " + ec.message() +
+                               (back ? " (its previous contents are in " + p.backup + ")" : ""));
     }
     placed.push_back(std::move(p));
   }

@@ -48,12 +48,15 @@ std::string get(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(is), {});
 }
 
-// std::filesystem::rename that fails on call `fail_at` (1-based; 0: never) and counts calls.
+// std::filesystem::rename that fails on call `fail_at` (1-based; 0: never), and on the
+// one after it too if `then_too`, and counts calls.
 struct FailingRename {
   int fail_at = 0;
+  bool then_too = false;
   int calls = 0;
   void operator()(const std::string& from, const std::string& to, std::error_code& ec) {
-    if (++calls == fail_at) {
+    ++calls;
+    if (calls == fail_at || (then_too && calls == fail_at + 1)) {
       ec = std::make_error_code(std::errc::permission_denied);
       return;
     }
@@ -108,4 +111,23 @@ BOOST_AUTO_TEST_CASE(a_failed_rename_anywhere_leaves_what_was_there) {
       BOOST_TEST((f.names() == std::vector<std::string>{"a.json", "a.png"}));
     }
   }
+}
+
+// The new image cannot take the old one's place, and the old one cannot be put back
+// either: the error says where the old one is, and it is there, whole.
+BOOST_AUTO_TEST_CASE(an_old_file_that_cannot_go_back_is_named) {
+  Folder f("named");
+  const auto staged = stage_over_old(f);
+  FailingRename r{5, true};  // a.png's new file, then putting its old one back
+  std::string what;
+  try {
+    commit_all(staged, std::ref(r));
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  const std::string backup = f.at("a.png") + ".old." + std::to_string(::getpid());
+  BOOST_TEST(what.find("its previous contents are in " + backup) != std::string::npos, what);
+  BOOST_TEST(get(backup) == "old image");
+  BOOST_TEST(get(f.at("a.json")) == "old stats");
+  BOOST_TEST(!fs::exists(f.at("a.csv")));
 }
