@@ -81,9 +81,6 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
   ++stats_.transactions;
   if (traced_) master_sig_.write(id);
   sched::wait(address_phase());
-  // The worker's waveform is set before its target is reached, as on the timed path.
-  const std::uint64_t w = gp.get_address() / params_.window;
-  if (traced_ && w < out.size()) worker_sig_.write(static_cast<int>(w));
   int worker;
   const sc_core::sc_time rest = address_target(gp, worker);
   if (worker < 0) {
@@ -91,6 +88,7 @@ void control_bus::b_transport(int id, tlm::tlm_generic_payload& gp, sc_core::sc_
     arbiter_.release();
     return;
   }
+  if (traced_) worker_sig_.write(worker);  // a signal's new value shows from the next delta either way
   sched::wait(rest);
   if (traced_) {
     master_sig_.write(-1);
@@ -108,11 +106,14 @@ void control_bus::begin_timed(sc_core::sc_time start) {
 
 sc_core::sc_time control_bus::timed_access(tlm::tlm_generic_payload& gp) {
   const sc_core::sc_time now = sc_core::sc_time_stamp();
-  const std::uint64_t w = gp.get_address() / params_.window;
-  if (w < out.size()) schedule_wave({now, kKeep, static_cast<int>(w)});
   int worker;
   const sc_core::sc_time rest = address_target(gp, worker);
-  schedule_wave(worker < 0 ? wave_change{now, -1, kKeep} : wave_change{now + rest, -1, -1});
+  if (worker < 0) {
+    schedule_wave({now, -1, kKeep});
+  } else {
+    schedule_wave({now, kKeep, worker});
+    schedule_wave({now + rest, -1, -1});
+  }
   return rest;
 }
 

@@ -155,8 +155,8 @@ class Poller {
          Program program)
       : ctx_(ctx), spec_(spec), link_(spec.data[link]), first_(link), stride_(spec.data.size()), frame_(frame),
         st_(st), program_(std::move(program)) {
-    sums_.resize(spec.max_per_poll);
-    pixels_.resize(spec.max_per_poll);
+    if (frame.reply() == DisplayReply::pixels) pixels_.resize(spec.max_per_poll);
+    else sums_.resize(spec.max_per_poll);
   }
 
   void run() {
