@@ -25,12 +25,49 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
+// Every process of the machine's transputers with its CPU time so far.
+std::vector<t800::ProcessTime> all_process_times(const Elaborated& b) {
+  std::vector<t800::ProcessTime> r;
+  auto add = [&r](const t800::T800* t) {
+    for (auto& p : t->process_times()) r.push_back(std::move(p));
+  };
+  for (const auto& nd : b.node)
+    for (const t800::T800* t : nd) add(t);
+  add(b.master);
+  if (b.display) add(b.display);
+  return r;
+}
+
+// A stall's suspects: the unfinished high-priority processes that took at least half of
+// their CPU between `then` (at `then_ps`) and now.  A high process that never blocks for
+// long (a poll period shorter than one round of its own loop) keeps the low processes of
+// its CPU from ever running: the frame stops, and this names who holds it.
+std::vector<std::string> busy_high_processes(const std::vector<t800::ProcessTime>& then, std::uint64_t then_ps,
+                                             const std::vector<t800::ProcessTime>& now, std::uint64_t now_ps) {
+  std::vector<std::pair<double, std::string>> found;
+  if (now_ps <= then_ps || then.size() != now.size()) return {};
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    const t800::ProcessTime& p = now[i];
+    if (p.finished || p.priority != runtime::Priority::high || p.busy_ps < then[i].busy_ps) continue;
+    const double share = static_cast<double>(p.busy_ps - then[i].busy_ps) / static_cast<double>(now_ps - then_ps);
+    if (share >= 0.5) found.emplace_back(share, p.name);
+  }
+  std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::string> r;
+  for (const auto& [share, name] : found) {
+    char pct[32];
+    std::snprintf(pct, sizeof pct, " (%.0f %%)", 100 * std::min(share, 1.0));  // a CPU runs ahead a little
+    r.push_back(name + pct);
+  }
+  return r;
+}
+
 // Runs the loaded machine until the master and the display (if any) have seen the frame
 // end, the time limit passes, or the frame's work stops moving (rep.stalled); a monitor
 // thread checks every 100 us of simulated time and draws the progress bar.  True if the
 // frame finished.
-bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots, bool with_display,
-              int perturbation_seed) {
+bool simulate(MachineReport& rep, const Elaborated& b, const RunOptions& options, std::uint32_t slots,
+              bool with_display, int perturbation_seed) {
   // --time-limit / --stall-limit beyond simulated time's range mean "no limit": held
   // inside it (converting more is undefined).
   constexpr double max_limit_seconds = sched::time_range_seconds;
@@ -55,6 +92,10 @@ bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots
         std::uint64_t tick = 0;
         std::uint64_t work_seen = work_done();
         std::uint64_t moved_ps = 0;
+        // The processes' CPU times at the first check that saw no movement since the last
+        // (taken only then, so a frame that keeps moving never pays for it).
+        std::vector<t800::ProcessTime> still_since;
+        std::uint64_t still_ps = 0;
         const std::uint64_t stall_ps = static_cast<std::uint64_t>(std::min(options.stall_limit_seconds, max_limit_seconds) * 1e12);
         for (;;) {
           sc_core::wait(step);
@@ -89,11 +130,17 @@ bool simulate(MachineReport& rep, const RunOptions& options, std::uint32_t slots
           if (const std::uint64_t w = work_done(); w != work_seen || finished >= slots) {
             work_seen = w;
             moved_ps = now;
+            still_since.clear();
           } else if (now - moved_ps >= stall_ps) {
             rep.stalled = true;
             rep.stalled_since_ps = moved_ps;
+            rep.busy_high = busy_high_processes(still_since, still_ps, all_process_times(b), now);
+            rep.busy_high_since_ps = still_ps;
             sc_core::sc_stop();
             return;
+          } else if (still_since.empty()) {
+            still_since = all_process_times(b);
+            still_ps = now;
           }
         }
       },
@@ -163,7 +210,7 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   rep.setup_seconds = std::chrono::duration<double>(t1 - t0).count();
   rep.host_pss_after_setup_bytes = proportional_set_bytes();
   const std::uint32_t slots = setup->layout.slot_count();
-  const bool done = simulate(rep, options, slots, with_display, config.debug.schedule_perturbation);
+  const bool done = simulate(rep, b, options, slots, with_display, config.debug.schedule_perturbation);
   if (options.progress) std::fprintf(stderr, "\n");
   ts.close();
   rep.host_seconds = std::chrono::duration<double>(clock_type::now() - t0).count();

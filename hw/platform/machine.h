@@ -94,6 +94,11 @@ struct MachineReport {
   bool stalled = false;               // stopped by stall_limit_seconds
   std::uint64_t stalled_since_ps = 0;  // the last tick at which the work had moved
   std::vector<std::string> unfinished;  // processes still waiting when it stopped
+  // A stall's suspects (a livelock): the unfinished high-priority processes that took at
+  // least half of their CPU from busy_high_since_ps to the stop, busiest first, each with
+  // its share ("n0_0_w.w0.control (100 %)").  Empty for a deadlock, where nothing runs.
+  std::vector<std::string> busy_high;
+  std::uint64_t busy_high_since_ps = 0;
   std::uint64_t display_switch_commands = 0;
   // The LBU crossbar: commands applied and refused, data paths made (0: no crossbar).
   std::uint64_t lbu_switch_commands = 0, lbu_switch_refused = 0, lbu_paths = 0;

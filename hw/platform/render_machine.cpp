@@ -176,13 +176,26 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   if (!rep.finished) {
     // The monitor and the firmware's poll timers keep time moving, so a frame whose
     // processes wait on each other is caught by the stall limit (or the time limit).
-    if (rep.stalled)
+    if (rep.stalled) {
       std::cerr << "transray render: the simulated machine's frame stopped moving: no kernel step, network frame, "
                    "report or LBU transfer anywhere since "
                 << static_cast<double>(rep.stalled_since_ps) * 1e-12 << " s, for " << ro.stall_limit_seconds
-                << " s of simulated time (--stall-limit); a deadlock, or a livelock (a high-priority process that never lets "
-                   "the others run: a poll period shorter than the poll itself, say)? processes still waiting";
-    else
+                << " s of simulated time (--stall-limit); ";
+      if (rep.busy_high.empty()) {
+        std::cerr << "a deadlock, or work slower than the limit (no high-priority process kept its CPU busy "
+                     "through it)? processes still waiting";
+      } else {
+        // A livelock: name who holds the CPUs, then the usual list.
+        std::cerr << "a livelock: " << rep.busy_high.size() << " high-priority process"
+                  << (rep.busy_high.size() > 1 ? "es" : "") << " took at least half of their CPU from "
+                  << static_cast<double>(rep.busy_high_since_ps) * 1e-12
+                  << " s on, so the low-priority processes beside them hardly ran (a poll period shorter than one "
+                     "round of the poll loop does this)"
+                  << (rep.busy_high.size() > 4 ? ", the first 4" : "") << ":";
+        for (std::size_t i = 0; i < rep.busy_high.size() && i < 4; ++i) std::cerr << "\n  " << rep.busy_high[i];
+        std::cerr << "\nprocesses still waiting";
+      }
+    } else
       std::cerr << "transray render: the simulated machine did not finish the frame by the " << ro.time_limit_seconds
                 << " s simulated-time limit (--time-limit); processes still waiting";
     std::cerr << (rep.unfinished.size() > 8 ? " (the first 8)" : "") << ":";

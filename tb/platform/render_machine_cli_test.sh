@@ -197,6 +197,18 @@ check "the poll tail is no stall" "[ -s '$tmp/tail.png' ] && [ -s '$tmp/tail.jso
 check "stalled frame names a waiting process" "grep -q \"^  n0_0_w.w0.*: \" '$tmp/stall.err'"
 check "stalled frame writes no image" "[ ! -e '$tmp/stall.png' ]"
 check "stalled frame writes no stats" "[ ! -e '$tmp/stall.json' ]"
+check "a stall with nothing running is no livelock" "grep -q 'a deadlock, or work slower than the limit' '$tmp/stall.err'"
+# A livelock: each worker's control process (high priority) polls every 1 us, less than
+# one round of its own loop, so the compute process beside it never runs.  The stall
+# names the busy high-priority processes, busiest first, before the waiting list.
+"$exe" render "$scene" --arch "$arch" --resolution 4x4 --set worker.poll_seconds=1us --stall-limit 0.05 \
+  --out "$tmp/live.png" --stats "$tmp/live.json" --progress off >/dev/null 2>"$tmp/live.err"
+rc=$?
+check "livelocked frame exits 1" "[ $rc -eq 1 ]"
+check "livelock named as such" "grep -q 'a livelock: 4 high-priority processes took at least half of their CPU' '$tmp/live.err'"
+check "livelock names the pollers" "grep -q '^  n0_0_w.w0.control (100 %)\$' '$tmp/live.err' && grep -q '^  n1_1_w.w3.control (100 %)\$' '$tmp/live.err'"
+check "livelock still lists the waiting" "grep -q '^  n0_0_w.w0.compute: ready\$' '$tmp/live.err'"
+check "livelocked frame writes nothing" "[ ! -e '$tmp/live.png' ] && [ ! -e '$tmp/live.json' ]"
 
 # --timeline / --timeline-svg: a row per worker and 1 ms bin, shares within [0, 1], the
 # compute column adding up to busy_seconds; recording it changes nothing of the frame.
