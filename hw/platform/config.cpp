@@ -21,6 +21,7 @@ using nlohmann::json;
 const char* to_string(Topology) { return "torus"; }
 const char* to_string(Strategy s) { return s == Strategy::farm ? "farm" : "distributed"; }
 const char* to_string(Subdivision s) { return s == Subdivision::adaptive ? "adaptive" : "uniform"; }
+const char* to_string(Network n) { return n == Network::switched ? "switched" : "routers"; }
 const char* to_string(LinkProtocol p) { return p == LinkProtocol::ds ? "ds" : "os"; }
 const char* to_string(Fidelity f) {
   return f == Fidelity::bit ? "bit" : f == Fidelity::character ? "character" : "message";
@@ -240,6 +241,7 @@ const std::vector<Field>& fields() {
       enum_field<Strategy>("strategy", TR_ACC(strategy), {Strategy::distributed, Strategy::farm}),
       enum_field<Subdivision>("subdivision", TR_ACC(subdivision),
                               {Subdivision::uniform, Subdivision::adaptive}),
+      enum_field<Network>("network", TR_ACC(network), {Network::routers, Network::switched}),
       duration_field("quantum", TR_ACC(quantum)),
       enum_field<LinkProtocol>("link.protocol", TR_ACC(link.protocol), {LinkProtocol::os, LinkProtocol::ds}),
       real_field("link.rate", TR_ACC(link.rate)),
@@ -530,7 +532,8 @@ Config load_machine(const std::string& arch_path, const std::vector<Override>& o
 
 fw::Attachments attachments(const Config& c) {
   fw::Attachments a;
-  a.lbu_switch = c.lbu.enabled && c.strategy == Strategy::distributed && c.workers() >= 2;
+  a.rays_by_switch = c.network == Network::switched && c.strategy == Strategy::distributed && c.workers() >= 2;
+  a.lbu_switch = (c.lbu.enabled || a.rays_by_switch) && c.strategy == Strategy::distributed && c.workers() >= 2;
   a.display_switch = c.display.enabled;
   return a;
 }
@@ -558,6 +561,18 @@ void validate(const Config& c) {
     refuse(c, "routers_per_worker",
            std::to_string(c.routers_per_worker) +
                " routers: at most 2 (a row router and a column router, one per ring dimension of the torus)");
+  }
+  if (c.network == Network::switched) {
+    // The crossbar carries the rays: its one link per worker is taken, and no router
+    // network is built.
+    if (c.strategy != Strategy::distributed)
+      refuse(c, "network", "switched carries the distributed strategy's rays between workers; the farm passes none "
+                           "(strategy " + std::string(to_string(c.strategy)) + " from " + field_origin(c, "strategy") + ")");
+    if (c.lbu.enabled || c.routers_per_worker != 0)
+      refuse(c, "network",
+             "switched: the crossbar link of each worker carries every ray and there is no router network, so it "
+             "needs lbu.enabled=false (from " + field_origin(c, "lbu.enabled") + ") and routers_per_worker=0 (from " +
+                 field_origin(c, "routers_per_worker") + "); add --set lbu.enabled=false --routers 0");
   }
   const std::string grid = std::to_string(c.grid.rows) + "x" + std::to_string(c.grid.cols) + " torus";
   for (auto& t : node_wiring(c)) {
@@ -607,6 +622,10 @@ void validate(const Config& c) {
     refuse(c, "crossbar.ports",
            std::to_string(c.crossbar.ports) + " ports cannot connect " + std::to_string(c.workers()) +
                " workers (one LBU link each)");
+  if (attachments(c).rays_by_switch && c.workers() > 255)
+    refuse(c, "network",
+           "switched: the crossbar is C004-like (at most 255 ports, one per worker): " + std::to_string(c.workers()) +
+               " workers do not fit");
   if (c.lbu.enabled && c.strategy == Strategy::distributed && c.workers() > 255)
     refuse(c, "lbu.enabled",
            "the LBU crossbar is C004-like (at most 255 ports, one per worker): " + std::to_string(c.workers()) +

@@ -25,12 +25,17 @@ namespace transray::hw::platform {
 enum class Topology { torus };
 enum class Strategy { distributed, farm };
 enum class Subdivision { uniform, adaptive };
+// How rays and reports travel between workers: the router network beside the workers
+// (the seed's machine), or a crossbar connection the master makes for each communication
+// (the scheme the seed considered and rejected; sw/firmware/ray_switch.h).
+enum class Network { routers, switched };
 enum class LinkProtocol { os, ds };
 enum class Fidelity { message, character, bit };
 
 const char* to_string(Topology);
 const char* to_string(Strategy);
 const char* to_string(Subdivision);
+const char* to_string(Network);
 const char* to_string(LinkProtocol);
 const char* to_string(Fidelity);
 
@@ -133,6 +138,7 @@ struct Config {
   int routers_per_worker = 2;
   Strategy strategy = Strategy::distributed;
   Subdivision subdivision = Subdivision::uniform;
+  Network network = Network::routers;
   double quantum = 100e-6;      // TLM global quantum, seconds
   LinkConfig link;
   T800Config t800;

@@ -249,7 +249,12 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   for (auto ps : rep.worker_trace_ps) charged += static_cast<double>(ps) * 1e-12;
   const double eff = sim > 0 ? charged / (config.workers() * sim) : 0;
   std::string lbu;
-  if (rep.lbu_paths || rep.run.master.lbu_pairings) {
+  if (rep.run.master.switched_connections) {
+    std::uint64_t frames = 0;
+    for (const auto& w : rep.run.workers) frames += w.switched.frames_out;
+    lbu = ", " + std::to_string(frames) + " frames in " + std::to_string(rep.run.master.switched_connections) +
+          " crossbar connections";
+  } else if (rep.lbu_paths || rep.run.master.lbu_pairings) {
     std::uint64_t moved = 0;
     for (const auto& w : rep.run.workers) moved += w.lbu.rays_taken + w.lbu.eyes_taken;
     lbu = ", LBU moved " + std::to_string(moved) + " rays in " + std::to_string(rep.run.master.lbu_pairings) +

@@ -76,6 +76,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
   std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
+  std::uint64_t sw_gives = 0, sw_frames = 0, sw_wait_ps = 0, sw_wait_max_ps = 0;  // network = switched
   std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
@@ -100,7 +101,16 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"onchip_peak_bytes", r.worker_on_chip[w].peak},
                        {"external_workspaces", cpu.external_workspaces},
                        {"scheduler", scheduler_json(cpu)},
-                       {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)}});
+                       {"lbu", lbu_json(ws.lbu, w < r.run.master.lbu_pairings_of.size() ? r.run.master.lbu_pairings_of[w] : 0)},
+                       {"switched", {{"gives", ws.switched.gives},
+                                     {"takes", ws.switched.takes},
+                                     {"frames_out", ws.switched.frames_out},
+                                     {"frames_in", ws.switched.frames_in},
+                                     {"wait_max_seconds", static_cast<double>(ws.switched.wait_ps_max) * 1e-12}}}});
+    sw_gives += ws.switched.gives;
+    sw_frames += ws.switched.frames_out;
+    sw_wait_ps += ws.switched.wait_ps_total;
+    sw_wait_max_ps = std::max(sw_wait_max_ps, ws.switched.wait_ps_max);
     db_max = std::max<std::uint64_t>(db_max, ws.db_bytes);
     db_sum += ws.db_bytes;
     peak_max = std::max<std::uint64_t>(peak_max, r.worker_external[w].peak);
@@ -223,7 +233,15 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"lbu_db_bytes", lbu_db},
                    {"lbu_link_bytes", lbu_link},
                    {"lbu_switch_commands", r.lbu_switch_commands},
-                   {"lbu_paths", r.lbu_paths}};
+                   {"lbu_paths", r.lbu_paths},
+                   // network = switched (ray_switch.h): the master's connections for the
+                   // rays, and how long a destination's first queued frame waited for one
+                   {"switched_connections", r.run.master.switched_connections},
+                   {"switched_busy_requests", r.run.master.switched_busy},
+                   {"switched_max_connections", r.run.master.switched_max_connections},
+                   {"switched_frames", sw_frames},
+                   {"switched_wait_mean_seconds", sw_gives ? static_cast<double>(sw_wait_ps) * 1e-12 / static_cast<double>(sw_gives) : 0.0},
+                   {"switched_wait_max_seconds", static_cast<double>(sw_wait_max_ps) * 1e-12}};
   j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
   j["frame_finished"] = r.finished;
   return j;

@@ -47,6 +47,8 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ws.buffers_per_class = p.buffers_per_class;
     ws.chunk_slots = p.chunk_slots;
     ws.display_reply = p.display_reply;
+    ws.switched = p.attach.rays_by_switch && ws.lbu_in != nullptr;
+    ws.workers = nodes;
     start_worker<R>(wp, ws, setup, &run.workers[static_cast<std::size_t>(n)],
                     p.routers == 0 ? &run.switches[static_cast<std::size_t>(n)][0] : nullptr);
     for (std::size_t t = 1; t < ports.size(); ++t) {
@@ -77,6 +79,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
       ms.lbu_min_load = p.lbu_min_load;
       ms.lbu_max_transfer_rays = p.lbu_max_transfer_rays;
       ms.lbu_settle_seconds = p.lbu_settle_seconds;
+      ms.switched = p.attach.rays_by_switch;
     }
     start_master(*d.master, ms, &run.master);
   }
@@ -115,7 +118,8 @@ NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& para
   runtime::NativeMachine m;
   const int nodes = params.rows * params.cols;
   MachineParams p = params;
-  p.attach.lbu_switch = p.native_lbu && setup.strategy == Strategy::distributed && nodes >= 2;
+  p.attach.rays_by_switch = p.attach.rays_by_switch && setup.strategy == Strategy::distributed && nodes >= 2;
+  p.attach.lbu_switch = (p.native_lbu || p.attach.rays_by_switch) && setup.strategy == Strategy::distributed && nodes >= 2;
   p.attach.display_switch = false;  // no display natively
   const std::vector<TransputerPorts> ports = node_ports(p.rows, p.cols, p.routers, p.attach);
   runtime::NativeProcessorConfig pc;

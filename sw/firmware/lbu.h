@@ -28,7 +28,8 @@
 
 namespace transray::fw::lbu {
 
-enum class Msg : std::uint32_t { offer = 1, need = 2, block = 3, rays = 4, eyes = 5 };
+// frames: network = switched (ray_switch.h), the network frames for the partner.
+enum class Msg : std::uint32_t { offer = 1, need = 2, block = 3, rays = 4, eyes = 5, frames = 6 };
 
 struct Header {
   Msg type = Msg::offer;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "firmware/lbu_master.h"
+#include "firmware/ray_switch.h"
 #include "firmware/worker_impl.h"
 
 namespace transray::fw {
@@ -56,7 +57,9 @@ void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterSta
   ControlBus& bus = *spec.bus;
   const runtime::Ticks period = runtime::ticks_of(spec.poll_seconds, ctx.priority());
   const bool balance = spec.lbu_config != nullptr && bus.workers() >= 2;
+  const bool switched = balance && spec.switched;  // the crossbar carries rays instead (ray_switch.h)
   LbuMasterState lbu(bus.workers());
+  SwitchedMasterState connections(bus.workers());
   std::vector<std::uint32_t> loads(static_cast<std::size_t>(bus.workers()));
   for (;;) {
     bool all = true;
@@ -66,7 +69,10 @@ void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterSta
     }
     ++st->sweeps;
     if (all) break;
-    if (balance) lbu_sweep(ctx, spec, loads, lbu, st);
+    if (switched)
+      switched_sweep(ctx, spec, loads, connections, st);
+    else if (balance)
+      lbu_sweep(ctx, spec, loads, lbu, st);
     ctx.wait_until(ctx.timer() + period);
   }
   // Every slot's credit is back: no ray is left anywhere (credit.h).

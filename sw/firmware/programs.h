@@ -55,6 +55,13 @@ struct WorkerStats {
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)
   LbuWorkerStats lbu;
+  // network = switched (ray_switch.h): connections served as sender and as receiver,
+  // frames carried each way, and how long a destination's first queued frame waited for
+  // its connection to start (ps, worker's time).
+  struct Switched {
+    std::uint64_t gives = 0, takes = 0, frames_out = 0, frames_in = 0;
+    std::uint64_t wait_ps_total = 0, wait_ps_max = 0;
+  } switched;
   bool ended = false;
 };
 
@@ -71,6 +78,10 @@ struct WorkerSpec {
   runtime::Channel* display_out = nullptr;
   runtime::Channel* lbu_in = nullptr;       // LBU crossbar link (null: no load balancing)
   runtime::Channel* lbu_out = nullptr;
+  // network = switched: no ray network (net is empty); every frame for another worker
+  // goes over the crossbar link above when the master connects the two (ray_switch.h).
+  bool switched = false;
+  int workers = 1;                          // switched: frames are queued per destination
   std::uint64_t lbu_cache_bytes = 0;        // borrowed blocks kept at most (0: as memory allows)
   ControlRegisters* control = nullptr;
   int eye_threshold = 4;
@@ -106,6 +117,9 @@ struct MasterSpec {
   std::uint32_t lbu_min_load = 8;
   std::uint32_t lbu_max_transfer_rays = 64;
   double lbu_settle_seconds = 2e-6;  // after a crossbar command, before using the path
+  // network = switched: the crossbar carries rays instead of balancing load: each sweep
+  // connects workers that asked for a destination (ray_switch.h).  Needs lbu_config.
+  bool switched = false;
 };
 
 struct MasterStats {
@@ -124,6 +138,10 @@ struct MasterStats {
     int giver, taker;
   };
   std::vector<LbuPairing> lbu_log;
+  // network = switched (ray_switch.h): connections made, requests that found their
+  // sender or destination in another connection (they wait for a later sweep), and the
+  // most connections at once.
+  std::uint64_t switched_connections = 0, switched_busy = 0, switched_max_connections = 0;
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   std::uint64_t finished_ps = 0;  // its time when it set `finished` (after the end commands)
   bool finished = false;

@@ -10,6 +10,10 @@
 //                column router: worker, south, north, row router    (the Y ring)
 //   routers = 1  worker: router, LBU, display;  router: worker, east, west, south, north
 //   routers = 0  worker: east, west, south, north, LBU, display (it routes itself)
+//   rays by switch (network = switched): worker: crossbar, display; no routers and no
+//                rings: the master connects two workers through the crossbar for each
+//                communication (the seed's "partially reconfigure the network for each
+//                communication", which it rejected), ray_switch.h
 // Ring directions collapse on short rings: a ring of 1 needs no link, a ring of 2 one
 // link ("east"/"south": both neighbours are the same transputer), 3 or more two links.
 // A worker has an LBU or display link only when the machine has that switch
@@ -78,6 +82,9 @@ inline void push_ring(std::vector<Port>& v, int k, Port a, Port b) {
 struct Attachments {
   bool lbu_switch = false;
   bool display_switch = false;
+  // The crossbar (lbu_switch, then set too) carries every ray and report: there is no
+  // router network (node_ports has no rings, grid_links no links).
+  bool rays_by_switch = false;
 };
 
 // All transputers of one node (all nodes of a torus are alike): the worker first.
@@ -86,7 +93,9 @@ struct Attachments {
 inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers, Attachments at) {
   std::vector<TransputerPorts> nodes;
   TransputerPorts w{Role::worker, {}};
-  if (routers <= 0) {
+  if (at.rays_by_switch) {
+    // no ray network: the crossbar link below is the worker's only way to the others
+  } else if (routers <= 0) {
     detail::push_ring(w.links, cols, Port::east, Port::west);
     detail::push_ring(w.links, rows, Port::south, Port::north);
   } else {
@@ -95,6 +104,7 @@ inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers, 
   if (at.lbu_switch) w.links.push_back(Port::lbu_switch);
   if (at.display_switch) w.links.push_back(Port::display_switch);
   nodes.push_back(w);
+  if (at.rays_by_switch) return nodes;
   if (routers == 1) {
     TransputerPorts r{Role::router, {Port::worker}};
     detail::push_ring(r.links, cols, Port::east, Port::west);
@@ -131,6 +141,7 @@ struct GridLink {
 inline std::vector<GridLink> grid_links(int rows, int cols, int routers, Attachments at) {
   const std::vector<TransputerPorts> ports = node_ports(rows, cols, routers, at);
   std::vector<GridLink> out;
+  if (at.rays_by_switch) return out;
   auto find = [&](Port p, int& t, int& l) {
     for (std::size_t i = 0; i < ports.size(); ++i) {
       const int k = link_of(ports[i], p);

@@ -45,9 +45,11 @@ struct Work {
 // The lbu process's requests to the mux (which owns the work queue).
 template <class R>
 struct LbuRequest {
-  enum Op : std::uint8_t { give, taken, returned } op = give;
-  std::uint32_t amount = 0;        // give: at most this many items
+  // give_frames / taken_frames: network = switched (ray_switch.h).
+  enum Op : std::uint8_t { give, taken, returned, give_frames, taken_frames } op = give;
+  std::uint32_t amount = 0;        // give: at most this many items; give_frames: the destination
   std::vector<Work<R>> items;      // give: filled by the mux; taken / returned: to queue
+  std::vector<Frame> frames;       // give_frames: filled by the mux; taken_frames: arrived
 };
 
 template <class R>
@@ -121,6 +123,12 @@ struct WorkerState {
   std::uint32_t lbu_done = 0;
   bool lbu_empty_give = false;       // the last give moved nothing
   std::uint64_t lbu_clock = 0;       // LRU clock of the cache (kernel steps)
+  // network = switched (ray_switch.h): frames waiting per destination worker, the
+  // destinations with frames waiting in the order their queues filled (the first is what
+  // this worker asks the master for), and since when each has waited (ps).
+  std::vector<std::deque<FramePool::Slot>> to_worker;
+  std::deque<int> asking;
+  std::vector<std::uint64_t> waiting_since;
   // channels
   std::vector<runtime::Channel*> from_in, out_req, out_give;
   runtime::Channel *work_req = nullptr, *work_give = nullptr, *results = nullptr, *stop = nullptr;
@@ -168,7 +176,22 @@ void apply_report(runtime::Context& ctx, WorkerState<R>& s, const ReportBody& r)
 }
 
 template <class R>
-void enqueue_frame(WorkerState<R>& s, const Frame& f) {
+void enqueue_frame(WorkerState<R>& s, const Frame& f, std::uint64_t now_ps) {
+  if (s.spec.switched) {
+    if (f.h.dest >= s.to_worker.size() || static_cast<int>(f.h.dest) == s.spec.id)
+      throw runtime::RuntimeError(s.spec.name + ": a frame for worker " + std::to_string(f.h.dest) +
+                                  " cannot go over the crossbar");
+    auto& q = s.to_worker[f.h.dest];
+    if (q.empty()) {
+      s.asking.push_back(f.h.dest);
+      s.waiting_since[f.h.dest] = now_ps;
+    }
+    const FramePool::Slot slot = s.pool.take();
+    s.pool[slot] = f;
+    q.push_back(slot);
+    ++s.stats->frames_sent;
+    return;
+  }
   const Port p = injection_port(s.spec.routers, s.spec.at, f.h.dest);
   const int i = s.port_index(s.spec.routers == 0 ? Port::router_x : p);
   if (i < 0) throw runtime::RuntimeError(s.spec.name + ": no network port " + port_name(p));
@@ -251,9 +274,41 @@ void lbu_select(WorkerState<R>& s, std::uint32_t amount, std::vector<Work<R>>& o
   s.work.swap(kept);
 }
 
+// A frame from another worker (over the network or the crossbar): a ray to queue or a
+// report to apply.
+template <class R>
+void take_frame(runtime::Context& ctx, WorkerState<R>& s, const Frame& f) {
+  ++s.stats->frames_received;
+  if (f.h.type == FrameType::ray) {
+    Work<R> w;
+    w.kind = 0;
+    w.ray = f.get<RayBody<R>>();
+    s.work.push_back(w);
+  } else {
+    apply_report(ctx, s, f.get<ReportBody>());
+  }
+}
+
 // The mux's side of an LBU request (it owns the queue).
 template <class R>
-void lbu_serve(WorkerState<R>& s, LbuRequest<R>& rq) {
+void lbu_serve(runtime::Context& ctx, WorkerState<R>& s, LbuRequest<R>& rq) {
+  if (rq.op == LbuRequest<R>::give_frames) {  // switched: everything queued for one worker
+    const std::size_t d = rq.amount;
+    for (FramePool::Slot slot : s.to_worker[d]) {
+      rq.frames.push_back(s.pool[slot]);
+      s.pool.give_back(slot);
+    }
+    s.to_worker[d].clear();
+    s.asking.erase(std::find(s.asking.begin(), s.asking.end(), static_cast<int>(d)));
+    const std::uint64_t waited = ctx.now_ps() - s.waiting_since[d];
+    s.stats->switched.wait_ps_total += waited;
+    s.stats->switched.wait_ps_max = std::max(s.stats->switched.wait_ps_max, waited);
+    return;
+  }
+  if (rq.op == LbuRequest<R>::taken_frames) {
+    for (const Frame& f : rq.frames) take_frame(ctx, s, f);
+    return;
+  }
   if (rq.op == LbuRequest<R>::give) {
     lbu_select(s, rq.amount, rq.items);
     return;
@@ -304,21 +359,14 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
         continue;
       }
       ++s.owed[f.h.cls & 1][k];  // we always consume: the buffer is free at once
-      ++s.stats->frames_received;
-      if (f.h.type == FrameType::ray) {
-        Work<R> w;
-        w.kind = 0;
-        w.ray = f.get<RayBody<R>>();
-        s.work.push_back(w);
-      } else {
-        apply_report(ctx, s, f.get<ReportBody>());
-      }
+      take_frame(ctx, s, f);
       s.pool.give_back(slot);
     } else if (k == n) {  // results of a kernel step
       Results<R>* r;
       ctx.in(*s.results, r);
       for (auto& w : r->local) s.work.push_back(w);
-      for (auto& f : r->remote) enqueue_frame(s, f);
+      const std::uint64_t now = ctx.now_ps();
+      for (auto& f : r->remote) enqueue_frame(s, f, now);
       for (auto& rep : r->reports) apply_report(ctx, s, rep);
     } else if (k == n + 1) {  // end of frame
       std::uint8_t b;
@@ -327,7 +375,7 @@ void mux_process(runtime::Context& ctx, WorkerState<R>& s) {
     } else if (k == n + 2) {  // the lbu process: give, or queue taken / returned work
       LbuRequest<R>* rq;
       ctx.in(*s.lbu_req, rq);
-      lbu_serve(s, *rq);
+      lbu_serve(ctx, s, *rq);
       const std::uint8_t ack = 1;
       ctx.out(*s.lbu_ack, ack);
     } else if (k == n + 3) {  // compute wants work
@@ -482,11 +530,21 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
   }
 }
 
+// network = switched: the destination this worker asks to be connected to, + 1 (0: no
+// frame waits): the one whose queue filled first.
+template <class R>
+std::uint32_t switched_request(const WorkerState<R>& s) {
+  return s.asking.empty() ? 0u : static_cast<std::uint32_t>(s.asking.front()) + 1u;
+}
+
 template <class R>
 void control_process(runtime::Context& ctx, WorkerState<R>& s) {
   const runtime::Ticks period = runtime::ticks_of(s.spec.poll_seconds, ctx.priority());
   for (;;) {
-    s.spec.control->publish_load(ctx, load::distributed(s.complete(), s.load(), s.lbu_done, s.lbu_empty_give));
+    // Switched, the load field is the request instead: the destination + 1 (0: none)
+    // whose frames have waited longest (ray_switch.h); the LBU is off then.
+    const std::uint64_t field = s.spec.switched ? switched_request(s) : s.load();
+    s.spec.control->publish_load(ctx, load::distributed(s.complete(), field, s.lbu_done, s.lbu_empty_give));
     std::uint32_t word;
     while (s.spec.control->take_command(ctx, word)) {
       if (cmd::is_end(word)) {
@@ -709,13 +767,59 @@ void lbu_take(runtime::Context& ctx, WorkerState<R>& s, int giver) {
   if (!rq.items.empty()) lbu_call(ctx, s, rq);
 }
 
+// ---- network = switched (ray_switch.h) -----------------------------------------------
+
+// Sender: the master has joined our crossbar link to worker d's.  Everything queued for
+// d goes: a header with the count, then each frame as on a network link (header and
+// body in one output).
+template <class R>
+void switched_give(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t d) {
+  LbuRequest<R> rq;
+  rq.op = LbuRequest<R>::give_frames;
+  rq.amount = d;
+  lbu_call(ctx, s, rq);
+  const lbu::Header h{lbu::Msg::frames, static_cast<std::uint32_t>(rq.frames.size()), 0, 0};
+  ctx.out(*s.spec.lbu_out, h);
+  for (const Frame& f : rq.frames) ctx.out(*s.spec.lbu_out, &f, f.wire_bytes());
+  ++s.stats->switched.gives;
+  s.stats->switched.frames_out += rq.frames.size();
+}
+
+// Receiver: frames from worker `from`, handed to the mux as if from the network.
+template <class R>
+void switched_take(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t from) {
+  lbu::Header h;
+  ctx.in(*s.spec.lbu_in, h);
+  if (h.type != lbu::Msg::frames)
+    throw runtime::RuntimeError(s.spec.name + ": switched: expected frames from worker " + std::to_string(from) +
+                                ", got message " + std::to_string(static_cast<unsigned>(h.type)));
+  LbuRequest<R> rq;
+  rq.op = LbuRequest<R>::taken_frames;
+  rq.frames.resize(h.count);
+  for (Frame& f : rq.frames) {
+    ctx.in(*s.spec.lbu_in, f.h);
+    if (f.h.bytes > max_body)
+      throw runtime::RuntimeError(s.spec.name + ": switched: a frame body of " + std::to_string(f.h.bytes) + " bytes");
+    if (f.h.bytes) ctx.in(*s.spec.lbu_in, f.body, f.h.bytes);
+  }
+  ++s.stats->switched.takes;
+  s.stats->switched.frames_in += rq.frames.size();
+  if (!rq.frames.empty()) lbu_call(ctx, s, rq);
+}
+
 template <class R>
 void lbu_process(runtime::Context& ctx, WorkerState<R>& s) {
   for (;;) {
     std::uint32_t word;
     ctx.in(*s.lbu_cmd, word);
-    if (cmd::op(word) == cmd::send_work) lbu_give(ctx, s, cmd::arg(word));
-    else lbu_take(ctx, s, cmd::arg(word));
+    if (s.spec.switched) {
+      if (cmd::op(word) == cmd::send_work) switched_give(ctx, s, cmd::arg(word));
+      else switched_take(ctx, s, cmd::arg(word));
+    } else if (cmd::op(word) == cmd::send_work) {
+      lbu_give(ctx, s, cmd::arg(word));
+    } else {
+      lbu_take(ctx, s, cmd::arg(word));
+    }
     ++s.lbu_done;  // published with the next LOAD: the master sees this transfer over
   }
 }
@@ -766,8 +870,13 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->borrowed.assign(static_cast<std::size_t>(nsub), 0);
   s->refs.assign(static_cast<std::size_t>(nsub), 0);
   stats->owned_slots = owned.size();
-  // routers == 0: run a switch on this worker; the mux talks to it over soft channels.
-  if (spec.routers == 0) {
+  if (spec.switched) {
+    s->to_worker.resize(static_cast<std::size_t>(spec.workers));
+    s->waiting_since.assign(static_cast<std::size_t>(spec.workers), 0);
+  }
+  // routers == 0: run a switch on this worker; the mux talks to it over soft channels
+  // (not with network = switched: there is no ray network at all).
+  if (spec.routers == 0 && !spec.switched) {
     SwitchSpec sw;
     sw.name = spec.name + ".sw";
     sw.role = Role::router;

@@ -274,6 +274,38 @@ BOOST_AUTO_TEST_CASE(worker_links_only_to_switches_that_exist) {
   BOOST_TEST(contains(m, "each worker needs 5 links (east, west, south, north, display switch)"), m);
 }
 
+// network = switched: the crossbar link is the worker's only link to the others, so no
+// ring or router links; the LBU and the routers must be off (said in one message), and
+// the farm, which passes no rays, is refused.
+BOOST_AUTO_TEST_CASE(switched_network_wiring_and_refusals) {
+  const std::vector<Override> sw = {{"--set", "network=switched"}, {"--routers", "0"}, {"--set", "lbu.enabled=false"}};
+  const Config c = load_machine(configs() + "supernode64.json", sw);
+  BOOST_TEST((c.network == Network::switched));
+  const std::vector<TransputerLinks> w = node_wiring(c);
+  BOOST_TEST(w.size() == 1u);  // the worker alone: no routers
+  std::string links;
+  for (auto u : w[0].links) links += (links.empty() ? "" : ",") + std::string(transray::fw::port_name(u));
+  BOOST_TEST(links == "LBU crossbar,display switch");
+  BOOST_TEST(attachments(c).lbu_switch);
+  BOOST_TEST(attachments(c).rays_by_switch);
+  auto m = refusal([] { load_machine(configs() + "supernode64.json", {{"--set", "network=switched"}}); });
+  BOOST_TEST(contains(m, "network (from --set): switched"), m);
+  BOOST_TEST(contains(m, "lbu.enabled=false (from " + configs() + "supernode64.json)"), m);
+  BOOST_TEST(contains(m, "add --set lbu.enabled=false --routers 0"), m);
+  m = refusal([] {
+    load_machine(configs() + "supernode64.json",
+                 {{"--set", "network=switched"}, {"--routers", "0"}, {"--set", "lbu.enabled=false"}, {"--strategy", "farm"}});
+  });
+  BOOST_TEST(contains(m, "the farm passes none"), m);
+  m = refusal([] {
+    load_machine(configs() + "supernode64.json", {{"--set", "network=switched"}, {"--routers", "0"},
+                                                   {"--set", "lbu.enabled=false"}, {"--set", "crossbar.ports=63"}});
+  });
+  BOOST_TEST(contains(m, "crossbar.ports"), m);
+  m = refusal([] { load_machine(configs() + "supernode64.json", {{"--set", "network=ring"}}); });
+  BOOST_TEST(contains(m, "network"), m);
+}
+
 BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {
   auto m = refusal([] { load_machine(configs() + "supernode64.json", {{"--grid", "9x9"}}); });
   BOOST_TEST(contains(m, "crossbar.ports"), m);

@@ -373,3 +373,56 @@ BOOST_AUTO_TEST_CASE(display_three_samples_as_sums) {
   run_case(shipped("glass.nff"), 10, {{"--set", "display.reply=sums"}}, render::Precision::single_, false,
            Sampling{false, 3});
 }
+
+// ---- network = switched (sw/firmware/ray_switch.h) -------------------------------------
+
+namespace {
+const std::vector<Override> switched = {{"--set", "network=switched"}, {"--routers", "0"}, {"--set", "lbu.enabled=false"}};
+std::vector<Override> with(std::vector<Override> a, const std::vector<Override>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+// Every frame sent went over exactly one crossbar connection and arrived once; every
+// connection was commanded and used once.
+void check_switched(const MachineReport& rep) {
+  std::uint64_t sent = 0, received = 0, out = 0, in = 0, gives = 0, takes = 0;
+  for (const auto& w : rep.run.workers) {
+    sent += w.frames_sent;
+    received += w.frames_received;
+    out += w.switched.frames_out;
+    in += w.switched.frames_in;
+    gives += w.switched.gives;
+    takes += w.switched.takes;
+  }
+  BOOST_TEST(sent > 0u);
+  BOOST_TEST(sent == received);
+  BOOST_TEST(out == sent);
+  BOOST_TEST(in == sent);
+  BOOST_TEST(gives == rep.run.master.switched_connections);
+  BOOST_TEST(takes == gives);
+  // removed once both transfers are seen finished; the frame may end before the last are
+  BOOST_TEST(rep.run.master.lbu_disconnects <= gives);
+  BOOST_TEST(gives - rep.run.master.lbu_disconnects <= rep.run.workers.size() / 2);
+  BOOST_TEST(rep.run.master.lbu_pairings == 0u);  // no load balancing
+  BOOST_TEST(rep.run.master.switched_max_connections <= rep.run.workers.size() / 2);
+  for (const auto& s : rep.run.switches)
+    for (const auto& r : s) BOOST_TEST(r.frames_routed == 0u);  // no router network
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(switched_1x2) { check_switched(run_case(shipped("flake1.nff"), 12, with(switched, {{"--grid", "1x2"}}))); }
+BOOST_AUTO_TEST_CASE(switched_2x2) { check_switched(run_case(shipped("glass.nff"), 12, switched)); }
+BOOST_AUTO_TEST_CASE(switched_boundary_3x3) {
+  check_switched(run_case(shipped("boundary.nff"), 12, with(switched, {{"--grid", "3x3"}})));
+}
+BOOST_AUTO_TEST_CASE(switched_random_double_4x4_fast_master) {
+  // A master sweeping every 20 us: its sweep (16 LOAD reads) is longer than that.
+  check_switched(run_random(5, 1, with(switched, {{"--grid", "4x4"}, {"--set", "lbu.poll_seconds=20us"}}),
+                            render::Precision::double_));
+}
+// One worker: nothing to pass, so no crossbar is built and nothing is connected.
+BOOST_AUTO_TEST_CASE(switched_1x1) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 8, with(switched, {{"--grid", "1x1"}}));
+  BOOST_TEST(rep.run.master.switched_connections == 0u);
+  BOOST_TEST(rep.run.workers[0].frames_sent == 0u);
+}

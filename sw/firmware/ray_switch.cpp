@@ -1,0 +1,73 @@
+#include "firmware/ray_switch.h"
+
+#include <algorithm>
+#include <string>
+#include <utility>
+
+namespace transray::fw {
+
+void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
+                    SwitchedMasterState& st, MasterStats* stats) {
+  ControlBus& bus = *spec.bus;
+  const int n = static_cast<int>(loads.size());
+  auto idle = [&](int w) {
+    return load::lbu_done(loads[static_cast<std::size_t>(w)]) == (st.commanded[static_cast<std::size_t>(w)] & 7u);
+  };
+  // The same C004 commands as the LBU's (lbu_master.cpp): [op, port a, port b].
+  auto program = [&](std::uint8_t op, int a, int b) {
+    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(a)]),
+                                   static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(b)])};
+    ctx.out(*spec.lbu_config, bytes, 3);
+    ++stats->lbu_switch_commands;
+    stats->lbu_switch_bytes += 3;
+  };
+  // 1. connections whose transfer is over come apart
+  for (int s = 0; s < n; ++s) {
+    const int d = st.partner[static_cast<std::size_t>(s)];
+    if (d < 0 || !st.sender[static_cast<std::size_t>(s)] || !idle(s) || !idle(d)) continue;
+    program(6, s, d);  // C004 disconnect pair
+    st.partner[static_cast<std::size_t>(s)] = st.partner[static_cast<std::size_t>(d)] = -1;
+    st.sender[static_cast<std::size_t>(s)] = 0;
+    ++stats->lbu_disconnects;
+  }
+  // 2. requests, in turn, joined where both ends are free
+  std::vector<std::pair<int, int>> joined;
+  for (int k = 0; k < n; ++k) {
+    const int s = (st.first + k) % n;
+    const std::uint32_t want = load::queued(loads[static_cast<std::size_t>(s)]);
+    if (want == 0) continue;
+    const int d = static_cast<int>(want) - 1;
+    if (d >= n || d == s)
+      throw runtime::RuntimeError(spec.name + ": worker " + std::to_string(s) + " asked for worker " +
+                                  std::to_string(d) + ", which it cannot be connected to");
+    if (st.partner[static_cast<std::size_t>(s)] >= 0 || st.partner[static_cast<std::size_t>(d)] >= 0) {
+      ++stats->switched_busy;
+      continue;
+    }
+    program(1, s, d);  // C004 link pair: s's crossbar link <-> d's
+    st.partner[static_cast<std::size_t>(s)] = d;
+    st.partner[static_cast<std::size_t>(d)] = s;
+    st.sender[static_cast<std::size_t>(s)] = 1;
+    ++stats->switched_connections;
+    stats->lbu_log.push_back({ctx.now_ps(), s, d});
+    joined.push_back({s, d});
+  }
+  if (n > 0) st.first = (st.first + 1) % n;
+  // 3. the new paths settle, then both ends are told
+  if (!joined.empty())
+    ctx.wait_until(ctx.timer() + std::max<runtime::Ticks>(1, static_cast<runtime::Ticks>(
+                                     spec.lbu_settle_seconds * runtime::ticks_per_second(ctx.priority()) + 0.999)));
+  const std::uint8_t link = static_cast<std::uint8_t>(spec.lbu_link);
+  for (const auto& [s, d] : joined) {
+    bus.write_command(ctx, d, cmd::take(link, s));
+    bus.write_command(ctx, s, cmd::word(cmd::send_work, link, static_cast<std::uint16_t>(d)));
+    ++st.commanded[static_cast<std::size_t>(s)];
+    ++st.commanded[static_cast<std::size_t>(d)];
+    ++stats->lbu_transfers;
+  }
+  std::uint64_t now = 0;
+  for (int w = 0; w < n; ++w) now += st.sender[static_cast<std::size_t>(w)] != 0;
+  stats->switched_max_connections = std::max(stats->switched_max_connections, now);
+}
+
+}  // namespace transray::fw
