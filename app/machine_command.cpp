@@ -67,7 +67,11 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
   std::printf("  control bus  the master and %d worker registers, %g us a register access (%g us grant + %g us word)\n",
               c.workers(), (c.ctrlbus.arbitration_seconds + c.ctrlbus.word_seconds) * 1e6,
               c.ctrlbus.arbitration_seconds * 1e6, c.ctrlbus.word_seconds * 1e6);
-  if (at.lbu_switch)
+  if (at.rays_by_switch)
+    std::printf("  rays         switched: the master joins two workers through the %d-port crossbar for each "
+                "communication (sweeps every %g ms); no LBU\n",
+                c.crossbar.ports, c.lbu.poll_seconds * 1e3);
+  else if (at.lbu_switch)
     std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
                 c.lbu.poll_seconds * 1e3, c.lbu.disparity);
   else

@@ -49,7 +49,6 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
     st.partner[static_cast<std::size_t>(d)] = s;
     st.sender[static_cast<std::size_t>(s)] = 1;
     ++stats->switched_connections;
-    stats->lbu_log.push_back({ctx.now_ps(), s, d});
     joined.push_back({s, d});
   }
   if (n > 0) st.first = (st.first + 1) % n;

@@ -21,6 +21,9 @@ check "sum replies described" "[ $? -eq 0 ]"
   --grid 4x4 >"$tmp/d2.out"
 check "overrides named" "grep -q 'overridden   --routers 0 --set display.enabled=false --set lbu.enabled=false --grid 4x4' '$tmp/d2.out'"
 check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep -q 'worker \[east west south north\]' '$tmp/d2.out' && grep -q 'LBU          none' '$tmp/d2.out'"
+# network=switched: no routers and no grid links; the crossbar carries the rays.
+"$exe" machine --arch "$configs/supernode64.json" --set network=switched --routers 0 --set lbu.enabled=false >"$tmp/d3.out"
+check "switched network described" "grep -q 'worker \[LBU crossbar display switch\]' '$tmp/d3.out' && grep -q 'links        0 on the grid' '$tmp/d3.out' && grep -q 'rays         switched: the master joins two workers through the 72-port crossbar for each communication' '$tmp/d3.out'"
 
 "$exe" machine --arch "$configs/grid2x2.json" --grid 1x2 --json >"$tmp/m.json"
 check "json exit 0" "[ $? -eq 0 ]"

@@ -58,6 +58,16 @@ check "6 bytes a pixel" "[ \"\$(display_bytes '$tmp/m.json')\" = $((16 * 16 * 6)
   --progress off --set display.reply=sums >/dev/null
 check "sums: same image" "cmp -s '$tmp/n.png' '$tmp/s.png'"
 check "sums reported" "block '$tmp/s.json' messages | grep -q '\"display_reply\": \"sums\"'"
+# network=switched: the same image; the crossbar connections counted, no router frames,
+# each worker's share listed, and the summary line says what the crossbar carried.
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/sw.png" --stats "$tmp/sw.json" \
+  --progress off --set network=switched --routers 0 --set lbu.enabled=false >"$tmp/sw.out"
+check "switched: same image" "cmp -s '$tmp/n.png' '$tmp/sw.png'"
+check "switched: connections counted" "block '$tmp/sw.json' messages | grep -q '\"switched_connections\": [1-9]' \
+  && block '$tmp/sw.json' messages | grep -q '\"router_frames_routed\": 0,' \
+  && block '$tmp/sw.json' messages | grep -q '\"switched_wait_mean_seconds\": [0-9]'"
+check "switched: per worker" "[ \$(grep -c '\"frames_out\":' '$tmp/sw.json') -eq 4 ]"
+check "switched: summary line" "grep -q 'frames in [0-9]* crossbar connections' '$tmp/sw.out'"
 check "32 bytes a slot" "[ \"\$(display_bytes '$tmp/s.json')\" = $((16 * 16 * 32)) ]"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
