@@ -294,12 +294,17 @@ template <class R>
 void lbu_serve(runtime::Context& ctx, WorkerState<R>& s, LbuRequest<R>& rq) {
   if (rq.op == LbuRequest<R>::give_frames) {  // switched: everything queued for one worker
     const std::size_t d = rq.amount;
+    if (d >= s.to_worker.size())
+      throw runtime::RuntimeError(s.spec.name + ": switched: told to give to worker " + std::to_string(d));
+    // The master joins us to a worker we asked for, so its queue is not empty; if it
+    // were (a command for a request since served), the give sends nothing.
+    if (s.to_worker[d].empty()) return;
     for (FramePool::Slot slot : s.to_worker[d]) {
       rq.frames.push_back(s.pool[slot]);
       s.pool.give_back(slot);
     }
     s.to_worker[d].clear();
-    s.asking.erase(std::find(s.asking.begin(), s.asking.end(), static_cast<int>(d)));
+    s.asking.erase(std::find(s.asking.begin(), s.asking.end(), static_cast<int>(d)));  // there: the queue was not empty
     const std::uint64_t waited = ctx.now_ps() - s.waiting_since[d];
     s.stats->switched.wait_ps_total += waited;
     s.stats->switched.wait_ps_max = std::max(s.stats->switched.wait_ps_max, waited);

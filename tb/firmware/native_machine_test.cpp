@@ -38,7 +38,7 @@ struct LbuSeen {
 template <class R>
 LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
                       accel::RegionMode mode = accel::RegionMode::uniform, bool lbu = false,
-                      int buffers_per_class = 4) {
+                      int buffers_per_class = 4, bool switched = false) {
   fw::SetupOptions so;
   so.regions.mode = mode;
   const fw::SceneSetup<R> setup = fw::make_setup<R>(ref.scene, ref.settings, strategy, rows, cols, so);
@@ -49,6 +49,7 @@ LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int
   p.chunk_slots = 7;  // odd, so chunks straddle rows
   p.native_lbu = lbu;
   p.buffers_per_class = buffers_per_class;
+  p.attach.rays_by_switch = switched;  // network = switched: no ray network (ray_switch.h)
   const fw::NativeRunOutput out = fw::run_native(setup, p);
   BOOST_TEST(out.run.master.finished);
   // Exactness: every slot's fixed-point sum, hence every pixel, equals the native one.
@@ -114,6 +115,15 @@ BOOST_AUTO_TEST_CASE(distributed_1x1_2x2_4x4_match_native) {
 BOOST_AUTO_TEST_CASE(distributed_8x8_matches_native) {
   const Reference ref = reference(spd("balls-s1.nff"), 16);
   check_machine<float>(ref, fw::Strategy::distributed, 8, 8, 2);
+}
+
+// network = switched on the native runtime (logical time): every frame over a crossbar
+// connection the master made for it, the native image and counts.
+BOOST_AUTO_TEST_CASE(switched_network_matches_native) {
+  const Reference ref = reference(shipped("glass.nff"), 16);
+  for (auto [rows, cols] : {std::pair{1, 2}, std::pair{2, 2}, std::pair{3, 3}}) {
+    check_machine<float>(ref, fw::Strategy::distributed, rows, cols, 0, accel::RegionMode::uniform, false, 4, true);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(routers_one_and_none_on_small_tori) {
