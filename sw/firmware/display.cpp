@@ -259,7 +259,11 @@ void start_display(runtime::Processor& proc, const DisplaySpec& spec, DisplaySta
       ctx.out(*ack[i], done);
     }
   }, workspace::small_server);
-  for (std::size_t i = 0; i < k; ++i)
+  // A data link with no worker to visit (more links than workers) gets no poller: one
+  // would only pause and look again, and at a pause shorter than its own loop it would
+  // never block, keeping the other (high-priority) pollers from ever running.
+  const std::size_t pollers = std::min(k, spec.worker_port.size());
+  for (std::size_t i = 0; i < pollers; ++i)
     proc.spawn(runtime::Priority::high, spec.name + ".poll" + std::to_string(i),
                [sh, stats, i, r = req[i], a = ack[i]](runtime::Context& ctx) {
                  Poller(ctx, sh->spec, i, sh->frame, stats, [r, a](runtime::Context& c, const std::uint8_t(&b)[3]) {

@@ -426,3 +426,14 @@ BOOST_AUTO_TEST_CASE(switched_1x1) {
   BOOST_TEST(rep.run.master.switched_connections == 0u);
   BOOST_TEST(rep.run.workers[0].frames_sent == 0u);
 }
+
+// More display links than workers: the link with no worker gets no poller.  One would
+// only pause and look again, and with a pause shorter than its own loop (1 us) it never
+// blocked, so the other high-priority poller never ran and the frame never ended.
+BOOST_AUTO_TEST_CASE(display_more_links_than_workers_1x1) {
+  const MachineReport rep =
+      run_case(shipped("flake1.nff"), 8, {{"--grid", "1x1"}, {"--set", "display.poll_seconds=1us"}});
+  BOOST_TEST(rep.run.display.polls_by_link.size() == 2u);
+  BOOST_TEST(rep.run.display.polls_by_link[0] > 0u);
+  BOOST_TEST(rep.run.display.polls_by_link[1] == 0u);
+}
