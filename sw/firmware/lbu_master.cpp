@@ -9,21 +9,23 @@ bool lbu_unbalanced(const MasterSpec& spec, std::uint32_t load_o, std::uint32_t 
          static_cast<double>(load_o) >= spec.lbu_disparity * static_cast<double>(std::max<std::uint32_t>(1, load_u));
 }
 
+void crossbar_command(runtime::Context& ctx, const MasterSpec& spec, std::uint8_t op, int a, int b, MasterStats* stats) {
+  const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(a)]),
+                                 static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(b)])};
+  ctx.out(*spec.lbu_config, bytes, 3);
+  ++stats->lbu_switch_commands;
+  stats->lbu_switch_bytes += 3;
+}
+
 void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
                LbuMasterState& st, MasterStats* stats) {
   ControlBus& bus = *spec.bus;
   const int n = static_cast<int>(loads.size());
   auto L = [&](int w) { return load::queued(loads[static_cast<std::size_t>(w)]); };
   auto idle = [&](int w) {
-    return load::lbu_done(loads[static_cast<std::size_t>(w)]) == (st.commanded[static_cast<std::size_t>(w)] & 7u);
+    return transfers_done(loads[static_cast<std::size_t>(w)], st.commanded[static_cast<std::size_t>(w)]);
   };
-  auto program = [&](std::uint8_t op, int a, int b) {
-    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(a)]),
-                                   static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(b)])};
-    ctx.out(*spec.lbu_config, bytes, 3);
-    ++stats->lbu_switch_commands;
-    stats->lbu_switch_bytes += 3;
-  };
+  auto program = [&](std::uint8_t op, int a, int b) { crossbar_command(ctx, spec, op, a, b, stats); };
   auto command = [&](int o, int u) {
     const std::uint32_t diff = L(o) > L(u) ? L(o) - L(u) : 0;
     const std::uint32_t k = std::max<std::uint32_t>(1, std::min(spec.lbu_max_transfer_rays, diff / 2));

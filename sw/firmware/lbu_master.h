@@ -35,6 +35,17 @@ struct LbuMasterState {
 // Whether o is overloaded against u by the spec's thresholds.
 bool lbu_unbalanced(const MasterSpec& spec, std::uint32_t load_o, std::uint32_t load_u);
 
+// A C004 command on the crossbar's configuration link, [op, port of a, port of b] (1 link
+// pair, 6 disconnect pair), counted in stats; the LBU's and the switched network's
+// (ray_switch.h) master both program the crossbar this way.
+void crossbar_command(runtime::Context& ctx, const MasterSpec& spec, std::uint8_t op, int a, int b, MasterStats* stats);
+
+// Whether a worker has finished every transfer the master commanded it: LOAD's counter of
+// finished transfers (mod 8) has caught up with the commands.
+inline bool transfers_done(std::uint32_t load_word, std::uint32_t commanded) {
+  return load::lbu_done(load_word) == (commanded & 7u);
+}
+
 void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
                LbuMasterState& state, MasterStats* stats);
 

@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include "firmware/lbu_master.h"
+
 namespace transray::fw {
 
 void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
@@ -11,16 +13,9 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
   ControlBus& bus = *spec.bus;
   const int n = static_cast<int>(loads.size());
   auto idle = [&](int w) {
-    return load::lbu_done(loads[static_cast<std::size_t>(w)]) == (st.commanded[static_cast<std::size_t>(w)] & 7u);
+    return transfers_done(loads[static_cast<std::size_t>(w)], st.commanded[static_cast<std::size_t>(w)]);
   };
-  // The same C004 commands as the LBU's (lbu_master.cpp): [op, port a, port b].
-  auto program = [&](std::uint8_t op, int a, int b) {
-    const std::uint8_t bytes[3] = {op, static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(a)]),
-                                   static_cast<std::uint8_t>(spec.lbu_port[static_cast<std::size_t>(b)])};
-    ctx.out(*spec.lbu_config, bytes, 3);
-    ++stats->lbu_switch_commands;
-    stats->lbu_switch_bytes += 3;
-  };
+  auto program = [&](std::uint8_t op, int a, int b) { crossbar_command(ctx, spec, op, a, b, stats); };
   // 1. connections whose transfer is over come apart
   for (int s = 0; s < n; ++s) {
     const int d = st.partner[static_cast<std::size_t>(s)];
