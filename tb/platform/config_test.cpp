@@ -56,6 +56,12 @@ BOOST_AUTO_TEST_CASE(shipped_configs_load_and_validate) {
   BOOST_TEST(g2.workers() == 4);
   Config g4 = load_machine(configs() + "grid4x4.json", {});
   BOOST_TEST(g4.workers() == 16);
+  // supernode64 with the seed's rejected scheme: the same parts, rays by crossbar.
+  Config sw = load_machine(configs() + "supernode64-switched.json", {});
+  BOOST_TEST(sw.workers() == 64);
+  BOOST_TEST((sw.network == Network::switched));
+  BOOST_TEST(sw.routers_per_worker == 0);
+  BOOST_TEST(!sw.lbu.enabled);
 }
 
 BOOST_AUTO_TEST_CASE(overrides_in_order_and_typed) {
