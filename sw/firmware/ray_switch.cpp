@@ -59,9 +59,9 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
     ++st.commanded[static_cast<std::size_t>(d)];
     ++stats->lbu_transfers;
   }
-  std::uint64_t now = 0;
-  for (int w = 0; w < n; ++w) now += st.sender[static_cast<std::size_t>(w)] != 0;
-  stats->switched_max_connections = std::max(stats->switched_max_connections, now);
+  std::uint64_t connected = 0;
+  for (int w = 0; w < n; ++w) connected += st.sender[static_cast<std::size_t>(w)] != 0;
+  stats->switched_max_connections = std::max(stats->switched_max_connections, connected);
 }
 
 }  // namespace transray::fw
