@@ -76,7 +76,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
   std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
-  std::uint64_t sw_gives = 0, sw_frames = 0, sw_wait_ps = 0, sw_wait_max_ps = 0;  // network = switched
+  std::uint64_t sw_gives = 0, sw_frames = 0, sw_bytes = 0, sw_wait_ps = 0, sw_wait_max_ps = 0;  // network = switched
   std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
@@ -106,9 +106,11 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                                      {"takes", ws.switched.takes},
                                      {"frames_out", ws.switched.frames_out},
                                      {"frames_in", ws.switched.frames_in},
+                                     {"bytes_out", ws.switched.bytes_out},
                                      {"wait_max_seconds", static_cast<double>(ws.switched.wait_ps_max) * 1e-12}}}});
     sw_gives += ws.switched.gives;
     sw_frames += ws.switched.frames_out;
+    sw_bytes += ws.switched.bytes_out;
     sw_wait_ps += ws.switched.wait_ps_total;
     sw_wait_max_ps = std::max(sw_wait_max_ps, ws.switched.wait_ps_max);
     db_max = std::max<std::uint64_t>(db_max, ws.db_bytes);
@@ -240,6 +242,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"switched_busy_requests", r.run.master.switched_busy},
                    {"switched_max_connections", r.run.master.switched_max_connections},
                    {"switched_frames", sw_frames},
+                   {"switched_bytes", sw_bytes},
                    {"switched_wait_mean_seconds", sw_gives ? static_cast<double>(sw_wait_ps) * 1e-12 / static_cast<double>(sw_gives) : 0.0},
                    {"switched_wait_max_seconds", static_cast<double>(sw_wait_max_ps) * 1e-12}};
   j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};

@@ -60,6 +60,7 @@ struct WorkerStats {
   // its connection to start (ps, worker's time).
   struct Switched {
     std::uint64_t gives = 0, takes = 0, frames_out = 0, frames_in = 0;
+    std::uint64_t bytes_out = 0;  // on the crossbar link: each transfer's header and its frames
     std::uint64_t wait_ps_total = 0, wait_ps_max = 0;
   } switched;
   bool ended = false;

@@ -785,7 +785,11 @@ void switched_give(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t d) {
   lbu_call(ctx, s, rq);
   const lbu::Header h{lbu::Msg::frames, static_cast<std::uint32_t>(rq.frames.size()), 0, 0};
   ctx.out(*s.spec.lbu_out, h);
-  for (const Frame& f : rq.frames) ctx.out(*s.spec.lbu_out, &f, f.wire_bytes());
+  s.stats->switched.bytes_out += sizeof h;
+  for (const Frame& f : rq.frames) {
+    ctx.out(*s.spec.lbu_out, &f, f.wire_bytes());
+    s.stats->switched.bytes_out += f.wire_bytes();
+  }
   ++s.stats->switched.gives;
   s.stats->switched.frames_out += rq.frames.size();
 }

@@ -385,8 +385,9 @@ std::vector<Override> with(std::vector<Override> a, const std::vector<Override>&
 // Every frame sent went over exactly one crossbar connection and arrived once; every
 // connection was commanded and used once.
 void check_switched(const MachineReport& rep) {
-  std::uint64_t sent = 0, received = 0, out = 0, in = 0, gives = 0, takes = 0;
+  std::uint64_t sent = 0, received = 0, out = 0, in = 0, gives = 0, takes = 0, bytes = 0;
   for (const auto& w : rep.run.workers) {
+    bytes += w.switched.bytes_out;
     sent += w.frames_sent;
     received += w.frames_received;
     out += w.switched.frames_out;
@@ -400,6 +401,9 @@ void check_switched(const MachineReport& rep) {
   BOOST_TEST(in == sent);
   BOOST_TEST(gives == rep.run.master.switched_connections);
   BOOST_TEST(takes == gives);
+  // A transfer is a 16-byte header, then each frame's 8-byte header and its body.
+  BOOST_TEST(bytes >= 16 * gives + 8 * out);
+  BOOST_TEST(bytes <= 16 * gives + (8 + fw::max_body) * out);
   // removed once both transfers are seen finished; the frame may end before the last are
   BOOST_TEST(rep.run.master.lbu_disconnects <= gives);
   BOOST_TEST(gives - rep.run.master.lbu_disconnects <= rep.run.workers.size() / 2);
