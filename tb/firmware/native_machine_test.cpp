@@ -117,8 +117,8 @@ BOOST_AUTO_TEST_CASE(distributed_8x8_matches_native) {
   check_machine<float>(ref, fw::Strategy::distributed, 8, 8, 2);
 }
 
-// network = switched on the native runtime (logical time): every frame over a crossbar
-// connection the master made for it, the native image and counts.
+// network = switched on the native runtime (logical time): the same firmware, rays
+// crossing between workers over the crossbar, the native image and counts.
 BOOST_AUTO_TEST_CASE(switched_network_matches_native) {
   const Reference ref = reference(shipped("glass.nff"), 16);
   for (auto [rows, cols] : {std::pair{1, 2}, std::pair{2, 2}, std::pair{3, 3}}) {
