@@ -69,8 +69,9 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
               c.ctrlbus.arbitration_seconds * 1e6, c.ctrlbus.word_seconds * 1e6);
   if (at.rays_by_switch)
     std::printf("  rays         switched: the master joins two workers through the %d-port crossbar for each "
-                "communication (sweeps every %g ms); no LBU\n",
-                c.crossbar.ports, c.lbu.poll_seconds * 1e3);
+                "communication (sweeps every %g ms); workers ask for their %s queue, %s; no LBU\n",
+                c.crossbar.ports, c.lbu.poll_seconds * 1e3, transray::fw::to_string(c.switched.request),
+                c.switched.both_ways ? "frames go both ways" : "frames go one way");
   else if (at.lbu_switch)
     std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
                 c.lbu.poll_seconds * 1e3, c.lbu.disparity);

@@ -18,6 +18,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "firmware/display_protocol.h"
+#include "firmware/switched_request.h"
 #include "firmware/wiring.h"
 
 namespace transray::hw::platform {
@@ -88,6 +89,13 @@ struct LbuConfig {
   std::uint64_t cache_bytes = 0;  // borrowed sub-regions a taker keeps; 0: as its memory allows
 };
 
+// network = switched (firmware/ray_switch.h): how workers ask for connections and how
+// a connection is used.
+struct SwitchedConfig {
+  fw::SwitchedRequest request = fw::SwitchedRequest::oldest;  // oldest queue, or fullest
+  bool both_ways = false;  // the destination sends back what it holds for the requester
+};
+
 struct DisplayConfig {
   bool enabled = true;          // false: no display transputer (the host collects the image)
   int switch_ports = 72;        // display switch: one free link of every worker + display's
@@ -145,6 +153,7 @@ struct Config {
   CrossbarConfig crossbar;
   CtrlbusConfig ctrlbus;
   LbuConfig lbu;
+  SwitchedConfig switched;
   DisplayConfig display;
   FarmConfig farm;
   RouterConfig router;

@@ -76,7 +76,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   double charged = 0;
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
   std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
-  std::uint64_t sw_gives = 0, sw_frames = 0, sw_bytes = 0, sw_wait_ps = 0, sw_wait_max_ps = 0;  // network = switched
+  std::uint64_t sw_waits = 0, sw_frames = 0, sw_bytes = 0, sw_wait_ps = 0, sw_wait_max_ps = 0, sw_send_ps = 0;  // network = switched
   std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
@@ -107,8 +107,10 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                                      {"frames_out", ws.switched.frames_out},
                                      {"frames_in", ws.switched.frames_in},
                                      {"bytes_out", ws.switched.bytes_out},
+                                     {"send_seconds", static_cast<double>(ws.switched.send_ps) * 1e-12},
                                      {"wait_max_seconds", static_cast<double>(ws.switched.wait_ps_max) * 1e-12}}}});
-    sw_gives += ws.switched.gives;
+    sw_waits += ws.switched.waits;
+    sw_send_ps += ws.switched.send_ps;
     sw_frames += ws.switched.frames_out;
     sw_bytes += ws.switched.bytes_out;
     sw_wait_ps += ws.switched.wait_ps_total;
@@ -237,13 +239,18 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    {"lbu_switch_commands", r.lbu_switch_commands},
                    {"lbu_paths", r.lbu_paths},
                    // network = switched (ray_switch.h): the master's connections for the
-                   // rays, and how long a destination's first queued frame waited for one
+                   // rays, how long a destination's first queued frame waited for one, how
+                   // long they were held (and so how many were made on average while the
+                   // frame ran) against the time the workers spent sending over them
                    {"switched_connections", r.run.master.switched_connections},
+                   {"switched_held_seconds", static_cast<double>(r.run.master.switched_held_ps) * 1e-12},
+                   {"switched_mean_connections", r.run.master.end_ps ? static_cast<double>(r.run.master.switched_held_ps) / static_cast<double>(r.run.master.end_ps) : 0.0},
+                   {"switched_send_seconds", static_cast<double>(sw_send_ps) * 1e-12},
                    {"switched_busy_requests", r.run.master.switched_busy},
                    {"switched_max_connections", r.run.master.switched_max_connections},
                    {"switched_frames", sw_frames},
                    {"switched_bytes", sw_bytes},
-                   {"switched_wait_mean_seconds", sw_gives ? static_cast<double>(sw_wait_ps) * 1e-12 / static_cast<double>(sw_gives) : 0.0},
+                   {"switched_wait_mean_seconds", sw_waits ? static_cast<double>(sw_wait_ps) * 1e-12 / static_cast<double>(sw_waits) : 0.0},
                    {"switched_wait_max_seconds", static_cast<double>(sw_wait_max_ps) * 1e-12}};
   j["conservation"] = {{"spawned", spawned}, {"terminated", terminated}};
   j["frame_finished"] = r.finished;

@@ -49,6 +49,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
     ws.display_reply = p.display_reply;
     ws.switched = p.attach.rays_by_switch && ws.lbu_in != nullptr;
     ws.workers = nodes;
+    ws.switched_request = p.switched_request;
     start_worker<R>(wp, ws, setup, &run.workers[static_cast<std::size_t>(n)],
                     p.routers == 0 ? &run.switches[static_cast<std::size_t>(n)][0] : nullptr);
     for (std::size_t t = 1; t < ports.size(); ++t) {
@@ -80,6 +81,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
       ms.lbu_max_transfer_rays = p.lbu_max_transfer_rays;
       ms.lbu_settle_seconds = p.lbu_settle_seconds;
       ms.switched = p.attach.rays_by_switch;
+      ms.switched_both_ways = p.switched_both_ways;
     }
     start_master(*d.master, ms, &run.master);
   }
@@ -115,7 +117,9 @@ render::RayStats total_rays(const MachineRun& run) {
 template <class R>
 NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& params) {
   NativeRunOutput out;
-  runtime::NativeMachine m;
+  runtime::NativeOptions no;
+  no.time_limit_us = static_cast<runtime::Ticks>(params.native_time_limit_seconds * runtime::high_ticks_per_second);
+  runtime::NativeMachine m(no);
   const int nodes = params.rows * params.cols;
   MachineParams p = params;
   p.attach.rays_by_switch = p.attach.rays_by_switch && setup.strategy == Strategy::distributed && nodes >= 2;

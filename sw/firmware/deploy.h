@@ -36,7 +36,14 @@ struct MachineParams {
   std::uint32_t lbu_max_transfer_rays = 64;
   std::uint64_t lbu_cache_bytes = 0;  // borrowed blocks a taker keeps (0: bounded by memory only)
   double lbu_settle_seconds = 2e-6;  // the master waits this after a crossbar command
+  // network = switched (attach.rays_by_switch; ray_switch.h): the workers' request policy,
+  // and whether a connection carries frames back as well.
+  SwitchedRequest switched_request = SwitchedRequest::oldest;
+  bool switched_both_ways = false;
   bool native_lbu = false;           // run_native: build the runtime-level LBU crossbar
+  // run_native stops at this logical time (a frame that never ends while its processes
+  // still poll), with the master not finished; frames take well under a second natively.
+  double native_time_limit_seconds = 100;
   std::uint64_t external_bytes = 8u << 20;  // native runs: each processor's memory
 };
 

@@ -77,6 +77,7 @@ void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterSta
   }
   // Every slot's credit is back: no ray is left anywhere (credit.h).
   st->end_ps = ctx.now_ps();
+  if (switched) switched_close(connections, st->end_ps, st);
   for (int w = 0; w < bus.workers(); ++w) bus.write_command(ctx, w, cmd::end());
   st->finished_ps = ctx.now_ps();
   st->finished = true;

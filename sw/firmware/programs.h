@@ -14,6 +14,7 @@
 #include "firmware/frame_store.h"
 #include "firmware/setup.h"
 #include "firmware/switch.h"
+#include "firmware/switched_request.h"
 #include "render/film.h"
 #include "render/stats.h"
 #include "runtime/runtime.h"
@@ -55,13 +56,16 @@ struct WorkerStats {
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)
   LbuWorkerStats lbu;
-  // network = switched (ray_switch.h): connections served as sender and as receiver,
-  // frames carried each way, and how long a destination's first queued frame waited for
-  // its connection to start (ps, worker's time).
+  // network = switched (ray_switch.h): transfers sent and received over connections
+  // (with switched.both_ways a connection carries one each way, the return one possibly
+  // empty), frames carried each way, how long a destination's first queued frame waited
+  // for its connection to start (ps, worker's time; `waits` transfers had frames), and
+  // the time spent sending (from the give command to the last frame out).
   struct Switched {
     std::uint64_t gives = 0, takes = 0, frames_out = 0, frames_in = 0;
     std::uint64_t bytes_out = 0;  // on the crossbar link: each transfer's header and its frames
-    std::uint64_t wait_ps_total = 0, wait_ps_max = 0;
+    std::uint64_t waits = 0, wait_ps_total = 0, wait_ps_max = 0;
+    std::uint64_t send_ps = 0;
   } switched;
   bool ended = false;
 };
@@ -83,6 +87,7 @@ struct WorkerSpec {
   // goes over the crossbar link above when the master connects the two (ray_switch.h).
   bool switched = false;
   int workers = 1;                          // switched: frames are queued per destination
+  SwitchedRequest switched_request = SwitchedRequest::oldest;  // which destination it asks for
   std::uint64_t lbu_cache_bytes = 0;        // borrowed blocks kept at most (0: as memory allows)
   ControlRegisters* control = nullptr;
   int eye_threshold = 4;
@@ -120,7 +125,9 @@ struct MasterSpec {
   double lbu_settle_seconds = 2e-6;  // after a crossbar command, before using the path
   // network = switched: the crossbar carries rays instead of balancing load: each sweep
   // connects workers that asked for a destination (ray_switch.h).  Needs lbu_config.
+  // both_ways: the destination then sends back what it holds for the requester.
   bool switched = false;
+  bool switched_both_ways = false;
 };
 
 struct MasterStats {
@@ -141,8 +148,10 @@ struct MasterStats {
   std::vector<LbuPairing> lbu_log;
   // network = switched (ray_switch.h): connections made, requests that found their
   // sender or destination in another connection (they wait for a later sweep), and the
-  // most connections at once.
+  // most connections at once; and how long connections were held in all (ps, from the
+  // link-pair command to the disconnect, or to the frame's end for one still made).
   std::uint64_t switched_connections = 0, switched_busy = 0, switched_max_connections = 0;
+  std::uint64_t switched_held_ps = 0;
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   std::uint64_t finished_ps = 0;  // its time when it set `finished` (after the end commands)
   bool finished = false;

@@ -19,9 +19,12 @@
 //      in a connection waits for a later sweep, counted as busy);
 //   3. after the new paths settle, tells each destination "take from s" and each
 //      requester "give to d" over the control bus; the requester then sends everything
-//      queued for d (header, then the frames as on a network link).
+//      queued for d (header, then the frames as on a network link).  With both_ways
+//      (switched.both_ways) the destination is also told "then give to s" and the
+//      requester "then take from d": the path is a link pair, so what d holds for s goes
+//      back over it, possibly nothing (a header with a count of 0).
 // A worker is in at most one connection, so connections are disjoint and each is used
-// one way, once; the frame's end is the LBU's: every LOAD complete.
+// once, one way or one way and back; the frame's end is the LBU's: every LOAD complete.
 #include <cstdint>
 #include <vector>
 
@@ -33,13 +36,17 @@ struct SwitchedMasterState {
   std::vector<int> partner;              // -1 free
   std::vector<char> sender;              // in a connection: the requesting side
   std::vector<std::uint32_t> commanded;  // transfers commanded (compared mod 8 with LOAD)
+  std::vector<std::uint64_t> joined_ps;  // a requester's connection: when it was commanded
   int first = 0;                         // the requester looked at first next sweep
   explicit SwitchedMasterState(int workers = 0)
       : partner(static_cast<std::size_t>(workers), -1), sender(static_cast<std::size_t>(workers), 0),
-        commanded(static_cast<std::size_t>(workers), 0) {}
+        commanded(static_cast<std::size_t>(workers), 0), joined_ps(static_cast<std::size_t>(workers), 0) {}
 };
 
 void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
                     SwitchedMasterState& state, MasterStats* stats);
+
+// At the frame's end: the connections still made count as held until `end_ps`.
+void switched_close(const SwitchedMasterState& state, std::uint64_t end_ps, MasterStats* stats);
 
 }  // namespace transray::fw

@@ -296,8 +296,8 @@ void lbu_serve(runtime::Context& ctx, WorkerState<R>& s, LbuRequest<R>& rq) {
     const std::size_t d = rq.amount;
     if (d >= s.to_worker.size())
       throw runtime::RuntimeError(s.spec.name + ": switched: told to give to worker " + std::to_string(d));
-    // The master joins us to a worker we asked for, so its queue is not empty; if it
-    // were (a command for a request since served), the give sends nothing.
+    // The master joins us to a worker we asked for, so its queue is not empty; the
+    // return give of a connection both ways may find nothing (it then sends a count of 0).
     if (s.to_worker[d].empty()) return;
     for (FramePool::Slot slot : s.to_worker[d]) {
       rq.frames.push_back(s.pool[slot]);
@@ -306,6 +306,7 @@ void lbu_serve(runtime::Context& ctx, WorkerState<R>& s, LbuRequest<R>& rq) {
     s.to_worker[d].clear();
     s.asking.erase(std::find(s.asking.begin(), s.asking.end(), static_cast<int>(d)));  // there: the queue was not empty
     const std::uint64_t waited = ctx.now_ps() - s.waiting_since[d];
+    ++s.stats->switched.waits;
     s.stats->switched.wait_ps_total += waited;
     s.stats->switched.wait_ps_max = std::max(s.stats->switched.wait_ps_max, waited);
     return;
@@ -536,10 +537,16 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
 }
 
 // network = switched: the destination this worker asks to be connected to, + 1 (0: no
-// frame waits): the one whose queue filled first.
+// frame waits): the one whose queue filled first, or (fullest) the one with the most
+// frames queued, the first of those in `asking`.
 template <class R>
 std::uint32_t switched_request(const WorkerState<R>& s) {
-  return s.asking.empty() ? 0u : static_cast<std::uint32_t>(s.asking.front()) + 1u;
+  if (s.asking.empty()) return 0u;
+  int pick = s.asking.front();
+  if (s.spec.switched_request == SwitchedRequest::fullest)
+    for (int d : s.asking)
+      if (s.to_worker[static_cast<std::size_t>(d)].size() > s.to_worker[static_cast<std::size_t>(pick)].size()) pick = d;
+  return static_cast<std::uint32_t>(pick) + 1u;
 }
 
 template <class R>
@@ -776,9 +783,10 @@ void lbu_take(runtime::Context& ctx, WorkerState<R>& s, int giver) {
 
 // Sender: the master has joined our crossbar link to worker d's.  Everything queued for
 // d goes: a header with the count, then each frame as on a network link (header and
-// body in one output).
+// body in one output).  Also the return give of a connection both ways.
 template <class R>
 void switched_give(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t d) {
+  const std::uint64_t start_ps = ctx.now_ps();
   LbuRequest<R> rq;
   rq.op = LbuRequest<R>::give_frames;
   rq.amount = d;
@@ -792,6 +800,7 @@ void switched_give(runtime::Context& ctx, WorkerState<R>& s, std::uint32_t d) {
   }
   ++s.stats->switched.gives;
   s.stats->switched.frames_out += rq.frames.size();
+  s.stats->switched.send_ps += ctx.now_ps() - start_ps;
 }
 
 // Receiver: frames from worker `from`, handed to the mux as if from the network.

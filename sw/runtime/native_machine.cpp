@@ -408,6 +408,7 @@ std::string NativeMachine::Impl::describe(const NProc* p) const {
 }
 
 NativeRunResult NativeMachine::Impl::run() {
+  bool timed_out = false;
   for (;;) {
     NProc* p = nullptr;
     for (auto& q : ready) {
@@ -427,6 +428,10 @@ NativeRunResult NativeMachine::Impl::run() {
           continue;
         }
         if (woke && e.deadline_us > clock_us) break;
+        if (options.time_limit_us && e.deadline_us > options.time_limit_us) {
+          timed_out = true;
+          break;
+        }
         timers.pop();
         if (e.deadline_us > clock_us) clock_us = e.deadline_us;
         make_ready(e.proc);
@@ -450,6 +455,7 @@ NativeRunResult NativeMachine::Impl::run() {
   }
   NativeRunResult r;
   r.high_ticks = clock_us;
+  r.timed_out = timed_out;
   r.finished = true;
   for (auto& p : procs) {
     if (!p->co.finished()) {

@@ -27,10 +27,14 @@ struct NativeProcessorConfig {
 
 struct NativeOptions {
   std::size_t stack_bytes = 1u << 20;  // per process (lazily committed, guard page)
+  // run() stops instead of moving the clock past this (0: never), so firmware that never
+  // ends but keeps polling (a livelock in logical time) stops with what is still blocked.
+  Ticks time_limit_us = 0;
 };
 
 struct NativeRunResult {
   bool finished = false;              // every process has ended
+  bool timed_out = false;             // stopped at NativeOptions::time_limit_us
   std::vector<std::string> blocked;   // processes still waiting: "name: what on what"
   Ticks high_ticks = 0;               // logical clock at the end (us)
 };
@@ -53,7 +57,8 @@ class NativeMachine {
   void disconnect(Processor& a, int link_a);
 
   // Runs until no process can proceed (all ended, or the rest blocked with no timer
-  // pending).  A process's uncaught exception stops the run and is rethrown here.
+  // pending) or the time limit.  A process's uncaught exception stops the run and is
+  // rethrown here.
   // May be called again after spawning more processes.
   NativeRunResult run();
 

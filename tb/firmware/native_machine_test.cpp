@@ -1,4 +1,6 @@
 #define BOOST_TEST_MODULE firmware_native
+#include <functional>
+
 #include <boost/test/unit_test.hpp>
 
 #include "common/source_dir.h"
@@ -38,7 +40,8 @@ struct LbuSeen {
 template <class R>
 LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int cols, int routers,
                       accel::RegionMode mode = accel::RegionMode::uniform, bool lbu = false,
-                      int buffers_per_class = 4, bool switched = false) {
+                      int buffers_per_class = 4, bool switched = false,
+                      const std::function<void(fw::MachineParams&)>& adjust = {}) {
   fw::SetupOptions so;
   so.regions.mode = mode;
   const fw::SceneSetup<R> setup = fw::make_setup<R>(ref.scene, ref.settings, strategy, rows, cols, so);
@@ -50,7 +53,10 @@ LbuSeen check_machine(const Reference& ref, fw::Strategy strategy, int rows, int
   p.native_lbu = lbu;
   p.buffers_per_class = buffers_per_class;
   p.attach.rays_by_switch = switched;  // network = switched: no ray network (ray_switch.h)
+  if (adjust) adjust(p);
   const fw::NativeRunOutput out = fw::run_native(setup, p);
+  BOOST_TEST_MESSAGE("logical frame " << out.result.high_ticks << " us");
+  BOOST_TEST(!out.result.timed_out);
   BOOST_TEST(out.run.master.finished);
   // Exactness: every slot's fixed-point sum, hence every pixel, equals the native one.
   const auto& a = out.film.slots();
@@ -118,12 +124,20 @@ BOOST_AUTO_TEST_CASE(distributed_8x8_matches_native) {
 }
 
 // network = switched on the native runtime (logical time): the same firmware, rays
-// crossing between workers over the crossbar, the native image and counts.
+// crossing between workers over the crossbar, the native image and counts, for each
+// request policy, one way and both ways.
 BOOST_AUTO_TEST_CASE(switched_network_matches_native) {
   const Reference ref = reference(shipped("glass.nff"), 16);
-  for (auto [rows, cols] : {std::pair{1, 2}, std::pair{2, 2}, std::pair{3, 3}}) {
-    check_machine<float>(ref, fw::Strategy::distributed, rows, cols, 0, accel::RegionMode::uniform, false, 4, true);
-  }
+  for (auto request : {fw::SwitchedRequest::oldest, fw::SwitchedRequest::fullest})
+    for (bool both_ways : {false, true})
+      for (auto [rows, cols] : {std::pair{1, 2}, std::pair{2, 2}, std::pair{3, 3}})
+        BOOST_TEST_CONTEXT(fw::to_string(request) << (both_ways ? " both ways " : " one way ") << rows << "x" << cols) {
+          check_machine<float>(ref, fw::Strategy::distributed, rows, cols, 0, accel::RegionMode::uniform, false, 4,
+                               true, [&](fw::MachineParams& p) {
+                                 p.switched_request = request;
+                                 p.switched_both_ways = both_ways;
+                               });
+        }
 }
 
 BOOST_AUTO_TEST_CASE(routers_one_and_none_on_small_tori) {

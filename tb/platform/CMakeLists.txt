@@ -12,7 +12,8 @@ if(TARGET transray_hw_platform)
           display_sum_replies display_one_slot_a_poll collect_by_slot_4x4 launcher_collects_4x4 collect_window_4x4
           interleaved_launch_4x4 display_switch_beyond_72_ports display_polls_over_both_links
           display_polls_over_one_link switched_1x1 switched_1x2 switched_2x2 switched_boundary_3x3
-          switched_random_double_4x4_fast_master display_more_links_than_workers_1x1)
+          switched_random_double_4x4_fast_master switched_fullest_3x3 switched_both_ways_2x3
+          display_more_links_than_workers_1x1)
   # The LBU's load balancing on a scene with one overloaded worker.
   transray_sc_bench(NAME platform_lbu SOURCES lbu_bench.cpp LIBS transray_hw_platform
     CASES lbu_cluster_2x2 lbu_cluster_4x4 lbu_cluster_adaptive_double_4x4 lbu_off_2x2 lbu_never_triggers_2x2

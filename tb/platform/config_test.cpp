@@ -310,6 +310,18 @@ BOOST_AUTO_TEST_CASE(switched_network_wiring_and_refusals) {
   BOOST_TEST(contains(m, "crossbar.ports"), m);
   m = refusal([] { load_machine(configs() + "supernode64.json", {{"--set", "network=ring"}}); });
   BOOST_TEST(contains(m, "network"), m);
+  // the policies: oldest queue and one way unless set
+  BOOST_TEST((c.switched.request == transray::fw::SwitchedRequest::oldest));
+  BOOST_TEST(!c.switched.both_ways);
+  std::vector<Override> policies = sw;
+  policies.push_back({"--set", "switched.request=fullest"});
+  policies.push_back({"--set", "switched.both_ways=true"});
+  const Config p = load_machine(configs() + "supernode64.json", policies);
+  BOOST_TEST((p.switched.request == transray::fw::SwitchedRequest::fullest));
+  BOOST_TEST(p.switched.both_ways);
+  m = refusal([] { load_machine(configs() + "supernode64.json", {{"--set", "switched.request=longest"}}); });
+  BOOST_TEST(contains(m, "switched.request"), m);
+  BOOST_TEST(contains(m, "oldest, fullest"), m);
 }
 
 BOOST_AUTO_TEST_CASE(refuses_too_few_switch_ports) {

@@ -383,8 +383,8 @@ std::vector<Override> with(std::vector<Override> a, const std::vector<Override>&
   return a;
 }
 // Every frame sent went over exactly one crossbar connection and arrived once; every
-// connection was commanded and used once.
-void check_switched(const MachineReport& rep) {
+// connection was commanded and used once (both ways: once each way).
+void check_switched(const MachineReport& rep, bool both_ways = false) {
   std::uint64_t sent = 0, received = 0, out = 0, in = 0, gives = 0, takes = 0, bytes = 0;
   for (const auto& w : rep.run.workers) {
     bytes += w.switched.bytes_out;
@@ -399,14 +399,19 @@ void check_switched(const MachineReport& rep) {
   BOOST_TEST(sent == received);
   BOOST_TEST(out == sent);
   BOOST_TEST(in == sent);
-  BOOST_TEST(gives == rep.run.master.switched_connections);
+  const std::uint64_t connections = rep.run.master.switched_connections;
+  BOOST_TEST(gives == (both_ways ? 2 : 1) * connections);
   BOOST_TEST(takes == gives);
+  // Held connections: never more at once than the most the master made in one sweep.
+  const auto& m = rep.run.master;
+  BOOST_TEST(m.switched_held_ps > 0u);
+  BOOST_TEST(m.switched_held_ps <= m.switched_max_connections * m.end_ps);
   // A transfer is a 16-byte header, then each frame's 8-byte header and its body.
   BOOST_TEST(bytes >= 16 * gives + 8 * out);
   BOOST_TEST(bytes <= 16 * gives + (8 + fw::max_body) * out);
   // removed once both transfers are seen finished; the frame may end before the last are
-  BOOST_TEST(rep.run.master.lbu_disconnects <= gives);
-  BOOST_TEST(gives - rep.run.master.lbu_disconnects <= rep.run.workers.size() / 2);
+  BOOST_TEST(rep.run.master.lbu_disconnects <= connections);
+  BOOST_TEST(connections - rep.run.master.lbu_disconnects <= rep.run.workers.size() / 2);
   BOOST_TEST(rep.run.master.lbu_pairings == 0u);  // no load balancing
   BOOST_TEST(rep.run.master.switched_max_connections <= rep.run.workers.size() / 2);
   for (const auto& s : rep.run.switches)
@@ -424,6 +429,19 @@ BOOST_AUTO_TEST_CASE(switched_random_double_4x4_fast_master) {
   check_switched(run_random(5, 1, with(switched, {{"--grid", "4x4"}, {"--set", "lbu.poll_seconds=20us"}}),
                             render::Precision::double_));
 }
+// The other policies (switched.request, switched.both_ways): the same image and counts,
+// and every frame over one connection; both ways, every connection carries two
+// transfers (the return one possibly empty).
+BOOST_AUTO_TEST_CASE(switched_fullest_3x3) {
+  check_switched(run_case(shipped("boundary.nff"), 12,
+                          with(switched, {{"--grid", "3x3"}, {"--set", "switched.request=fullest"}})));
+}
+BOOST_AUTO_TEST_CASE(switched_both_ways_2x3) {
+  check_switched(run_case(shipped("glass.nff"), 12,
+                          with(switched, {{"--grid", "2x3"}, {"--set", "switched.both_ways=true"}})),
+                 true);
+}
+
 // One worker: nothing to pass, so no crossbar is built and nothing is connected.
 BOOST_AUTO_TEST_CASE(switched_1x1) {
   const MachineReport rep = run_case(shipped("flake1.nff"), 8, with(switched, {{"--grid", "1x1"}}));

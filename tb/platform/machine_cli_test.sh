@@ -24,6 +24,8 @@ check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep
 # network=switched: no routers and no grid links; the crossbar carries the rays.
 "$exe" machine --arch "$configs/supernode64.json" --set network=switched --routers 0 --set lbu.enabled=false >"$tmp/d3.out"
 check "switched network described" "grep -q 'worker \[LBU crossbar display switch\]' '$tmp/d3.out' && grep -q 'links        0 on the grid' '$tmp/d3.out' && grep -q 'rays         switched: the master joins two workers through the 72-port crossbar for each communication' '$tmp/d3.out'"
+"$exe" machine --arch "$configs/supernode64-switched.json" --set switched.request=fullest --set switched.both_ways=true >"$tmp/d4.out"
+check "switched policies described" "grep -q 'workers ask for their fullest queue, frames go both ways; no LBU' '$tmp/d4.out'"
 
 "$exe" machine --arch "$configs/grid2x2.json" --grid 1x2 --json >"$tmp/m.json"
 check "json exit 0" "[ $? -eq 0 ]"

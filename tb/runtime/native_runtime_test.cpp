@@ -79,6 +79,29 @@ BOOST_AUTO_TEST_CASE(deadlock_is_reported_not_hung) {
   BOOST_TEST(r.blocked[0] == "p.lonely: in on 'p.c'");
 }
 
+// A process that polls forever never blocks for good, so only the time limit stops it:
+// at the last deadline within the limit, with the poller named as still waiting.
+BOOST_AUTO_TEST_CASE(time_limit_stops_a_poller) {
+  NativeOptions o;
+  o.time_limit_us = 10'000;
+  NativeMachine m(o);
+  Processor& p = m.add_processor("p");
+  std::uint64_t polls = 0;
+  p.spawn(Priority::high, "poller", [&](Context& ctx) {
+    for (;;) {
+      ++polls;
+      ctx.wait_until(ctx.timer() + 300);
+    }
+  });
+  NativeRunResult r = m.run();
+  BOOST_TEST(!r.finished);
+  BOOST_TEST(r.timed_out);
+  BOOST_TEST(r.high_ticks == 9'900u);  // the 33rd wake-up; the 34th would be at 10 200
+  BOOST_TEST(polls == 34u);
+  BOOST_REQUIRE(r.blocked.size() == 1u);
+  BOOST_TEST(r.blocked[0].rfind("p.poller", 0) == 0u, r.blocked[0]);
+}
+
 BOOST_AUTO_TEST_CASE(timers_advance_logical_time) {
   NativeMachine m;
   Processor& p = m.add_processor("p");
