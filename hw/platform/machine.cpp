@@ -11,6 +11,7 @@
 #include "link/link_if.h"
 #include "platform/elaborate.h"
 #include "platform/host_memory.h"
+#include "platform/stall_suspects.h"
 #include "render/database_shape.h"
 #include "render/kernel_ops.h"
 #include "render/native_renderer.h"
@@ -35,30 +36,6 @@ std::vector<t800::ProcessTime> all_process_times(const Elaborated& b) {
     for (const t800::T800* t : nd) add(t);
   add(b.master);
   if (b.display) add(b.display);
-  return r;
-}
-
-// A stall's suspects: the unfinished high-priority processes that took at least half of
-// their CPU between `then` (at `then_ps`) and now.  A high process that never blocks for
-// long (a poll period shorter than one round of its own loop) keeps the low processes of
-// its CPU from ever running: the frame stops, and this names who holds it.
-std::vector<std::string> busy_high_processes(const std::vector<t800::ProcessTime>& then, std::uint64_t then_ps,
-                                             const std::vector<t800::ProcessTime>& now, std::uint64_t now_ps) {
-  std::vector<std::pair<double, std::string>> found;
-  if (now_ps <= then_ps || then.size() != now.size()) return {};
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    const t800::ProcessTime& p = now[i];
-    if (p.finished || p.priority != runtime::Priority::high || p.busy_ps < then[i].busy_ps) continue;
-    const double share = static_cast<double>(p.busy_ps - then[i].busy_ps) / static_cast<double>(now_ps - then_ps);
-    if (share >= 0.5) found.emplace_back(share, p.name);
-  }
-  std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<std::string> r;
-  for (const auto& [share, name] : found) {
-    char pct[32];
-    std::snprintf(pct, sizeof pct, " (%.0f %%)", 100 * std::min(share, 1.0));  // a CPU runs ahead a little
-    r.push_back(name + pct);
-  }
   return r;
 }
 

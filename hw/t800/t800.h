@@ -22,6 +22,7 @@
 
 #include "link/link_if.h"
 #include "runtime/runtime.h"
+#include "t800/process_time.h"
 #include "t800/t800_params.h"
 #include "t800/utilisation.h"
 
@@ -30,13 +31,6 @@ namespace transray::hw::t800 {
 class Cpu;
 class LinkEngine;
 
-// CPU time of one firmware process, switches into it included.
-struct ProcessTime {
-  std::string name;
-  runtime::Priority priority;
-  std::uint64_t busy_ps;
-  bool finished;
-};
 
 class T800 : public sc_core::sc_module {
  public:

@@ -1,5 +1,9 @@
 transray_unit_test(NAME platform_config SOURCES config_test.cpp LIBS transray_hw_platform_config)
 target_include_directories(platform_config PRIVATE ${PROJECT_SOURCE_DIR}/tb)
+# The stall check's suspects (plain data, no SystemC: its source is compiled in).
+transray_unit_test(NAME platform_stall_suspects
+  SOURCES stall_suspects_test.cpp ${PROJECT_SOURCE_DIR}/hw/platform/stall_suspects.cpp)
+target_include_directories(platform_stall_suspects PRIVATE ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR}/sw)
 # The whole machine against the native renderer; one case per SystemC process.
 if(TARGET transray_hw_platform)
   transray_sc_bench(NAME platform_machine SOURCES machine_bench.cpp LIBS transray_hw_platform
