@@ -331,27 +331,7 @@ std::string unknown_key_message(const std::string& key) {
   return msg;
 }
 
-void load_object(Config& c, const json& obj, const std::string& prefix, const std::string& origin) {
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
-    const Field* f = find_field(key);
-    if (!f) {
-      if (it->is_object()) {
-        load_object(c, *it, key, origin);
-        continue;
-      }
-      throw ConfigError(origin + ": " + unknown_key_message(key));
-    }
-    try {
-      f->set_json(c, *it);
-    } catch (const BadValue& e) {
-      throw ConfigError(origin + ": field " + key + ": " + e.why);
-    }
-    c.set_by[key] = origin;
-  }
-}
-
-// 1-based line and column of a byte offset, for JSON syntax errors.
+// 1-based line and column of a byte offset, for JSON errors.
 std::pair<int, int> line_column(const std::string& text, std::size_t byte) {
   int line = 1, col = 1;
   for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
@@ -359,6 +339,69 @@ std::pair<int, int> line_column(const std::string& text, std::size_t byte) {
     else ++col;
   }
   return {line, col};
+}
+
+// The byte offset of the key `path` ("grid.rows": key "rows" of the object at key
+// "grid") in JSON text that has already parsed, or npos.  nlohmann's DOM keeps no
+// positions, so a field's error finds its line by this scan, which runs only then.  It
+// tracks strings (escapes included) and nesting; a key inside an array is not found.
+std::size_t key_offset(const std::string& text, const std::string& path) {
+  struct Level {
+    bool object;
+    std::string prefix;  // the path of this object ("" at the top)
+    bool want_key;
+  };
+  std::vector<Level> levels;
+  std::string last_key;  // the path of the key just read, for an object that follows it
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '{' || ch == '[') {
+      // The top object has no path; one inside an array gets one no key can have.
+      const std::string prefix = levels.empty() ? std::string() : levels.back().object ? last_key : std::string(1, '\0');
+      levels.push_back({ch == '{', prefix, ch == '{'});
+    } else if (ch == '}' || ch == ']') {
+      if (!levels.empty()) levels.pop_back();
+    } else if (ch == ',') {
+      if (!levels.empty() && levels.back().object) levels.back().want_key = true;
+    } else if (ch == '"') {
+      const std::size_t start = i;
+      std::string str;
+      for (++i; i < text.size() && text[i] != '"'; ++i) {
+        if (text[i] == '\\') ++i;  // an escape: the next character is not the end
+        else str += text[i];
+      }
+      if (!levels.empty() && levels.back().object && levels.back().want_key) {
+        Level& l = levels.back();
+        l.want_key = false;
+        last_key = l.prefix.empty() ? str : l.prefix + "." + str;
+        if (last_key == path) return start;
+      }
+    }
+  }
+  return std::string::npos;
+}
+
+// Loads the fields of `obj`; `where(key)` is what an error about that key starts with
+// (the file, and the key's line and column when they can be found).
+void load_object(Config& c, const json& obj, const std::string& prefix, const std::string& origin,
+                 const std::function<std::string(const std::string&)>& where) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    const Field* f = find_field(key);
+    if (!f) {
+      if (it->is_object()) {
+        load_object(c, *it, key, origin, where);
+        continue;
+      }
+      throw ConfigError(where(key) + ": " + unknown_key_message(key));
+    }
+    try {
+      f->set_json(c, *it);
+    } catch (const BadValue& e) {
+      throw ConfigError(where(key) + ": field " + key + ": " + e.why);
+    }
+    c.set_by[key] = origin;
+  }
 }
 
 
@@ -453,7 +496,12 @@ Config load_config_string(const std::string& text, const std::string& origin) {
   }
   if (!j.is_object()) throw ConfigError(origin + ": expected a JSON object of configuration fields");
   Config c;
-  load_object(c, j, "", origin);
+  load_object(c, j, "", origin, [&](const std::string& key) {
+    const std::size_t at = key_offset(text, key);
+    if (at == std::string::npos) return origin;
+    const auto [line, col] = line_column(text, at);
+    return origin + ":" + std::to_string(line) + ":" + std::to_string(col);
+  });
   return c;
 }
 

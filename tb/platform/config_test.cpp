@@ -129,7 +129,7 @@ BOOST_AUTO_TEST_CASE(refuses_malformed_json_with_line_and_column) {
 
 BOOST_AUTO_TEST_CASE(refuses_unknown_keys) {
   std::string m = refusal([] { from(R"({"grid": {"row": 8}})"); });
-  BOOST_TEST(contains(m, "test.json: unknown key 'grid.row'"), m);
+  BOOST_TEST(contains(m, "test.json:1:11: unknown key 'grid.row'"), m);
   BOOST_TEST(contains(m, "did you mean grid.rows"), m);
   m = refusal([] { from(R"({"grid": 8})"); });
   BOOST_TEST(contains(m, "unknown key 'grid'"), m);
@@ -137,6 +137,27 @@ BOOST_AUTO_TEST_CASE(refuses_unknown_keys) {
   Config c;
   m = refusal([&] { set_field(c, "link.speed", "20e6"); });
   BOOST_TEST(contains(m, "unknown key 'link.speed'"), m);
+}
+
+// A field's error names the line and column of its key: nested, after strings holding
+// braces, quotes and the same key names, and beside arrays.
+BOOST_AUTO_TEST_CASE(field_errors_name_the_keys_line) {
+  const std::string text =
+      "{\n"
+      "  \"name\": \"a \\\"grid\\\" {rows: 1}\",\n"
+      "  \"description\": \"[\\\"rows\\\"]\",\n"
+      "  \"grid\": {\"cols\": 2,\n"
+      "           \"rows\": \"two\"},\n"
+      "  \"link\": {\"rate\": 20e6}\n"
+      "}\n";
+  std::string m = refusal([&] { load_config_string(text, "t.json"); });
+  BOOST_TEST(contains(m, "t.json:5:12: field grid.rows: expected an integer"), m);
+  // keys are taken in order of name, so 'rows' is refused first: the top one, not the
+  // one in the array (1:9)
+  m = refusal([] { load_config_string("{\"x\": [{\"rows\": 1}],\n \"rows\": 1}", "u.json"); });
+  BOOST_TEST(contains(m, "u.json:2:2: unknown key 'rows'"), m);
+  m = refusal([] { load_config_string("{\"grid\": {\"rows\": 1},\n \"rows\": 1}", "v.json"); });
+  BOOST_TEST(contains(m, "v.json:2:2: unknown key 'rows'"), m);
 }
 
 BOOST_AUTO_TEST_CASE(refuses_wrong_types) {
