@@ -37,8 +37,7 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
       throw runtime::RuntimeError(spec.name + ": worker " + std::to_string(s) + " asked for worker " +
                                   std::to_string(d) + ", which it cannot be connected to");
     if (st.partner[static_cast<std::size_t>(s)] >= 0 || st.partner[static_cast<std::size_t>(d)] >= 0) {
-      // joined to d already, and d sends back: served by that connection, not waiting
-      if (!(spec.switched_both_ways && st.partner[static_cast<std::size_t>(s)] == d)) ++stats->switched_busy;
+      ++stats->switched_busy;
       continue;
     }
     program(1, s, d);  // C004 link pair: s's crossbar link <-> d's

@@ -538,14 +538,18 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
 
 // network = switched: the destination this worker asks to be connected to, + 1 (0: no
 // frame waits): the one whose queue filled first, or (fullest) the one with the most
-// frames queued, the first of those in `asking`.
+// frames queued, the first of those in `asking`.  That scan is charged: about 12 cycles
+// an entry (load it, index its queue's count, compare, jump; an estimate, like the
+// firmware's other bookkeeping charges).
 template <class R>
-std::uint32_t switched_request(const WorkerState<R>& s) {
+std::uint32_t switched_request(runtime::Context& ctx, const WorkerState<R>& s) {
   if (s.asking.empty()) return 0u;
   int pick = s.asking.front();
-  if (s.spec.switched_request == SwitchedRequest::fullest)
+  if (s.spec.switched_request == SwitchedRequest::fullest) {
     for (int d : s.asking)
       if (s.to_worker[static_cast<std::size_t>(d)].size() > s.to_worker[static_cast<std::size_t>(pick)].size()) pick = d;
+    ctx.charge_cycles(12 * s.asking.size());
+  }
   return static_cast<std::uint32_t>(pick) + 1u;
 }
 
@@ -555,7 +559,7 @@ void control_process(runtime::Context& ctx, WorkerState<R>& s) {
   for (;;) {
     // Switched, the load field is the request instead: the destination + 1 (0: none)
     // whose frames have waited longest (ray_switch.h); the LBU is off then.
-    const std::uint64_t field = s.spec.switched ? switched_request(s) : s.load();
+    const std::uint64_t field = s.spec.switched ? switched_request(ctx, s) : s.load();
     s.spec.control->publish_load(ctx, load::distributed(s.complete(), field, s.lbu_done, s.lbu_empty_give));
     std::uint32_t word;
     while (s.spec.control->take_command(ctx, word)) {
