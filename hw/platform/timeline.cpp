@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -63,6 +64,26 @@ std::string fixed(double v, int digits) {
   return b;
 }
 
+// network = switched: the share of each bin in which each worker was joined through the
+// crossbar ([bin * workers + worker]; the master's log, both ends of each connection).
+std::vector<double> switched_connected(const MachineReport& r, std::size_t bins, std::size_t workers) {
+  std::vector<double> v(bins * workers, 0.0);
+  const std::uint64_t bin_ps = r.utilisation_bin_ps;
+  if (bins == 0 || bin_ps == 0) return v;
+  for (const auto& c : r.run.master.switched_log) {
+    for (std::uint64_t t = c.from_ps; t < c.to_ps;) {
+      const std::size_t b = static_cast<std::size_t>(t / bin_ps);
+      if (b >= bins) break;
+      const std::uint64_t end = std::min<std::uint64_t>(c.to_ps, (b + 1) * bin_ps);
+      const double share = static_cast<double>(end - t) / static_cast<double>(bin_ps);
+      for (int w : {c.sender, c.dest})
+        if (w >= 0 && static_cast<std::size_t>(w) < workers) v[b * workers + static_cast<std::size_t>(w)] += share;
+      t = end;
+    }
+  }
+  return v;
+}
+
 }  // namespace
 
 // The image's progress per bin: slots complete at their owners (per worker) and slots
@@ -87,9 +108,10 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
   const std::uint64_t bin_ps = r.utilisation_bin_ps;
   std::ostringstream os;
   os << "time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display,slots_done,"
-        "slots_displayed\n";
+        "slots_displayed,switched_connected\n";
   const std::size_t bins = utilisation_bins(r), workers = r.utilisation.size();
   const Progress pr = progress(r, bins);
+  const std::vector<double> joined = switched_connected(r, bins, workers);
   // The LBU's pairings in each bin, by giver and by taker (the master's log).
   std::vector<std::uint32_t> gives(bins * workers, 0), takes(bins * workers, 0);
   for (const auto& e : r.run.master.lbu_log) {
@@ -108,7 +130,7 @@ std::string utilisation_csv(const Config& config, const MachineReport& r) {
          << n % static_cast<std::size_t>(config.grid.cols) << ',' << fixed(s.compute, 6) << ','
          << fixed(s.worker_other, 6) << ',' << fixed(s.routers, 6) << ',' << gives[b * workers + n] << ','
          << takes[b * workers + n] << ',' << others << ',' << pr.done[b * workers + n] << ','
-         << pr.displayed[b] << '\n';
+         << pr.displayed[b] << ',' << fixed(joined[b * workers + n], 6) << '\n';
     }
   }
   return os.str();
@@ -157,6 +179,12 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
                                 [](const Shares& s) { return s.worker_other; }));
   if (config.routers_per_worker > 0)
     panels.push_back(worker_panel("routers (mean of the node's)", [](const Shares& s) { return s.routers; }));
+  if (!r.run.master.switched_log.empty()) {
+    auto joined = std::make_shared<std::vector<double>>(switched_connected(r, bins, workers));
+    panels.push_back(Panel{"crossbar connections (network=switched): joined to another worker", workers,
+                           [joined, workers](std::size_t n, std::size_t b) { return (*joined)[b * workers + n]; },
+                           "w0", "w" + std::to_string(workers ? workers - 1 : 0)});
+  }
   if (!r.master_utilisation.empty()) {
     const bool display = !r.display_utilisation.empty();
     panels.push_back(Panel{display ? "master and display transputers (both priorities)" : "master transputer (both priorities)",

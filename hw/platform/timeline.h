@@ -23,16 +23,19 @@ std::size_t utilisation_bins(const MachineReport& report);
 // CSV, a row per (bin, worker): time_s,worker,row,col,compute,worker_other,routers,lbu_gives,
 // lbu_takes,master,display (the last two: the master's and the display transputer's busy
 // share of the bin, both priorities, the same on each worker's row; 0 without a display),
-// slots_done (the slots completed in the bin at this worker, their owner) and
-// slots_displayed (the slots the display received in the bin, the same on each row).
+// slots_done (the slots completed in the bin at this worker, their owner),
+// slots_displayed (the slots the display received in the bin, the same on each row) and
+// switched_connected (network = switched: the share of the bin the worker was joined to
+// another through the crossbar, from the master's log; 0 otherwise).
 std::string utilisation_csv(const Config& config, const MachineReport& report);
 // CSV, a row per (bin, network link): time_s,link,a,b,a_to_b,b_to_a, the share of the bin
 // in which the sending end (a, resp. b: transputer names) had a message in transit on it
 // (its link engine engaged: started, not yet complete; the link's own wire time is in
 // the stats' links.each[]).
 std::string link_timeline_csv(const MachineReport& report);
-// SVG: heat maps, time across: compute, worker_other and routers with a worker a row, the
-// master and the display, the network links with a link a row (the busier direction's
+// SVG: heat maps, time across: compute, worker_other and routers with a worker a row,
+// the crossbar connections with a worker a row (network = switched), the master and the
+// display, the network links with a link a row (the busier direction's
 // sending share); then the image's progress (slots complete at owners and display).
 std::string utilisation_svg(const Config& config, const MachineReport& report,
                             const std::string& title);

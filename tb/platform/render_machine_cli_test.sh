@@ -68,6 +68,15 @@ check "switched: connections counted" "block '$tmp/sw.json' messages | grep -q '
   && block '$tmp/sw.json' messages | grep -q '\"switched_wait_mean_seconds\": [0-9]'"
 check "switched: per worker" "[ \$(grep -c '\"frames_out\":' '$tmp/sw.json') -eq 4 ]"
 check "switched: summary line" "grep -q 'frames in [0-9]* crossbar connections' '$tmp/sw.out'"
+# Its timeline: each connection at both of its ends, so the switched_connected column
+# adds up to twice the connections' held time; the SVG maps them.
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/swt.png" --stats "$tmp/swt.json" \
+  --progress off --set network=switched --routers 0 --set lbu.enabled=false --timeline "$tmp/swt.csv" \
+  --timeline-svg "$tmp/swt.svg" >/dev/null
+held=$(block "$tmp/swt.json" messages | awk -F': ' '/"switched_held_seconds":/ { gsub(/,/, "", $2); print $2 }')
+check "switched timeline: both ends of every connection" "awk -F, -v h='$held' 'NR > 1 { if (\$14 < 0 || \$14 > 1.000001) bad = 1; s += \$14 * 1e-3 }
+  END { d = s - 2 * h; if (d < 0) d = -d; exit bad || !(h > 0 && d <= 1e-9 + 1e-6 * h) }' '$tmp/swt.csv'"
+check "switched timeline: mapped" "grep -q 'crossbar connections (network=switched)' '$tmp/swt.svg'"
 check "32 bytes a slot" "[ \"\$(display_bytes '$tmp/s.json')\" = $((16 * 16 * 32)) ]"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
@@ -225,7 +234,8 @@ check "livelocked frame writes nothing" "[ ! -e '$tmp/live.png' ] && [ ! -e '$tm
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/tl.png" --stats "$tmp/tl.json" \
   --timeline "$tmp/tl.csv" --timeline-svg "$tmp/tl.svg" --timeline-links "$tmp/tll.csv" --progress off >/dev/null
 check "timeline exit 0" "[ $? -eq 0 ]"
-check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display,slots_done,slots_displayed' ]"
+check "timeline CSV header" "[ \"\$(head -1 '$tmp/tl.csv')\" = 'time_s,worker,row,col,compute,worker_other,routers,lbu_gives,lbu_takes,master,display,slots_done,slots_displayed,switched_connected' ]"
+check "no crossbar connections on the router network" "awk -F, 'NR > 1 && \$14 != 0 { bad = 1 } END { exit bad }' '$tmp/tl.csv'"
 bins=$(awk -F, 'NR > 1 { b[$1] = 1 } END { print length(b) }' "$tmp/tl.csv")
 sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/tl.json")
 check "a bin per ms of the frame" "awk -v b=$bins -v s=$sim 'BEGIN { exit !(b == int(s * 1000) + 1) }'"
