@@ -77,6 +77,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   std::uint64_t spawned = 0, terminated = 0, frames = 0, forwarded = 0, reports = 0;
   std::uint64_t lbu_rays = 0, lbu_db = 0, lbu_link = 0;
   std::uint64_t sw_waits = 0, sw_frames = 0, sw_bytes = 0, sw_wait_ps = 0, sw_wait_max_ps = 0, sw_send_ps = 0;  // network = switched
+  const std::uint64_t sw_held_ps = r.run.master.switched_held_ps();
   std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
@@ -243,8 +244,8 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                    // long they were held (and so how many were made on average while the
                    // frame ran) against the time the workers spent sending over them
                    {"switched_connections", r.run.master.switched_connections},
-                   {"switched_held_seconds", static_cast<double>(r.run.master.switched_held_ps) * 1e-12},
-                   {"switched_mean_connections", r.run.master.end_ps ? static_cast<double>(r.run.master.switched_held_ps) / static_cast<double>(r.run.master.end_ps) : 0.0},
+                   {"switched_held_seconds", static_cast<double>(sw_held_ps) * 1e-12},
+                   {"switched_mean_connections", r.run.master.end_ps ? static_cast<double>(sw_held_ps) / static_cast<double>(r.run.master.end_ps) : 0.0},
                    {"switched_send_seconds", static_cast<double>(sw_send_ps) * 1e-12},
                    {"switched_busy_requests", r.run.master.switched_busy},
                    {"switched_max_connections", r.run.master.switched_max_connections},

@@ -148,18 +148,20 @@ struct MasterStats {
   std::vector<LbuPairing> lbu_log;
   // network = switched (ray_switch.h): connections made, requests that found their
   // sender or destination in another connection (they wait for a later sweep), and the
-  // most connections at once; and how long connections were held in all (ps, from the
-  // link-pair command to the disconnect, or to the frame's end for one still made).
+  // most connections at once; and every connection from its link-pair command to its
+  // removal (or the frame's end), at the master's time: a host-side record, charged
+  // nothing (the stats' held time, the --timeline's switched_connected column and map).
   std::uint64_t switched_connections = 0, switched_busy = 0, switched_max_connections = 0;
-  std::uint64_t switched_held_ps = 0;
-  // Every connection from its link-pair command to its removal (or the frame's end), at
-  // the master's time: a host-side record, charged nothing (the --timeline's
-  // switched_connected column and map).
   struct SwitchedConnection {
     std::uint64_t from_ps, to_ps;
     int sender, dest;
   };
   std::vector<SwitchedConnection> switched_log;
+  std::uint64_t switched_held_ps() const {  // the connections' held time, all added
+    std::uint64_t t = 0;
+    for (const auto& c : switched_log) t += c.to_ps - c.from_ps;
+    return t;
+  }
   std::uint64_t end_ps = 0;      // master's time when it saw the frame finished
   std::uint64_t finished_ps = 0;  // its time when it set `finished` (after the end commands)
   bool finished = false;

@@ -21,7 +21,6 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
     const int d = st.partner[static_cast<std::size_t>(s)];
     if (d < 0 || !st.sender[static_cast<std::size_t>(s)] || !idle(s) || !idle(d)) continue;
     program(6, s, d);  // C004 disconnect pair
-    stats->switched_held_ps += ctx.now_ps() - st.joined_ps[static_cast<std::size_t>(s)];
     stats->switched_log.push_back({st.joined_ps[static_cast<std::size_t>(s)], ctx.now_ps(), s, d});
     st.partner[static_cast<std::size_t>(s)] = st.partner[static_cast<std::size_t>(d)] = -1;
     st.sender[static_cast<std::size_t>(s)] = 0;
@@ -75,10 +74,7 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
 
 void switched_close(const SwitchedMasterState& st, std::uint64_t end_ps, MasterStats* stats) {
   for (std::size_t s = 0; s < st.sender.size(); ++s)
-    if (st.sender[s]) {
-      stats->switched_held_ps += end_ps - st.joined_ps[s];
-      stats->switched_log.push_back({st.joined_ps[s], end_ps, static_cast<int>(s), st.partner[s]});
-    }
+    if (st.sender[s]) stats->switched_log.push_back({st.joined_ps[s], end_ps, static_cast<int>(s), st.partner[s]});
 }
 
 }  // namespace transray::fw

@@ -46,7 +46,7 @@ struct SwitchedMasterState {
 void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<std::uint32_t>& loads,
                     SwitchedMasterState& state, MasterStats* stats);
 
-// At the frame's end: the connections still made count as held until `end_ps`.
+// At the frame's end: the connections still made are logged as held until `end_ps`.
 void switched_close(const SwitchedMasterState& state, std::uint64_t end_ps, MasterStats* stats);
 
 }  // namespace transray::fw

@@ -404,8 +404,9 @@ void check_switched(const MachineReport& rep, bool both_ways = false) {
   BOOST_TEST(takes == gives);
   // Held connections: never more at once than the most the master made in one sweep.
   const auto& m = rep.run.master;
-  BOOST_TEST(m.switched_held_ps > 0u);
-  BOOST_TEST(m.switched_held_ps <= m.switched_max_connections * m.end_ps);
+  BOOST_TEST(m.switched_log.size() == connections);
+  BOOST_TEST(m.switched_held_ps() > 0u);
+  BOOST_TEST(m.switched_held_ps() <= m.switched_max_connections * m.end_ps);
   // A transfer is a 16-byte header, then each frame's 8-byte header and its body.
   BOOST_TEST(bytes >= 16 * gives + 8 * out);
   BOOST_TEST(bytes <= 16 * gives + (8 + fw::max_body) * out);
