@@ -429,7 +429,7 @@ NativeRunResult NativeMachine::Impl::run() {
         }
         if (woke && e.deadline_us > clock_us) break;
         if (options.time_limit_us && e.deadline_us > options.time_limit_us) {
-          timed_out = true;
+          timed_out = !woke;  // with processes woken now, they run first; then it stops here
           break;
         }
         timers.pop();
