@@ -4,7 +4,8 @@
 
 #include "firmware/lbu_master.h"
 #include "firmware/ray_switch.h"
-#include "firmware/worker_impl.h"
+#include "firmware/worker_distributed.h"
+#include "firmware/worker_farm.h"
 
 namespace transray::fw {
 

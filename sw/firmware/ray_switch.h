@@ -9,7 +9,7 @@
 //
 // A worker queues each frame (ray or report) by its destination worker and asks, in its
 // LOAD register's load field, for the destination whose frames have waited longest
-// (destination + 1; 0: nothing waits; worker_impl.h switched_request).  Every sweep the
+// (destination + 1; 0: nothing waits; worker_switched.h switched_request).  Every sweep the
 // master, after reading every LOAD:
 //   1. removes each connection whose two transfers are both finished (C004
 //      disconnect-pair): sender and destination are free again;
