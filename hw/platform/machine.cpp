@@ -11,6 +11,7 @@
 #include "link/link_if.h"
 #include "platform/elaborate.h"
 #include "platform/host_memory.h"
+#include "platform/progress_line.h"
 #include "platform/stall_suspects.h"
 #include "render/database_shape.h"
 #include "render/kernel_ops.h"
@@ -52,7 +53,9 @@ bool simulate(MachineReport& rep, const Elaborated& b, const RunOptions& options
   sc_core::sc_spawn(
       [&]() {
         const sc_core::sc_time step(100, sc_core::SC_US);
-        auto last = clock_type::now();
+        const auto started = clock_type::now();
+        auto last = started;
+        std::size_t shown = 0;  // length of the progress line on the terminal
         // The frame's work so far: it only grows while the frame moves (every kernel
         // step, network frame at a worker or router, report, finished slot, LBU byte; not
         // the display's or the control bus's polls, which go on in a deadlock).  Firmware
@@ -87,11 +90,12 @@ bool simulate(MachineReport& rep, const Elaborated& b, const RunOptions& options
             last = clock_type::now();
             std::uint64_t fin = 0;
             for (const auto& w : rep.run.workers) fin += w.finished_slots;
-            const int width = 30;
-            const int filled = slots ? static_cast<int>(width * fin / slots) : width;
-            std::fprintf(stderr, "\r[%s%s] %9.3f ms simulated, %llu/%u pixels", std::string(filled, '#').c_str(),
-                         std::string(width - filled, ' ').c_str(), sc_core::sc_time_stamp().to_seconds() * 1e3,
-                         static_cast<unsigned long long>(fin), slots);
+            std::string line = progress_line(fin, slots, sc_core::sc_time_stamp().to_seconds(),
+                                             std::chrono::duration<double>(last - started).count());
+            const std::size_t n = line.size();
+            if (n < shown) line.append(shown - n, ' ');  // over the end of a longer line
+            shown = n;
+            std::fprintf(stderr, "\r%s", line.c_str());
             std::fflush(stderr);
           }
           if (ok) {

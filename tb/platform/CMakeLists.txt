@@ -4,6 +4,10 @@ target_include_directories(platform_config PRIVATE ${PROJECT_SOURCE_DIR}/tb)
 transray_unit_test(NAME platform_stall_suspects
   SOURCES stall_suspects_test.cpp ${PROJECT_SOURCE_DIR}/hw/platform/stall_suspects.cpp)
 target_include_directories(platform_stall_suspects PRIVATE ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR}/sw)
+# The progress bar's line (plain C++: its source is compiled in).
+transray_unit_test(NAME platform_progress_line
+  SOURCES progress_line_test.cpp ${PROJECT_SOURCE_DIR}/hw/platform/progress_line.cpp)
+target_include_directories(platform_progress_line PRIVATE ${PROJECT_SOURCE_DIR}/hw)
 # The whole machine against the native renderer; one case per SystemC process.
 if(TARGET transray_hw_platform)
   transray_sc_bench(NAME platform_machine SOURCES machine_bench.cpp LIBS transray_hw_platform

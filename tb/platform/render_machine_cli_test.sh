@@ -18,6 +18,11 @@ check "native exit 0" "[ $? -eq 0 ]"
 check "machine exit 0" "[ $? -eq 0 ]"
 check "same image" "cmp -s '$tmp/n.png' '$tmp/m.png'"
 check "summary names the image" "grep -q 'm.png' '$tmp/m.out'"
+# --progress on draws the bar on stderr even when it is not a terminal, and ends full.
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/p.png" --progress on >/dev/null 2>"$tmp/p.err"
+check "progress bar drawn, ends full" "tr '\\r' '\\n' <'$tmp/p.err' | grep -q '^\[#*\] .* ms simulated, 64/64 pixels, host 0:0'"
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/q.png" --progress off >/dev/null 2>"$tmp/q.err"
+check "no progress bar when off" "! grep -q 'pixels' '$tmp/q.err'"
 
 for k in rays intersection_tests intersection_tests_by_kind cells_visited subregion_entries \
          contributions effects grid primitives depth spp precision sampling; do
