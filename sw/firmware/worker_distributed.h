@@ -13,7 +13,9 @@
 //            LBU give / take, handed to the lbu process);
 //   lbu      (high) the LBU transfers on the worker's LBU link (lbu.h): as giver it takes
 //            work from the mux and sends it with the database of its sub-regions; as
-//            taker it installs the borrowed sub-regions and hands the work to the mux;
+//            taker it installs the borrowed sub-regions and hands the work to the mux
+//            (worker_lbu.h); on the switched network, the frames it sends and takes
+//            over crossbar connections (worker_switched.h);
 //   display  (high) answers the display transputer's requests for finished slots.
 #include <algorithm>
 #include <memory>

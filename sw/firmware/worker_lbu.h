@@ -1,7 +1,8 @@
 #pragma once
 // A distributed worker's side of the load-balancing unit (lbu.h, lbu_master.h): the
-// mux's choice of the work to give and its answers to the lbu process's requests, and
-// the lbu process's give and take over the LBU link.
+// mux's choice of the work to give and its answers to the lbu process's requests (the
+// switched network's frames too: the mux owns every queue), and the lbu process's give
+// and take over the LBU link.
 #include <algorithm>
 #include <map>
 #include <vector>
