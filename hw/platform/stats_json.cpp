@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <systemc>
 
+#include "platform/efficiency_breakdown.h"
 #include "platform/machine.h"
 #include "platform/timeline.h"
 
@@ -88,6 +89,8 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"busy_seconds", busy},
                        {"route_seconds", static_cast<double>(r.worker_route_ps[w]) * 1e-12},
                        {"idle_seconds", static_cast<double>(cpu.idle_ps) * 1e-12},
+                       {"first_step_seconds", ws.rays_processed ? static_cast<double>(ws.first_step_ps) * 1e-12 : sim},
+                       {"last_step_seconds", ws.rays_processed ? static_cast<double>(ws.last_step_ps) * 1e-12 : sim},
                        {"rays_processed", ws.rays_processed},
                        {"eye_rays", ws.eye_launched},
                        {"forwarded", ws.forwarded},
@@ -147,6 +150,13 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   j["master_busy_seconds"] = static_cast<double>(r.master_cpu.busy_ps) * 1e-12;
   j["display_busy_seconds"] = static_cast<double>(r.display_cpu.busy_ps) * 1e-12;
   j["parallel_efficiency"] = (sim > 0 && nw > 0) ? charged / (nw * sim) : 0.0;
+  // Where the workers' time went (efficiency_breakdown.h).
+  const EfficiencyBreakdown eb = efficiency_breakdown(r);
+  j["efficiency_breakdown"] = {{"before_first_step", eb.before_first_step},
+                               {"computing", eb.computing},
+                               {"other_processes", eb.other_processes},
+                               {"idle_between_steps", eb.idle_between_steps},
+                               {"after_last_step", eb.after_last_step}};
   j["charged_work_seconds"] = charged;
   std::uint64_t link_bytes = 0;
   double busiest = 0;

@@ -49,6 +49,7 @@ class Cpu::Face final : public runtime::Processor {
   runtime::Channel& link_in(int l) override { return c_.link(l, false); }
   runtime::MemoryUsage memory(runtime::Memory where) const override { return c_.usage_[static_cast<int>(where)]; }
   runtime::ProcessorStats stats() const override { return c_.stats(); }
+  std::uint64_t idle_ps() const override { return c_.st_.idle_ps; }  // no running segment in it
 
  private:
   Cpu& c_;
@@ -843,6 +844,8 @@ void Process::wait_until(runtime::Ticks t) {
 }
 
 std::uint64_t Process::now_ps() { return cpu.local_ps_; }
+// Its segments so far and, running, the one in progress.
+std::uint64_t Process::cpu_time_ps() { return busy_ps + (cpu.current() == this ? cpu.running_segment_ps() : 0); }
 
 // The hottest path of a simulated render: one pass, scalar (GCC's vectorised 64-bit
 // multiplies are slower here than 11 imuls).

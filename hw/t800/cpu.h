@@ -94,6 +94,7 @@ class Process final : public runtime::Context {
   runtime::Ticks timer() override;
   void wait_until(runtime::Ticks t) override;
   std::uint64_t now_ps() override;
+  std::uint64_t cpu_time_ps() override;
   void charge(const rt::OpCounts& ops) override;
   void charge_cycles(std::uint64_t cycles) override;
   void synchronise() override;
@@ -235,6 +236,8 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   }
   const Params& params() const { return params_; }
   Process* current() const { return current_; }
+  // The running process's segment so far (its CPU time not yet in its busy_ps).
+  std::uint64_t running_segment_ps() const { return local_ps_ - seg_start_ps_; }
 
   runtime::ProcessorStats st_;
   LinkEngine* engines_[runtime::link_count];

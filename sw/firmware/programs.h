@@ -53,6 +53,15 @@ struct WorkerStats {
   // logical clock): the frame's work is done by the latest of these, before the
   // master's or the display's polls have seen it.
   std::uint64_t last_slot_ps = 0;
+  // When its first kernel step began and its last one ended (its processor's time,
+  // statistics only; meaningful once rays_processed > 0): the span in which this worker
+  // had ray work (the stats' efficiency_breakdown).
+  std::uint64_t first_step_ps = 0, last_step_ps = 0;
+  // At those two instants, its processor's idle time (runtime::Processor::idle_ps) and
+  // the stepping process's own CPU time (Context::cpu_time_ps): how much of the span it
+  // waited with nothing to run, and how much it computed.
+  std::uint64_t idle_at_first_step_ps = 0, idle_at_last_step_ps = 0;
+  std::uint64_t cpu_at_first_step_ps = 0, cpu_at_last_step_ps = 0;
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)
   LbuWorkerStats lbu;

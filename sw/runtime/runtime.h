@@ -182,6 +182,9 @@ class Context {
   virtual void wait_until(Ticks t) = 0;  // returns once timer() >= t (occam AFTER t-1)
   // The processor's local time in picoseconds (for statistics, not for control).
   virtual std::uint64_t now_ps() = 0;
+  // This process's CPU time so far, in picoseconds (statistics, not for control; 0 where
+  // the runtime keeps none: natively, time is logical).
+  virtual std::uint64_t cpu_time_ps() { return 0; }
 
   // Cost accounting.  charge() prices every op class with the processor's cycle table
   // at this process's current precision and advances the processor's time by that
@@ -294,6 +297,10 @@ class Processor {
   virtual Channel& link_in(int link) = 0;
   virtual MemoryUsage memory(Memory where) const = 0;
   virtual ProcessorStats stats() const = 0;
+  // stats().idle_ps, cheaply: a process may ask it as often as it likes (statistics only;
+  // the firmware's span of kernel steps, fw::WorkerStats).  While a process runs, the
+  // processor's idle periods so far are all in it.
+  virtual std::uint64_t idle_ps() const { return stats().idle_ps; }
 
  protected:
   Processor() = default;

@@ -18,6 +18,7 @@ check "native exit 0" "[ $? -eq 0 ]"
 check "machine exit 0" "[ $? -eq 0 ]"
 check "same image" "cmp -s '$tmp/n.png' '$tmp/m.png'"
 check "summary names the image" "grep -q 'm.png' '$tmp/m.out'"
+check "summary breaks the workers' time down" "grep -q \"^  workers' time: before first step [0-9.]* %, computing [0-9.]* %, other processes [0-9.]* %, idle between steps [0-9.]* %, after last step [0-9.]* %\$\" '$tmp/m.out'"
 # --progress on draws the bar on stderr even when it is not a terminal, and ends full.
 "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/p.png" --progress on >/dev/null 2>"$tmp/p.err"
 check "progress bar drawn, ends full" "tr '\\r' '\\n' <'$tmp/p.err' | grep -q '^\[#*\] .* ms simulated, 64/64 pixels, host 0:0'"
@@ -39,6 +40,30 @@ for k in simulated_seconds last_pixel_seconds host_seconds setup_seconds host_me
          messages conservation parallel_efficiency charged_work_seconds frame_finished machine; do
   check "machine has $k" "grep -q '^  \"$k\":' '$tmp/m.json'"
 done
+# efficiency_breakdown: five shares of workers x simulated time, none negative, that add
+# up to 1; the computing share is parallel_efficiency but for the stepping process's
+# cycles outside its span of steps (the farm process polls for its first chunk).
+breakdown_ok() {  # FILE.json: prints "sum computing efficiency" if every share is in [0, 1]
+  block "$1" efficiency_breakdown | awk -v eff="$(block "$1" parallel_efficiency | sed 's/.*: //; s/,$//')" '
+    /": [-0-9]/ { v = $2; sub(/,$/, "", v); if (v < 0 || v > 1) bad = 1; s += v; if ($1 ~ /computing/) c = v; ++n }
+    END { if (!bad && n == 5) printf "%.9f %s %s\n", s, c, eff }'
+}
+read -r bsum bcomp beff <<<"$(breakdown_ok "$tmp/m.json")"
+check "breakdown has five shares in [0, 1]" "[ -n '$bsum' ]"
+check "breakdown adds up to 1" "awk 'BEGIN { exit !($bsum > 0.999999 && $bsum < 1.000001) }'"
+check "breakdown computing is the efficiency (distributed)" "awk 'BEGIN { d = $bcomp - $beff; exit !(d <= 0 && d > -0.001) }'"
+"$exe" render "$scene" --arch "$arch" --strategy farm --resolution 8x8 --out "$tmp/f.png" --stats "$tmp/f.json" \
+  --progress off >/dev/null
+read -r fsum fcomp feff <<<"$(breakdown_ok "$tmp/f.json")"
+check "farm breakdown adds up to 1" "[ -n '$fsum' ] && awk 'BEGIN { exit !($fsum > 0.999999 && $fsum < 1.000001) }'"
+check "farm breakdown computing below the efficiency (its polls)" "awk 'BEGIN { exit !($fcomp < $feff) }'"
+# One chunk for four workers: three never step, so at least three quarters of the
+# workers' time is before a first step.
+"$exe" render "$scene" --arch "$arch" --strategy farm --set farm.chunk_pixels=64 --resolution 8x8 --out "$tmp/f1.png" \
+  --stats "$tmp/f1.json" --progress off >/dev/null
+check "farm, one chunk: three workers wait all frame" \
+  "block '$tmp/f1.json' efficiency_breakdown | awk '/before_first_step/ { v = \$2; sub(/,\$/, \"\", v); ok = v >= 0.75 } END { exit !ok }'"
+check "every worker's span of steps" "[ \$(grep -c '\"first_step_seconds\":' '$tmp/m.json') -eq 4 ] && [ \$(grep -c '\"last_step_seconds\":' '$tmp/m.json') -eq 4 ]"
 # Every network link and router is listed: grid2x2 has 16 links and 8 routers, and each
 # routed some frames.
 check "every link listed" "[ \$(grep -c '\"bytes_a_to_b\":' '$tmp/m.json') -eq 16 ]"

@@ -1,0 +1,26 @@
+#pragma once
+// Where the workers' time went: workers x simulated time, [0, simulated] on each worker,
+// in five shares that add up to 1 (the stats' efficiency_breakdown, the render summary):
+//   before_first_step   start-up, until the worker's first kernel step began;
+//   computing           its stepping process (compute, or farm) within its span of steps:
+//                       parallel_efficiency but for that process's cycles outside the
+//                       span (the farm process polls for its first chunk itself);
+//   other_processes     within the span, its CPU running anything else (the mux, link
+//                       input and output, LBU transfers, display replies, switches);
+//   idle_between_steps  within the span, its CPU idle (waiting for rays);
+//   after_last_step     after its last step ended (out of work while others went on,
+//                       and the frame's end being seen).
+// A worker that never stepped waited all along (before_first_step).  From the firmware's
+// record of each worker's span (fw::WorkerStats first/last_step_ps and the processor's
+// idle and the stepping process's CPU time at both ends).
+#include "platform/machine.h"
+
+namespace transray::hw::platform {
+
+struct EfficiencyBreakdown {
+  double before_first_step = 0, computing = 0, other_processes = 0, idle_between_steps = 0, after_last_step = 0;
+};
+
+EfficiencyBreakdown efficiency_breakdown(const MachineReport& r);
+
+}  // namespace transray::hw::platform
