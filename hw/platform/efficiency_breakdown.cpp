@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 
 namespace transray::hw::platform {
 
@@ -32,6 +33,16 @@ EfficiencyBreakdown efficiency_breakdown(const MachineReport& r) {
   b.idle_between_steps = static_cast<double>(idle) / whole;
   b.after_last_step = static_cast<double>(after) / whole;
   return b;
+}
+
+std::string breakdown_text(const EfficiencyBreakdown& b) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "workers' time: before first step %.1f %%, computing %.1f %%, other processes %.1f %%, "
+                "idle between steps %.1f %%, after last step %.1f %%",
+                100 * b.before_first_step, 100 * b.computing, 100 * b.other_processes, 100 * b.idle_between_steps,
+                100 * b.after_last_step);
+  return buf;
 }
 
 }  // namespace transray::hw::platform

@@ -13,6 +13,8 @@
 // A worker that never stepped waited all along (before_first_step).  From the firmware's
 // record of each worker's span (fw::WorkerStats first/last_step_ps and the processor's
 // idle and the stepping process's CPU time at both ends).
+#include <string>
+
 #include "platform/machine.h"
 
 namespace transray::hw::platform {
@@ -22,5 +24,9 @@ struct EfficiencyBreakdown {
 };
 
 EfficiencyBreakdown efficiency_breakdown(const MachineReport& r);
+
+// "workers' time: before first step 0.0 %, computing 65.9 %, ..." (the render summary's
+// second line, the utilisation SVG's subtitle).
+std::string breakdown_text(const EfficiencyBreakdown& b);
 
 }  // namespace transray::hw::platform

@@ -269,11 +269,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
               static_cast<double>(rep.last_pixel_ps) * 1e-12, eff,
               lbu.c_str(), rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
-  const EfficiencyBreakdown eb = efficiency_breakdown(rep);
-  std::printf("  workers' time: before first step %.1f %%, computing %.1f %%, other processes %.1f %%, "
-              "idle between steps %.1f %%, after last step %.1f %%\n",
-              100 * eb.before_first_step, 100 * eb.computing, 100 * eb.other_processes, 100 * eb.idle_between_steps,
-              100 * eb.after_last_step);
+  std::printf("  %s\n", breakdown_text(efficiency_breakdown(rep)).c_str());
   return 0;
 }
 

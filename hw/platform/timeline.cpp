@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "platform/efficiency_breakdown.h"
 #include "render/output.h"
 
 namespace transray::hw::platform {
@@ -161,7 +162,7 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
   // A heat map is a raster (a pixel a bin and row, PNG inside the SVG, drawn without
   // smoothing): a vector cell per bin made 4 MB files for 64 workers over 670 bins.
   const double plot_w = std::clamp(static_cast<double>(bins), 600.0, 1200.0);
-  const double left = 70, top = 40, panel_gap = 46;
+  const double left = 70, top = 56, panel_gap = 46;  // title, breakdown, first panel's label
   struct Panel {
     std::string name;
     std::size_t rows;
@@ -230,7 +231,9 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\""
      << fixed(width, 0) << "\" height=\"" << fixed(height, 0) << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << render::xml_escaped(title) << "</text>\n";
+     << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << render::xml_escaped(title) << "</text>\n"
+     << "<text x=\"" << left << "\" y=\"34\" font-size=\"10\">" << render::xml_escaped(breakdown_text(efficiency_breakdown(r)))
+     << "</text>\n";
   const double end_s = static_cast<double>(bins * bin_ps) * 1e-12;
   double y0 = top;
   for (std::size_t p = 0; p < panels.size(); ++p) {

@@ -295,6 +295,7 @@ check "timeline: every slot done once, displayed once" "awk -F, 'NR > 1 { d += \
 check "timeline SVG draws the image's progress" "grep -q 'the image: slots complete at their owners' '$tmp/tl.svg'"
 check "timeline SVG has the master's and display's map" "grep -q 'master and display transputers' '$tmp/tl.svg'"
 check "timeline SVG written" "grep -q '<svg' '$tmp/tl.svg' && grep -q 'utilisation in 1 ms bins' '$tmp/tl.svg'"
+check "timeline SVG says where the workers' time went" "grep -q \"workers. time: before first step [0-9.]* %, computing\" '$tmp/tl.svg'"
 pairings=$(awk -F': ' '/"lbu_pairings":/ { gsub(/,/, "", $2); print $2; exit }' "$tmp/tl.json")
 check "timeline SVG marks the LBU's pairings" "[ '$pairings' -gt 0 ] && grep -q '($pairings pairings)' '$tmp/tl.svg'"
 check "timeline CSV counts them, once as giver, once as taker" "awk -F, -v n='$pairings' 'NR > 1 { g += \$8; t += \$9 } END { exit !(g == n && t == n) }' '$tmp/tl.csv'"
