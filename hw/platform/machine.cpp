@@ -27,6 +27,17 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
+// A firmware process's role: its name without the processor's and the program's, dots
+// and spaces as '_' so that it is one key of a sweep's dotted --metric path
+// ("<processor>.w3.in.row router" -> "in_row_router").
+std::string process_role(const std::string& name, const std::string& processor) {
+  std::string r = name.compare(0, processor.size() + 1, processor + ".") == 0 ? name.substr(processor.size() + 1) : name;
+  const auto dot = r.find('.');
+  if (dot != std::string::npos) r.erase(0, dot + 1);
+  std::replace_if(r.begin(), r.end(), [](char c) { return c == '.' || c == ' '; }, '_');
+  return r;
+}
+
 // Every process of the machine's transputers with its CPU time so far.
 std::vector<t800::ProcessTime> all_process_times(const Elaborated& b) {
   std::vector<t800::ProcessTime> r;
@@ -235,10 +246,13 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       const bool tracing = pt.name.size() >= 8 && (pt.name.find(".compute") != std::string::npos ||
                                                    pt.name.find(".farm") != std::string::npos);
       (tracing ? trace_ps : route_ps) += pt.busy_ps;
+      rep.worker_process_ps[process_role(pt.name, nd[0]->processor().name())] += pt.busy_ps;
     }
     for (std::size_t t = 1; t < nd.size(); ++t) {
       rep.router_cpu.push_back(nd[t]->stats());
       route_ps += rep.router_cpu.back().busy_ps;
+      for (const auto& pt : nd[t]->process_times())
+        rep.router_process_ps[process_role(pt.name, nd[t]->processor().name())] += pt.busy_ps;
     }
     rep.worker_trace_ps.push_back(trace_ps);
     rep.worker_route_ps.push_back(route_ps);

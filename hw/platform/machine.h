@@ -14,6 +14,7 @@
 //
 // SystemC elaborates once per process: build one Machine per process.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,10 @@ struct MachineReport {
   std::vector<runtime::ProcessorStats> worker_cpu;
   std::vector<runtime::MemoryUsage> worker_on_chip, worker_external;  // modelled memories
   std::vector<std::uint64_t> worker_trace_ps, worker_route_ps;  // compute process / the rest + routers
+  // CPU time by firmware process, summed over the workers and over the routers, keyed by
+  // the process's role ("mux", "compute", "in.router_x", "switch", ...): where the
+  // workers' other processes (efficiency_breakdown) and the routers spend theirs.
+  std::map<std::string, std::uint64_t> worker_process_ps, router_process_ps;
   std::vector<runtime::ProcessorStats> router_cpu;
   runtime::ProcessorStats display_cpu;  // the display transputer's (zero without a display)
   runtime::ProcessorStats master_cpu;   // the master controller's

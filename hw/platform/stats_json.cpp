@@ -158,6 +158,14 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                                {"idle_between_steps", eb.idle_between_steps},
                                {"after_last_step", eb.after_last_step}};
   j["charged_work_seconds"] = charged;
+  // CPU time by firmware process role, over all workers and over all routers.
+  const auto by_role = [](const std::map<std::string, std::uint64_t>& m) {
+    json o = json::object();
+    for (const auto& [role, ps] : m) o[role] = static_cast<double>(ps) * 1e-12;
+    return o;
+  };
+  j["worker_process_seconds"] = by_role(r.worker_process_ps);
+  j["router_process_seconds"] = by_role(r.router_process_ps);
   std::uint64_t link_bytes = 0;
   double busiest = 0;
   std::string busiest_name;

@@ -57,6 +57,14 @@ check "breakdown computing is the efficiency (distributed)" "awk 'BEGIN { d = $b
 read -r fsum fcomp feff <<<"$(breakdown_ok "$tmp/f.json")"
 check "farm breakdown adds up to 1" "[ -n '$fsum' ] && awk 'BEGIN { exit !($fsum > 0.999999 && $fsum < 1.000001) }'"
 check "farm breakdown computing below the efficiency (its polls)" "awk 'BEGIN { exit !($fcomp < $feff) }'"
+# CPU time by firmware process role: the compute processes' is the charged work; the
+# workers' other roles and the routers' are there too.
+json_number() { block "$1" "$2" | sed 's/.*: //; s/,$//'; }
+role_seconds() { block "$1" "$2" | awk -v k="\"$3\":" '$1 == k { v = $2; sub(/,$/, "", v); print v }'; }
+check "process roles: compute is the charged work" "awk -v a=\"\$(role_seconds '$tmp/m.json' worker_process_seconds compute)\" \
+  -v b=\"\$(json_number '$tmp/m.json' charged_work_seconds)\" 'BEGIN { exit !(a > 0 && (a - b) * (a - b) < 1e-18 * b * b) }'"
+check "process roles: the mux and the routers' switch" "[ -n \"\$(role_seconds '$tmp/m.json' worker_process_seconds mux)\" ] && \
+  [ -n \"\$(role_seconds '$tmp/m.json' router_process_seconds switch)\" ]"
 # One chunk for four workers: three never step, so at least three quarters of the
 # workers' time is before a first step.
 "$exe" render "$scene" --arch "$arch" --strategy farm --set farm.chunk_pixels=64 --resolution 8x8 --out "$tmp/f1.png" \
