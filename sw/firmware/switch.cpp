@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "firmware/frame_pool.h"
+#include "firmware/port_processes.h"
 #include "firmware/workspaces.h"
 
 namespace transray::fw {
@@ -138,18 +139,7 @@ void start_switch(runtime::Processor& proc, const SwitchSpec& spec, SwitchStats*
     stats->port_frames_out.assign(n, 0);
     stats->port_bytes_out.assign(n, 0);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const SwitchPort p = spec.ports[i];
-    runtime::Channel* from = s->from_in[i];
-    runtime::Channel* req = s->req[i];
-    runtime::Channel* give = s->give[i];
-    proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); },
-               workspace::link_port);
-    proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); },
-               workspace::link_port);
-  }
+  for (std::size_t i = 0; i < n; ++i) spawn_port_processes(proc, spec.name, spec.ports[i], s->from_in[i], s->req[i], s->give[i], s);
   proc.spawn(runtime::Priority::high, spec.name + ".switch",
              [s](runtime::Context& ctx) { switch_process(ctx, *s); }, workspace::mux);
 }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "firmware/costs.h"
+#include "firmware/port_processes.h"
 #include "firmware/programs.h"
 #include "firmware/worker_display.h"
 #include "firmware/worker_lbu.h"
@@ -345,16 +346,8 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
   s->lbu_cmd = &proc.make_channel(spec.name + ".lbu_cmd");
   s->lbu_req = &proc.make_channel(spec.name + ".lbu_req");
   s->lbu_ack = &proc.make_channel(spec.name + ".lbu_ack");
-  for (std::size_t i = 0; i < n; ++i) {
-    const SwitchPort p = s->spec.net[i];
-    runtime::Channel *from = s->from_in[i], *req = s->out_req[i], *give = s->out_give[i];
-    proc.spawn(runtime::Priority::high, spec.name + ".in." + port_name(p.kind),
-               [p, from, s](runtime::Context& ctx) { link_input_process(ctx, *p.in, *from, s->pool); },
-               workspace::link_port);
-    proc.spawn(runtime::Priority::high, spec.name + ".out." + port_name(p.kind),
-               [p, req, give, s](runtime::Context& ctx) { link_output_process(ctx, *p.out, *req, *give, s->pool); },
-               workspace::link_port);
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    spawn_port_processes(proc, spec.name, s->spec.net[i], s->from_in[i], s->out_req[i], s->out_give[i], s);
   proc.spawn(runtime::Priority::high, spec.name + ".mux", [s](runtime::Context& ctx) {
     // The database lives in the worker's external memory.
     if (s->stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s->stats->db_bytes), runtime::Memory::external);
