@@ -62,6 +62,18 @@ struct WorkerStats {
   // waited with nothing to run, and how much it computed.
   std::uint64_t idle_at_first_step_ps = 0, idle_at_last_step_ps = 0;
   std::uint64_t cpu_at_first_step_ps = 0, cpu_at_last_step_ps = 0;
+  // Called by the stepping process as a kernel step begins and once it is charged.
+  void step_begins(runtime::Context& ctx) {
+    if (rays_processed != 0) return;
+    first_step_ps = ctx.now_ps();
+    idle_at_first_step_ps = ctx.processor().idle_ps();
+    cpu_at_first_step_ps = ctx.cpu_time_ps();
+  }
+  void step_ended(runtime::Context& ctx) {
+    last_step_ps = ctx.now_ps();
+    idle_at_last_step_ps = ctx.processor().idle_ps();
+    cpu_at_last_step_ps = ctx.cpu_time_ps();
+  }
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)
   LbuWorkerStats lbu;

@@ -130,11 +130,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
     Work<R> w;
     ctx.in(*s.work_give, w);
     if (w.kind == 2) break;
-    if (s.stats->rays_processed == 0) {
-      s.stats->first_step_ps = ctx.now_ps();
-      s.stats->idle_at_first_step_ps = ctx.processor().idle_ps();
-      s.stats->cpu_at_first_step_ps = ctx.cpu_time_ps();
-    }
+    s.stats->step_begins(ctx);
     // Re-read every step: the lbu process may have switched to the borrowing copy.
     const render::Database<R>& db = *s.db;
     sink.reset();
@@ -234,9 +230,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
     }
     // Price the step: the kernel's work plus packing what it produced.
     ctx.charge(step_ops(after - before, w.kind == 1 ? 1 : 0));
-    s.stats->last_step_ps = ctx.now_ps();
-    s.stats->idle_at_last_step_ps = ctx.processor().idle_ps();
-    s.stats->cpu_at_last_step_ps = ctx.cpu_time_ps();
+    s.stats->step_ended(ctx);
     Results<R>* rp = &res;
     ctx.out(*s.results, rp);
   }

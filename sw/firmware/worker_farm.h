@@ -71,11 +71,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
       FarmSink<R> sink{&stack, &v.rgb};
       for (std::uint32_t smp = 0; smp < set.samples; ++smp) {
         const render::RayStats before = s.stats->rays;
-        if (s.stats->rays_processed == 0) {
-          s.stats->first_step_ps = ctx.now_ps();
-          s.stats->idle_at_first_step_ps = ctx.processor().idle_ps();
-          s.stats->cpu_at_first_step_ps = ctx.cpu_time_ps();
-        }
+        s.stats->step_begins(ctx);
         render::RayMessage<R> eye = render::eye_ray<R>(set.camera, set.layout, slot, smp, set.seed);
         render::launch<R, Fx>(db, set.kernel, eye, sink, s.stats->rays);
         std::uint64_t steps = 0;
@@ -91,9 +87,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
         s.stats->rays_processed += steps + 1;
         ++s.stats->eye_launched;
         ctx.charge(step_ops(s.stats->rays - before, 1));
-        s.stats->last_step_ps = ctx.now_ps();
-        s.stats->idle_at_last_step_ps = ctx.processor().idle_ps();
-        s.stats->cpu_at_last_step_ps = ctx.cpu_time_ps();
+        s.stats->step_ended(ctx);
       }
       if (s.finished) ctx.out(*s.finished, v);
       s.stats->finished.push_back(v);
