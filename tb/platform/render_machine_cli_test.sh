@@ -43,8 +43,9 @@ done
 # efficiency_breakdown: five shares of workers x simulated time, none negative, that add
 # up to 1; the computing share is parallel_efficiency but for the stepping process's
 # cycles outside its span of steps (the farm process polls for its first chunk).
+json_number() { block "$1" "$2" | sed 's/.*: //; s/,$//'; }  # FILE.json KEY: a top-level number
 breakdown_ok() {  # FILE.json: prints "sum computing efficiency" if every share is in [0, 1]
-  block "$1" efficiency_breakdown | awk -v eff="$(block "$1" parallel_efficiency | sed 's/.*: //; s/,$//')" '
+  block "$1" efficiency_breakdown | awk -v eff="$(json_number "$1" parallel_efficiency)" '
     /": [-0-9]/ { v = $2; sub(/,$/, "", v); if (v < 0 || v > 1) bad = 1; s += v; if ($1 ~ /computing/) c = v; ++n }
     END { if (!bad && n == 5) printf "%.9f %s %s\n", s, c, eff }'
 }
@@ -59,7 +60,6 @@ check "farm breakdown adds up to 1" "[ -n '$fsum' ] && awk 'BEGIN { exit !($fsum
 check "farm breakdown computing below the efficiency (its polls)" "awk 'BEGIN { exit !($fcomp < $feff) }'"
 # CPU time by firmware process role: the compute processes' is the charged work; the
 # workers' other roles and the routers' are there too.
-json_number() { block "$1" "$2" | sed 's/.*: //; s/,$//'; }
 role_seconds() { block "$1" "$2" | awk -v k="\"$3\":" '$1 == k { v = $2; sub(/,$/, "", v); print v }'; }
 check "process roles: compute is the charged work" "awk -v a=\"\$(role_seconds '$tmp/m.json' worker_process_seconds compute)\" \
   -v b=\"\$(json_number '$tmp/m.json' charged_work_seconds)\" 'BEGIN { exit !(a > 0 && (a - b) * (a - b) < 1e-18 * b * b) }'"
