@@ -4,7 +4,9 @@
 //   before_first_step   start-up, until the worker's first kernel step began;
 //   computing           its stepping process (compute, or farm) within its span of steps:
 //                       parallel_efficiency but for that process's cycles outside the
-//                       span (the farm process polls for its first chunk itself);
+//                       span (the farm process polls the control bus for its chunks
+//                       itself: its polls before the first chunk are outside, those
+//                       between chunks count here);
 //   other_processes     within the span, its CPU running anything else (the mux, link
 //                       input and output, LBU transfers, display replies, switches);
 //   idle_between_steps  within the span, its CPU idle (waiting for rays);

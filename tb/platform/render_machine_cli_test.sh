@@ -42,7 +42,7 @@ for k in simulated_seconds last_pixel_seconds host_seconds setup_seconds host_me
 done
 # efficiency_breakdown: five shares of workers x simulated time, none negative, that add
 # up to 1; the computing share is parallel_efficiency but for the stepping process's
-# cycles outside its span of steps (the farm process polls for its first chunk).
+# cycles outside its span of steps (the farm process polls before its first chunk).
 json_number() { block "$1" "$2" | sed 's/.*: //; s/,$//'; }  # FILE.json KEY: a top-level number
 breakdown_ok() {  # FILE.json: prints "sum computing efficiency" if every share is in [0, 1]
   block "$1" efficiency_breakdown | awk -v eff="$(json_number "$1" parallel_efficiency)" '
