@@ -28,7 +28,7 @@ std::string progress_line(std::uint64_t finished, std::uint64_t pixels, double s
                 static_cast<unsigned long long>(finished), static_cast<unsigned long long>(pixels),
                 clock_text(host_seconds).c_str());
   std::string line = head;
-  if (finished < pixels && finished * 100 >= pixels && finished > 0 && host_seconds >= 2.0)
+  if (finished < pixels && finished * 100 >= pixels && host_seconds >= 2.0)  // so finished > 0
     line += ", about " + clock_text(host_seconds * static_cast<double>(pixels - finished) / static_cast<double>(finished)) + " left";
   return line;
 }
