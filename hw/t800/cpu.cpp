@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <alloca.h>
 
-#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
@@ -47,7 +46,7 @@ class Cpu::Face final : public runtime::Processor {
   runtime::Channel& make_channel(std::string name) override { return c_.make_channel(std::move(name)); }
   runtime::Channel& link_out(int l) override { return c_.link(l, true); }
   runtime::Channel& link_in(int l) override { return c_.link(l, false); }
-  runtime::MemoryUsage memory(runtime::Memory where) const override { return c_.usage_[static_cast<int>(where)]; }
+  runtime::MemoryUsage memory(runtime::Memory where) const override { return c_.memory_.usage(where); }
   runtime::ProcessorStats stats() const override { return c_.stats(); }
   std::uint64_t idle_ps() const override { return c_.st_.idle_ps; }  // no running segment in it
 
@@ -96,7 +95,8 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
       slice_ps_(p.timeslice_ticks * ps_per_us),
       table_{cycle_table(p, runtime::Memory::on_chip), cycle_table(p, runtime::Memory::external)},
       copy_word_cycles_(t800::copy_word_cycles(p)),
-      face_(std::make_unique<Face>(*this)) {
+      face_(std::make_unique<Face>(*this)),
+      memory_(processor_name, p.on_chip_bytes, p.external_bytes, p.reserved_on_chip_bytes) {
   if (sc_get_time_resolution() != sc_time(1, SC_PS))
     throw std::logic_error("t800: the model needs the SystemC time resolution of 1 ps");
   trace::trace_service::instance().add(busy_sig_);
@@ -107,7 +107,6 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
     link_in_[i] = std::make_unique<LinkChannel>(pname_ + ".link" + std::to_string(i) + ".in",
                                                 runtime::ChannelKind::link_in, this, i);
   }
-  runtime::init_memory(usage_, p.on_chip_bytes, p.external_bytes, p.reserved_on_chip_bytes);
   qk_.set_quantum_ps(p.quantum_ps);
   qk_.reset();
   next_sync_ps_ = qk_.next_sync_ps();
@@ -127,9 +126,7 @@ Cpu::Cpu(sc_module_name name, const std::string& processor_name, const Params& p
                        // which applies to the last process made)
 }
 
-Cpu::~Cpu() {
-  for (auto& a : allocations_) std::free(a.first);
-}
+Cpu::~Cpu() = default;
 
 runtime::Processor& Cpu::processor() { return *face_; }
 
@@ -276,7 +273,7 @@ void Cpu::finish(Process* self, std::exception_ptr error) {
     sc_stop();
   }
   ++st_.processes_finished;
-  usage_[static_cast<int>(self->workspace)].used -= self->workspace_bytes;
+  memory_.release_workspace(self->workspace_bytes, self->workspace);
   self->wait = Wait::finished;
   switch_from(self, SwitchKind::block);
 }
@@ -515,7 +512,7 @@ void Cpu::take_link_events() {
 
 Process* Cpu::spawn(Priority p, std::string name, runtime::ProcessBody body, std::size_t workspace_bytes,
                     bool external) {
-  const runtime::Memory where = runtime::place_workspace(usage_, workspace_bytes, pname_ + "." + name);
+  const runtime::Memory where = memory_.place_workspace(workspace_bytes, pname_ + "." + name);
   if (where == runtime::Memory::external) ++st_.external_workspaces;
   procs_.push_back(std::make_unique<Process>(*this, next_id_++, p, std::move(name), std::move(body)));
   Process* raw = procs_.back().get();
@@ -574,29 +571,6 @@ void Cpu::link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, boo
                        "': " + t.get_response_string());
   lc.user = self;
   block(self, out ? Wait::link_out : Wait::link_in, &lc);
-}
-
-void* Cpu::allocate(std::size_t bytes, runtime::Memory where) {
-  runtime::MemoryUsage& u = usage_[static_cast<int>(where)];
-  if (bytes > u.capacity - u.used)
-    throw runtime::OutOfMemory(pname_ + ": " + (where == runtime::Memory::on_chip ? "on-chip" : "external") +
-                               " memory exhausted: asked for " + std::to_string(bytes) + " bytes with " +
-                               std::to_string(u.used) + " of " + std::to_string(u.capacity) + " in use");
-  void* p = std::malloc(bytes ? bytes : 1);
-  if (!p) throw runtime::OutOfMemory(pname_ + ": host out of memory");
-  u.used += bytes;
-  if (u.used > u.peak) u.peak = u.used;
-  allocations_[p] = {bytes, where};
-  return p;
-}
-
-void Cpu::deallocate(void* p) {
-  if (!p) return;
-  auto it = allocations_.find(p);
-  if (it == allocations_.end()) throw RuntimeError(pname_ + ": deallocate of a pointer this processor did not allocate");
-  usage_[static_cast<int>(it->second.second)].used -= it->second.first;
-  std::free(p);
-  allocations_.erase(it);
 }
 
 runtime::ProcessorStats Cpu::stats() const {
@@ -874,8 +848,8 @@ void Process::charge_cycles(std::uint64_t cycles) {
 
 void Process::synchronise() { cpu.synchronise(); }
 
-void* Process::allocate(std::size_t bytes, runtime::Memory where) { return cpu.allocate(bytes, where); }
-void Process::deallocate(void* p) { cpu.deallocate(p); }
+void* Process::allocate(std::size_t bytes, runtime::Memory where) { return cpu.memory().allocate(bytes, where); }
+void Process::deallocate(void* p) { cpu.memory().deallocate(p); }
 
 void Process::spawn(Priority p, std::string name, runtime::ProcessBody b, std::size_t workspace_bytes) {
   cpu.spawn(p, std::move(name), std::move(b), workspace_bytes);

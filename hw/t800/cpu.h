@@ -16,7 +16,6 @@
 // (those are local, exact).
 #include <cstdint>
 #include <exception>
-#include <map>
 #include <memory>
 #include <queue>
 #include <string>
@@ -28,6 +27,7 @@
 #include <tlm_utils/tlm_quantumkeeper.h>
 
 #include "runtime/native_coroutine.h"
+#include "runtime/processor_memory.h"
 #include "runtime/runtime.h"
 #include "t800/link_engine.h"
 #include "t800/t800.h"
@@ -226,8 +226,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   SoftChannel& make_channel(std::string name);
   LinkChannel& link(int l, bool out);
   void link_io(Process* self, LinkChannel& lc, void* data, std::size_t n, bool out);
-  void* allocate(std::size_t bytes, runtime::Memory where);
-  void deallocate(void* p);
+  runtime::ProcessorMemory& memory() { return memory_; }
   std::uint64_t now_sc_ps() const { return sc_core::sc_time_stamp().value(); }
 
   const std::string& pname() const { return pname_; }
@@ -308,8 +307,7 @@ class Cpu : public sc_core::sc_module, public LinkEngineClient {
   std::size_t stack_colour_ = 0;    // bytes cpu_thread leaves unused at its stack's top
   std::uint64_t next_id_ = 0;
 
-  runtime::MemoryUsage usage_[2];
-  std::map<void*, std::pair<std::size_t, runtime::Memory>> allocations_;
+  runtime::ProcessorMemory memory_;
   std::exception_ptr failure_;
   std::unique_ptr<UtilisationTimeline> timeline_;  // null unless record_utilisation()
 };

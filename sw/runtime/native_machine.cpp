@@ -1,13 +1,12 @@
 #include "runtime/native_machine.h"
 
-#include <cstdlib>
 #include <cstring>
 #include <deque>
-#include <map>
 #include <queue>
 #include <utility>
 
 #include "runtime/native_coroutine.h"
+#include "runtime/processor_memory.h"
 
 namespace transray::runtime {
 
@@ -84,15 +83,15 @@ class NativeMachine::Impl {
 namespace {
 
 struct NProcessor final : Processor {
-  NProcessor(NativeMachine::Impl* m, std::string n, NativeProcessorConfig c) : machine(m), name_(std::move(n)), config(c) {
+  NProcessor(NativeMachine::Impl* m, std::string n, NativeProcessorConfig c)
+      : machine(m),
+        name_(std::move(n)),
+        config(c),
+        memory_(name_, c.on_chip_bytes, c.external_bytes, c.reserved_on_chip_bytes) {
     for (int i = 0; i < link_count; ++i) {
       outs[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".out", ChannelKind::link_out, this, i);
       ins[i] = std::make_unique<NChannel>(name_ + ".link" + std::to_string(i) + ".in", ChannelKind::link_in, this, i);
     }
-    init_memory(usage, config.on_chip_bytes, config.external_bytes, config.reserved_on_chip_bytes);
-  }
-  ~NProcessor() override {
-    for (auto& a : allocations) std::free(a.first);
   }
   const std::string& name() const override { return name_; }
   using Processor::spawn;
@@ -111,38 +110,15 @@ struct NProcessor final : Processor {
   }
   Channel& link_out(int l) override { return link(l, true); }
   Channel& link_in(int l) override { return link(l, false); }
-  MemoryUsage memory(Memory where) const override { return usage[static_cast<int>(where)]; }
+  MemoryUsage memory(Memory where) const override { return memory_.usage(where); }
   ProcessorStats stats() const override { return st; }
-
-  void* allocate(std::size_t bytes, Memory where) {
-    MemoryUsage& u = usage[static_cast<int>(where)];
-    if (bytes > u.capacity - u.used)
-      throw OutOfMemory(name_ + ": " + (where == Memory::on_chip ? "on-chip" : "external") +
-                        " memory exhausted: asked for " + std::to_string(bytes) + " bytes with " +
-                        std::to_string(u.used) + " of " + std::to_string(u.capacity) + " in use");
-    void* p = std::malloc(bytes ? bytes : 1);
-    if (!p) throw OutOfMemory(name_ + ": host out of memory");
-    u.used += bytes;
-    if (u.used > u.peak) u.peak = u.used;
-    allocations[p] = {bytes, where};
-    return p;
-  }
-  void deallocate(void* p) {
-    if (!p) return;
-    auto it = allocations.find(p);
-    if (it == allocations.end()) throw RuntimeError(name_ + ": deallocate of a pointer this processor did not allocate");
-    usage[static_cast<int>(it->second.second)].used -= it->second.first;
-    std::free(p);
-    allocations.erase(it);
-  }
 
   NativeMachine::Impl* machine;
   std::string name_;
   NativeProcessorConfig config;
   std::unique_ptr<NChannel> outs[link_count], ins[link_count];
   std::vector<std::unique_ptr<NChannel>> channels;
-  MemoryUsage usage[2];
-  std::map<void*, std::pair<std::size_t, Memory>> allocations;
+  ProcessorMemory memory_;
   ProcessorStats st;
 };
 
@@ -336,8 +312,8 @@ struct NProc final : Context {
   void set_precision(Precision p) override { precision_ = p; }
   Precision precision() const override { return precision_; }
 
-  void* allocate(std::size_t bytes, Memory where) override { return proc->allocate(bytes, where); }
-  void deallocate(void* p) override { proc->deallocate(p); }
+  void* allocate(std::size_t bytes, Memory where) override { return proc->memory_.allocate(bytes, where); }
+  void deallocate(void* p) override { proc->memory_.deallocate(p); }
 
   using Context::spawn;
   void spawn(Priority p, std::string name, ProcessBody body, std::size_t workspace_bytes) override {
@@ -365,7 +341,7 @@ struct NProc final : Context {
 
 NProc* NativeMachine::Impl::spawn(NProcessor* on, Priority p, std::string name, ProcessBody body,
                                   std::size_t workspace_bytes) {
-  const Memory where = place_workspace(on->usage, workspace_bytes, on->name() + "." + name);
+  const Memory where = on->memory_.place_workspace(workspace_bytes, on->name() + "." + name);
   if (where == Memory::external) ++on->st.external_workspaces;
   procs.push_back(std::make_unique<NProc>(this, on, p, std::move(name), std::move(body)));
   ++on->st.processes_spawned;
@@ -444,7 +420,7 @@ NativeRunResult NativeMachine::Impl::run() {
     p->co.resume();
     if (p->co.finished()) {
       ++p->proc->st.processes_finished;
-      p->proc->usage[static_cast<int>(p->workspace.second)].used -= p->workspace.first;
+      p->proc->memory_.release_workspace(p->workspace.first, p->workspace.second);
       if (auto e = p->co.take_error()) {
         try {
           std::rethrow_exception(e);

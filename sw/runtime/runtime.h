@@ -229,31 +229,6 @@ struct MemoryUsage {
   std::uint64_t peak = 0;
 };
 
-// The workspace placement rule both implementations follow: on-chip if the bytes fit
-// beside what is there, else external; usage[] is counted.  Throws OutOfMemory naming
-// the process when external memory has no room either.  First fit by bytes, in spawn
-// order (fragmentation is not modelled: occam workspaces are laid out once).
-inline Memory place_workspace(MemoryUsage (&usage)[2], std::size_t bytes, const std::string& process) {
-  for (Memory where : {Memory::on_chip, Memory::external}) {
-    MemoryUsage& u = usage[static_cast<int>(where)];
-    if (bytes > u.capacity - u.used) continue;
-    u.used += bytes;
-    if (u.used > u.peak) u.peak = u.used;
-    return where;
-  }
-  throw OutOfMemory(process + ": no room for a workspace of " + std::to_string(bytes) + " bytes: on-chip " +
-                    std::to_string(usage[0].used) + " of " + std::to_string(usage[0].capacity) + " and external " +
-                    std::to_string(usage[1].used) + " of " + std::to_string(usage[1].capacity) + " bytes in use");
-}
-// The capacity and first use of a processor's two memories: the reserved bytes below
-// MemStart are in use from the start (at most the whole on-chip RAM; none without it).
-inline void init_memory(MemoryUsage (&usage)[2], std::uint64_t on_chip_bytes, std::uint64_t external_bytes,
-                        std::uint64_t reserved_bytes) {
-  usage[0] = {on_chip_bytes, 0, 0};
-  usage[0].used = usage[0].peak = on_chip_bytes < reserved_bytes ? on_chip_bytes : reserved_bytes;
-  usage[1] = {external_bytes, 0, 0};
-}
-
 // What a processor did.  Native runs tally ops and cycles-as-charged but no time.
 struct ProcessorStats {
   rt::OpCounts ops;                         // op counts charged, by class
