@@ -2,7 +2,7 @@
 // The machine configuration: one parameter tree for the whole platform, read from a JSON
 // architecture file (hw/configs/*.json) with hierarchical keys ("grid.rows", "link.rate")
 // and overridden from the command line (--set key=value and the shorthands).  Nothing
-// here includes SystemC: the builder (hw/platform/builder.h) turns a validated Config
+// here includes SystemC: the builder (hw/platform/elaborate.h) turns a validated Config
 // into modules, and the firmware reads the parts it needs.
 //
 // Every refusal is a ConfigError whose message names the file or field and why; the

@@ -1,6 +1,6 @@
 #pragma once
 // The transputer programming model the firmware is written against (occam-like).
-// Two implementations: runtime/native_runtime.h (host, cooperative, for the reference
+// Two implementations: runtime/native_machine.h (host, cooperative, for the reference
 // run) and hw/t800 (the SystemC/TLM-2.0 T800 model).  Nothing here knows SystemC.
 //
 // Model, in one paragraph.  A Processor runs processes, each at high or low priority.
