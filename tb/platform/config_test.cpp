@@ -1,6 +1,8 @@
 #define BOOST_TEST_MODULE platform_config
 #include <boost/test/unit_test.hpp>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -104,6 +106,24 @@ BOOST_AUTO_TEST_CASE(every_field_can_be_set_and_round_trips_through_json) {
   }
   Config back = load_config_string(j.dump(), "round-trip");
   BOOST_TEST(to_json(back) == j);
+}
+
+// docs/machine.md's configuration table names every field the builder accepts (the
+// table is the users' reference for --set and sweep --vary axes).
+BOOST_AUTO_TEST_CASE(every_field_is_in_the_documented_table) {
+  std::ifstream in(transray::tb::source_dir() + "/docs/machine.md");
+  BOOST_REQUIRE(in);
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string doc = all.str();
+  const std::size_t from = doc.find("## Configuration");
+  const std::size_t to = doc.find("\n## ", from + 1);
+  BOOST_REQUIRE(from != std::string::npos);
+  const std::string table = doc.substr(from, to - from);
+  for (const std::string& k : field_keys()) {
+    if (k == "name" || k == "description") continue;  // the file's own labels
+    BOOST_TEST_CONTEXT(k) { BOOST_TEST(table.find("`" + k + "`") != std::string::npos); }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(dotted_keys_are_accepted) {
