@@ -165,6 +165,7 @@ const char* point_output_ext(const std::string& name) {
   if (name == "--timeline") return "timeline.csv";
   if (name == "--timeline-svg") return "timeline.svg";
   if (name == "--timeline-links") return "timeline-links.csv";
+  if (name == "--network-svg") return "network.svg";
   return nullptr;
 }
 }  // namespace

@@ -58,9 +58,9 @@ std::vector<std::string> native_arguments(const std::vector<std::string>& args);
 // message saying so, else "".
 std::string fixed_output_refusal(const std::vector<std::string>& fixed);
 // The fixed render options with each output file a point writes (--vcd, --timeline,
-// --timeline-svg, --timeline-links) replaced by that point's own, file("vcd"),
-// file("timeline.csv"), file("timeline.svg"), file("timeline-links.csv"): the points run
-// at once and would write one file.
+// --timeline-svg, --timeline-links, --network-svg) replaced by that point's own,
+// file("vcd"), file("timeline.csv"), file("timeline.svg"), file("timeline-links.csv"),
+// file("network.svg"): the points run at once and would write one file.
 std::vector<std::string> with_point_outputs(const std::vector<std::string>& fixed,
                                             const std::function<std::string(const char* ext)>& file);
 

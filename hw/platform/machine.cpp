@@ -270,6 +270,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
     const t800::T800* tb = b.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)];
     lr.end_names[0] = ta->name();
     lr.end_names[1] = tb->name();
+    lr.node[0] = g.node_a;
+    lr.node[1] = g.node_b;
+    lr.transputer[0] = g.t_a;
+    lr.transputer[1] = g.t_b;
     if (options.utilisation_bin_ps) {
       lr.sending.push_back(ta->link_engagement(g.link_a, true));
       lr.sending.push_back(tb->link_engagement(g.link_b, true));

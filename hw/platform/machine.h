@@ -58,6 +58,7 @@ struct LinkReport {
   std::uint64_t bytes[2]{};    // per direction
   std::uint64_t busy_ps[2]{};
   std::string end_names[2];    // the transputers at ends a and b (n0_0_w, n0_0_rx, ...)
+  int node[2]{}, transputer[2]{};  // the same as grid node and transputer of the node (0: the worker)
   // With a timeline: the sending end's engaged time (a message started there and not yet
   // complete) binned, a_to_b then b_to_a; empty unless recorded.
   std::vector<t800::BinnedTime> sending;

@@ -8,6 +8,6 @@ namespace transray::hw::platform {
 inline constexpr const char* machine_only_options[] = {
     "--set",        "--grid",       "--strategy", "--routers",  "--link",         "--link-rate",
     "--fidelity",   "--vcd",        "--trace",    "--time-limit", "--stall-limit", "--timeline",
-    "--timeline-svg", "--timeline-step", "--timeline-links"};
+    "--timeline-svg", "--timeline-step", "--timeline-links", "--network-svg"};
 
 }  // namespace transray::hw::platform

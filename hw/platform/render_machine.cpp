@@ -13,6 +13,7 @@
 #include "platform/efficiency_breakdown.h"
 #include "platform/machine.h"
 #include "platform/machine_options.h"
+#include "platform/network_map.h"
 #include "platform/timeline.h"
 #include "render/native_renderer.h"
 #include "render/output.h"
@@ -96,6 +97,9 @@ void add_machine_options(CLI::App& app, MachineOptions& m) {
   app.add_option("--timeline-links", m.timeline_links,
                  "write every network link's traffic over simulated time as CSV (time_s, link, a, b, a_to_b, "
                  "b_to_a: the share of each bin in which that direction's sending end had a message in transit)");
+  app.add_option("--network-svg", m.network_svg,
+                 "draw the ray network as its grid (SVG): every transputer filled by its CPU busy share of the "
+                 "frame, every link direction by its wire's utilisation; hover for names and figures");
   app.add_option("--timeline-step", m.timeline_step,
                  "bin width of --timeline/--timeline-svg/--timeline-links, seconds of simulated time (default 1e-3; a frame longer "
                  "than 4096 bins doubles it until it fits)")
@@ -140,7 +144,8 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
                                                               {"--vcd", &m.vcd_file},
                                                               {"--timeline", &m.timeline_csv},
                                                               {"--timeline-svg", &m.timeline_svg},
-                                                              {"--timeline-links", &m.timeline_links}};
+                                                              {"--timeline-links", &m.timeline_links},
+                                                              {"--network-svg", &m.network_svg}};
     for (std::size_t i = 0; i < std::size(outs); ++i) {
       if (render::same_file(*outs[i].second, settings.scene_path)) {
         std::cerr << "transray render: " << outs[i].first << " would overwrite the scene file\n";
@@ -236,6 +241,9 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
                                                                           ": utilisation in " + bin + " ms bins")});
       }
     }
+    if (!m.network_svg.empty())
+      extra.push_back({m.network_svg, network_svg(config, rep, settings.scene_path + " on " + config.name +
+                                                                   ": load and link traffic over the frame")});
     render::write_image_and_stats(
         settings.out_path, l.width, l.height, rgb, settings.stats_path,
         settings.stats_path.empty() ? nlohmann::json()

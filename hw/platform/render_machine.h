@@ -24,6 +24,7 @@ struct MachineOptions {
   double stall_limit = 10;          // --stall-limit SECONDS of simulated time without progress
   std::string timeline_csv, timeline_svg;  // --timeline FILE.csv, --timeline-svg FILE.svg
   std::string timeline_links;              // --timeline-links FILE.csv
+  std::string network_svg;                 // --network-svg FILE.svg
   double timeline_step = 0;                // --timeline-step SECONDS (bin width); 0: not given, 1 ms
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "platform/efficiency_breakdown.h"
+#include "platform/svg_style.h"
 #include "render/output.h"
 
 namespace transray::hw::platform {
@@ -59,11 +60,7 @@ std::string base64(const std::vector<std::uint8_t>& in) {
   return o;
 }
 
-std::string fixed(double v, int digits) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
+using svg::fixed;
 
 // network = switched: the share of each bin in which each worker was joined through the
 // crossbar ([bin * workers + worker]; the master's log, both ends of each connection).
@@ -214,19 +211,8 @@ std::string utilisation_svg(const Config& config, const MachineReport& r, const 
   for (const Panel& p : panels) height += panel_h(p) + panel_gap;
   const double width = left + plot_w + 110;
   // White (idle) to dark blue (busy the whole bin).
-  auto colour = [](double f, std::uint8_t* px) {
-    f = std::clamp(f, 0.0, 1.0);
-    px[0] = static_cast<std::uint8_t>(255 - f * 235 + 0.5);
-    px[1] = static_cast<std::uint8_t>(255 - f * 185 + 0.5);
-    px[2] = static_cast<std::uint8_t>(255 - f * 95 + 0.5);
-  };
-  auto hex = [&](double f) {
-    std::uint8_t px[3];
-    colour(f, px);
-    char b[16];
-    std::snprintf(b, sizeof b, "#%02x%02x%02x", px[0], px[1], px[2]);
-    return std::string(b);
-  };
+  const auto colour = svg::heat_rgb;
+  const auto hex = svg::heat_hex;
   std::ostringstream os;
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\""
      << fixed(width, 0) << "\" height=\"" << fixed(height, 0) << "\" font-family=\"sans-serif\" font-size=\"11\">\n"

@@ -123,18 +123,19 @@ BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
 BOOST_AUTO_TEST_CASE(the_native_run_drops_every_machine_only_option) {
   const std::vector<std::string> args{"--time-limit", "5", "--stall-limit=1", "--timeline", "t.csv", "--timeline-svg",
                                       "t.svg", "--timeline-step", "1e-4", "--timeline-links", "l.csv", "--vcd", "v.vcd",
-                                      "--trace", "*", "--spp", "2"};
+                                      "--trace", "*", "--network-svg", "n.svg", "--spp", "2"};
   BOOST_TEST((native_arguments(args) == std::vector<std::string>{"--native", "--spp", "2"}));
 }
 
 BOOST_AUTO_TEST_CASE(each_point_writes_its_own_waveform_and_timeline) {
   const std::vector<std::string> fixed{"--resolution", "8x8", "--vcd", "a.vcd", "--timeline=t.csv", "--timeline-svg",
-                                       "t.svg", "--timeline-links", "l.csv", "--trace", "*.busy*"};
+                                       "t.svg", "--timeline-links", "l.csv", "--trace", "*.busy*", "--network-svg",
+                                       "n.svg"};
   const auto out = with_point_outputs(fixed, [](const char* ext) { return std::string("points/007.") + ext; });
   BOOST_TEST((out == std::vector<std::string>{"--resolution", "8x8", "--vcd", "points/007.vcd", "--timeline",
                                               "points/007.timeline.csv", "--timeline-svg", "points/007.timeline.svg",
                                               "--timeline-links", "points/007.timeline-links.csv", "--trace",
-                                              "*.busy*"}));
+                                              "*.busy*", "--network-svg", "points/007.network.svg"}));
   BOOST_TEST(fixed_output_refusal(fixed).empty());
   BOOST_TEST(fixed_output_refusal({"--spp", "2", "--out", "x.png"}).find("'--out' after --") == 0u);
   BOOST_TEST(fixed_output_refusal({"--stats=x.json"}).find("'--stats' after --") == 0u);

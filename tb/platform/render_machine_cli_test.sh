@@ -313,6 +313,24 @@ for k in simulated_seconds last_pixel_seconds workers messages links conservatio
   block "$tmp/tl.json" "$k" | grep -v '_seconds_host\|host_' >"$tmp/tl.k"
   check "timeline: same $k" "cmp -s '$tmp/m.k' '$tmp/tl.k'"
 done
+# --network-svg: the grid drawn for the whole frame, a square per worker, a circle per
+# router (grid2x2: two a worker), two direction lines per link; its figures are the stats'.
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/nw.png" --stats "$tmp/nw.json" \
+  --network-svg "$tmp/nw.svg" --progress off >/dev/null
+check "network SVG exit 0, same image" "[ $? -eq 0 ] && cmp -s '$tmp/m.png' '$tmp/nw.png'"
+check "network SVG: a square per worker" "[ \$(grep -c '(worker [0-9]*): CPU busy' '$tmp/nw.svg') -eq 4 ]"
+check "network SVG: a circle per router" "[ \$(grep -c '<circle.*(\(row\|column\) router): CPU busy' '$tmp/nw.svg') -eq 8 ]"
+check "network SVG: two directions per link" "[ \$(grep -c ': wire [0-9.]* % of the frame' '$tmp/nw.svg') -eq \$(( 2 * links )) ]"
+busiest=$(block "$tmp/nw.json" links | awk -F'"' '/^    "busiest":/ { print $4; exit }')
+check "network SVG names the stats' busiest wire" "[ -n '$busiest' ] && grep -q 'busiest wire: .*($busiest), ' '$tmp/nw.svg'"
+nw_sim=$(awk -F': ' '/^  "simulated_seconds":/ { gsub(/,/, "", $2); print $2 }' "$tmp/nw.json")
+nw_busy0=$(block "$tmp/nw.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/,/, "", $2); print $2; exit }')
+work0=$(sed -n 's/.*n0_0_w (worker 0): CPU busy [0-9.]* % of the frame, ray work \([0-9.]*\) %.*/\1/p' "$tmp/nw.svg")
+check "network SVG: worker 0's ray work is its busy_seconds" "awk -v w='$work0' -v b='$nw_busy0' -v s='$nw_sim' 'BEGIN {
+  d = w - 100 * b / s; if (d < 0) d = -d; exit !(w != \"\" && d <= 0.051) }'"
+"$exe" render "$scene" --native --resolution 8x8 --out "$tmp/nw2.png" --network-svg "$tmp/nw2.svg" >/dev/null 2>"$tmp/nw2.err"
+check "--network-svg on a native render exits 2, writes nothing" "[ $? -eq 2 ] && grep -q -- '--network-svg' '$tmp/nw2.err' \
+  && [ ! -e '$tmp/nw2.png' ] && [ ! -e '$tmp/nw2.svg' ]"
 "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/tl2.png" --timeline "$tmp/tl2.png" --progress off \
   >/dev/null 2>"$tmp/tl2.err"
 check "--timeline onto --out exits 2" "[ $? -eq 2 ] && grep -q -- '--out and --timeline name the same file' '$tmp/tl2.err'"
