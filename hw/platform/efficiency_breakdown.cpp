@@ -18,7 +18,10 @@ EfficiencyBreakdown efficiency_breakdown(const MachineReport& r) {
     after += T - last;
     if (!stepped) continue;
     const std::uint64_t span = last - first;
-    const std::uint64_t c = std::min(span, since(ws.cpu_at_last_step_ps, ws.cpu_at_first_step_ps));
+    // The stepping process's CPU in the span, but for its control-register polls (the
+    // farm's), which are other work.
+    const std::uint64_t c = std::min(span, since(since(ws.cpu_at_last_step_ps, ws.cpu_at_first_step_ps),
+                                                 since(ws.control_at_last_step_ps, ws.control_at_first_step_ps)));
     const std::uint64_t i = std::min(span - c, since(ws.idle_at_last_step_ps, ws.idle_at_first_step_ps));
     computing += c;
     idle += i;

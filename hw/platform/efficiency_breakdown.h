@@ -2,13 +2,13 @@
 // Where the workers' time went: workers x simulated time, [0, simulated] on each worker,
 // in five shares that add up to 1 (the stats' efficiency_breakdown, the render summary):
 //   before_first_step   start-up, until the worker's first kernel step began;
-//   computing           its stepping process (compute, or farm) within its span of steps:
+//   computing           its stepping process (compute, or farm) within its span of steps,
+//                       but for the farm process's own polls of its control registers:
 //                       parallel_efficiency but for that process's cycles outside the
-//                       span (the farm process polls the control bus for its chunks
-//                       itself: its polls before the first chunk are outside, those
-//                       between chunks count here);
+//                       span;
 //   other_processes     within the span, its CPU running anything else (the mux, link
-//                       input and output, LBU transfers, display replies, switches);
+//                       input and output, LBU transfers, display replies, switches, the
+//                       farm's polls);
 //   idle_between_steps  within the span, its CPU idle (waiting for rays);
 //   after_last_step     after its last step ended (out of work while others went on,
 //                       and the frame's end being seen).

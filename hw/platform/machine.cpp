@@ -254,6 +254,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
       for (const auto& pt : nd[t]->process_times())
         rep.router_process_ps[process_role(pt.name, nd[t]->processor().name())] += pt.busy_ps;
     }
+    // The farm process polls its control registers itself: that is not ray work.
+    const std::uint64_t control_ps = rep.run.workers[static_cast<std::size_t>(n)].control_cpu_ps;
+    trace_ps -= std::min(trace_ps, control_ps);
+    route_ps += control_ps;
     rep.worker_trace_ps.push_back(trace_ps);
     rep.worker_route_ps.push_back(route_ps);
     if (options.utilisation_bin_ps) {

@@ -100,6 +100,7 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                        {"max_queue", ws.max_queue},
                        {"owned_slots", ws.owned_slots},
                        {"chunks", ws.chunks},
+                       {"control_seconds", static_cast<double>(ws.control_cpu_ps) * 1e-12},
                        {"db_bytes", ws.db_bytes},
                        {"memory_peak_bytes", r.worker_external[w].peak},
                        {"onchip_peak_bytes", r.worker_on_chip[w].peak},

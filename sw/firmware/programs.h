@@ -48,6 +48,11 @@ struct WorkerStats {
   std::uint64_t db_bytes = 0;
   std::uint64_t kernel_cycles_estimate = 0;
   std::uint64_t chunks = 0;            // farm: chunks rendered
+  // Farm: the farm process's own CPU time spent on its control registers (polling for
+  // a chunk, publishing the chunks done), statistics only.  The distributed worker does
+  // that in its control process; here the process that traces does it too, and this is
+  // not ray work (the machine's charged work leaves it out).
+  std::uint64_t control_cpu_ps = 0;
   std::uint64_t owned_slots = 0, finished_slots = 0;
   // When this worker's last slot was complete (its processor's time; natively the
   // logical clock): the frame's work is done by the latest of these, before the
@@ -62,17 +67,20 @@ struct WorkerStats {
   // waited with nothing to run, and how much it computed.
   std::uint64_t idle_at_first_step_ps = 0, idle_at_last_step_ps = 0;
   std::uint64_t cpu_at_first_step_ps = 0, cpu_at_last_step_ps = 0;
+  std::uint64_t control_at_first_step_ps = 0, control_at_last_step_ps = 0;  // control_cpu_ps then
   // Called by the stepping process as a kernel step begins and once it is charged.
   void step_begins(runtime::Context& ctx) {
     if (rays_processed != 0) return;
     first_step_ps = ctx.now_ps();
     idle_at_first_step_ps = ctx.processor().idle_ps();
     cpu_at_first_step_ps = ctx.cpu_time_ps();
+    control_at_first_step_ps = control_cpu_ps;
   }
   void step_ended(runtime::Context& ctx) {
     last_step_ps = ctx.now_ps();
     idle_at_last_step_ps = ctx.processor().idle_ps();
     cpu_at_last_step_ps = ctx.cpu_time_ps();
+    control_at_last_step_ps = control_cpu_ps;
   }
   std::vector<SlotValue> finished;     // every slot this worker finished (host copy)
   std::vector<std::uint64_t> finished_ps;  // when each of them was complete (its processor's time)

@@ -52,13 +52,19 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
   const std::uint32_t slots = set.layout.slot_count();
   const std::uint32_t chunk_slots = std::max<std::uint32_t>(1, s.spec.chunk_slots);
   std::uint32_t completed = 0;
+  // The CPU time spent on the control registers since `cpu`, kept apart from the ray
+  // work (WorkerStats::control_cpu_ps).
+  auto control_since = [&](std::uint64_t cpu) { s.stats->control_cpu_ps += ctx.cpu_time_ps() - cpu; };
+  std::uint64_t cpu = ctx.cpu_time_ps();
   s.spec.control->publish_load(ctx, 0);
+  control_since(cpu);
   for (;;) {
     std::uint32_t word;
-    if (!s.spec.control->take_command(ctx, word)) {
-      ctx.wait_until(ctx.timer() + period);
-      continue;
-    }
+    cpu = ctx.cpu_time_ps();
+    const bool commanded = s.spec.control->take_command(ctx, word);
+    if (!commanded) ctx.wait_until(ctx.timer() + period);
+    control_since(cpu);
+    if (!commanded) continue;
     if (cmd::is_end(word)) {
       s.stats->ended = true;
       return;
@@ -97,7 +103,9 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
     }
     ++completed;
     ++s.stats->chunks;
+    cpu = ctx.cpu_time_ps();
     s.spec.control->publish_load(ctx, completed & 0xFFFFu);
+    control_since(cpu);
   }
 }
 

@@ -12,7 +12,8 @@ target_include_directories(platform_progress_line PRIVATE ${PROJECT_SOURCE_DIR}/
 if(TARGET transray_hw_platform)
   # Where the workers' time went, from made-up reports (no elaboration).
   transray_sc_bench(NAME platform_efficiency_breakdown SOURCES efficiency_breakdown_test.cpp
-    LIBS transray_hw_platform CASES shares_from_the_spans clamped_to_the_frame_and_the_span empty_report)
+    LIBS transray_hw_platform CASES shares_from_the_spans clamped_to_the_frame_and_the_span control_polls_are_not_computing
+          empty_report)
   transray_sc_bench(NAME platform_machine SOURCES machine_bench.cpp LIBS transray_hw_platform
     CASES distributed_1x1 distributed_2x2 distributed_4x4 distributed_8x8 farm_2x2 farm_one_chunk_2x2 farm_4x4
           boundary_3x3 boundary_double_4x4 eye_inside_scene_box adaptive_regions

@@ -52,6 +52,22 @@ BOOST_AUTO_TEST_CASE(clamped_to_the_frame_and_the_span) {
   BOOST_TEST(b.after_last_step == 0.0);
 }
 
+// A farm worker's stepping process also polls its control registers: what it polled
+// within its span is other work, not computing (before the span it was outside anyway).
+BOOST_AUTO_TEST_CASE(control_polls_are_not_computing) {
+  MachineReport r;
+  r.simulated_ps = 100;
+  transray::fw::WorkerStats w = stepped(10, 90, 50, 20);
+  w.control_at_first_step_ps = 4;       // polled before its first chunk
+  w.control_at_last_step_ps = 4 + 15;   // and 15 ps between chunks
+  r.run.workers = {w};
+  const auto b = efficiency_breakdown(r);
+  BOOST_TEST(b.computing == 0.35);
+  BOOST_TEST(b.idle_between_steps == 0.2);
+  BOOST_TEST(b.other_processes == 0.25);
+  BOOST_TEST(b.before_first_step + b.after_last_step == 0.2);
+}
+
 // No frame time or no workers: all shares 0, no division by zero.
 BOOST_AUTO_TEST_CASE(empty_report) {
   MachineReport r;

@@ -42,7 +42,7 @@ for k in simulated_seconds last_pixel_seconds host_seconds setup_seconds host_me
 done
 # efficiency_breakdown: five shares of workers x simulated time, none negative, that add
 # up to 1; the computing share is parallel_efficiency but for the stepping process's
-# cycles outside its span of steps (the farm process polls before its first chunk).
+# cycles outside its span of steps.
 json_number() { block "$1" "$2" | sed 's/.*: //; s/,$//'; }  # FILE.json KEY: a top-level number
 breakdown_ok() {  # FILE.json: prints "sum computing efficiency" if every share is in [0, 1]
   block "$1" efficiency_breakdown | awk -v eff="$(json_number "$1" parallel_efficiency)" '
@@ -57,12 +57,19 @@ check "breakdown computing is the efficiency (distributed)" "awk 'BEGIN { d = $b
   --progress off >/dev/null
 read -r fsum fcomp feff <<<"$(breakdown_ok "$tmp/f.json")"
 check "farm breakdown adds up to 1" "[ -n '$fsum' ] && awk 'BEGIN { exit !($fsum > 0.999999 && $fsum < 1.000001) }'"
-check "farm breakdown computing below the efficiency (its polls)" "awk 'BEGIN { exit !($fcomp < $feff) }'"
+check "farm breakdown computing is the efficiency" "awk 'BEGIN { d = $fcomp - $feff; exit !(d <= 0 && d > -0.001) }'"
 # CPU time by firmware process role: the compute processes' is the charged work; the
 # workers' other roles and the routers' are there too.
 role_seconds() { block "$1" "$2" | awk -v k="\"$3\":" '$1 == k { v = $2; sub(/,$/, "", v); print v }'; }
 check "process roles: compute is the charged work" "awk -v a=\"\$(role_seconds '$tmp/m.json' worker_process_seconds compute)\" \
   -v b=\"\$(json_number '$tmp/m.json' charged_work_seconds)\" 'BEGIN { exit !(a > 0 && (a - b) * (a - b) < 1e-18 * b * b) }'"
+# The farm process polls its control registers itself: that time is its workers'
+# control_seconds, not charged work (the distributed workers poll in their control process).
+control_sum() { awk -F': ' '/"control_seconds":/ { v = $2; sub(/,$/, "", v); s += v } END { printf "%.12g\n", s }' "$1"; }
+check "farm: charged work and control polls are the farm process's time" "awk -v f=\"\$(role_seconds '$tmp/f.json' worker_process_seconds farm)\" \
+  -v c=\"\$(control_sum '$tmp/f.json')\" -v b=\"\$(json_number '$tmp/f.json' charged_work_seconds)\" \
+  'BEGIN { d = f - b - c; exit !(c > 0 && b > 0 && d * d < 1e-18 * f * f) }'"
+check "distributed: no control polls in the compute process" "[ \"\$(control_sum '$tmp/m.json')\" = 0 ]"
 check "process roles: the mux and the routers' switch" "[ -n \"\$(role_seconds '$tmp/m.json' worker_process_seconds mux)\" ] && \
   [ -n \"\$(role_seconds '$tmp/m.json' router_process_seconds switch)\" ]"
 # One chunk for four workers: three never step, so at least three quarters of the
