@@ -2,7 +2,10 @@
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
 # The sweep's planner, process runner and report writers (app/sweep/).
 file(GLOB sweep_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep/*.cpp)
-add_executable(transray main.cpp ${command_sources} ${sweep_sources})
+# The compare command's key-by-key difference (app/compare/); what the commands know of
+# the stats keys (stats_keys.cpp).
+file(GLOB compare_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp)
+add_executable(transray main.cpp stats_keys.cpp ${command_sources} ${sweep_sources} ${compare_sources})
 target_include_directories(transray PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(transray PRIVATE SystemC::systemc CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Link every library layer that exists (each sw/ and hw/ folder defines one).

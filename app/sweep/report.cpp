@@ -17,14 +17,6 @@ const std::vector<std::string>& default_metrics() {
   return m;
 }
 
-bool host_measured(const std::string& metric) {
-  static const char* const timers[] = {"host_seconds",       "setup_seconds",        "trace_seconds",
-                                       "trace_cpu_seconds",  "preprocess_seconds",   "eye_coverage_seconds",
-                                       "rays_per_second"};
-  const std::string top = metric.substr(0, metric.find('.'));
-  return top == "host_memory" || top == "build" || std::find(std::begin(timers), std::end(timers), metric) != std::end(timers);
-}
-
 std::string metric_text(const nlohmann::json& doc, const std::string& path) {
   const nlohmann::json* j = &doc;
   std::size_t from = 0;

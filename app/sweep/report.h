@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stats_keys.h"
 #include "sweep/plan.h"
 
 namespace transray::app::sweep {
@@ -17,9 +18,9 @@ namespace transray::app::sweep {
 // (a native run has no simulated_seconds) are left blank.
 const std::vector<std::string>& default_metrics();
 
-// Metrics measured on the host (its timers, memory and build), which vary run to run;
-// every other key describes the frame or the simulated machine and repeats exactly.
-bool host_measured(const std::string& metric);
+// Metrics measured on the host (its timers, memory and build) vary run to run: see
+// app::host_measured (stats_keys.h); every other key repeats exactly.
+using app::host_measured;
 
 // A dotted path into a stats document ("rays.total"), as text; "" if absent.
 std::string metric_text(const nlohmann::json& doc, const std::string& path);

@@ -2,8 +2,19 @@
 # to end on a small machine.
 transray_unit_test(NAME app_sweep
   SOURCES sweep_test.cpp ${PROJECT_SOURCE_DIR}/app/sweep/plan.cpp ${PROJECT_SOURCE_DIR}/app/sweep/report.cpp
+          ${PROJECT_SOURCE_DIR}/app/stats_keys.cpp
   LIBS nlohmann_json::nlohmann_json transray_render)
 target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app ${PROJECT_SOURCE_DIR}/hw)
+# `transray compare`: the key-by-key difference (unit) and the command end to end.
+transray_unit_test(NAME app_compare
+  SOURCES compare_test.cpp ${PROJECT_SOURCE_DIR}/app/compare/stats_diff.cpp ${PROJECT_SOURCE_DIR}/app/stats_keys.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_include_directories(app_compare PRIVATE ${PROJECT_SOURCE_DIR}/app)
+if(TARGET transray)
+  add_test(NAME app_compare_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli_test.sh $<TARGET_FILE:transray>
+            ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
+endif()
 if(TARGET transray)
   add_test(NAME app_sweep_cli
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh $<TARGET_FILE:transray>

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# `transray compare` end to end: two runs of one frame are the same (exit 0), a slower
+# link moves the frame's time (exit 1, the key named with its change), --ignore and
+# --quiet, and bad input is named with its line and column (exit 2).
+set -u
+exe=$1
+scene=$2
+arch=$3
+# shellcheck source=../common/cli_check.sh
+source "$(dirname "$0")/../common/cli_check.sh"
+
+run() {  # NAME [render options]: the machine's stats of glass 8x8 into $tmp/NAME.json
+  local name=$1
+  shift
+  "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/$name.png" --stats "$tmp/$name.json" \
+    --progress off "$@" >/dev/null
+}
+run a
+run b
+run slow --link-rate 10e6
+
+"$exe" compare "$tmp/a.json" "$tmp/b.json" >"$tmp/ab.out"
+check "one frame twice: the same, exit 0" "[ $? -eq 0 ] && grep -q '^same: [0-9]* values equal; [0-9]* left out: the host-measured keys' '$tmp/ab.out'"
+"$exe" compare "$tmp/a.json" "$tmp/b.json" --host >"$tmp/host.out"
+check "--host compares the host's keys too" "grep -q '^[0-9]* of [0-9]* values differ; 0 left out\$' '$tmp/host.out' \
+  && grep -q '^\\(host\\|setup\\|trace\\|preprocess\\)_seconds: ' '$tmp/host.out' && ! grep -q '^simulated_seconds' '$tmp/host.out'"
+
+"$exe" compare "$tmp/a.json" "$tmp/slow.json" >"$tmp/slow.out"
+check "slower links: exit 1" "[ $? -eq 1 ]"
+check "the frame's time moved, with its change" "grep -q '^simulated_seconds: [0-9.e-]* -> [0-9.e-]* (+[0-9.e+]* %)\$' '$tmp/slow.out'"
+check "the machine's link rate named" "grep -q '^machine.link.rate: 20000000 -> 10000000 (-50 %)\$' '$tmp/slow.out'"
+check "the image's ray counts did not move" "! grep -q '^rays\\.' '$tmp/slow.out'"
+check "a summary line last" "tail -1 '$tmp/slow.out' | grep -q '^[0-9]* of [0-9]* values differ; [0-9]* left out'"
+"$exe" compare "$tmp/a.json" "$tmp/slow.json" --quiet >"$tmp/q.out"
+check "--quiet: the summary only" "[ \$(wc -l < '$tmp/q.out') -eq 1 ]"
+"$exe" compare "$tmp/a.json" "$tmp/slow.json" --ignore 'machine.*' --ignore '*seconds*' --ignore '*utilisation*' \
+  --ignore 'links.*' --ignore 'workers.*' --ignore 'routers.*' --ignore 'display.*' >"$tmp/ig.out"
+check "--ignore leaves keys out" "! grep -q '^machine\\.\\|^workers\\.\\|seconds' '$tmp/ig.out'"
+
+printf '{\n  "rays": {"eye": 3,, "shadow": 1}\n}\n' >"$tmp/bad.json"
+"$exe" compare "$tmp/bad.json" "$tmp/a.json" >"$tmp/bad.out" 2>"$tmp/bad.err"
+check "malformed JSON: exit 2, file:line:column" "[ $? -eq 2 ] && grep -q 'bad.json:2:21: malformed JSON' '$tmp/bad.err' && [ ! -s '$tmp/bad.out' ]"
+"$exe" compare "$tmp/none.json" "$tmp/a.json" 2>"$tmp/none.err"
+check "missing file: exit 2, named" "[ $? -eq 2 ] && grep -q 'none.json: cannot open' '$tmp/none.err'"
+"$exe" compare "$tmp/a.json" 2>/dev/null
+check "one document: exit 2" "[ $? -eq 2 ]"
+
+exit $fail
