@@ -145,10 +145,17 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
     const double compute = n < r.worker_trace_ps.size() ? share(r.worker_trace_ps[n], frame) : 0.0;
     const Point w = at(node, 0);
     const double h = 0.17 * cell;
+    std::string lbu;  // its load balancing, which the picture does not draw
+    if (n < r.run.workers.size() && (r.run.workers[n].lbu.gives || r.run.workers[n].lbu.takes)) {
+      const fw::LbuWorkerStats& l = r.run.workers[n].lbu;
+      lbu = "; LBU: gave " + std::to_string(l.rays_given + l.eyes_given) + " rays in " + std::to_string(l.gives) +
+            " transfers, took " + std::to_string(l.rays_taken + l.eyes_taken) + " in " + std::to_string(l.takes) +
+            ", " + std::to_string(l.link_bytes_out) + " bytes out, " + std::to_string(l.link_bytes_in) + " in";
+    }
     os << "<rect x=\"" << fixed(w.x - h, 1) << "\" y=\"" << fixed(w.y - h, 1) << "\" width=\"" << fixed(2 * h, 1)
        << "\" height=\"" << fixed(2 * h, 1) << "\" fill=\"" << svg::heat_hex(busy)
        << "\" stroke=\"#404040\"><title>" << name << "_w (worker " << n << "): CPU busy " << percent(busy)
-       << " of the frame, ray work " << percent(compute) << "</title></rect>\n";
+       << " of the frame, ray work " << percent(compute) << lbu << "</title></rect>\n";
     for (int t = 1; t <= routers; ++t) {
       const std::size_t k = n * static_cast<std::size_t>(routers) + static_cast<std::size_t>(t - 1);
       if (k >= r.router_cpu.size()) break;

@@ -10,7 +10,8 @@
 //     frame (the time it carried data, acks, FCTs or EOPs: the stats' links.each[]);
 //     the torus's wrap-around links leave the grid at one edge and come back in at the
 //     other;
-//   - hovering over a transputer or a link shows its name and figures (SVG <title>).
+//   - hovering over a transputer or a link shows its name and figures (SVG <title>; a
+//     worker's ray work and its LBU transfers too).
 // Shares are of simulated_seconds, on the colour scale of the timeline's heat maps
 // (platform/svg_style.h).  The LBU crossbar's and the display switch's paths change
 // during the frame and are not drawn (their traffic: the stats' messages.lbu_* and
