@@ -41,8 +41,8 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
   const int routers = config.network == Network::switched ? 0 : config.routers_per_worker;
   const double cell = std::clamp(720.0 / std::max(rows, cols), 28.0, 96.0);
   const double stub = 0.45 * cell;  // how far a wrap-around link leaves the grid
-  // Row numbers and a stub at the left; five lines of text, column numbers and a stub above.
-  const double left = 30 + stub, top = 98 + stub;
+  // Row numbers and a stub at the left; six lines of text, column numbers and a stub above.
+  const double left = 30 + stub, top = 112 + stub;
   const double width = std::max(left + cols * cell + stub + 30, 640.0);
   const double height = top + rows * cell + stub + 70;  // the colour scale below
   const std::uint64_t frame = r.simulated_ps;
@@ -82,6 +82,15 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
     os << "<text x=\"" << left << "\" y=\"76\" font-size=\"10\">not drawn: " << undrawn
        << (switches.lbu_switch && switches.display_switch ? " (their" : " (its")
        << " paths change during the frame)</text>\n";
+  // What the LBU moved: beside each worker an orange bar for the rays it gave and a
+  // green one for those it took (the --timeline-svg marks' colours), to one scale.
+  std::uint64_t most_moved = 0;
+  for (const fw::WorkerStats& w : r.run.workers)
+    most_moved = std::max({most_moved, w.lbu.rays_given + w.lbu.eyes_given, w.lbu.rays_taken + w.lbu.eyes_taken});
+  if (most_moved > 0)
+    os << "<text x=\"" << left << "\" y=\"90\" font-size=\"10\">bars beside a worker: the rays it gave (orange) and "
+          "took (green) over the LBU, full height "
+       << most_moved << " rays</text>\n";
   for (int c = 0; c < cols; ++c)
     os << "<text x=\"" << fixed(left + (c + 0.5) * cell, 1) << "\" y=\"" << fixed(top - stub - 6, 1)
        << "\" text-anchor=\"middle\">" << c << "</text>\n";
@@ -156,6 +165,17 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
        << "\" height=\"" << fixed(2 * h, 1) << "\" fill=\"" << svg::heat_hex(busy)
        << "\" stroke=\"#404040\"><title>" << name << "_w (worker " << n << "): CPU busy " << percent(busy)
        << " of the frame, ray work " << percent(compute) << lbu << "</title></rect>\n";
+    if (most_moved > 0 && n < r.run.workers.size()) {
+      const fw::LbuWorkerStats& l = r.run.workers[n].lbu;
+      const std::uint64_t moved[2] = {l.rays_given + l.eyes_given, l.rays_taken + l.eyes_taken};
+      for (int k = 0; k < 2; ++k) {
+        const double bar = 2 * h * static_cast<double>(moved[k]) / static_cast<double>(most_moved);
+        if (bar <= 0) continue;
+        os << "<rect x=\"" << fixed(w.x - h - (0.11 - 0.05 * k) * cell, 1) << "\" y=\"" << fixed(w.y + h - bar, 1)
+           << "\" width=\"" << fixed(0.04 * cell, 1) << "\" height=\"" << fixed(bar, 1) << "\" fill=\""
+           << (k == 0 ? "#e07000" : "#2a9d3a") << "\"/>\n";
+      }
+    }
     for (int t = 1; t <= routers; ++t) {
       const std::size_t k = n * static_cast<std::size_t>(routers) + static_cast<std::size_t>(t - 1);
       if (k >= r.router_cpu.size()) break;

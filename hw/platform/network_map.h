@@ -10,6 +10,8 @@
 //     frame (the time it carried data, acks, FCTs or EOPs: the stats' links.each[]);
 //     the torus's wrap-around links leave the grid at one edge and come back in at the
 //     other;
+//   - beside each worker, when the LBU moved work, an orange bar for the rays it gave and
+//     a green one for those it took, to one scale (the --timeline-svg marks' colours);
 //   - hovering over a transputer or a link shows its name and figures (SVG <title>; a
 //     worker's ray work and its LBU transfers too).
 // Shares are of simulated_seconds, on the colour scale of the timeline's heat maps

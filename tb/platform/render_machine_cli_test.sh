@@ -335,6 +335,16 @@ nw_busy0=$(block "$tmp/nw.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/
 work0=$(sed -n 's/.*n0_0_w (worker 0): CPU busy [0-9.]* % of the frame, ray work \([0-9.]*\) %.*/\1/p' "$tmp/nw.svg")
 check "network SVG: worker 0's ray work is its busy_seconds" "awk -v w='$work0' -v b='$nw_busy0' -v s='$nw_sim' 'BEGIN {
   d = w - 100 * b / s; if (d < 0) d = -d; exit !(w != \"\" && d <= 0.051) }'"
+# What the LBU moved: bars to one scale, full height the most any worker gave or took.
+most=$(block "$tmp/nw.json" workers | awk -F': ' '{ v = $2; sub(/,$/, "", v) }
+  /"eye_rays_given":/ { eg = v } /"eye_rays_taken":/ { et = v }
+  /"rays_given":/ && !/eye/ { if (v + eg > m) m = v + eg } /"rays_taken":/ && !/eye/ { if (v + et > m) m = v + et }
+  END { print m + 0 }')
+check "network SVG: the LBU's bars, to the most moved" "[ '$most' -gt 0 ] && grep -q \"over the LBU, full height $most rays\" '$tmp/nw.svg' \
+  && [ \$(grep -c 'fill=\"#e07000\"' '$tmp/nw.svg') -ge 1 ] && [ \$(grep -c 'fill=\"#2a9d3a\"' '$tmp/nw.svg') -ge 1 ]"
+"$exe" render "$scene" --arch "$arch" --resolution 8x8 --set lbu.enabled=false --out "$tmp/nw3.png" \
+  --network-svg "$tmp/nw3.svg" --progress off >/dev/null
+check "network SVG without the LBU: no bars" "[ $? -eq 0 ] && ! grep -q 'over the LBU\|#e07000\|#2a9d3a' '$tmp/nw3.svg'"
 "$exe" render "$scene" --native --resolution 8x8 --out "$tmp/nw2.png" --network-svg "$tmp/nw2.svg" >/dev/null 2>"$tmp/nw2.err"
 check "--network-svg on a native render exits 2, writes nothing" "[ $? -eq 2 ] && grep -q -- '--network-svg' '$tmp/nw2.err' \
   && [ ! -e '$tmp/nw2.png' ] && [ ! -e '$tmp/nw2.svg' ]"
