@@ -5,7 +5,8 @@ target_compile_definitions(tb_sc_main PUBLIC BOOST_TEST_DYN_LINK BOOST_TEST_NO_M
                                              BOOST_TEST_ALTERNATIVE_INIT_API)
 target_include_directories(tb_sc_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-file(GLOB areas LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# CONFIGURE_DEPENDS: a build tree made before a new tb/<area>/ existed picks it up.
+file(GLOB areas LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area ${areas})
   if(IS_DIRECTORY ${area} AND EXISTS ${area}/CMakeLists.txt)
     add_subdirectory(${area})
