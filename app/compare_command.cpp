@@ -57,6 +57,8 @@ int run_compare(int argc, char** argv) {
   bool quiet = false;
   app.add_option("A", a_path, "the first stats JSON (render --stats)")->required();
   app.add_option("B", b_path, "the second")->required();
+  app.add_option("--only", o.only,
+                 "compare just the keys this glob matches (repeatable), e.g. --only 'rays.*' --only intersection_tests");
   app.add_option("--ignore", o.ignore,
                  "a glob of dotted keys to leave out (repeatable; array elements are numbered: "
                  "'workers.*.scheduler.*', 'links.each.*')");
@@ -85,6 +87,7 @@ int run_compare(int argc, char** argv) {
     for (const auto& d : r.differences) std::cout << describe(d) << "\n";
   std::string why;  // what was left out
   if (!o.host) why = "the host-measured keys (--host compares them)";
+  if (!o.only.empty()) why += std::string(why.empty() ? "" : ", ") + "not --only";
   if (!o.ignore.empty()) why += std::string(why.empty() ? "" : ", ") + "--ignore";
   if (o.common) why += std::string(why.empty() ? "" : ", ") + "keys in one document only";
   std::cout << (r.differences.empty() ? "same: " : std::to_string(r.differences.size()) + " of ") << r.compared

@@ -45,9 +45,10 @@ DiffResult diff_stats(const nlohmann::json& a, const nlohmann::json& b, const Di
   flatten(b, "", lb);
   std::map<std::string, const nlohmann::json*> in_b(lb.begin(), lb.end());
   auto kept = [&o](const std::string& key) {
+    const auto matches = [&key](const std::string& g) { return fnmatch(g.c_str(), key.c_str(), 0) == 0; };
     if (!o.host && host_measured(key)) return false;
-    return std::none_of(o.ignore.begin(), o.ignore.end(),
-                        [&key](const std::string& g) { return fnmatch(g.c_str(), key.c_str(), 0) == 0; });
+    if (!o.only.empty() && std::none_of(o.only.begin(), o.only.end(), matches)) return false;
+    return std::none_of(o.ignore.begin(), o.ignore.end(), matches);
   };
   DiffResult r;
   auto consider = [&](const std::string& key, const nlohmann::json* x, const nlohmann::json* y) {

@@ -13,6 +13,7 @@
 namespace transray::app::compare {
 
 struct DiffOptions {
+  std::vector<std::string> only;    // if any: compare just the keys these globs match
   std::vector<std::string> ignore;  // globs of dotted keys left out (fnmatch: * matches dots too)
   bool host = false;                // also compare the host-measured keys (app::host_measured)
   double tolerance = 0;             // numbers within this relative difference are equal
@@ -29,7 +30,7 @@ struct Difference {
 
 struct DiffResult {
   std::size_t compared = 0;      // keys compared (in either document, not left out)
-  std::size_t left_out = 0;      // keys left out: host-measured, ignored, or (common) in one only
+  std::size_t left_out = 0;      // keys left out: host-measured, not --only, ignored, or (common) in one only
   std::vector<Difference> differences;
 };
 

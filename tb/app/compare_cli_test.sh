@@ -37,6 +37,14 @@ check "--quiet: the summary only" "[ \$(wc -l < '$tmp/q.out') -eq 1 ]"
   --ignore 'links.*' --ignore 'workers.*' --ignore 'routers.*' --ignore 'display.*' >"$tmp/ig.out"
 check "--ignore leaves keys out" "! grep -q '^machine\\.\\|^workers\\.\\|seconds' '$tmp/ig.out'"
 
+# --only: the machine's promise, its ray statistics are the native renderer's.
+"$exe" render "$scene" --native --resolution 8x8 --out "$tmp/n.png" --stats "$tmp/n.json" >/dev/null
+"$exe" compare "$tmp/n.json" "$tmp/a.json" --only 'rays.*' --only intersection_tests --only cells_visited \
+  --only contributions >"$tmp/n.out"
+check "--only: native and machine ray statistics the same" "[ $? -eq 0 ] && grep -q '^same: 1[0-9] values equal' '$tmp/n.out'"
+"$exe" compare "$tmp/n.json" "$tmp/a.json" --only 'simulated_seconds' >"$tmp/n2.out"
+check "--only: a key one document lacks" "[ $? -eq 1 ] && grep -q '^simulated_seconds: only in B' '$tmp/n2.out'"
+
 printf '{\n  "rays": {"eye": 3,, "shadow": 1}\n}\n' >"$tmp/bad.json"
 "$exe" compare "$tmp/bad.json" "$tmp/a.json" >"$tmp/bad.out" 2>"$tmp/bad.err"
 check "malformed JSON: exit 2, file:line:column" "[ $? -eq 2 ] && grep -q 'bad.json:2:21: malformed JSON' '$tmp/bad.err' && [ ! -s '$tmp/bad.out' ]"

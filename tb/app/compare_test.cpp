@@ -61,6 +61,22 @@ BOOST_AUTO_TEST_CASE(ignored_globs_reach_into_arrays) {
   BOOST_TEST((lines(diff_stats(doc, other, o)) == std::vector<std::string>{"workers.1.busy_seconds: 0.2 -> 9 (+4.4e+03 %)"}));
 }
 
+// --only: just the keys its globs match (the ray counters of a machine against native,
+// say), and --ignore still applies within them.
+BOOST_AUTO_TEST_CASE(only_the_keys_asked_for) {
+  json other = doc;
+  other["simulated_seconds"] = 1;
+  other["rays"]["shadow"] = 11;
+  other["precision"] = "double";
+  DiffOptions o;
+  o.only = {"rays.*", "precision"};
+  const auto r = diff_stats(doc, other, o);
+  BOOST_TEST((lines(r) == std::vector<std::string>{"precision: float -> double", "rays.shadow: 10 -> 11 (+10 %)"}));
+  BOOST_TEST(r.compared == 3u);
+  o.ignore = {"precision"};
+  BOOST_TEST((lines(diff_stats(doc, other, o)) == std::vector<std::string>{"rays.shadow: 10 -> 11 (+10 %)"}));
+}
+
 BOOST_AUTO_TEST_CASE(a_tolerance_for_numbers) {
   json other = doc;
   other["simulated_seconds"] = 0.2501;
