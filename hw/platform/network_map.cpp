@@ -40,11 +40,12 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
   const int rows = config.grid.rows, cols = config.grid.cols;
   const int routers = config.network == Network::switched ? 0 : config.routers_per_worker;
   const double cell = std::clamp(720.0 / std::max(rows, cols), 28.0, 96.0);
-  const double stub = 0.45 * cell;  // how far a wrap-around link leaves the grid
-  // Row numbers and a stub at the left; six lines of text, column numbers and a stub above.
-  const double left = 30 + stub, top = 112 + stub;
-  const double width = std::max(left + cols * cell + stub + 30, 640.0);
-  const double height = top + rows * cell + stub + 70;  // the colour scale below
+  const double overhang = 0.45 * cell;  // how far a wrap-around link leaves the grid
+  // Row numbers and an overhang at the left; six lines of text, column numbers and an
+  // overhang above.
+  const double left = 30 + overhang, top = 112 + overhang;
+  const double width = std::max(left + cols * cell + overhang + 30, 640.0);
+  const double height = top + rows * cell + overhang + 70;  // the colour scale below
   const std::uint64_t frame = r.simulated_ps;
   auto at = [&](int node, int t) {
     const Point p = place(routers, t);
@@ -92,10 +93,10 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
           "took (green) over the LBU, full height "
        << most_moved << " rays</text>\n";
   for (int c = 0; c < cols; ++c)
-    os << "<text x=\"" << fixed(left + (c + 0.5) * cell, 1) << "\" y=\"" << fixed(top - stub - 6, 1)
+    os << "<text x=\"" << fixed(left + (c + 0.5) * cell, 1) << "\" y=\"" << fixed(top - overhang - 6, 1)
        << "\" text-anchor=\"middle\">" << c << "</text>\n";
   for (int row = 0; row < rows; ++row)
-    os << "<text x=\"" << fixed(left - stub - 6, 1) << "\" y=\"" << fixed(top + (row + 0.5) * cell + 4, 1)
+    os << "<text x=\"" << fixed(left - overhang - 6, 1) << "\" y=\"" << fixed(top + (row + 0.5) * cell + 4, 1)
        << "\" text-anchor=\"end\">" << row << "</text>\n";
 
   // Links first, so the transputers sit on top of their ends.
@@ -109,12 +110,12 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
     const int ra = l.node[0] / cols, ca = l.node[0] % cols, rb = l.node[1] / cols, cb = l.node[1] % cols;
     const bool wrap_x = ra == rb && std::abs(ca - cb) > 1, wrap_y = ca == cb && std::abs(ra - rb) > 1;
     if (wrap_x) {
-      const double s = cb < ca ? stub : -stub;  // a -> b leaves to the east when b is west of a
+      const double s = cb < ca ? overhang : -overhang;  // a -> b leaves to the east when b is west of a
       const double out = s > 0 ? left + cols * cell + s : left + s, in = s > 0 ? left - s : left + cols * cell - s;
       seg.push_back({a, {out, a.y}});
       seg.push_back({{in, b.y}, b});
     } else if (wrap_y) {
-      const double s = rb < ra ? stub : -stub;
+      const double s = rb < ra ? overhang : -overhang;
       const double out = s > 0 ? top + rows * cell + s : top + s, in = s > 0 ? top - s : top + rows * cell - s;
       seg.push_back({a, {a.x, out}});
       seg.push_back({{b.x, in}, b});
@@ -190,7 +191,7 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
   }
 
   // The colour scale.
-  const double ly = top + rows * cell + stub + 24;
+  const double ly = top + rows * cell + overhang + 24;
   const int steps = 20;
   for (int s = 0; s < steps; ++s)
     os << "<rect x=\"" << fixed(left + s * 14.0, 1) << "\" y=\"" << fixed(ly, 1) << "\" width=\"14\" height=\"10\" fill=\""
