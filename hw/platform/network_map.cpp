@@ -76,7 +76,7 @@ std::string network_svg(const Config& config, const MachineReport& r, const std:
      << "</text>\n";
   const fw::Attachments switches = attachments(config);
   const char* undrawn = switches.lbu_switch && switches.display_switch ? "the LBU crossbar and the display switch"
-                        : switches.lbu_switch                          ? "the crossbar"
+                        : switches.lbu_switch                          ? "the LBU crossbar"
                         : switches.display_switch                      ? "the display switch"
                                                                        : nullptr;
   if (undrawn)
