@@ -37,15 +37,16 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
   const bool display = c.display.enabled;
   const transray::fw::Attachments at = pf::attachments(c);
   const std::size_t grid_links =
-      transray::fw::grid_links(c.grid.rows, c.grid.cols, c.routers_per_worker, at).size();
+      transray::fw::grid_links(c.grid.rows, c.grid.cols, c.topology == pf::Topology::torus, c.routers_per_worker, at).size();
   std::printf("%s%s%s\n", c.name.c_str(), c.description.empty() ? "" : ": ", c.description.c_str());
   if (!overrides.empty()) {  // the description is the file's: say what the command line changed
     std::printf("  overridden  ");
     for (const pf::Override& o : overrides) std::printf(" %s %s", o.option.c_str(), o.value.c_str());
     std::printf("\n");
   }
-  std::printf("  workers      %d (%dx%d %s), %s strategy, %s regions\n", workers, c.grid.rows, c.grid.cols,
-              pf::to_string(c.topology), pf::to_string(c.strategy), pf::to_string(c.subdivision));
+  std::printf("  workers      %d (%dx%d %s), %s strategy, %s regions (%s allocation)\n", workers, c.grid.rows,
+              c.grid.cols, pf::to_string(c.topology), pf::to_string(c.strategy), pf::to_string(c.subdivision),
+              pf::to_string(c.regions.allocation));
   std::printf("  transputers  %d: %d workers, %d routers (%d per worker), the master%s\n",
               workers + routers + 1 + (display ? 1 : 0), workers, routers, c.routers_per_worker,
               display ? ", the display" : "");

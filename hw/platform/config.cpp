@@ -18,7 +18,10 @@ namespace transray::hw::platform {
 
 using nlohmann::json;
 
-const char* to_string(Topology) { return "torus"; }
+const char* to_string(Topology t) { return t == Topology::mesh ? "mesh" : "torus"; }
+const char* to_string(Allocation a) {
+  return a == Allocation::blocked ? "blocked" : a == Allocation::folded ? "folded" : "wrapped";
+}
 const char* to_string(Strategy s) { return s == Strategy::farm ? "farm" : "distributed"; }
 const char* to_string(Subdivision s) { return s == Subdivision::adaptive ? "adaptive" : "uniform"; }
 const char* to_string(Network n) { return n == Network::switched ? "switched" : "routers"; }
@@ -236,7 +239,7 @@ const std::vector<Field>& fields() {
       string_field("description", TR_ACC(description)),
       int_field("grid.rows", TR_ACC(grid.rows)),
       int_field("grid.cols", TR_ACC(grid.cols)),
-      enum_field<Topology>("topology", TR_ACC(topology), {Topology::torus}),
+      enum_field<Topology>("topology", TR_ACC(topology), {Topology::torus, Topology::mesh}),
       int_field("routers_per_worker", TR_ACC(routers_per_worker)),
       enum_field<Strategy>("strategy", TR_ACC(strategy), {Strategy::distributed, Strategy::farm}),
       enum_field<Subdivision>("subdivision", TR_ACC(subdivision),
@@ -281,6 +284,8 @@ const std::vector<Field>& fields() {
       int_field("router.buffers_per_class", TR_ACC(router.buffers_per_class)),
       int_field("regions.block", TR_ACC(regions.block)),
       int_field("regions.adaptive_max_primitives", TR_ACC(regions.adaptive_max_primitives)),
+      enum_field<Allocation>("regions.allocation", TR_ACC(regions.allocation),
+                             {Allocation::wrapped, Allocation::folded, Allocation::blocked}),
       int_field("worker.eye_threshold", TR_ACC(worker.eye_threshold)),
       bool_field("worker.owner_by_entry", TR_ACC(worker.owner_by_entry)),
       bool_field("worker.collect_by_slot", TR_ACC(worker.collect_by_slot)),
@@ -611,7 +616,7 @@ void validate(const Config& c) {
   if (c.routers_per_worker > 2) {
     refuse(c, "routers_per_worker",
            std::to_string(c.routers_per_worker) +
-               " routers: at most 2 (a row router and a column router, one per ring dimension of the torus)");
+               " routers: at most 2 (a row router and a column router, one per grid dimension)");
   }
   if (c.network == Network::switched) {
     // The crossbar carries the rays: its one link per worker is taken, and no router
@@ -625,7 +630,7 @@ void validate(const Config& c) {
              "needs lbu.enabled=false (from " + field_origin(c, "lbu.enabled") + ") and routers_per_worker=0 (from " +
                  field_origin(c, "routers_per_worker") + "); add --set lbu.enabled=false --routers 0");
   }
-  const std::string grid = std::to_string(c.grid.rows) + "x" + std::to_string(c.grid.cols) + " torus";
+  const std::string grid = std::to_string(c.grid.rows) + "x" + std::to_string(c.grid.cols) + " " + to_string(c.topology);
   for (auto& t : node_wiring(c)) {
     if (static_cast<int>(t.links.size()) <= links_per_t800) continue;
     std::string uses;

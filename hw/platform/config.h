@@ -23,9 +23,15 @@
 
 namespace transray::hw::platform {
 
-enum class Topology { torus };
+// The worker grid's rows and columns are rings (torus, the seed's machine) or open
+// lines (mesh: the links that would wrap round are not cabled).
+enum class Topology { torus, mesh };
 enum class Strategy { distributed, farm };
 enum class Subdivision { uniform, adaptive };
+// Which worker a region unit goes to (accel/region_map.h): wrapped (the seed's figure 3),
+// folded (mirrored at the grid's edges instead of wrapping) or blocked (neighbouring
+// regions on the same worker, the seed's rejected option).
+enum class Allocation { wrapped, folded, blocked };
 // How rays and reports travel between workers: the router network beside the workers
 // (the seed's machine), or a crossbar connection the master makes for each communication
 // (the scheme the seed considered and rejected; sw/firmware/ray_switch.h).
@@ -36,6 +42,7 @@ enum class Fidelity { message, character, bit };
 const char* to_string(Topology);
 const char* to_string(Strategy);
 const char* to_string(Subdivision);
+const char* to_string(Allocation);
 const char* to_string(Network);
 const char* to_string(LinkProtocol);
 const char* to_string(Fidelity);
@@ -117,10 +124,12 @@ struct RouterConfig {
 };
 
 // Regions over the grid's sub-regions (accel/region_map.h): uniform units of
-// block^3 sub-regions, or adaptive merging of sparse neighbours (replicated regions).
+// block^3 sub-regions, or adaptive merging of sparse neighbours (replicated regions),
+// and how units are allocated to workers.
 struct RegionsConfig {
   int block = 1;                       // sub-regions per unit along each axis
   int adaptive_max_primitives = 16;    // adaptive: merge while the union holds at most this
+  Allocation allocation = Allocation::wrapped;
 };
 
 struct WorkerConfig {

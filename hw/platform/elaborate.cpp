@@ -133,7 +133,8 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
                              (t == 0 ? "_w" : ports[t].role == fw::Role::column_router ? "_ry" : "_rx");
       b.node[static_cast<std::size_t>(n)].push_back(new t800::T800(nm.c_str(), tp));
     }
-  for (const fw::GridLink& g : fw::grid_links(rows, cols, config.routers_per_worker, attach)) {
+  const bool torus = config.topology == Topology::torus;
+  for (const fw::GridLink& g : fw::grid_links(rows, cols, torus, config.routers_per_worker, attach)) {
     const std::string nm = "link_" + std::to_string(g.node_a) + "_" + std::to_string(g.t_a) + "_" +
                            std::to_string(g.link_a) + "_" + std::to_string(g.node_b) + "_" +
                            std::to_string(g.t_b) + "_" + std::to_string(g.link_b);
@@ -226,6 +227,7 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
   d.bus = bus;
   for (auto* t : targets) d.registers.push_back(new HwRegisters(t));
   mp.rows = rows;
+  mp.torus = torus;
   mp.cols = cols;
   mp.routers = config.routers_per_worker;
   mp.attach = attach;

@@ -164,6 +164,10 @@ MachineReport run_typed(const Config& config, const scene::Scene& scene, const r
   so.regions.mode = config.subdivision == Subdivision::adaptive ? accel::RegionMode::adaptive : accel::RegionMode::uniform;
   so.regions.block = {config.regions.block, config.regions.block, config.regions.block};
   so.regions.adaptive_max_primitives = static_cast<std::uint32_t>(config.regions.adaptive_max_primitives);
+  so.regions.allocation = config.regions.allocation == Allocation::blocked  ? accel::Allocation::blocked
+                          : config.regions.allocation == Allocation::folded ? accel::Allocation::folded
+                                                                            : accel::Allocation::wrapped;
+  so.torus = config.topology == Topology::torus;
   so.owner_by_entry = config.worker.owner_by_entry;
   so.collect_by_slot = config.worker.collect_by_slot;
   so.collect_window = config.worker.collect_window;

@@ -8,7 +8,7 @@
 //   - each grid link two lines, one per direction, each on the right of its direction
 //     of travel (as traffic keeps right), coloured by that wire's utilisation over the
 //     frame (the time it carried data, acks, FCTs or EOPs: the stats' links.each[]);
-//     the torus's wrap-around links leave the grid at one edge and come back in at the
+//     a torus's wrap-around links leave the grid at one edge and come back in at the
 //     other;
 //   - beside each worker, when the LBU moved work, an orange bar for the rays it gave and
 //     a green one for those it took, to one scale (the --timeline-svg marks' colours);

@@ -10,8 +10,9 @@
 
 namespace transray::accel {
 
-int32_t Torus::distance(int32_t p, int32_t q) const {
+int32_t ProcessorGrid::distance(int32_t p, int32_t q) const {
   const int32_t dr = std::abs(row(p) - row(q)), dc = std::abs(col(p) - col(q));
+  if (!torus) return dr + dc;
   return std::min(dr, rows - dr) + std::min(dc, cols - dc);
 }
 
@@ -24,13 +25,42 @@ std::vector<uint32_t> merge_sorted(const std::vector<uint32_t>& a, const std::ve
   return out;
 }
 
-// Processors along one torus dimension holding lattice key `key` of `keys` keys.
-std::vector<int32_t> lines_for(int32_t key, int32_t keys, int32_t dim) {
+// Mirrors x into [0, n): 0 1 .. n-1 n-1 .. 1 0 0 1 ..
+int32_t fold(int32_t x, int32_t n) {
+  const int32_t m = x % (2 * n);
+  return m < n ? m : 2 * n - 1 - m;
+}
+
+// The grid line (column or row, of `dim`) the allocation gives lattice key `key` of
+// `keys`, when keys >= dim.
+int32_t line_of_key(Allocation a, int32_t key, int32_t keys, int32_t dim) {
+  switch (a) {
+    case Allocation::wrapped: return key % dim;
+    case Allocation::folded: return fold(key, dim);
+    case Allocation::blocked: return static_cast<int32_t>(int64_t{key} * dim / keys);
+  }
+  return 0;
+}
+
+// The key grid line `line` holds when keys < dim (every line holds one, keys replicate).
+int32_t key_of_line(Allocation a, int32_t line, int32_t keys, int32_t dim) {
+  switch (a) {
+    case Allocation::wrapped: return line % keys;
+    case Allocation::folded: return fold(line, keys);
+    case Allocation::blocked: return static_cast<int32_t>(int64_t{line} * keys / dim);
+  }
+  return 0;
+}
+
+// Grid lines along one dimension holding lattice key `key` of `keys`, ascending (the
+// first is the key's home line).
+std::vector<int32_t> lines_for(Allocation a, int32_t key, int32_t keys, int32_t dim) {
   std::vector<int32_t> out;
   if (keys >= dim) {
-    out.push_back(key % dim);
+    out.push_back(line_of_key(a, key, keys, dim));
   } else {
-    for (int32_t c = key; c < dim; c += keys) out.push_back(c);  // replicas, key first
+    for (int32_t c = 0; c < dim; ++c)
+      if (key_of_line(a, c, keys, dim) == key) out.push_back(c);  // replicas
   }
   return out;
 }
@@ -42,7 +72,8 @@ struct Mapping {
   int64_t max_held = 0, total_held = 0;
 };
 
-Mapping map_units(const std::array<int32_t, 3>& nu, const Torus& t, const std::array<int32_t, 3>& axes) {
+Mapping map_units(const std::array<int32_t, 3>& nu, const ProcessorGrid& t, Allocation alloc,
+                  const std::array<int32_t, 3>& axes) {
   Mapping m;
   m.axes = axes;
   const int32_t A = axes[0], B = axes[1], C = axes[2];
@@ -57,7 +88,7 @@ Mapping map_units(const std::array<int32_t, 3>& nu, const Torus& t, const std::a
         const int32_t u[3] = {x, y, z};
         const int32_t id = x + nu[0] * (y + nu[1] * z);
         const int32_t kc = u[A] + u[C], kr = u[B];
-        const std::vector<int32_t> cs = lines_for(kc, keys_c, t.cols), rs = lines_for(kr, keys_r, t.rows);
+        const std::vector<int32_t> cs = lines_for(alloc, kc, keys_c, t.cols), rs = lines_for(alloc, kr, keys_r, t.rows);
         m.home[id] = t.id(rs[0], cs[0]);
         for (int32_t r : rs)
           for (int32_t c : cs) m.owners[id].push_back(t.id(r, c));
@@ -71,12 +102,12 @@ Mapping map_units(const std::array<int32_t, 3>& nu, const Torus& t, const std::a
 
 }  // namespace
 
-RegionMap::RegionMap(const CellTable& cells, const Torus& torus, const RegionOptions& options)
-    : torus_(torus) {
-  if (torus.rows < 1 || torus.cols < 1)
-    throw std::invalid_argument("RegionMap: torus must be at least 1x1, got " + std::to_string(torus.rows) +
-                                "x" + std::to_string(torus.cols));
-  const int32_t procs = torus.size();
+RegionMap::RegionMap(const CellTable& cells, const ProcessorGrid& grid, const RegionOptions& options)
+    : grid_(grid) {
+  if (grid.rows < 1 || grid.cols < 1)
+    throw std::invalid_argument("RegionMap: processor grid must be at least 1x1, got " + std::to_string(grid.rows) +
+                                "x" + std::to_string(grid.cols));
+  const int32_t procs = grid.size();
   const int32_t S = cells.subregion_count();
   std::array<int32_t, 3> blk;
   for (int a = 0; a < 3; ++a) {
@@ -86,13 +117,13 @@ RegionMap::RegionMap(const CellTable& cells, const Torus& torus, const RegionOpt
     units_[a] = (cells.sub[a] + blk[a] - 1) / blk[a];
   }
 
-  // Axis choice: the permutation whose wrapped mapping holds the fewest units on the
+  // Axis choice: the permutation whose mapping holds the fewest units on the
   // busiest processor, then the fewest replicas; ties keep the first in this list.
   static const std::array<std::array<int32_t, 3>, 6> perms{{{0, 1, 2}, {1, 0, 2}, {0, 2, 1},
                                                              {2, 0, 1}, {1, 2, 0}, {2, 1, 0}}};
-  Mapping best = map_units(units_, torus, perms[0]);
+  Mapping best = map_units(units_, grid, options.allocation, perms[0]);
   for (std::size_t i = 1; i < perms.size(); ++i) {
-    Mapping m = map_units(units_, torus, perms[i]);
+    Mapping m = map_units(units_, grid, options.allocation, perms[i]);
     if (m.max_held < best.max_held || (m.max_held == best.max_held && m.total_held < best.total_held))
       best = std::move(m);
   }
@@ -254,7 +285,7 @@ int32_t RegionMap::nearest_owner(int32_t subregion, int32_t from) const {
   if (owns(from, subregion)) return from;
   int32_t best = -1, best_d = 0;
   for (int32_t p : owners(subregion)) {
-    const int32_t d = torus_.distance(from, p);
+    const int32_t d = grid_.distance(from, p);
     if (best < 0 || d < best_d) { best = p; best_d = d; }
   }
   return best;

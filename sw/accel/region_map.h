@@ -1,6 +1,6 @@
 #pragma once
-// Regions and their allocation to a rows x cols processor torus (docs/accel.md, the seed
-// paper's "Allocation Strategy" and figure 3).
+// Regions and their allocation to a rows x cols processor grid, a torus or a mesh
+// (docs/accel.md, the seed paper's "Allocation Strategy" and figure 3).
 //
 // Sub-regions (CellTable::sub) are fixed by the grid and never depend on the machine.
 // A region is an axis-aligned block of sub-regions:
@@ -8,14 +8,23 @@
 //   adaptive - neighbouring units whose union holds few primitives are merged, octree
 //              fashion, into larger regions, which are replicated on every processor
 //              that is home to one of their units (as the paper allows).
-// Units are mapped to processors by the wrapped (modular) mapping: along the column
-// axis A and row axis B of the unit lattice, consecutive units go to consecutive
-// processors, wrapping round the torus; the third axis C is folded into the columns:
-//     col = (u[A] + u[C]) mod cols,   row = u[B] mod rows.
-// Face-adjacent units therefore have homes at torus distance <= 1, and any scene load
-// concentrated in a block of cols x rows units is spread over every processor.
-// When a lattice axis has fewer keys than the torus dimension, units are replicated on
-// every processor whose column (row) equals the key modulo the number of keys.
+// Units are mapped to processors along the column axis A and row axis B of the unit
+// lattice; the third axis C is folded into the columns (key_col = u[A] + u[C],
+// key_row = u[B]).  A key goes to a column (row) by the allocation:
+//   wrapped - figure 3: consecutive keys on consecutive processors, wrapping round
+//             (col = key mod cols).  Load concentrated in any cols x rows window of
+//             units is spread over every processor, and processors at opposite edges
+//             hold neighbouring units: the torus's wrap-around links.
+//   folded  - the same, mirrored at the edges instead of wrapping (0 1 2 3 3 2 1 0 0 1
+//             ...): the spreading without needing a wrap-around link, for a mesh.
+//   blocked - contiguous runs of keys on each processor (col = key * cols / keys): the
+//             seed's rejected "neighbouring regions on the same processor", least
+//             communication and no spreading of load disparities.
+// When a lattice axis has fewer keys than the grid dimension, units are replicated on
+// every column (row) whose key the allocation says is theirs, so every processor works.
+// Face-adjacent units have homes at most one hop apart on a torus with every
+// allocation, and on a mesh with folded and blocked; except that blocked replicas are
+// runs of lines, so with fewer keys than lines neighbouring homes are a run apart.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -25,17 +34,21 @@
 
 namespace transray::accel {
 
-struct Torus {
+// The processors, ids row * cols + col; a torus wraps round in both dimensions, a mesh
+// does not.
+struct ProcessorGrid {
   int32_t rows = 1, cols = 1;
+  bool torus = true;
   int32_t size() const { return rows * cols; }
   int32_t id(int32_t r, int32_t c) const { return r * cols + c; }
   int32_t row(int32_t p) const { return p / cols; }
   int32_t col(int32_t p) const { return p % cols; }
-  // Hops on the torus (wrap-around in both dimensions).
+  // Hops between two processors (the shorter way round on a torus).
   int32_t distance(int32_t p, int32_t q) const;
 };
 
 enum class RegionMode { uniform, adaptive };
+enum class Allocation { wrapped, folded, blocked };
 
 struct RegionOptions {
   RegionMode mode = RegionMode::uniform;
@@ -44,6 +57,7 @@ struct RegionOptions {
   // Adaptive: merge a 2x2x2 group of regions while their union holds at most this many
   // distinct primitives.
   uint32_t adaptive_max_primitives = 16;
+  Allocation allocation = Allocation::wrapped;
 };
 
 struct Region {
@@ -54,9 +68,9 @@ struct Region {
 
 class RegionMap {
  public:
-  RegionMap(const CellTable& cells, const Torus& torus, const RegionOptions& options = {});
+  RegionMap(const CellTable& cells, const ProcessorGrid& grid, const RegionOptions& options = {});
 
-  const Torus& torus() const { return torus_; }
+  const ProcessorGrid& processors() const { return grid_; }
   int32_t subregion_count() const { return static_cast<int32_t>(region_of_.size()); }
   int32_t region_count() const { return static_cast<int32_t>(regions_.size()); }
   int32_t region_of(int32_t subregion) const { return region_of_[subregion]; }
@@ -67,7 +81,7 @@ class RegionMap {
   // Every processor holding the sub-region's region (ascending, includes home).
   const std::vector<int32_t>& owners(int32_t subregion) const { return regions_[region_of_[subregion]].owners; }
   bool owns(int32_t processor, int32_t subregion) const;
-  // `from` if it owns the sub-region, else the owner nearest on the torus (ties: lowest id).
+  // `from` if it owns the sub-region, else the owner fewest hops away (ties: lowest id).
   int32_t nearest_owner(int32_t subregion, int32_t from) const;
 
   const std::vector<int32_t>& regions_of(int32_t processor) const { return proc_regions_[processor]; }
@@ -85,7 +99,7 @@ class RegionMap {
   const std::array<int32_t, 3>& unit_lattice() const { return units_; }
 
  private:
-  Torus torus_;
+  ProcessorGrid grid_;
   std::array<int32_t, 3> axes_{0, 1, 2};
   std::array<int32_t, 3> units_{1, 1, 1};
   std::vector<int32_t> region_of_, home_;

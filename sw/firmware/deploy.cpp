@@ -15,7 +15,7 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
                       std::vector<SwitchStats>(std::max<std::size_t>(1, ports.size() - 1)));
   for (int n = 0; n < nodes; ++n) {
     const std::vector<runtime::Processor*>& procs = d.node[static_cast<std::size_t>(n)];
-    const NodeAddress at{p.rows, p.cols, n / p.cols, n % p.cols};
+    const NodeAddress at{p.rows, p.cols, n / p.cols, n % p.cols, p.torus};
     WorkerSpec ws;
     ws.name = "w" + std::to_string(n);
     ws.id = n;
@@ -39,7 +39,8 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
         }
         continue;
       }
-      ws.net.push_back({k, &wp.link_out(static_cast<int>(l)), &wp.link_in(static_cast<int>(l))});
+      if (cabled(k, p.rows, p.cols, p.torus, at.row, at.col))
+        ws.net.push_back({k, &wp.link_out(static_cast<int>(l)), &wp.link_in(static_cast<int>(l))});
     }
     ws.control = d.registers.empty() ? nullptr : d.registers[static_cast<std::size_t>(n)];
     ws.eye_threshold = p.eye_threshold;
@@ -60,7 +61,8 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
       ss.buffers_per_class = p.buffers_per_class;
       runtime::Processor& rp = *procs[t];
       for (std::size_t l = 0; l < ports[t].links.size(); ++l)
-        ss.ports.push_back({ports[t].links[l], &rp.link_out(static_cast<int>(l)), &rp.link_in(static_cast<int>(l))});
+        if (cabled(ports[t].links[l], p.rows, p.cols, p.torus, at.row, at.col))
+          ss.ports.push_back({ports[t].links[l], &rp.link_out(static_cast<int>(l)), &rp.link_in(static_cast<int>(l))});
       start_router(rp, ss, &run.switches[static_cast<std::size_t>(n)][t - 1]);
     }
   }
@@ -134,7 +136,7 @@ NativeRunOutput run_native(const SceneSetup<R>& setup, const MachineParams& para
     for (std::size_t t = 0; t < ports.size(); ++t)
       d.node[static_cast<std::size_t>(n)].push_back(
           &m.add_processor((t == 0 ? "w" : t == 1 ? "rx" : "ry") + std::to_string(n), pc));
-  for (const GridLink& g : grid_links(p.rows, p.cols, p.routers, p.attach))
+  for (const GridLink& g : grid_links(p.rows, p.cols, p.torus, p.routers, p.attach))
     m.connect(*d.node[static_cast<std::size_t>(g.node_a)][static_cast<std::size_t>(g.t_a)], g.link_a,
               *d.node[static_cast<std::size_t>(g.node_b)][static_cast<std::size_t>(g.t_b)], g.link_b);
   d.master = &m.add_processor("master", pc);

@@ -18,6 +18,7 @@ namespace transray::fw {
 
 struct MachineParams {
   int rows = 1, cols = 1, routers = 2;
+  bool torus = true;  // rows and columns closed into rings; false: a mesh
   // The switches each worker has a link to (wiring.h): set by whoever wires the machine.
   // run_native decides its own: the LBU crossbar if native_lbu, no display.
   Attachments attach;

@@ -1,13 +1,15 @@
 #pragma once
-// Dimension-order routing on the torus with two dateline classes per ring (docs/machine.md
-// "Routing and deadlock freedom").  A frame first travels along its row ring (X) to the
-// destination column, then along the column ring (Y) to the destination row, always the
-// shorter way round (ties: east / south).  On each ring it starts in class 0 and moves to
-// class 1 when it takes that ring's wrap-around link (the dateline); a turn into Y starts
-// class 0 again.  Each input keeps separate buffers per class, granted by credits, so
-// the channel dependency graph (injection -> X0 -> X1 -> Y0 -> Y1 -> ejection, each
+// Dimension-order routing on the grid (docs/machine.md "Routing and deadlock freedom").
+// A frame first travels along its row (X) to the destination column, then along its
+// column (Y) to the destination row.  On a torus each row and column is a ring: a frame
+// goes the shorter way round (ties: east / south), starts each ring in class 0 and moves
+// to class 1 when it takes that ring's wrap-around link (the dateline); a turn into Y
+// starts class 0 again.  Each input keeps separate buffers per class, granted by credits,
+// so the channel dependency graph (injection -> X0 -> X1 -> Y0 -> Y1 -> ejection, each
 // class ordered along its ring without the wrap hop) has no cycle, and the worker
-// always consumes what reaches it: the network cannot deadlock.
+// always consumes what reaches it: the network cannot deadlock.  On a mesh there is no
+// wrap-around link: a frame goes straight toward its destination in class 0, and
+// dimension order alone keeps the graph acyclic.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -21,6 +23,7 @@ namespace transray::fw {
 struct NodeAddress {
   int rows = 1, cols = 1;
   int row = 0, col = 0;
+  bool torus = true;  // rows and columns are rings (else a mesh: no wrap-around links)
   int worker_id() const { return row * cols + col; }
   int row_of(int w) const { return w / cols; }
   int col_of(int w) const { return w % cols; }
@@ -33,9 +36,14 @@ struct Hop {
 
 namespace detail {
 inline int mod(int a, int k) { return ((a % k) + k) % k; }
-// One ring step toward `to` from `at` on a ring of k: +1 or -1, and whether it crosses
-// the dateline (the link between k-1 and 0).
-inline void ring_step(int at, int to, int k, int& dir, bool& wraps) {
+// One step toward `to` from `at` along a line of k: +1 or -1, and whether it crosses
+// the dateline (on a ring, the link between k-1 and 0; a mesh line has none).
+inline void line_step(int at, int to, int k, bool ring, int& dir, bool& wraps) {
+  if (!ring) {
+    dir = to > at ? +1 : -1;
+    wraps = false;
+    return;
+  }
   const int d = mod(to - at, k);
   dir = (2 * d <= k) ? +1 : -1;
   wraps = (dir > 0 && at == k - 1) || (dir < 0 && at == 0);
@@ -54,7 +62,7 @@ inline Hop route(Role role, const NodeAddress& at, int dest, std::uint8_t cls, s
     if (!can_x) throw std::logic_error("column router got a frame for another column");
     int dir;
     bool wraps;
-    detail::ring_step(at.col, dc, at.cols, dir, wraps);
+    detail::line_step(at.col, dc, at.cols, at.torus, dir, wraps);
     std::uint8_t c = (!injected && dim == 0) ? cls : 0;
     if (wraps && at.cols > 2) c = 1;
     const Port p = (at.cols == 2 || dir > 0) ? Port::east : Port::west;
@@ -64,7 +72,7 @@ inline Hop route(Role role, const NodeAddress& at, int dest, std::uint8_t cls, s
     if (!can_y) return {Port::cross, 0, 1};  // turn: the column router starts class 0
     int dir;
     bool wraps;
-    detail::ring_step(at.row, dr, at.rows, dir, wraps);
+    detail::line_step(at.row, dr, at.rows, at.torus, dir, wraps);
     std::uint8_t c = (!injected && dim == 1) ? cls : 0;
     if (wraps && at.rows > 2) c = 1;
     const Port p = (at.rows == 2 || dir > 0) ? Port::south : Port::north;

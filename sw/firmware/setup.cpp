@@ -183,7 +183,7 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
     s.db_bytes.assign(static_cast<std::size_t>(workers), database_bytes(*full) + cover_bytes);
     return s;
   }
-  s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::Torus{rows, cols}, options.regions);
+  s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::ProcessorGrid{rows, cols, options.torus}, options.regions);
   s.slice_images = make_slice_images(*full);
   // Moved, never copied: a copy of a mapped array is a full-size heap array.
   static_assert(std::is_nothrow_move_constructible_v<render::Database<R>>);
@@ -206,16 +206,21 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
                           box.hi.y >= 0 && box.hi.z >= 0;
   s.slot_entry_sub.assign(slots, -1);
   // The collector window: slot numbers cycle through the window's workers, centred on the
-  // launcher (offsets -(w-1)/2 .. w/2 along each axis, wrapped on the torus), for the
-  // slots launched at their entry sub-region.
+  // launcher (offsets -(w-1)/2 .. w/2 along each axis, wrapped on a torus; on a mesh
+  // the window is moved inside the grid), for the slots launched at their entry
+  // sub-region.
   const int win_r = options.collect_window > 0 ? std::min(options.collect_window, rows) : rows;
   const int win_c = options.collect_window > 0 ? std::min(options.collect_window, cols) : cols;
   const bool windowed = win_r < rows || win_c < cols;
+  auto window_line = [&](int at, int k, int win, int dim) {
+    const int first = at - (win - 1) / 2;
+    if (options.torus) return (first + k + dim) % dim;
+    return std::clamp(first, 0, dim - win) + k;
+  };
   auto window_collector = [&](int launcher, std::uint32_t slot) {
     const int k = static_cast<int>(slot % static_cast<std::uint32_t>(win_r * win_c));
-    const int r = (launcher / cols + k / win_c - (win_r - 1) / 2 + rows) % rows;
-    const int c = (launcher % cols + k % win_c - (win_c - 1) / 2 + cols) % cols;
-    return r * cols + c;
+    return window_line(launcher / cols, k / win_c, win_r, rows) * cols +
+           window_line(launcher % cols, k % win_c, win_c, cols);
   };
   for (std::uint32_t slot = 0; slot < slots; ++slot) {
     const int by_slot = static_cast<int>(slot % static_cast<std::uint32_t>(workers));

@@ -54,6 +54,9 @@ struct SceneSetup {
 
 struct SetupOptions {
   accel::RegionOptions regions;
+  // The machine's grid is a torus (else a mesh): hop counts for the nearest owner of a
+  // sub-region, and whether the collector window wraps round or stays inside the grid.
+  bool torus = true;
   // Who launches a slot's eye rays: the home of the entry sub-region (eye rays start
   // where they are traced) or interleaved by slot number (eye-ray generation spread evenly).
   bool owner_by_entry = true;
@@ -63,7 +66,7 @@ struct SetupOptions {
   bool collect_by_slot = true;
   // With collect_by_slot: the collectors of the slots a worker launches at their entry
   // sub-region lie in a window of collect_window x collect_window workers around it
-  // (clipped to the grid), so that on a large torus the reports stay a few hops from
+  // (clipped to the grid), so that on a large machine the reports stay a few hops from
   // where their rays were traced.  0, or a window that covers the grid, spreads them over
   // the whole machine (slot % workers).  A slot launched by slot number (its eye ray
   // misses the grid, or the eye is inside it) is collected by its launcher, slot %

@@ -16,6 +16,9 @@
 //                communication", which it rejected), ray_switch.h
 // Ring directions collapse on short rings: a ring of 1 needs no link, a ring of 2 one
 // link ("east"/"south": both neighbours are the same transputer), 3 or more two links.
+// On a mesh (no wrap-around links) the nodes are alike too, but the links that would
+// wrap round are not cabled: the east link of the last column, the west link of the
+// first, and so on (`cabled`); a line of 2 is the same as on a torus.
 // A worker has an LBU or display link only when the machine has that switch
 // (Attachments): a link kept for an absent switch would be a link the T800 lacks, so a
 // worker that routes itself fits more grids without them.
@@ -28,8 +31,8 @@ enum class Port {
   router_x,       // worker -> its row router (or its only router)
   router_y,       // worker -> its column router
   worker,         // router -> its worker
-  east, west,     // row ring: column + 1 / column - 1 (torus)
-  south, north,   // column ring: row + 1 / row - 1 (torus)
+  east, west,     // row: column + 1 / column - 1 (wrapping round on a torus)
+  south, north,   // column: row + 1 / row - 1 (wrapping round on a torus)
   cross,          // row router <-> column router of the same node (the X -> Y turn)
   lbu_switch,     // worker -> the LBU crossbar
   display_switch  // worker -> the display switch
@@ -87,7 +90,7 @@ struct Attachments {
   bool rays_by_switch = false;
 };
 
-// All transputers of one node (all nodes of a torus are alike): the worker first.
+// All transputers of one node (all nodes are alike): the worker first.
 // `routers` > 2 is not a machine (the firmware has a router role per ring dimension); it
 // gives the worker one router link per router so the caller can count and refuse.
 inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers, Attachments at) {
@@ -123,6 +126,19 @@ inline std::vector<TransputerPorts> node_ports(int rows, int cols, int routers, 
   return nodes;
 }
 
+// Whether port `p` of a transputer in node (row, col) has a cable: every port but a
+// mesh's edge ports that would wrap round.
+inline bool cabled(Port p, int rows, int cols, bool torus, int row, int col) {
+  if (torus) return true;
+  switch (p) {
+    case Port::east: return cols == 2 || col < cols - 1;
+    case Port::west: return col > 0;
+    case Port::south: return rows == 2 || row < rows - 1;
+    case Port::north: return row > 0;
+    default: return true;
+  }
+}
+
 // Link index of `p` on a transputer, -1 if it has none.
 inline int link_of(const TransputerPorts& t, Port p) {
   for (std::size_t i = 0; i < t.links.size(); ++i)
@@ -137,8 +153,9 @@ struct GridLink {
   int node_b, t_b, link_b;
 };
 
-// Every link of the ray network: worker <-> routers, row <-> column router, the rings.
-inline std::vector<GridLink> grid_links(int rows, int cols, int routers, Attachments at) {
+// Every link of the ray network: worker <-> routers, row <-> column router, the rows
+// and columns (closed into rings on a torus).
+inline std::vector<GridLink> grid_links(int rows, int cols, bool torus, int routers, Attachments at) {
   const std::vector<TransputerPorts> ports = node_ports(rows, cols, routers, at);
   std::vector<GridLink> out;
   if (at.rays_by_switch) return out;
@@ -164,10 +181,12 @@ inline std::vector<GridLink> grid_links(int rows, int cols, int routers, Attachm
     if (routers >= 2) out.push_back({n, 1, link_of(ports[1], Port::cross), n, 2, link_of(ports[2], Port::cross)});
     int t, l, t2, l2;
     if (cols == 2 && c == 0 && find(Port::east, t, l)) out.push_back({n, t, l, r * cols + 1, t, l});
-    if (cols >= 3 && find(Port::east, t, l) && find(Port::west, t2, l2))
+    if (cols >= 3 && cabled(Port::east, rows, cols, torus, r, c) && find(Port::east, t, l) &&
+        find(Port::west, t2, l2))
       out.push_back({n, t, l, r * cols + (c + 1) % cols, t2, l2});
     if (rows == 2 && r == 0 && find(Port::south, t, l)) out.push_back({n, t, l, cols + c, t, l});
-    if (rows >= 3 && find(Port::south, t, l) && find(Port::north, t2, l2))
+    if (rows >= 3 && cabled(Port::south, rows, cols, torus, r, c) && find(Port::south, t, l) &&
+        find(Port::north, t2, l2))
       out.push_back({n, t, l, ((r + 1) % rows) * cols + c, t2, l2});
   }
   return out;

@@ -431,7 +431,7 @@ BOOST_AUTO_TEST_CASE_TEMPLATE(resumed_copy_continues_identically, R, reals) {
 // exactly one next sub-region.
 BOOST_AUTO_TEST_CASE_TEMPLATE(grazing_ray_handed_over_once, R, reals) {
   const Grid<R> g = accel::make_grid<R>({rt::Vec3<R>(0, 0, 0), rt::Vec3<R>(16, 16, 16)}, {16, 16, 16}, {4, 4, 4});
-  const accel::RegionMap map(g.cells, accel::Torus{2, 2});
+  const accel::RegionMap map(g.cells, accel::ProcessorGrid{2, 2});
   const R inf = std::numeric_limits<R>::infinity();
   struct Case {
     rt::Ray<R> r;

@@ -22,7 +22,7 @@ using accel::CellTable;
 using accel::RegionMap;
 using accel::RegionMode;
 using accel::RegionOptions;
-using accel::Torus;
+using accel::ProcessorGrid;
 
 namespace {
 
@@ -51,7 +51,7 @@ accel::Grid<double> scene(int n, std::array<int32_t, 3> sub, double cluster, uns
 std::vector<uint32_t> cell_prims_of_subregion(const CellTable& t, int32_t s) { return t.primitives_of_subregion(s); }
 
 void check_common(const CellTable& t, const RegionMap& m) {
-  const int32_t S = t.subregion_count(), P = m.torus().size();
+  const int32_t S = t.subregion_count(), P = m.processors().size();
   BOOST_REQUIRE_EQUAL(m.subregion_count(), S);
   // Regions partition the sub-regions; the boxes agree with region_of.
   std::vector<int> covered(S, 0);
@@ -76,7 +76,7 @@ void check_common(const CellTable& t, const RegionMap& m) {
     for (int32_t from = 0; from < P; ++from) {
       const int32_t n = m.nearest_owner(s, from);
       BOOST_REQUIRE(m.owns(n, s));
-      for (int32_t q : o) BOOST_REQUIRE(m.torus().distance(from, n) <= m.torus().distance(from, q));
+      for (int32_t q : o) BOOST_REQUIRE(m.processors().distance(from, n) <= m.processors().distance(from, q));
     }
   }
   // Restricted databases: every owner of a sub-region holds every primitive of its
@@ -127,7 +127,7 @@ void check_neighbours(const CellTable& t, const RegionMap& m) {
           int32_t n[3] = {x, y, z};
           ++n[a];
           const int32_t s2 = t.subregion_id(n[0], n[1], n[2]);
-          BOOST_REQUIRE_MESSAGE(m.torus().distance(m.home(s), m.home(s2)) <= 1,
+          BOOST_REQUIRE_MESSAGE(m.processors().distance(m.home(s), m.home(s2)) <= 1,
                                 "sub-regions " << s << " and " << s2 << " are neighbours, homes "
                                                << m.home(s) << " and " << m.home(s2) << " are not");
         }
@@ -137,17 +137,125 @@ void check_neighbours(const CellTable& t, const RegionMap& m) {
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(torus_distance_wraps) {
-  const Torus t{4, 8};
+  const ProcessorGrid t{4, 8};
   BOOST_CHECK_EQUAL(t.distance(t.id(0, 0), t.id(0, 7)), 1);
   BOOST_CHECK_EQUAL(t.distance(t.id(0, 0), t.id(3, 0)), 1);
   BOOST_CHECK_EQUAL(t.distance(t.id(1, 1), t.id(3, 5)), 6);
   BOOST_CHECK_EQUAL(t.distance(5, 5), 0);
 }
 
+BOOST_AUTO_TEST_CASE(mesh_distance_does_not_wrap) {
+  const ProcessorGrid m{4, 8, false};
+  BOOST_CHECK_EQUAL(m.distance(m.id(0, 0), m.id(0, 7)), 7);
+  BOOST_CHECK_EQUAL(m.distance(m.id(0, 0), m.id(3, 0)), 3);
+  BOOST_CHECK_EQUAL(m.distance(m.id(1, 1), m.id(3, 5)), 6);
+}
+
+namespace {
+// Face-adjacent sub-region pairs whose homes differ: the rays that must leave a worker.
+int cut_pairs(const CellTable& t, const RegionMap& m) {
+  int cut = 0;
+  for (int32_t s = 0; s < t.subregion_count(); ++s) {
+    const auto c = t.subregion_coords(s);
+    for (int a = 0; a < 3; ++a) {
+      if (c[a] + 1 >= t.sub[a]) continue;
+      auto n = c;
+      ++n[a];
+      cut += m.home(s) != m.home(t.subregion_id(n[0], n[1], n[2]));
+    }
+  }
+  return cut;
+}
+}  // namespace
+
+// Every allocation on tori and meshes: a partition with owners everywhere, neighbours'
+// homes one hop apart where the allocation promises it (region_map.h), every processor
+// working.
+BOOST_AUTO_TEST_CASE(every_allocation_on_tori_and_meshes) {
+  using accel::Allocation;
+  const auto g = scene(3000, {8, 8, 8}, 1.0);
+  const CellTable& t = g.cells;
+  for (const Allocation a : {Allocation::wrapped, Allocation::folded, Allocation::blocked})
+    for (const bool torus : {true, false})
+      for (auto [rows, cols] : {std::pair{1, 1}, {2, 2}, {4, 4}, {8, 8}, {2, 8}, {3, 5}, {16, 16}}) {
+        BOOST_TEST_CONTEXT("allocation " << static_cast<int>(a) << (torus ? " torus " : " mesh ") << rows << "x"
+                                         << cols) {
+          RegionOptions o;
+          o.allocation = a;
+          const ProcessorGrid grid{rows, cols, torus};
+          const RegionMap m(t, grid, o);
+          check_common(t, m);
+          // Blocked replicas are runs of lines: neighbours are a run apart when an axis
+          // has fewer keys (8 rows of sub-regions) than the grid has lines.
+          const bool adjacent = (torus || a != Allocation::wrapped) && (a != Allocation::blocked || rows <= 8);
+          if (adjacent) check_neighbours(t, m);
+          for (int32_t p = 0; p < grid.size(); ++p) BOOST_CHECK(!m.subregions_of(p).empty());
+        }
+      }
+}
+
+// Blocked keeps neighbours on one worker: far fewer face-adjacent pairs are split than
+// with the spreading allocations, and each worker's homes are one box of the lattice.
+BOOST_AUTO_TEST_CASE(blocked_keeps_neighbours_together) {
+  using accel::Allocation;
+  const auto g = scene(3000, {16, 8, 1}, 1.0);
+  const CellTable& t = g.cells;
+  BOOST_REQUIRE(t.sub == (std::array<int32_t, 3>{16, 8, 1}));
+  RegionOptions o;
+  o.allocation = Allocation::blocked;
+  const ProcessorGrid grid{4, 8, false};
+  const RegionMap blocked(t, grid, o);
+  check_common(t, blocked);
+  for (int32_t y = 0; y < 8; ++y)
+    for (int32_t x = 0; x < 16; ++x) {
+      const int32_t p = blocked.home(t.subregion_id(x, y, 0));
+      BOOST_CHECK_EQUAL(grid.col(p), x / 2);
+      BOOST_CHECK_EQUAL(grid.row(p), y / 2);
+    }
+  o.allocation = Allocation::wrapped;
+  const RegionMap wrapped(t, ProcessorGrid{4, 8}, o);
+  o.allocation = Allocation::folded;
+  const RegionMap folded(t, grid, o);
+  // 16x8 sub-regions: 15*8 + 16*7 = 232 face-adjacent pairs.  Blocked in 2x2 blocks
+  // splits 7*8 + 16*3 of them; the spreading allocations split every one, but where a
+  // fold keeps the two on one processor (8 per row at columns 7|8 for folded).
+  BOOST_CHECK_EQUAL(cut_pairs(t, blocked), 7 * 8 + 16 * 3);
+  BOOST_CHECK_EQUAL(cut_pairs(t, wrapped), 232);
+  BOOST_CHECK_EQUAL(cut_pairs(t, folded), 232 - 8 - 16 * 1);
+}
+
+// Folded spreads like figure 3 without a wrap-around link: the 8 columns of sub-regions
+// 0..7 and those of 8..15 each cover all 8 processor columns, mirrored (the scene's
+// sub-regions 7 and 8 sit on the same processor), and neighbours are one mesh hop apart.
+BOOST_AUTO_TEST_CASE(folded_mapping_mirrors_at_the_edges) {
+  const auto g = scene(4000, {16, 8, 1}, 1.0);
+  const CellTable& t = g.cells;
+  RegionOptions o;
+  o.allocation = accel::Allocation::folded;
+  const ProcessorGrid mesh{4, 8, false};
+  const RegionMap m(t, mesh, o);
+  check_common(t, m);
+  check_neighbours(t, m);
+  for (int32_t y = 0; y < 8; ++y)
+    for (int32_t x = 0; x < 16; ++x) {
+      const int32_t p = m.home(t.subregion_id(x, y, 0));
+      BOOST_CHECK_EQUAL(mesh.col(p), x < 8 ? x : 15 - x);
+      BOOST_CHECK_EQUAL(mesh.row(p), y % 8 < 4 ? y % 8 : 7 - y % 8);
+    }
+  // Load spreading: the 8x4 windows at multiples of the grid cover all 32 processors.
+  for (int32_t y0 : {0, 4})
+    for (int32_t x0 : {0, 8}) {
+      std::set<int32_t> procs;
+      for (int32_t y = y0; y < y0 + 4; ++y)
+        for (int32_t x = x0; x < x0 + 8; ++x) procs.insert(m.home(t.subregion_id(x, y, 0)));
+      BOOST_CHECK_EQUAL(procs.size(), 32u);
+    }
+}
+
 BOOST_AUTO_TEST_CASE(uniform_allocation_on_many_tori) {
   const auto g = scene(3000, {8, 8, 8}, 1.0);
   const CellTable& t = g.cells;
-  for (const Torus tor : {Torus{1, 1}, Torus{2, 2}, Torus{4, 4}, Torus{8, 8}, Torus{2, 8}, Torus{3, 5}, Torus{16, 16}}) {
+  for (const ProcessorGrid tor : {ProcessorGrid{1, 1}, ProcessorGrid{2, 2}, ProcessorGrid{4, 4}, ProcessorGrid{8, 8}, ProcessorGrid{2, 8}, ProcessorGrid{3, 5}, ProcessorGrid{16, 16}}) {
     BOOST_TEST_CONTEXT("torus " << tor.rows << "x" << tor.cols) {
       const RegionMap m(t, tor);
       check_common(t, m);
@@ -176,7 +284,7 @@ BOOST_AUTO_TEST_CASE(wrapped_mapping_like_figure_3) {
   const auto g = scene(4000, {16, 8, 1}, 1.0);
   const CellTable& t = g.cells;
   BOOST_REQUIRE(t.sub == (std::array<int32_t, 3>{16, 8, 1}));
-  const Torus tor{4, 8};
+  const ProcessorGrid tor{4, 8};
   const RegionMap m(t, tor);
   check_common(t, m);
   check_neighbours(t, m);
@@ -202,7 +310,7 @@ BOOST_AUTO_TEST_CASE(uniform_fixed_blocks) {
   const CellTable& t = g.cells;
   RegionOptions o;
   o.block = {2, 2, 2};
-  const RegionMap m(t, Torus{4, 4}, o);
+  const RegionMap m(t, ProcessorGrid{4, 4}, o);
   check_common(t, m);
   BOOST_CHECK_EQUAL(m.region_count(), 64);
   for (int32_t r = 0; r < m.region_count(); ++r) {
@@ -211,9 +319,9 @@ BOOST_AUTO_TEST_CASE(uniform_fixed_blocks) {
     BOOST_CHECK_EQUAL(reg.owners.size(), 1u);
   }
   for (int32_t p = 0; p < 16; ++p) BOOST_CHECK_EQUAL(m.regions_of(p).size(), 4u);
-  BOOST_CHECK_THROW(RegionMap(t, Torus{0, 4}), std::invalid_argument);
+  BOOST_CHECK_THROW(RegionMap(t, ProcessorGrid{0, 4}), std::invalid_argument);
   o.block = {0, 1, 1};
-  BOOST_CHECK_THROW(RegionMap(t, Torus{2, 2}, o), std::invalid_argument);
+  BOOST_CHECK_THROW(RegionMap(t, ProcessorGrid{2, 2}, o), std::invalid_argument);
 }
 
 BOOST_AUTO_TEST_CASE(adaptive_merges_sparse_space_and_replicates) {
@@ -222,7 +330,7 @@ BOOST_AUTO_TEST_CASE(adaptive_merges_sparse_space_and_replicates) {
   RegionOptions o;
   o.mode = RegionMode::adaptive;
   o.adaptive_max_primitives = 8;
-  for (const Torus tor : {Torus{2, 2}, Torus{4, 4}, Torus{8, 8}}) {
+  for (const ProcessorGrid tor : {ProcessorGrid{2, 2}, ProcessorGrid{4, 4}, ProcessorGrid{8, 8}}) {
     const RegionMap m(t, tor, o);
     check_common(t, m);
     check_neighbours(t, m);
@@ -377,7 +485,7 @@ BOOST_AUTO_TEST_CASE(intersection_tests_do_not_depend_on_allocation) {
     BOOST_REQUIRE_EQUAL(native.back().prim, bp);
   }
   int handovers = 0, hits = 0;
-  for (const Torus tor : {Torus{2, 2}, Torus{4, 4}, Torus{3, 5}, Torus{8, 8}}) {
+  for (const ProcessorGrid tor : {ProcessorGrid{2, 2}, ProcessorGrid{4, 4}, ProcessorGrid{3, 5}, ProcessorGrid{8, 8}}) {
     for (const RegionMode mode : {RegionMode::uniform, RegionMode::adaptive}) {
       RegionOptions o;
       o.mode = mode;

@@ -1,11 +1,14 @@
 #define BOOST_TEST_MODULE firmware_routing
 #include <boost/test/unit_test.hpp>
 
+#include <cstdlib>
 #include <set>
+#include <tuple>
 
 #include "firmware/credit.h"
 #include "firmware/protocol.h"
 #include "firmware/routing.h"
+#include "firmware/wiring.h"
 
 using namespace transray::fw;
 
@@ -21,9 +24,9 @@ struct Step {
   Port port;
   int cls;
 };
-std::vector<Step> walk(int rows, int cols, int from, int dest) {
+std::vector<Step> walk(int rows, int cols, int from, int dest, bool torus = true) {
   std::vector<Step> path;
-  NodeAddress at{rows, cols, from / cols, from % cols};
+  NodeAddress at{rows, cols, from / cols, from % cols, torus};
   Port inj = injection_port(2, at, dest);
   if (inj == Port::worker) return path;
   Role role = inj == Port::router_x ? Role::row_router : Role::column_router;
@@ -33,6 +36,9 @@ std::vector<Step> walk(int rows, int cols, int from, int dest) {
     const Hop h = route(role, at, dest, cls, dim, injected);
     injected = false;
     path.push_back({at.worker_id(), h.port, h.cls});
+    // Only cabled links (a mesh has none off its edges; wiring.h).
+    BOOST_REQUIRE_MESSAGE(cabled(h.port, rows, cols, torus, at.row, at.col),
+                          "node " << at.worker_id() << " routes to its uncabled " << port_name(h.port) << " link");
     cls = h.cls;
     dim = h.dim;
     switch (h.port) {
@@ -77,6 +83,65 @@ BOOST_AUTO_TEST_CASE(every_pair_arrives_by_a_shortest_dimension_order_path) {
         (void)wraps_y;
       }
   }
+}
+
+// A mesh: no wrap-around link, so every frame goes the straight way in class 0 (dimension
+// order alone keeps the channel dependency graph acyclic).
+BOOST_AUTO_TEST_CASE(mesh_routes_straight_in_class_0) {
+  for (auto [rows, cols] : {std::pair{1, 1}, {2, 2}, {3, 5}, {4, 4}, {8, 8}, {1, 7}, {6, 2}}) {
+    for (int a = 0; a < rows * cols; ++a)
+      for (int b = 0; b < rows * cols; ++b) {
+        BOOST_TEST_CONTEXT(rows << "x" << cols << " mesh, " << a << " -> " << b) {
+          auto p = walk(rows, cols, a, b, false);
+          if (a == b) {
+            BOOST_TEST(p.empty());
+            continue;
+          }
+          int hops = 0;
+          for (const Step& st : p) {
+            BOOST_TEST(st.cls == 0);
+            if (st.port == Port::east || st.port == Port::west || st.port == Port::south || st.port == Port::north)
+              ++hops;
+          }
+          BOOST_TEST(hops == std::abs(b % cols - a % cols) + std::abs(b / cols - a / cols));
+          BOOST_TEST(p.back().port == Port::worker);
+        }
+      }
+  }
+  // 1x8: from column 6 to column 1 goes west, where the torus goes east over the wrap.
+  auto p = walk(1, 8, 6, 1, false);
+  BOOST_REQUIRE(p.size() == 6u);  // 6->5->4->3->2->1, deliver
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) BOOST_TEST(p[i].port == Port::west);
+}
+
+// The mesh's links: the torus's less the wrap-around ones, each edge port uncabled.
+BOOST_AUTO_TEST_CASE(mesh_wiring_leaves_out_the_wrap_links) {
+  for (int routers : {0, 1, 2})
+    for (auto [rows, cols] : {std::pair{1, 1}, {2, 2}, {3, 5}, {4, 4}, {1, 7}, {6, 2}}) {
+      BOOST_TEST_CONTEXT(rows << "x" << cols << ", " << routers << " routers") {
+        const auto torus = grid_links(rows, cols, true, routers, {});
+        const auto mesh = grid_links(rows, cols, false, routers, {});
+        const int wraps = (cols >= 3 ? rows : 0) + (rows >= 3 ? cols : 0);
+        BOOST_TEST(mesh.size() + wraps == torus.size());
+        const auto ports = node_ports(rows, cols, routers, {});
+        std::set<std::tuple<int, int, int>> ends;
+        for (const GridLink& g : mesh) {
+          BOOST_TEST(ends.insert({g.node_a, g.t_a, g.link_a}).second);
+          BOOST_TEST(ends.insert({g.node_b, g.t_b, g.link_b}).second);
+          for (auto [n, t, l] : {std::tuple{g.node_a, g.t_a, g.link_a}, std::tuple{g.node_b, g.t_b, g.link_b}}) {
+            BOOST_TEST(cabled(ports[t].links[l], rows, cols, false, n / cols, n % cols));
+          }
+          // A mesh link joins nodes at most one row or column apart.
+          BOOST_TEST(std::abs(g.node_a / cols - g.node_b / cols) + std::abs(g.node_a % cols - g.node_b % cols) <= 1);
+        }
+        // Every cabled port has its link.
+        for (int n = 0; n < rows * cols; ++n)
+          for (std::size_t t = 0; t < ports.size(); ++t)
+            for (std::size_t l = 0; l < ports[t].links.size(); ++l)
+              BOOST_TEST(ends.count({n, static_cast<int>(t), static_cast<int>(l)}) ==
+                         (cabled(ports[t].links[l], rows, cols, false, n / cols, n % cols) ? 1u : 0u));
+      }
+    }
 }
 
 BOOST_AUTO_TEST_CASE(dateline_class_only_after_the_wrap_link) {

@@ -5,6 +5,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -326,6 +327,33 @@ BOOST_AUTO_TEST_CASE(sync_on_communication) {
 BOOST_AUTO_TEST_CASE(character_fidelity) { run_case(shipped("flake1.nff"), 12, {{"--fidelity", "character"}}); }
 BOOST_AUTO_TEST_CASE(bit_fidelity) { run_case(shipped("flake1.nff"), 8, {{"--fidelity", "bit"}, {"--grid", "1x2"}}); }
 BOOST_AUTO_TEST_CASE(ds_links) { run_case(shipped("flake1.nff"), 12, {{"--link", "ds"}, {"--link-rate", "100e6"}}); }
+// A mesh (no wrap-around links) with figure 3's wrapped allocation: neighbouring regions
+// at opposite edges are a row or column apart, and the frames cross the whole mesh.  The
+// machine has the torus's links less the 4 + 4 that wrap (80 - 8), each joining nodes at
+// most one hop apart.
+BOOST_AUTO_TEST_CASE(mesh_4x4) {
+  const MachineReport rep = run_case(shipped("flake1.nff"), 16, {{"--grid", "4x4"}, {"--set", "topology=mesh"}});
+  BOOST_TEST(rep.links.size() == 72u);
+  for (const LinkReport& l : rep.links)
+    BOOST_TEST(std::abs(l.node[0] / 4 - l.node[1] / 4) + std::abs(l.node[0] % 4 - l.node[1] % 4) <= 1);
+}
+BOOST_AUTO_TEST_CASE(mesh_folded_boundary_3x5) {
+  run_case(shipped("boundary.nff"), 16, {{"--grid", "3x5"}, {"--set", "topology=mesh"}, {"--set", "regions.allocation=folded"}});
+}
+BOOST_AUTO_TEST_CASE(blocked_4x4) {
+  run_case(shipped("glass.nff"), 16, {{"--grid", "4x4"}, {"--set", "regions.allocation=blocked"}});
+}
+// Workers that route themselves on a mesh: their edge links are not cabled.
+BOOST_AUTO_TEST_CASE(mesh_blocked_no_router_3x3) {
+  run_random(23, 1, {{"--grid", "3x3"}, {"--routers", "0"}, {"--set", "lbu.enabled=false"},
+                     {"--set", "display.enabled=false"}, {"--set", "topology=mesh"},
+                     {"--set", "regions.allocation=blocked"}});
+}
+BOOST_AUTO_TEST_CASE(mesh_one_router_adaptive_double_2x3) {
+  run_case(spd("balls-s1.nff"), 12, {{"--grid", "2x3"}, {"--routers", "1"}, {"--set", "topology=mesh"},
+                                     {"--set", "subdivision=adaptive"}, {"--set", "regions.allocation=folded"}},
+           render::Precision::double_);
+}
 // Who launches a slot's eye rays and who collects it (docs/machine.md "slot ownership"):
 // every combination gives the native image and statistics.  Collected by slot number,
 // 16 x 16 slots on 16 workers are 16 each; collected by their launchers (the homes of the

@@ -21,6 +21,10 @@ check "sum replies described" "[ $? -eq 0 ]"
   --grid 4x4 >"$tmp/d2.out"
 check "overrides named" "grep -q 'overridden   --routers 0 --set display.enabled=false --set lbu.enabled=false --grid 4x4' '$tmp/d2.out'"
 check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep -q 'worker \[east west south north\]' '$tmp/d2.out' && grep -q 'LBU          none' '$tmp/d2.out'"
+# A mesh: the 8 + 8 links that would wrap round the rows and columns are not cabled.
+"$exe" machine --arch "$configs/supernode64.json" --set topology=mesh --set regions.allocation=folded >"$tmp/d5.out"
+check "mesh described" "grep -q '64 (8x8 mesh), distributed strategy, uniform regions (folded allocation)' '$tmp/d5.out' && grep -q 'links        304 on the grid' '$tmp/d5.out'"
+check "torus described" "grep -q '64 (8x8 torus), distributed strategy, uniform regions (wrapped allocation)' '$tmp/d.out'"
 # network=switched: no routers and no grid links; the crossbar carries the rays.
 "$exe" machine --arch "$configs/supernode64.json" --set network=switched --routers 0 --set lbu.enabled=false >"$tmp/d3.out"
 check "switched network described" "grep -q 'worker \[LBU crossbar display switch\]' '$tmp/d3.out' && grep -q 'links        0 on the grid' '$tmp/d3.out' && grep -q 'rays         switched: the master joins two workers through the 72-port crossbar for each communication' '$tmp/d3.out'"
