@@ -123,6 +123,15 @@ check "switched timeline: both ends of every connection" "awk -F, -v h='$held' '
   END { d = s - 2 * h; if (d < 0) d = -d; exit bad || !(h > 0 && d <= 1e-9 + 1e-6 * h) }' '$tmp/swt.csv'"
 check "switched timeline: mapped" "grep -q 'crossbar connections (network=switched)' '$tmp/swt.svg'"
 check "32 bytes a slot" "[ \"\$(display_bytes '$tmp/s.json')\" = $((16 * 16 * 32)) ]"
+# The load summary is the workers' own figures: the busiest one's busy_seconds, and the mean.
+busy_max=$(block "$tmp/m.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/,/, "", $2); if ($2 + 0 > m) m = $2 + 0 }
+  END { printf "%.9g", m }')
+busy_mean=$(block "$tmp/m.json" workers | awk -F': ' '/"busy_seconds":/ { gsub(/,/, "", $2); s += $2; n++ }
+  END { printf "%.9g", s / n }')
+check "worker load summarised" "block '$tmp/m.json' worker_load | awk -F': ' -v m='$busy_max' -v a='$busy_mean' '
+  /\"busy_max_seconds\"/ { gsub(/,/, \"\", \$2); x = \$2 } /\"busy_mean_seconds\"/ { gsub(/,/, \"\", \$2); y = \$2 }
+  /\"busy_max_over_mean\"/ { gsub(/,/, \"\", \$2); r = \$2 }
+  END { d = x - m; e = y - a; f = r - m / a; exit !(m > 0 && d * d < 1e-18 && e * e < 1e-18 && f * f < 1e-12 && r >= 1) }'"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
 check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
