@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -147,7 +148,7 @@ struct Collection {
   fw::SceneSetup<float> setup;
 };
 
-Collection collect(int rows, int cols, bool by_slot, int window) {
+Collection collect(int rows, int cols, bool by_slot, int window, bool torus = true) {
   scene::Scene scene = scene::read_nff_file(tb::spd_dir() + "/mount-s3.nff");
   render::RenderSettings settings;
   settings.width = settings.height = 40;
@@ -156,6 +157,7 @@ Collection collect(int rows, int cols, bool by_slot, int window) {
   fw::SetupOptions so;
   so.collect_by_slot = by_slot;
   so.collect_window = window;
+  so.torus = torus;
   Collection c{{}, fw::make_setup<float>(scene, settings, fw::Strategy::distributed, rows, cols, so)};
   c.launcher.assign(c.setup.slot_owner.size(), -1);
   for (std::size_t w = 0; w < c.setup.launch_slots.size(); ++w)
@@ -175,6 +177,45 @@ int wrapped(int a, int b, int n) {
 }
 
 }  // namespace
+
+// On a mesh the window does not wrap round: it is moved inside the grid, so a collector
+// is never across an edge from its launcher, and it is still window x window workers.
+BOOST_AUTO_TEST_CASE(mesh_collector_window_stays_inside_the_grid) {
+  const int rows = 6, cols = 8;
+  for (int window : {2, 3, 4}) {
+    BOOST_TEST_CONTEXT("window " << window) {
+      const Collection c = collect(rows, cols, true, window, false);
+      std::map<int, std::set<int>> collectors;  // per launcher
+      std::map<int, std::size_t> launched;
+      for (std::size_t slot = 0; slot < c.launcher.size(); ++slot) {
+        const int l = c.launcher[slot], o = c.setup.slot_owner[slot];
+        if (c.setup.slot_entry_sub[slot] < 0) continue;  // launched by slot number
+        // Plain offsets: at most a window apart, no wrapping.
+        BOOST_TEST(std::abs(o / cols - l / cols) < window);
+        BOOST_TEST(std::abs(o % cols - l % cols) < window);
+        collectors[l].insert(o);
+        ++launched[l];
+      }
+      int edge = 0;
+      for (const auto& [l, n] : launched) {
+        if (n < static_cast<std::size_t>(8 * window * window)) continue;
+        BOOST_TEST(collectors[l].size() == static_cast<std::size_t>(window * window));
+        const int lr = l / cols, lc = l % cols;
+        // A launcher on an edge has its window on the inside.
+        if (lr == 0 || lc == 0 || lr == rows - 1 || lc == cols - 1) {
+          ++edge;
+          for (int o : collectors[l]) {
+            if (lr == 0) BOOST_TEST(o / cols < window);
+            if (lc == 0) BOOST_TEST(o % cols < window);
+            if (lr == rows - 1) BOOST_TEST(o / cols >= rows - window);
+            if (lc == cols - 1) BOOST_TEST(o % cols >= cols - window);
+          }
+        }
+      }
+      BOOST_TEST(edge > 0);
+    }
+  }
+}
 
 BOOST_AUTO_TEST_CASE(slot_collectors_stay_in_their_window) {
   const int rows = 6, cols = 8;
