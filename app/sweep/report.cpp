@@ -173,8 +173,14 @@ std::string to_svg(const Table& t, const std::string& metric) {
       top = f * mag;
       break;
     }
-  const double W = 720, H = 440, L = 90, R = 200, T = 40, B = 60;
-  const double pw = W - L - R, ph = H - T - B;
+  // The legend beside the plot is as wide as its longest name and as tall as its list
+  // (about 7 px a character at 12 px sans-serif, 18 px a line), so no name is cut off.
+  std::size_t longest = 0;
+  for (const std::string& n : series_names) longest = std::max(longest, n.size());
+  const double L = 90, T = 40, B = 60, pw = 430;
+  const double R = std::max(200.0, 24 + 7.0 * static_cast<double>(longest));
+  const double W = L + pw + R, H = std::max(440.0, T + 18.0 * static_cast<double>(series_names.size()) + 10 + B);
+  const double ph = H - T - B;
   const std::size_t nx = x_axis.values.size();
   auto X = [&](std::size_t i) { return L + (nx > 1 ? pw * static_cast<double>(i) / static_cast<double>(nx - 1) : pw / 2); };
   auto Y = [&](double v) { return T + ph * (1 - v / top); };

@@ -349,3 +349,43 @@ BOOST_AUTO_TEST_CASE(a_plot_draws_one_line_for_axes_linked_to_x) {
   for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++lines;
   BOOST_TEST(lines == 1u);  // not a line per link rate, each of one point
 }
+
+namespace {
+double svg_attribute(const std::string& svg, const std::string& name) {
+  const std::size_t at = svg.find(" " + name + "=\"");
+  BOOST_REQUIRE(at != std::string::npos);
+  return std::stod(svg.substr(at + name.size() + 3));
+}
+}  // namespace
+
+// Long series names (three axes of machine fields) and many series: the SVG grows to hold
+// the legend, each name's right end (at ~7 px a character) inside its width, the last
+// line inside its height.
+BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
+  Table t;
+  t.axes = {parse_vary("topology=torus,mesh", 0)[0], parse_vary("regions.allocation=wrapped,folded,blocked", 1)[0],
+            parse_vary("lbu.enabled=true,false", 2)[0], parse_vary("router.buffers_per_class=1:8:x2", 3)[0]};
+  t.metrics = {"simulated_seconds"};
+  for (const Point& p : expand(t.axes)) {
+    Row r;
+    r.point = p;
+    r.metrics = {"0.5"};
+    t.rows.push_back(r);
+  }
+  const std::string svg = to_svg(t, "simulated_seconds");
+  const std::string longest = "regions.allocation=blocked lbu.enabled=false router.buffers_per_class=8";
+  const std::size_t at = svg.find(">" + longest + "<");
+  BOOST_REQUIRE(at != std::string::npos);
+  const std::size_t x_at = svg.rfind("<text x=\"", at);
+  const double x = std::stod(svg.substr(x_at + 9));
+  BOOST_TEST(x + 7.0 * static_cast<double>(longest.size()) <= svg_attribute(svg, "width"));
+  std::size_t names = 0;
+  double last_y = 0;
+  for (std::size_t k = svg.find("<text x="); k != std::string::npos; k = svg.find("<text x=", k + 1))
+    if (svg.compare(svg.find('>', k) + 1, 19, "regions.allocation=") == 0) {
+      ++names;
+      last_y = std::stod(svg.substr(svg.find(" y=\"", k) + 4));
+    }
+  BOOST_TEST(names == 24u);  // 3 x 2 x 4 series
+  BOOST_TEST(last_y + 6 <= svg_attribute(svg, "height"));
+}
