@@ -103,6 +103,13 @@ check "6 bytes a pixel" "[ \"\$(display_bytes '$tmp/m.json')\" = $((16 * 16 * 6)
   --progress off --set display.reply=sums >/dev/null
 check "sums: same image" "cmp -s '$tmp/n.png' '$tmp/s.png'"
 check "sums reported" "block '$tmp/s.json' messages | grep -q '\"display_reply\": \"sums\"'"
+# A mesh with blocked regions: the same image; the summary line and the network picture
+# name the mesh.
+"$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/mesh.png" --stats "$tmp/mesh.json" \
+  --progress off --set topology=mesh --set regions.allocation=blocked --network-svg "$tmp/mesh.svg" >"$tmp/mesh.out"
+check "mesh: same image" "cmp -s '$tmp/n.png' '$tmp/mesh.png'"
+check "mesh: named" "grep -q '(2x2 mesh distributed, os links' '$tmp/mesh.out' && grep -q '(2x2 mesh): load and link traffic' '$tmp/mesh.svg'"
+check "mesh: in the stats" "block '$tmp/mesh.json' machine | grep -q '\"topology\": \"mesh\"' && block '$tmp/mesh.json' machine | grep -q '\"allocation\": \"blocked\"'"
 # network=switched: the same image; the crossbar connections counted, no router frames,
 # each worker's share listed, and the summary line says what the crossbar carried.
 "$exe" render "$scene" --arch "$arch" --resolution 16x16 --out "$tmp/sw.png" --stats "$tmp/sw.json" \
