@@ -227,8 +227,8 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
   d.bus = bus;
   for (auto* t : targets) d.registers.push_back(new HwRegisters(t));
   mp.rows = rows;
-  mp.torus = torus;
   mp.cols = cols;
+  mp.torus = torus;
   mp.routers = config.routers_per_worker;
   mp.attach = attach;
   mp.buffers_per_class = config.router.buffers_per_class;

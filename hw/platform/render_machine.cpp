@@ -244,11 +244,12 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
       }
     }
     if (!m.network_svg.empty())
-      extra.push_back({m.network_svg, network_svg(config, rep, settings.scene_path + " on " + config.name + " (" +
-                                                                   std::to_string(config.grid.rows) + "x" +
-                                                                   std::to_string(config.grid.cols) + " " +
-                                                                   to_string(config.topology) +
-                                                                   "): load and link traffic over the frame")});
+      extra.push_back({m.network_svg, network_svg(config, rep,
+                                                  settings.scene_path + " on " + config.name + " (" +
+                                                      std::to_string(config.grid.rows) + "x" +
+                                                      std::to_string(config.grid.cols) + " " +
+                                                      to_string(config.topology) +
+                                                      "): load and link traffic over the frame")});
     render::write_image_and_stats(
         settings.out_path, l.width, l.height, rgb, settings.stats_path,
         settings.stats_path.empty() ? nlohmann::json()
@@ -278,7 +279,8 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
   std::printf("%s on %s (%dx%d%s %s, %s links %.0f Mbit/s %s): %llu rays, simulated %.6f s (last pixel %.6f s), "
               "parallel efficiency %.3f%s, host %.2f s -> %s%s%s\n",
               settings.scene_path.c_str(), config.name.c_str(), config.grid.rows, config.grid.cols,
-              config.topology == Topology::mesh ? " mesh" : "", to_string(config.strategy), to_string(config.link.protocol), config.link.rate / 1e6,
+              config.topology == Topology::mesh ? " mesh" : "", to_string(config.strategy),
+              to_string(config.link.protocol), config.link.rate / 1e6,
               to_string(config.link.fidelity), static_cast<unsigned long long>(rep.rays.total_rays()), sim,
               static_cast<double>(rep.last_pixel_ps) * 1e-12, eff,
               lbu.c_str(), rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",

@@ -183,7 +183,8 @@ SceneSetup<R> make_setup(const scene::Scene& scene, const render::RenderSettings
     s.db_bytes.assign(static_cast<std::size_t>(workers), database_bytes(*full) + cover_bytes);
     return s;
   }
-  s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::ProcessorGrid{rows, cols, options.torus}, options.regions);
+  s.regions = std::make_shared<accel::RegionMap>(full->grid.cells, accel::ProcessorGrid{rows, cols, options.torus},
+                                                 options.regions);
   s.slice_images = make_slice_images(*full);
   // Moved, never copied: a copy of a mapped array is a full-size heap array.
   static_assert(std::is_nothrow_move_constructible_v<render::Database<R>>);
