@@ -66,7 +66,7 @@ std::vector<int32_t> lines_for(Allocation a, int32_t key, int32_t keys, int32_t 
 }
 
 struct Mapping {
-  std::array<int32_t, 3> axes;  // columns, rows, folded
+  std::array<int32_t, 3> axes;  // columns, rows, added into the columns
   std::vector<int32_t> home;    // per unit
   std::vector<std::vector<int32_t>> owners;  // per unit, ascending
   int64_t max_held = 0, total_held = 0;

@@ -9,7 +9,7 @@
 //              fashion, into larger regions, which are replicated on every processor
 //              that is home to one of their units (as the paper allows).
 // Units are mapped to processors along the column axis A and row axis B of the unit
-// lattice; the third axis C is folded into the columns (key_col = u[A] + u[C],
+// lattice; the third axis C is added into the column key (key_col = u[A] + u[C],
 // key_row = u[B]).  A key goes to a column (row) by the allocation:
 //   wrapped - figure 3: consecutive keys on consecutive processors, wrapping round
 //             (col = key mod cols).  Load concentrated in any cols x rows window of
@@ -94,7 +94,7 @@ class RegionMap {
   // Restricted database size: sum of bytes_per_primitive over primitives_of + index_bytes.
   uint64_t db_bytes(int32_t processor, const std::function<uint64_t(uint32_t)>& bytes_per_primitive) const;
 
-  // Which sub-region axis maps to columns, rows, and is folded into columns.
+  // Which sub-region axis maps to columns, rows, and is added into the column key.
   const std::array<int32_t, 3>& axes() const { return axes_; }
   const std::array<int32_t, 3>& unit_lattice() const { return units_; }
 
