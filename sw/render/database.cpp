@@ -99,6 +99,8 @@ PreprocessOptions preprocess_options(const RenderSettings& settings) {
   PreprocessOptions po;
   if (settings.grid_density > 0) po.grid.density = settings.grid_density;
   if (settings.grid_max_axis > 0) po.grid.max_axis_cells = settings.grid_max_axis;
+  for (int a = 0; a < 3; ++a)
+    if (settings.grid_subregions[a] > 0) po.grid.subregions[a] = settings.grid_subregions[a];
   po.globals = !settings.grid_no_globals;
   po.skip = settings.empty_space_skipping;
   return po;

@@ -1,8 +1,11 @@
 #include "render/settings.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +32,28 @@ bool parse_resolution(const std::string& text, int& w, int& h) {
   } catch (const std::exception&) {
     return false;
   }
+}
+
+// "N" (every axis) or "XxYxZ", each in 1..256.
+bool parse_subregions(const std::string& text, int (&out)[3]) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= text.size(); ++i)
+    if (i == text.size() || text[i] == 'x' || text[i] == 'X') {
+      parts.push_back(text.substr(start, i - start));
+      start = i + 1;
+    }
+  if (parts.size() != 1 && parts.size() != 3) return false;
+  int v[3];
+  for (std::size_t a = 0; a < parts.size(); ++a) {
+    const std::string& p = parts[a];
+    if (p.empty() || p.size() > 3 || !std::all_of(p.begin(), p.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
+      return false;
+    v[a] = std::stoi(p);
+    if (v[a] < 1 || v[a] > 256) return false;
+  }
+  for (int a = 0; a < 3; ++a) out[a] = v[parts.size() == 1 ? 0 : a];
+  return true;
 }
 }  // namespace
 
@@ -67,6 +92,14 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
       ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--grid-max-axis", s.grid_max_axis, "grid cells per axis at most (tuning)")
       ->check(CLI::Range(1, 1024));
+  app.add_option_function<std::string>(
+         "--subregions",
+         [&s](const std::string& v) {
+           if (!parse_subregions(v, s.grid_subregions))
+             throw CLI::ValidationError("--subregions", "expected N or XxYxZ with each in 1..256, got '" + v + "'");
+         },
+         "sub-region division of the grid, N or XxYxZ (default 8): the machine's regions are made of them, so "
+         "a big machine wants at least its grid along each axis; the native run takes the same");
   app.add_flag("--no-globals", s.grid_no_globals,
                "keep huge primitives in the grid too (tuning; same image)");
   app.add_flag("--no-eye-coverage{false}", s.eye_coverage,

@@ -34,6 +34,11 @@ struct RenderSettings {
   // Grid tuning (accel::GridOptions); <= 0 keeps the renderer's default.
   double grid_density = 0;    // cells per primitive (Woo)
   int grid_max_axis = 0;      // cells per axis at most
+  // Sub-region division per axis (accel::GridOptions::subregions); 0 keeps the default
+  // 8x8x8.  The machine's regions are made of sub-regions, so it must be set the same
+  // for the native reference run; on a big machine it should be at least the processor
+  // grid along each axis (docs/accel.md 4).
+  int grid_subregions[3] = {0, 0, 0};
   bool grid_no_globals = false;  // put every primitive into the grid (database.h)
   bool eye_coverage = true;      // cull eye rays that cannot meet a non-empty cell (eye_coverage.h)
   bool empty_space_skipping = true;  // cross empty boxes of the grid by its skip table (accel/skip.h)

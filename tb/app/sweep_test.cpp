@@ -42,6 +42,9 @@ BOOST_AUTO_TEST_CASE(points_are_the_product_with_the_last_axis_fastest) {
   BOOST_TEST((point_arguments(axes, p[4]) ==
               std::vector<std::string>{"--grid", "2x2", "--set", "t800.clock_hz=25e6"}));
   BOOST_TEST(point_label(axes, p[4]) == "grid=2x2 t800.clock_hz=25e6");
+  // The sub-region division is a render option (the native run takes it too).
+  const std::vector<Axis> sub{parse_axis("subregions=8,15")};
+  BOOST_TEST((point_arguments(sub, expand(sub)[1]) == std::vector<std::string>{"--subregions", "15"}));
   BOOST_CHECK_THROW(expand({}), std::invalid_argument);
   BOOST_CHECK_THROW(expand(axes, 5), std::invalid_argument);
 }
@@ -119,8 +122,10 @@ BOOST_AUTO_TEST_CASE(a_row_of_repeated_runs) {
 
 BOOST_AUTO_TEST_CASE(the_native_run_drops_the_machine_options) {
   const std::vector<std::string> args{"--grid", "2x2", "--set", "link.rate=5e6", "--spp", "4", "--fidelity=bit",
-                                      "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native"};
-  BOOST_TEST((native_arguments(args) == std::vector<std::string>{"--native", "--spp", "4", "--resolution", "16x16"}));
+                                      "--resolution", "16x16", "--arch", "a.json", "--progress", "off", "--native",
+                                      "--subregions", "15"};
+  BOOST_TEST((native_arguments(args) ==
+              std::vector<std::string>{"--native", "--spp", "4", "--resolution", "16x16", "--subregions", "15"}));
 }
 
 // Every option of platform/machine_options.h is the machine's: a native reference run

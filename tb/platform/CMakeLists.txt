@@ -20,7 +20,7 @@ if(TARGET transray_hw_platform)
           random_scene_refraction_3x3 random_scene_eye_inside_double_2x2 random_scene_axis_view_adaptive_4x4
           random_scene_farm_2x3 random_scene_tiny_2x2 random_scene_huge_double_4x4 utilisation_timeline_2x2
           one_router_per_node no_router_worker_routes no_router_4x4_without_switches farm_no_router_2x3_display one_buffer_per_class_1x4 plain_quantum_no_rewind sync_on_communication no_on_chip_ram_2x2 character_fidelity bit_fidelity ds_links
-          mesh_4x4 mesh_folded_boundary_3x5 blocked_4x4 mesh_blocked_no_router_3x3 mesh_one_router_adaptive_double_2x3
+          mesh_4x4 mesh_folded_boundary_3x5 fifteen_subregions_3x5 blocked_4x4 mesh_blocked_no_router_3x3 mesh_one_router_adaptive_double_2x3
           display_spd_corners display_three_samples display_three_samples_as_sums display_pixel_replies
           display_sum_replies display_one_slot_a_poll collect_by_slot_4x4 launcher_collects_4x4 collect_window_4x4
           interleaved_launch_4x4 display_switch_beyond_72_ports display_polls_over_both_links

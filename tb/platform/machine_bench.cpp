@@ -41,9 +41,11 @@ s -2 -0.4 0.2 0.5
 s 0.5 1.5 -1 0.4
 )";
 
+// Render settings beside the resolution and precision.
 struct Sampling {
   bool spd = false;  // SPD corner slots (a pixel is four shared slots)
   int spp = 1;
+  int subregions = 0;  // --subregions N (0: the grid's default)
 };
 
 MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res,
@@ -55,6 +57,7 @@ MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res
   s.resolution_given = true;
   s.precision = prec;
   s.spd = sampling.spd;
+  for (int& n : s.grid_subregions) n = sampling.subregions;
   if (sampling.spp != 1) {
     s.spp = sampling.spp;
     s.spp_given = true;
@@ -339,6 +342,13 @@ BOOST_AUTO_TEST_CASE(mesh_4x4) {
 }
 BOOST_AUTO_TEST_CASE(mesh_folded_boundary_3x5) {
   run_case(shipped("boundary.nff"), 16, {{"--grid", "3x5"}, {"--set", "topology=mesh"}, {"--set", "regions.allocation=folded"}});
+}
+// A finer sub-region division than the default, on a grid that is not a power of two:
+// 15 sub-regions an axis on 3x5, one unit per sub-region (the native run takes the same).
+BOOST_AUTO_TEST_CASE(fifteen_subregions_3x5) {
+  const MachineReport rep = run_case(shipped("flake3.nff"), 12, {{"--grid", "3x5"}}, render::Precision::single_, false,
+                                     Sampling{false, 1, 15});
+  BOOST_TEST((rep.database.grid_subregions == std::array<std::int32_t, 3>{15, 15, 15}));
 }
 BOOST_AUTO_TEST_CASE(blocked_4x4) {
   run_case(shipped("glass.nff"), 16, {{"--grid", "4x4"}, {"--set", "regions.allocation=blocked"}});

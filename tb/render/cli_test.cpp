@@ -79,7 +79,36 @@ BOOST_AUTO_TEST_CASE(missing_scene_and_bad_options_exit_2) {
   BOOST_TEST(run(good + " --resolution 8by8", &err, errfile) == 2);
   BOOST_TEST(run(good + " --spp 0", &err, errfile) == 2);
   BOOST_TEST(run(good + " --spd --spp 4", &err, errfile) == 2);
+  for (const char* bad : {"0", "4x4", "4x4x0", "257", "2x2x2x2", "x", "8y8y8"}) {
+    BOOST_TEST(run(good + " --subregions " + bad, &err, errfile) == 2);
+    BOOST_TEST(err.find("--subregions: expected N or XxYxZ") != std::string::npos);
+  }
   BOOST_TEST(d.entries() == 0u);
+}
+
+// --subregions sets the grid's sub-region division (every axis, or each), clipped to the
+// cells an axis has; the image stays the native one (sub-regions only reset the mailbox).
+BOOST_AUTO_TEST_CASE(subregions_option_sets_the_division) {
+  TempDir d;
+  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 24x24 --out ";
+  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
+  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
+                 " --subregions 2x3x1 > /dev/null") == 0);
+  BOOST_TEST(run(base + (d.path / "c.png").string() + " --stats " + (d.path / "c.json").string() +
+                 " --subregions 4 > /dev/null") == 0);
+  auto load = [&](const char* name) {
+    std::ifstream is(d.path / name);
+    return nlohmann::json::parse(is);
+  };
+  const nlohmann::json a = load("a.json"), b = load("b.json"), c = load("c.json");
+  BOOST_TEST(a["grid"]["subregions"] == nlohmann::json::array({6, 6, 6}));  // 8, clipped to 6 cells an axis
+  BOOST_TEST(b["grid"]["subregions"] == nlohmann::json::array({2, 3, 1}));
+  BOOST_TEST(c["grid"]["subregions"] == nlohmann::json::array({4, 4, 4}));
+  int w = 0, h = 0;
+  const auto image = transray::render::read_png((d.path / "a.png").string(), w, h);
+  BOOST_TEST((transray::render::read_png((d.path / "b.png").string(), w, h) == image));
+  BOOST_TEST((transray::render::read_png((d.path / "c.png").string(), w, h) == image));
+  BOOST_TEST(a["rays"] == b["rays"]);
 }
 
 // A machine option on a native render is refused, not ignored: without --arch (or with
