@@ -270,6 +270,7 @@ const std::vector<Field>& fields() {
       int_field("lbu.min_load", TR_ACC(lbu.min_load)),
       int_field("lbu.max_transfer_rays", TR_ACC(lbu.max_transfer_rays)),
       bytes_field("lbu.cache_bytes", TR_ACC(lbu.cache_bytes)),
+      enum_field<fw::LbuPairing>("lbu.pairing", TR_ACC(lbu.pairing), {fw::LbuPairing::extremes, fw::LbuPairing::nearest}),
       enum_field<fw::SwitchedRequest>("switched.request", TR_ACC(switched.request),
                                       {fw::SwitchedRequest::oldest, fw::SwitchedRequest::fullest}),
       bool_field("switched.both_ways", TR_ACC(switched.both_ways)),

@@ -18,6 +18,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "firmware/display_protocol.h"
+#include "firmware/lbu_pairing.h"
 #include "firmware/switched_request.h"
 #include "firmware/wiring.h"
 
@@ -94,6 +95,7 @@ struct LbuConfig {
   int min_load = 8;             // load (queued + unlaunched eye rays) a giver must exceed
   int max_transfer_rays = 64;   // rays moved in one balancing transfer
   std::uint64_t cache_bytes = 0;  // borrowed sub-regions a taker keeps; 0: as its memory allows
+  fw::LbuPairing pairing = fw::LbuPairing::extremes;  // the least loaded partner, or the nearest
 };
 
 // network = switched (firmware/ray_switch.h): how workers ask for connections and how

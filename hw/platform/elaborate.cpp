@@ -244,6 +244,7 @@ Elaborated elaborate(const Config& config, const render::FilmLayout& layout) {
   mp.lbu_max_transfer_rays = static_cast<std::uint32_t>(config.lbu.max_transfer_rays);
   mp.lbu_cache_bytes = config.lbu.cache_bytes;
   mp.lbu_settle_seconds = config.crossbar.config_seconds;
+  mp.lbu_pairing = config.lbu.pairing;
   mp.switched_request = config.switched.request;
   mp.switched_both_ways = config.switched.both_ways;
   return b;

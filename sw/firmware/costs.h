@@ -36,6 +36,11 @@ inline rt::OpCounts resolve_pixel(int slots_per_pixel) {
 // and on the display, unpacking it and storing its three colour bytes.
 inline constexpr rt::OpCounts pack_pixel = rt::cost::make({{Op::int_alu, 3}, {Op::local_store, 6}});
 inline constexpr rt::OpCounts store_pixel = rt::cost::make({{Op::int_alu, 5}, {Op::branch, 2}, {Op::local_store, 3}});
+// The LBU master's nearest-partner search (lbu.pairing=nearest), per candidate looked at:
+// its load word and grid position loaded, the disparity test (a multiply and a compare),
+// the hop count (two subtracts, two absolute values, on a torus two minima, an add) and
+// the compare with the best so far.
+inline constexpr rt::OpCounts lbu_candidate = rt::cost::make({{Op::int_alu, 12}, {Op::branch, 4}, {Op::local_load, 3}});
 }  // namespace cost
 
 // Ops for the work described by `d` (after - before over one step) and `eye_rays` eye

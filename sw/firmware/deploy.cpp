@@ -82,6 +82,8 @@ void deploy(const SceneSetup<R>& setup, const MachineParams& p, Deployment& d, M
       ms.lbu_min_load = p.lbu_min_load;
       ms.lbu_max_transfer_rays = p.lbu_max_transfer_rays;
       ms.lbu_settle_seconds = p.lbu_settle_seconds;
+      ms.lbu_pairing = p.lbu_pairing;
+      ms.grid = accel::ProcessorGrid{p.rows, p.cols, p.torus};
       ms.switched = p.attach.rays_by_switch;
       ms.switched_both_ways = p.switched_both_ways;
     }

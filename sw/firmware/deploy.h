@@ -37,6 +37,7 @@ struct MachineParams {
   std::uint32_t lbu_max_transfer_rays = 64;
   std::uint64_t lbu_cache_bytes = 0;  // borrowed blocks a taker keeps (0: bounded by memory only)
   double lbu_settle_seconds = 2e-6;  // the master waits this after a crossbar command
+  LbuPairing lbu_pairing = LbuPairing::extremes;
   // network = switched (attach.rays_by_switch; ray_switch.h): the workers' request policy,
   // and whether a connection carries frames back as well.
   SwitchedRequest switched_request = SwitchedRequest::oldest;

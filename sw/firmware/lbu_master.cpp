@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "firmware/costs.h"
+
 namespace transray::fw {
 
 bool lbu_unbalanced(const MasterSpec& spec, std::uint32_t load_o, std::uint32_t load_u) {
@@ -60,12 +62,37 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
   for (int w = 0; w < n; ++w)
     if (st.partner[static_cast<std::size_t>(w)] < 0) free.push_back(w);
   std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L(a) > L(b); });
+  std::vector<char> taken(static_cast<std::size_t>(n), 0);  // paired in this sweep
   for (std::size_t i = 0, j = free.size(); i + 1 < j; ++i) {
     const int o = free[i];
+    if (taken[static_cast<std::size_t>(o)]) continue;
     if (st.rest[static_cast<std::size_t>(o)] > 0) continue;  // resting: not a giver now
-    --j;
-    const int u = free[j];
-    if (!lbu_unbalanced(spec, L(o), L(u))) break;
+    while (j > i + 1 && taken[static_cast<std::size_t>(free[j - 1])]) --j;
+    if (j <= i + 1) break;
+    // The least loaded free worker decides whether o can give at all.
+    if (!lbu_unbalanced(spec, L(o), L(free[j - 1]))) break;
+    int u = free[j - 1];
+    if (spec.lbu_pairing == LbuPairing::nearest) {
+      // The nearest of the free workers o is unbalanced against (ties: the less loaded).
+      // The master's own work, charged: one candidate after another from the least
+      // loaded up, until the disparity no longer holds (the list is in load order).
+      int best_d = spec.grid.distance(o, u);
+      std::uint64_t looked = 1;
+      for (std::size_t k = j - 1; k-- > i + 1;) {
+        const int c = free[k];
+        if (taken[static_cast<std::size_t>(c)]) continue;
+        ++looked;
+        if (!lbu_unbalanced(spec, L(o), L(c))) break;
+        const int d = spec.grid.distance(o, c);
+        if (d < best_d) {
+          best_d = d;
+          u = c;
+        }
+      }
+      ctx.charge(cost::lbu_candidate * looked);
+    }
+    if (u == free[j - 1]) --j;
+    taken[static_cast<std::size_t>(o)] = taken[static_cast<std::size_t>(u)] = 1;
     program(1, o, u);  // C004 link pair: o's LBU link <-> u's
     settle = true;
     st.partner[static_cast<std::size_t>(o)] = u;

@@ -12,6 +12,7 @@
 #include "firmware/control.h"
 #include "firmware/display_protocol.h"
 #include "firmware/frame_store.h"
+#include "firmware/lbu_pairing.h"
 #include "firmware/setup.h"
 #include "firmware/switch.h"
 #include "firmware/switched_request.h"
@@ -152,6 +153,8 @@ struct MasterSpec {
   std::uint32_t lbu_min_load = 8;
   std::uint32_t lbu_max_transfer_rays = 64;
   double lbu_settle_seconds = 2e-6;  // after a crossbar command, before using the path
+  LbuPairing lbu_pairing = LbuPairing::extremes;
+  accel::ProcessorGrid grid;         // the workers' grid, for LbuPairing::nearest
   // network = switched: the crossbar carries rays instead of balancing load: each sweep
   // connects workers that asked for a destination (ray_switch.h).  Needs lbu_config.
   // both_ways: the destination then sends back what it holds for the requester.

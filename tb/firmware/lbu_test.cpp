@@ -289,3 +289,46 @@ BOOST_AUTO_TEST_CASE(master_pairs_disjointly_and_unpairs) {
   BOOST_TEST(bus.commands[2].size() == 2u);                  // resting: not paired in sweep 4
   BOOST_TEST((bus.commands[1].back() == fw::cmd::give(2, 15)));  // 1 (30) gives to 5 (0)
 }
+
+// lbu.pairing=nearest: the overloaded worker is paired with the nearest free worker the
+// disparity allows (ties: the less loaded), not with the least loaded one.  2x4 mesh,
+// worker 0 at 100: extremes pairs it with worker 7 (load 0, four hops away), nearest
+// with worker 1 (load 5, one hop; worker 4, load 6, is one hop too).
+BOOST_AUTO_TEST_CASE(nearest_pairing_takes_the_nearest_partner) {
+  for (const fw::LbuPairing pairing : {fw::LbuPairing::extremes, fw::LbuPairing::nearest}) {
+    runtime::NativeMachine m;
+    runtime::Processor& master = m.add_processor("master");
+    runtime::Processor& xb = m.add_processor("xb");
+    m.connect(master, 0, xb, 0);
+    std::vector<std::array<std::uint8_t, 3>> c004;
+    xb.spawn(runtime::Priority::high, "rec", [&](runtime::Context& ctx) {
+      for (;;) {
+        std::array<std::uint8_t, 3> b;
+        ctx.in(ctx.link_in(0), b.data(), 3);
+        c004.push_back(b);
+      }
+    });
+    ScriptedBus bus(8);
+    fw::MasterSpec spec;
+    spec.bus = &bus;
+    spec.lbu_config = &master.link_out(0);
+    spec.lbu_port = {10, 11, 12, 13, 14, 15, 16, 17};
+    spec.lbu_pairing = pairing;
+    spec.grid = accel::ProcessorGrid{2, 4, false};
+    fw::MasterStats stats;
+    using fw::load::distributed;
+    master.spawn(runtime::Priority::high, "lbu", [&](runtime::Context& ctx) {
+      fw::LbuMasterState st(8);
+      bus.loads = {distributed(false, 100), distributed(false, 5), distributed(false, 6), distributed(false, 6),
+                   distributed(false, 6),   distributed(false, 6), distributed(false, 6), distributed(false, 0)};
+      fw::lbu_sweep(ctx, spec, bus.loads, st, &stats);
+      ctx.wait_until(ctx.timer() + 10);
+    });
+    m.run();
+    using B = std::array<std::uint8_t, 3>;
+    BOOST_TEST_CONTEXT(fw::to_string(pairing)) {
+      BOOST_TEST((c004 == std::vector<B>{pairing == fw::LbuPairing::nearest ? B{1, 10, 11} : B{1, 10, 17}}));
+      BOOST_TEST(stats.lbu_pairings == 1u);  // nobody else is over lbu.min_load
+    }
+  }
+}

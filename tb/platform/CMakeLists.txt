@@ -29,7 +29,7 @@ if(TARGET transray_hw_platform)
           display_more_links_than_workers_1x1)
   # The LBU's load balancing on a scene with one overloaded worker.
   transray_sc_bench(NAME platform_lbu SOURCES lbu_bench.cpp LIBS transray_hw_platform
-    CASES lbu_cluster_2x2 lbu_cluster_4x4 lbu_cluster_adaptive_double_4x4 lbu_off_2x2 lbu_never_triggers_2x2
+    CASES lbu_cluster_2x2 lbu_cluster_4x4 lbu_cluster_nearest_mesh_4x4 lbu_cluster_adaptive_double_4x4 lbu_off_2x2 lbu_never_triggers_2x2
           lbu_disparity_unreachable_2x2 lbu_small_cache_2x2 lbu_cluster_character_2x2 lbu_cluster_bit_2x2
           lbu_cluster_ds_2x2)
   target_include_directories(platform_lbu PRIVATE ${PROJECT_SOURCE_DIR}/tb)

@@ -124,6 +124,10 @@ void expect_idle(const Outcome& o) {
 
 BOOST_AUTO_TEST_CASE(lbu_cluster_2x2) { expect_balanced(run_case(24, {})); }
 BOOST_AUTO_TEST_CASE(lbu_cluster_4x4) { expect_balanced(run_case(24, {{"--grid", "4x4"}})); }
+// Partners chosen by distance (lbu.pairing=nearest), on a mesh: the same exactness.
+BOOST_AUTO_TEST_CASE(lbu_cluster_nearest_mesh_4x4) {
+  expect_balanced(run_case(24, {{"--grid", "4x4"}, {"--set", "lbu.pairing=nearest"}, {"--set", "topology=mesh"}}));
+}
 BOOST_AUTO_TEST_CASE(lbu_cluster_adaptive_double_4x4) {
   expect_balanced(run_case(20, {{"--grid", "4x4"}, {"--set", "subdivision=adaptive"}}, render::Precision::double_));
 }
