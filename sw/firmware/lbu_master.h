@@ -9,7 +9,10 @@
 //      the most loaded one's load exceeds lbu_min_load and lbu_disparity times the least
 //      loaded one's (at least 1): C004 link-pair of their LBU ports, then "give up to k
 //      rays" to the overloaded one and "take from g" to the other over the control bus,
-//      k = min(lbu_max_transfer_rays, half the difference).
+//      k = min(lbu_max_transfer_rays, half the difference).  With LbuPairing::nearest
+//      (lbu_pairing.h) the overloaded one, in the same order, takes instead the free
+//      worker fewest grid hops away that it is unbalanced against (ties: the less
+//      loaded); that search is charged to the master (cost::lbu_candidate).
 // A give that moved nothing (its taker had no room for the database, or the work had
 // gone) ends the pairing at once, and that giver rests for a few sweeps.
 // A worker is in at most one pair, so the pairs are disjoint, and a pair's link is never
