@@ -217,32 +217,46 @@ struct ScriptedBus : fw::ControlBus {
     commands[static_cast<std::size_t>(w)].push_back(word);
   }
 };
+
+// The LBU master on a native machine with `workers` scripted workers on crossbar ports 10,
+// 11, ...: its C004 bytes go to a recorder on its link 0.
+struct MasterBench {
+  runtime::NativeMachine m;
+  runtime::Processor& master = m.add_processor("master");
+  runtime::Processor& xb = m.add_processor("xb");
+  std::vector<std::array<std::uint8_t, 3>> c004;
+  ScriptedBus bus;
+  fw::MasterSpec spec;
+  fw::MasterStats stats;
+  explicit MasterBench(int workers) : bus(workers) {
+    m.connect(master, 0, xb, 0);
+    xb.spawn(runtime::Priority::high, "rec", [this](runtime::Context& ctx) {
+      for (;;) {
+        std::array<std::uint8_t, 3> b;
+        ctx.in(ctx.link_in(0), b.data(), 3);
+        c004.push_back(b);
+      }
+    });
+    spec.bus = &bus;
+    spec.lbu_config = &master.link_out(0);
+    for (int w = 0; w < workers; ++w) spec.lbu_port.push_back(10 + w);
+    spec.lbu_link = 2;
+    spec.lbu_disparity = 4;
+    spec.lbu_min_load = 8;
+    spec.lbu_max_transfer_rays = 64;
+  }
+};
 }  // namespace
 
 // Pairing on a native machine: the master's C004 bytes go to a recorder on its link 0.
 BOOST_AUTO_TEST_CASE(master_pairs_disjointly_and_unpairs) {
-  runtime::NativeMachine m;
-  runtime::Processor& master = m.add_processor("master");
-  runtime::Processor& xb = m.add_processor("xb");
-  m.connect(master, 0, xb, 0);
-  std::vector<std::array<std::uint8_t, 3>> c004;
-  xb.spawn(runtime::Priority::high, "rec", [&](runtime::Context& ctx) {
-    for (;;) {
-      std::array<std::uint8_t, 3> b;
-      ctx.in(ctx.link_in(0), b.data(), 3);
-      c004.push_back(b);
-    }
-  });
-  ScriptedBus bus(6);
-  fw::MasterSpec spec;
-  spec.bus = &bus;
-  spec.lbu_config = &master.link_out(0);
-  spec.lbu_port = {10, 11, 12, 13, 14, 15};
-  spec.lbu_link = 2;
-  spec.lbu_disparity = 4;
-  spec.lbu_min_load = 8;
-  spec.lbu_max_transfer_rays = 64;
-  fw::MasterStats stats;
+  MasterBench b(6);
+  runtime::Processor& master = b.master;
+  std::vector<std::array<std::uint8_t, 3>>& c004 = b.c004;
+  ScriptedBus& bus = b.bus;
+  const fw::MasterSpec& spec = b.spec;
+  fw::MasterStats& stats = b.stats;
+  runtime::NativeMachine& m = b.m;
   using fw::load::distributed;
   std::vector<std::vector<std::array<std::uint8_t, 3>>> seen;
   master.spawn(runtime::Priority::high, "lbu", [&](runtime::Context& ctx) {
@@ -296,39 +310,22 @@ BOOST_AUTO_TEST_CASE(master_pairs_disjointly_and_unpairs) {
 // with worker 1 (load 5, one hop; worker 4, load 6, is one hop too).
 BOOST_AUTO_TEST_CASE(nearest_pairing_takes_the_nearest_partner) {
   for (const fw::LbuPairing pairing : {fw::LbuPairing::extremes, fw::LbuPairing::nearest}) {
-    runtime::NativeMachine m;
-    runtime::Processor& master = m.add_processor("master");
-    runtime::Processor& xb = m.add_processor("xb");
-    m.connect(master, 0, xb, 0);
-    std::vector<std::array<std::uint8_t, 3>> c004;
-    xb.spawn(runtime::Priority::high, "rec", [&](runtime::Context& ctx) {
-      for (;;) {
-        std::array<std::uint8_t, 3> b;
-        ctx.in(ctx.link_in(0), b.data(), 3);
-        c004.push_back(b);
-      }
-    });
-    ScriptedBus bus(8);
-    fw::MasterSpec spec;
-    spec.bus = &bus;
-    spec.lbu_config = &master.link_out(0);
-    spec.lbu_port = {10, 11, 12, 13, 14, 15, 16, 17};
-    spec.lbu_pairing = pairing;
-    spec.grid = accel::ProcessorGrid{2, 4, false};
-    fw::MasterStats stats;
+    MasterBench b(8);
+    b.spec.lbu_pairing = pairing;
+    b.spec.grid = accel::ProcessorGrid{2, 4, false};
     using fw::load::distributed;
-    master.spawn(runtime::Priority::high, "lbu", [&](runtime::Context& ctx) {
+    b.master.spawn(runtime::Priority::high, "lbu", [&](runtime::Context& ctx) {
       fw::LbuMasterState st(8);
-      bus.loads = {distributed(false, 100), distributed(false, 5), distributed(false, 6), distributed(false, 6),
-                   distributed(false, 6),   distributed(false, 6), distributed(false, 6), distributed(false, 0)};
-      fw::lbu_sweep(ctx, spec, bus.loads, st, &stats);
+      b.bus.loads = {distributed(false, 100), distributed(false, 5), distributed(false, 6), distributed(false, 6),
+                     distributed(false, 6),   distributed(false, 6), distributed(false, 6), distributed(false, 0)};
+      fw::lbu_sweep(ctx, b.spec, b.bus.loads, st, &b.stats);
       ctx.wait_until(ctx.timer() + 10);
     });
-    m.run();
+    b.m.run();
     using B = std::array<std::uint8_t, 3>;
     BOOST_TEST_CONTEXT(fw::to_string(pairing)) {
-      BOOST_TEST((c004 == std::vector<B>{pairing == fw::LbuPairing::nearest ? B{1, 10, 11} : B{1, 10, 17}}));
-      BOOST_TEST(stats.lbu_pairings == 1u);  // nobody else is over lbu.min_load
+      BOOST_TEST((b.c004 == std::vector<B>{pairing == fw::LbuPairing::nearest ? B{1, 10, 11} : B{1, 10, 17}}));
+      BOOST_TEST(b.stats.lbu_pairings == 1u);  // nobody else is over lbu.min_load
     }
   }
 }
