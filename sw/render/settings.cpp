@@ -47,8 +47,8 @@ bool parse_subregions(const std::string& text, int (&out)[3]) {
   int v[3];
   for (std::size_t a = 0; a < parts.size(); ++a) {
     const std::string& p = parts[a];
-    if (p.empty() || p.size() > 3 || !std::all_of(p.begin(), p.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
-      return false;
+    const bool digits = std::all_of(p.begin(), p.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+    if (p.empty() || p.size() > 3 || !digits) return false;
     v[a] = std::stoi(p);
     if (v[a] < 1 || v[a] > 256) return false;
   }
