@@ -190,6 +190,11 @@ BOOST_AUTO_TEST_CASE(refuses_wrong_types) {
   Config c;
   BOOST_TEST(contains(refusal([&] { set_field(c, "lbu.enabled", "maybe"); }), "expected true or false"));
   BOOST_TEST(contains(refusal([&] { set_field(c, "display.reply", "rgb"); }), "expected one of pixels, sums"));
+  BOOST_TEST(contains(refusal([&] { set_field(c, "topology", "ring"); }), "expected one of torus, mesh, got 'ring'"));
+  BOOST_TEST(contains(refusal([&] { set_field(c, "regions.allocation", "spread"); }),
+                      "expected one of wrapped, folded, blocked"));
+  BOOST_TEST(contains(refusal([&] { set_field(c, "lbu.pairing", "far"); }), "expected one of extremes, nearest"));
+  BOOST_TEST(contains(refusal([] { from(R"({"topology": "hypercube"})"); }), "field topology: expected one of torus, mesh"));
   BOOST_TEST(contains(refusal([&] { set_field(c, "grid.rows", "8x"); }), "--set grid.rows=8x: expected an integer"));
 }
 
