@@ -237,7 +237,8 @@ struct TransputerLinks {
 // strategy, lbu.enabled, 2+ workers) and the display switch (display.enabled).
 fw::Attachments attachments(const Config& config);
 
-// Link allocation of one grid node (all nodes are alike on a torus).  Ring directions
+// Link allocation of one grid node (all nodes are alike; on a mesh the edge nodes leave
+// the links that would wrap round uncabled, fw::cabled).  Ring directions
 // collapse on short rings: a ring of 1 needs no link, a ring of 2 one link (both
 // neighbours are the same transputer), a ring of 3 or more two links; a switch the
 // machine does not have takes none (attachments).
