@@ -5,7 +5,7 @@ add_library(transray_hw_platform_config STATIC config.cpp)
 target_include_directories(transray_hw_platform_config PUBLIC ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR}/sw)
 target_link_libraries(transray_hw_platform_config PUBLIC nlohmann_json::nlohmann_json)
 
-add_library(transray_hw_platform STATIC machine.cpp efficiency_breakdown.cpp progress_line.cpp stall_suspects.cpp elaborate.cpp stats_json.cpp frame_store_port.cpp host_memory.cpp render_machine.cpp timeline.cpp network_map.cpp wire_sampler.cpp)
+add_library(transray_hw_platform STATIC machine.cpp efficiency_breakdown.cpp worker_load.cpp progress_line.cpp stall_suspects.cpp elaborate.cpp stats_json.cpp frame_store_port.cpp host_memory.cpp render_machine.cpp timeline.cpp network_map.cpp wire_sampler.cpp)
 target_include_directories(transray_hw_platform PUBLIC ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR}/sw)
 target_compile_definitions(transray_hw_platform PRIVATE SC_INCLUDE_DYNAMIC_PROCESSES)
 target_link_libraries(transray_hw_platform

@@ -15,6 +15,7 @@
 #include "platform/machine_options.h"
 #include "platform/network_map.h"
 #include "platform/timeline.h"
+#include "platform/worker_load.h"
 #include "render/native_renderer.h"
 #include "render/output.h"
 #include "sched/time_range.h"
@@ -286,6 +287,7 @@ int render_on_machine(const scene::Scene& scene, const render::RenderSettings& s
               lbu.c_str(), rep.host_seconds, settings.out_path.c_str(), settings.stats_path.empty() ? "" : ", ",
               settings.stats_path.c_str());
   std::printf("  %s\n", breakdown_text(efficiency_breakdown(rep)).c_str());
+  if (rep.run.workers.size() > 1) std::printf("  %s\n", worker_load_text(worker_load(rep)).c_str());
   return 0;
 }
 

@@ -15,6 +15,7 @@
 #include "platform/efficiency_breakdown.h"
 #include "platform/machine.h"
 #include "platform/timeline.h"
+#include "platform/worker_load.h"
 
 namespace transray::hw::platform {
 
@@ -82,8 +83,6 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
   std::uint64_t sw_waits = 0, sw_frames = 0, sw_bytes = 0, sw_wait_ps = 0, sw_wait_max_ps = 0, sw_send_ps = 0;  // network = switched
   const std::uint64_t sw_held_ps = r.run.master.switched_held_ps();
   std::uint64_t db_max = 0, db_sum = 0, peak_max = 0, onchip_max = 0;
-  std::uint64_t busy_max_ps = 0, rays_max = 0, rays_sum = 0;
-  std::size_t busiest_worker = 0;
   for (std::size_t w = 0; w < r.run.workers.size(); ++w) {
     const fw::WorkerStats& ws = r.run.workers[w];
     const runtime::ProcessorStats& cpu = r.worker_cpu[w];
@@ -124,12 +123,6 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
     sw_bytes += ws.switched.bytes_out;
     sw_wait_ps += ws.switched.wait_ps_total;
     sw_wait_max_ps = std::max(sw_wait_max_ps, ws.switched.wait_ps_max);
-    if (r.worker_trace_ps[w] > busy_max_ps) {
-      busy_max_ps = r.worker_trace_ps[w];
-      busiest_worker = w;
-    }
-    rays_max = std::max<std::uint64_t>(rays_max, ws.rays_processed);
-    rays_sum += ws.rays_processed;
     db_max = std::max<std::uint64_t>(db_max, ws.db_bytes);
     db_sum += ws.db_bytes;
     peak_max = std::max<std::uint64_t>(peak_max, r.worker_external[w].peak);
@@ -151,16 +144,14 @@ nlohmann::json machine_stats_json(const Config& config, const render::RenderSett
                         {"db_bytes_mean", nw > 0 ? static_cast<double>(db_sum) / nw : 0.0},
                         {"peak_bytes_max", peak_max},
                         {"onchip_peak_bytes_max", onchip_max}};
-  // The load's balance over the workers, for a sweep's --metric (workers[] has each):
-  // the busiest worker's ray work against the mean (1 is perfect balance; the frame
-  // cannot end before the busiest worker's work is done).
-  const double busy_mean = nw > 0 ? charged / nw : 0.0;
-  j["worker_load"] = {{"busy_max_seconds", static_cast<double>(busy_max_ps) * 1e-12},
-                      {"busy_mean_seconds", busy_mean},
-                      {"busy_max_over_mean", busy_mean > 0 ? static_cast<double>(busy_max_ps) * 1e-12 / busy_mean : 0.0},
-                      {"busiest_worker", busiest_worker},
-                      {"rays_processed_max", rays_max},
-                      {"rays_processed_mean", nw > 0 ? static_cast<double>(rays_sum) / nw : 0.0}};
+  // The load's balance over the workers, for a sweep's --metric (workers[] has each).
+  const WorkerLoad load = worker_load(r);
+  j["worker_load"] = {{"busy_max_seconds", static_cast<double>(load.busy_max_ps) * 1e-12},
+                      {"busy_mean_seconds", load.busy_mean_ps * 1e-12},
+                      {"busy_max_over_mean", load.busy_max_over_mean()},
+                      {"busiest_worker", load.busiest_worker},
+                      {"rays_processed_max", load.rays_max},
+                      {"rays_processed_mean", load.rays_mean}};
   // --timeline: the bin width used (wider than asked when the frame had more than
   // t800::UtilisationTimeline::max_bins of them) and how many there were.
   if (r.utilisation_bin_ps)

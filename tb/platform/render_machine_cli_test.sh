@@ -139,6 +139,8 @@ check "worker load summarised" "block '$tmp/m.json' worker_load | awk -F': ' -v 
   /\"busy_max_seconds\"/ { gsub(/,/, \"\", \$2); x = \$2 } /\"busy_mean_seconds\"/ { gsub(/,/, \"\", \$2); y = \$2 }
   /\"busy_max_over_mean\"/ { gsub(/,/, \"\", \$2); r = \$2 }
   END { d = x - m; e = y - a; f = r - m / a; exit !(m > 0 && d * d < 1e-18 && e * e < 1e-18 && f * f < 1e-12 && r >= 1) }'"
+busiest=$(block "$tmp/m.json" worker_load | awk -F': ' '/"busiest_worker":/ { gsub(/,/, "", $2); print $2 }')
+check "summary names the busiest worker" "grep -q \"^  busiest worker: w$busiest, [0-9.]*x the mean ray work ([0-9.]* s against [0-9.]* s)\$\" '$tmp/m.out'"
 # Scheduler activity for each of the 4 workers and 8 router T800s, and the build's provenance.
 check "worker memory summarised" "grep -q '\"db_bytes_max\": [1-9]' '$tmp/m.json' && grep -q '\"peak_bytes_max\": [1-9]' '$tmp/m.json'"
 check "every T800's scheduler listed" "[ \$(grep -c '\"context_switches\": [1-9]' '$tmp/m.json') -eq 12 ]"
