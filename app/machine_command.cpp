@@ -74,8 +74,9 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
                 c.crossbar.ports, c.lbu.poll_seconds * 1e3, transray::fw::to_string(c.switched.request),
                 c.switched.both_ways ? "frames go both ways" : "frames go one way");
   else if (at.lbu_switch)
-    std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g\n", c.crossbar.ports,
-                c.lbu.poll_seconds * 1e3, c.lbu.disparity);
+    std::printf("  LBU          crossbar of %d ports, polls every %g ms, pairs at disparity %g with the %s\n",
+                c.crossbar.ports, c.lbu.poll_seconds * 1e3, c.lbu.disparity,
+                c.lbu.pairing == transray::fw::LbuPairing::nearest ? "nearest free worker" : "least loaded free worker");
   else
     std::printf("  LBU          none\n");
   if (display)

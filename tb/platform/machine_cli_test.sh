@@ -25,6 +25,8 @@ check "overrides applied" "grep -q '16 workers, 0 routers' '$tmp/d2.out' && grep
 "$exe" machine --arch "$configs/supernode64.json" --set topology=mesh --set regions.allocation=folded >"$tmp/d5.out"
 check "mesh described" "grep -q '64 (8x8 mesh), distributed strategy, uniform regions (folded allocation)' '$tmp/d5.out' && grep -q 'links        304 on the grid' '$tmp/d5.out'"
 check "torus described" "grep -q '64 (8x8 torus), distributed strategy, uniform regions (wrapped allocation)' '$tmp/d.out'"
+check "LBU partners described" "grep -q 'pairs at disparity 4 with the least loaded free worker' '$tmp/d.out' && \
+  \"\$exe\" machine --arch '$configs/supernode64.json' --set lbu.pairing=nearest | grep -q 'with the nearest free worker'"
 # network=switched: no routers and no grid links; the crossbar carries the rays.
 "$exe" machine --arch "$configs/supernode64.json" --set network=switched --routers 0 --set lbu.enabled=false >"$tmp/d3.out"
 check "switched network described" "grep -q 'worker \[LBU crossbar display switch\]' '$tmp/d3.out' && grep -q 'links        0 on the grid' '$tmp/d3.out' && grep -q 'rays         switched: the master joins two workers through the 72-port crossbar for each communication' '$tmp/d3.out'"
