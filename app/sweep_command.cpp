@@ -403,8 +403,13 @@ int run_sweep(int argc, char** argv) {
         b = nlohmann::json::parse(read_file(native_file(k, "json")));
       } catch (const std::exception&) {
       }
-      for (const char* key : {"rays", "intersection_tests"})
+      // With a shadow cache the tests depend on the order each cache saw its rays in
+      // (render/shadow_cache.h), so only the image and the ray counts must agree.
+      const bool cached = a.is_object() && a.value(nlohmann::json::json_pointer("/shadow_cache/enabled"), false);
+      for (const char* key : {"rays", "intersection_tests"}) {
+        if (cached && std::string(key) == "intersection_tests") continue;
         if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
+      }
       r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
     }
   // A metric asked for by name that no point has is most likely misspelt: say so (its

@@ -14,7 +14,8 @@ namespace transray::app::sweep {
 bool is_render_option(const std::string& name) {
   static const char* const names[] = {"arch",      "grid",  "strategy", "routers", "link",
                                       "link-rate", "fidelity", "resolution", "spp", "depth",
-                                      "precision", "seed",  "threads", "subregions"};
+                                      "precision", "seed",  "threads", "subregions",
+                                      "shadow-cache"};
   return std::find(std::begin(names), std::end(names), name) != std::end(names);
 }
 

@@ -122,6 +122,10 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
   sink.map = set.regions.get();
   sink.self = s.spec.id;
   sink.borrowed = &s.borrowed;
+  if (set.kernel.shadow_cache) {
+    s.shadow_cache = render::ShadowCache(s.db->lights.size());
+    sink.shadow_cache = &s.shadow_cache;
+  }
   Results<R> res;
   const std::uint8_t want = 1;
   const int self = s.spec.id;

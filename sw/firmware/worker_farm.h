@@ -18,6 +18,7 @@ struct FarmSink {
   static constexpr bool all_local = true;
   std::vector<render::RayMessage<R>>* stack;
   render::FixedRgb* acc;
+  render::ShadowCache* shadow_cache;  // the worker's, or null (--shadow-cache off)
   bool local(std::int32_t) const { return true; }
   void forward(const render::RayMessage<R>&) {}
   void spawn(const render::RayMessage<R>& m) { stack->push_back(m); }
@@ -47,6 +48,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
   const render::Database<R>& db = *set.full;
   if (s.stats->db_bytes) ctx.allocate(static_cast<std::size_t>(s.stats->db_bytes), runtime::Memory::external);
   accel::Mailbox mb(db.prim_count);
+  render::ShadowCache cache(db.lights.size());  // kept across chunks, as a worker would
   std::vector<render::RayMessage<R>> stack;
   const runtime::Ticks period = runtime::ticks_of(s.spec.poll_seconds, ctx.priority());
   const std::uint32_t slots = set.layout.slot_count();
@@ -74,7 +76,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
     const std::uint32_t first = c * chunk_slots, last = std::min(slots, first + chunk_slots);
     for (std::uint32_t slot = first; slot < last; ++slot) {
       SlotValue v{slot, 0, {}};
-      FarmSink<R> sink{&stack, &v.rgb};
+      FarmSink<R> sink{&stack, &v.rgb, set.kernel.shadow_cache ? &cache : nullptr};
       for (std::uint32_t smp = 0; smp < set.samples; ++smp) {
         const render::RayStats before = s.stats->rays;
         s.stats->step_begins(ctx);

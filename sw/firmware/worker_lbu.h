@@ -256,6 +256,7 @@ void lbu_take(runtime::Context& ctx, WorkerState<R>& s, int giver) {
       s.borrowed[static_cast<std::size_t>(v)] = 0;  // no ray may enter it from now on
       ctx.deallocate(cache.evict(v));
       ++st.evictions;
+      s.shadow_cache.clear();  // it may name a primitive of the evicted sub-region
     }
     if (room() >= offer[k].bytes) {
       need[k] = lbu::need_send;

@@ -13,6 +13,7 @@
 #include "firmware/frame_pool.h"
 #include "firmware/lbu.h"
 #include "firmware/programs.h"
+#include "render/shadow_cache.h"
 
 namespace transray::fw::detail {
 
@@ -55,6 +56,7 @@ struct StepSink {
   const accel::RegionMap* map = nullptr;
   int self = 0;
   const std::vector<char>* borrowed = nullptr;  // sub-regions held on loan (LBU)
+  render::ShadowCache* shadow_cache = nullptr;  // the worker's, or null (--shadow-cache off)
   bool forwarded = false;
   render::RayMessage<R> fwd;
   std::vector<render::RayMessage<R>> children;
@@ -103,6 +105,9 @@ struct WorkerState {
   // LBU: borrowed sub-regions (lbu.h), queued work in each, transfers finished
   std::unique_ptr<lbu::BorrowCache<R>> cache;
   std::vector<char> borrowed;
+  // The compute process's shadow cache (--shadow-cache on; render/shadow_cache.h), here
+  // so that the LBU's eviction can empty it.
+  render::ShadowCache shadow_cache;
   std::vector<int> refs;
   std::uint32_t lbu_done = 0;
   bool lbu_empty_give = false;       // the last give moved nothing

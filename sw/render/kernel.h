@@ -28,18 +28,23 @@
 //    cell that lists it, and the primitive is re-tested there after the reset.  So a
 //    message carries no hit state and no sub-region order dependence.
 //  - Shadow rays stop at the first blocker with t < 1 (any hit, no nearest search).
+//  - A sink may hold a shadow cache (shadow_cache.h: `ShadowCache* shadow_cache`, null
+//    for none): a shadow ray then tests the light's last blocker first on every
+//    process() call.  Same image and ray counts; fewer tests and walks.
 //  - Cell lists are ascending; the nearest hit is the first strict minimum of t.
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <type_traits>
+#include <utility>
 
 #include "accel/dda.h"
 #include "accel/mailbox.h"
 #include "accel/skip.h"
 #include "render/database.h"
 #include "render/eye_coverage.h"
+#include "render/shadow_cache.h"
 #include "render/stats.h"
 #include "rt/intersect.h"
 #include "rt/spawn.h"
@@ -65,7 +70,11 @@ struct RayMessage {
   std::uint32_t slot;     // sample slot the ray tree contributes to (film.h)
   RayKind kind;
   std::uint8_t depth;     // eye ray = 1; shadow rays carry the depth of their parent
+  std::uint16_t light;    // shadow rays: the light's index (the shadow cache's key); in
+                          // what was padding, so a message is as long as before
 };
+static_assert(sizeof(RayMessage<float>) == 88 && sizeof(RayMessage<double>) == 152,
+              "a ray message's wire size (link timing) is part of the machine's figures");
 
 // Which effects the kernel is compiled with (scene::analyse_effects decides at run time;
 // render_dispatch.h maps the four booleans to one instantiation).
@@ -87,6 +96,9 @@ struct KernelParams {
   // The frame's eye-ray coverage (eye_coverage.h), or null: eye rays of unmarked slots
   // are finished at launch without walking the grid (same image, counts and tests).
   std::shared_ptr<const EyeCoverage> eye_cover;
+  // --shadow-cache on: every driver gives its sinks a ShadowCache (one per thread or
+  // processor).  The kernel itself only looks at the sink's pointer.
+  bool shadow_cache = false;
 };
 
 namespace detail {
@@ -99,6 +111,17 @@ template <class S, class = void>
 struct is_immediate : std::false_type {};
 template <class S>
 struct is_immediate<S, std::void_t<decltype(S::immediate)>> : std::bool_constant<S::immediate> {};
+
+// A sink with a member `ShadowCache* shadow_cache` (may be null) caches shadow blockers.
+template <class S, class = void>
+struct has_shadow_cache : std::false_type {};
+template <class S>
+struct has_shadow_cache<S, std::void_t<decltype(std::declval<S&>().shadow_cache)>> : std::true_type {};
+template <class Sink>
+inline ShadowCache* shadow_cache_of(Sink& sink) {
+  if constexpr (has_shadow_cache<Sink>::value) return sink.shadow_cache;
+  else return nullptr;
+}
 
 template <class R>
 struct Hit {
@@ -155,18 +178,18 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
     R t;
     if (rt::intersect(db.spheres[p], pr, best.t, t)) {
       ++st.sphere_hits;
+      best.prim = p;  // an any-hit reports its blocker (the shadow cache keeps it)
       if (Any) return true;
       best.t = t;
-      best.prim = p;
     }
   } else if (p < db.triangle_end) {
     ++st.triangle_tests;
     rt::TriangleHit<R> h;
     if (rt::intersect(db.triangles[p - db.sphere_end], pr, best.t, h)) {
       ++st.triangle_hits;
+      best.prim = p;
       if (Any) return true;
       best.t = h.t;
-      best.prim = p;
       best.b1 = h.b1;
       best.b2 = h.b2;
     }
@@ -177,9 +200,9 @@ inline bool test_prim(const Database<R>& db, const rt::PreparedRay<R>& pr, std::
     // charges cone tests at this overload's cost).
     if (rt::intersect(db.cones[p - db.triangle_end], pr, best.t, t)) {
       ++st.cone_hits;
+      best.prim = p;
       if (Any) return true;
       best.t = t;
-      best.prim = p;
     }
   }
   return false;
@@ -312,6 +335,20 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   mb.next();
   ++st.subregion_entries;
   const bool shadow = m.kind == RayKind::shadow;
+  ShadowCache* const cache = shadow ? detail::shadow_cache_of(sink) : nullptr;
+  if (cache) {
+    ++st.shadow_cache_lookups;
+    const std::uint32_t p = cache->blocker(m.light);
+    if (p != ShadowCache::empty) {
+      ++st.shadow_cache_tests;
+      if (detail::test_prim<true>(db, pr, p, best, st)) {
+        ++st.shadow_cache_hits;
+        ++st.shadow_blocked;
+        return;
+      }
+      mb.first_visit(p);  // it misses: the walk need not test it again in this sub-region
+    }
+  }
   // The walk is accel::dda_step unrolled into registers (the very same arithmetic: the
   // argmin with its tie rule, the end tests, the crossing from the face table), with the
   // sub-region boundary found by a per-axis countdown of cells to the block edge
@@ -398,6 +435,10 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
       } else if (shadow) {
         if (detail::test_cell<true>(db, pr, linear, mb, best, st)) {
           ++st.shadow_blocked;
+          if (cache) {
+            cache->remember(m.light, best.prim);
+            ++st.shadow_cache_stores;
+          }
           return;
         }
       } else {
@@ -510,7 +551,8 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
   };
 
   if constexpr (Fx::shadows) {
-    for (const ShadeLight<R>& l : db.lights) {
+    for (std::size_t li = 0; li < db.lights.size(); ++li) {
+      const ShadeLight<R>& l = db.lights[li];
       ++st.light_samples;
       const V L = l.position - P;
       const R nl = rt::dot3(Ns, L);
@@ -535,6 +577,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       sh.slot = m.slot;
       sh.kind = RayKind::shadow;
       sh.depth = m.depth;
+      sh.light = static_cast<std::uint16_t>(std::min<std::size_t>(li, ShadowCache::uncached_light));
       launch<R, Fx>(db, params, sh, sink, st);
     }
   }

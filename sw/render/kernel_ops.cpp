@@ -29,6 +29,10 @@ constexpr rt::OpCounts shade_highlight = make({{Op::fp_add, 8}, {Op::fp_mul, 12}
     {Op::fp_cmp, 2}, {Op::branch, 2}, {Op::local_load, 4}});
 // Eye coverage (eye_coverage.h): the slot's bit, one load, shift, mask and branch.
 constexpr rt::OpCounts coverage_check = make({{Op::int_alu, 4}, {Op::db_load, 1}, {Op::branch, 1}});
+// Shadow cache (shadow_cache.h): the light's entry loaded and compared with "empty"; a
+// blocker found by the walk stored.  The test itself is priced as any test.
+constexpr rt::OpCounts shadow_cache_lookup = make({{Op::int_alu, 2}, {Op::branch, 1}, {Op::local_load, 1}});
+constexpr rt::OpCounts shadow_cache_store = make({{Op::int_alu, 1}, {Op::local_store, 1}});
 constexpr rt::OpCounts contribution = make({{Op::fp_mul, 3}, {Op::fp_cmp, 3}, {Op::branch, 3},
     {Op::int_alu, 9}, {Op::local_load, 3}, {Op::local_store, 3}});
 }  // namespace cost
@@ -59,6 +63,8 @@ constexpr rt::OpCounts term_cost[] = {
     k::offset_unit,                             // hits that spawn
     k::offset_origin_unit,                      // spawned rays
     cost::contribution,                         // contributions
+    cost::shadow_cache_lookup,                  // shadow cache look-ups
+    cost::shadow_cache_store,                   // shadow cache stores
 };
 constexpr std::size_t term_count = sizeof(term_cost) / sizeof(term_cost[0]);
 
@@ -104,6 +110,8 @@ rt::OpCounts kernel_ops(const RayStats& s) {
       s.spawn_normals,  // once per hit that spawns (kernel.h shade)
       s.shadow + s.reflected + s.refracted,
       s.contributions,
+      s.shadow_cache_lookups,
+      s.shadow_cache_stores,
   };
   static_assert(sizeof(m) / sizeof(m[0]) == term_count, "a count for every term");
   rt::OpCounts o{};

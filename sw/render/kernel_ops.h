@@ -27,6 +27,10 @@ extern const rt::OpCounts shade_highlight;
 extern const rt::OpCounts contribution;
 // An eye ray looked up in the eye coverage (eye_coverage.h).
 extern const rt::OpCounts coverage_check;
+// A shadow ray's look-up in the shadow cache, and a blocker stored (shadow_cache.h).  The
+// cached primitive's test is priced as any test, with a mailbox check (its mark).
+extern const rt::OpCounts shadow_cache_lookup;
+extern const rt::OpCounts shadow_cache_store;
 }  // namespace cost
 
 rt::OpCounts kernel_ops(const RayStats& s);

@@ -37,7 +37,9 @@ bool operator==(const RayStats& a, const RayStats& b) {
          a.light_samples == b.light_samples && a.shaded[0] == b.shaded[0] &&
          a.shaded[1] == b.shaded[1] && a.shaded[2] == b.shaded[2] &&
          a.spawn_normals == b.spawn_normals && a.coverage_checks == b.coverage_checks &&
-         a.eye_culled == b.eye_culled && a.ops == b.ops;
+         a.eye_culled == b.eye_culled && a.shadow_cache_lookups == b.shadow_cache_lookups &&
+         a.shadow_cache_tests == b.shadow_cache_tests && a.shadow_cache_hits == b.shadow_cache_hits &&
+         a.shadow_cache_stores == b.shadow_cache_stores && a.ops == b.ops;
 }
 
 FilmLayout film_layout(const RenderSettings& s) {
@@ -53,6 +55,7 @@ KernelParams kernel_params(const RenderSettings& s) {
   KernelParams k;
   k.max_depth = s.depth;
   k.glass_reflects = s.spd;
+  k.shadow_cache = s.shadow_cache;
   return k;
 }
 
@@ -131,6 +134,14 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
                   {"refraction", r.effects.refraction},
                   {"highlights", r.effects.highlights && r.effects.shadows},
                   {"supersampling", r.supersampling}};
+  j["shadow_cache"] = {{"enabled", settings.shadow_cache},
+                       {"lookups", s.shadow_cache_lookups},
+                       {"tests", s.shadow_cache_tests},
+                       {"hits", s.shadow_cache_hits},
+                       {"stores", s.shadow_cache_stores},
+                       {"hit_ratio", s.shadow_cache_lookups ? static_cast<double>(s.shadow_cache_hits) /
+                                                                  static_cast<double>(s.shadow_cache_lookups)
+                                                            : 0.0}};
   const DatabaseShape& d = r.database;
   j["grid"] = {{"resolution", d.grid_res},
                {"subregions", d.grid_subregions},

@@ -25,6 +25,7 @@ struct NativeSink {
   std::vector<RayMessage<R>>* stack;
   Film* film;
   accel::Mailbox* mailbox;
+  ShadowCache* shadow_cache;  // the thread's, or null (--shadow-cache off)
   bool local(std::int32_t) const { return true; }
   void forward(const RayMessage<R>&) {}
   void spawn(const RayMessage<R>& m) { stack->push_back(m); }
@@ -57,9 +58,10 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
   auto worker = [&](int ti) {
     RayStats st;
     accel::Mailbox mb(db.prim_count);
+    ShadowCache cache(db.lights.size());
     std::vector<RayMessage<R>> stack;
     stack.reserve(256);
-    NativeSink<R> sink{&stack, &film, &mb};
+    NativeSink<R> sink{&stack, &film, &mb, params.shadow_cache ? &cache : nullptr};
     for (;;) {
       const std::uint32_t tile = next_tile.fetch_add(1, std::memory_order_relaxed);
       if (tile >= tiles) break;

@@ -108,6 +108,12 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
   app.add_flag("--no-skip{false}", s.empty_space_skipping,
                "walk the grid's empty cells one by one, without its skip table (same image and "
                "every ray statistic; only slower)");
+  app.add_option_function<std::string>(
+         "--shadow-cache", [&s](const std::string& v) { s.shadow_cache = v == "on"; },
+         "on: each thread or processor first tests the last blocker of a shadow ray towards the same "
+         "light (same image and ray counts; fewer tests, which then depend on the order rays came in); "
+         "off (default)")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

@@ -30,6 +30,10 @@ struct RayStats {
   std::uint64_t spawn_normals = 0;               // hits whose normal was normalised for spawning
   std::uint64_t coverage_checks = 0;             // eye rays looked up in the eye coverage
   std::uint64_t eye_culled = 0;                  // of those, finished without entering the grid
+  // Shadow cache (shadow_cache.h), all 0 without it: shadow rays that looked, found a
+  // blocker to test (in the *_tests above), were blocked by it; blockers stored.
+  std::uint64_t shadow_cache_lookups = 0, shadow_cache_tests = 0, shadow_cache_hits = 0;
+  std::uint64_t shadow_cache_stores = 0;
   rt::OpCounts ops;                              // charged kernel costs
 
   RayStats& operator+=(const RayStats& o) {
@@ -54,6 +58,10 @@ struct RayStats {
     spawn_normals += o.spawn_normals;
     coverage_checks += o.coverage_checks;
     eye_culled += o.eye_culled;
+    shadow_cache_lookups += o.shadow_cache_lookups;
+    shadow_cache_tests += o.shadow_cache_tests;
+    shadow_cache_hits += o.shadow_cache_hits;
+    shadow_cache_stores += o.shadow_cache_stores;
     ops += o.ops;
     return *this;
   }
@@ -89,6 +97,10 @@ inline RayStats operator-(const RayStats& a, const RayStats& b) {
   d.spawn_normals = a.spawn_normals - b.spawn_normals;
   d.coverage_checks = a.coverage_checks - b.coverage_checks;
   d.eye_culled = a.eye_culled - b.eye_culled;
+  d.shadow_cache_lookups = a.shadow_cache_lookups - b.shadow_cache_lookups;
+  d.shadow_cache_tests = a.shadow_cache_tests - b.shadow_cache_tests;
+  d.shadow_cache_hits = a.shadow_cache_hits - b.shadow_cache_hits;
+  d.shadow_cache_stores = a.shadow_cache_stores - b.shadow_cache_stores;
   for (std::size_t i = 0; i < rt::op_count; ++i) d.ops.n[i] = a.ops.n[i] - b.ops.n[i];
   return d;
 }

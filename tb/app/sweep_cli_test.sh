@@ -111,6 +111,14 @@ check "scene axis exit 0" "[ $? -eq 0 ]"
 check "scene axis: a row per scene and grid" "[ \$(grep -c ',same,same,ok,' '$tmp/sc/sweep.csv') -eq 4 ] && grep -q 'flake1.nff,2x2' '$tmp/sc/sweep.csv'"
 check "scene axis: one native run per scene" "[ -s '$tmp/sc/native/002.png' ] && [ ! -e '$tmp/sc/native/003.png' ]"
 check "scene axis: each scene its own image" "! cmp -s '$tmp/sc/points/001.png' '$tmp/sc/points/003.png'"
+# --vary shadow-cache: the cache changes the tests, not the image or the ray counts, so
+# --check-native compares the tests only where no cache was used.
+"$exe" sweep "$flake" --arch "$arch" --vary shadow-cache=off,on --check-native --dir "$tmp/shc" \
+  --metric intersection_tests --metric shadow_cache.hits -- --resolution 16x16 >/dev/null 2>"$tmp/shc.err"
+check "shadow cache axis: exit 0, both points the native image and rays" \
+  "[ $? -eq 0 ] && [ \$(grep -c ',same,same,ok,' '$tmp/shc/sweep.csv') -eq 2 ]"
+check "shadow cache axis: the cache blocked rays and changed the tests" \
+  "awk -F, 'NR == 2 { t0 = \$3; h0 = \$4 } NR == 3 { t1 = \$3; h1 = \$4 } END { exit !(h0 == 0 && h1 > 0 && t0 != t1) }' '$tmp/shc/sweep.csv'"
 "$exe" sweep "$glass" --vary scene="$glass" --dir "$tmp/sc2" >/dev/null 2>"$tmp/sc2.err"
 check "SCENE with a scene axis exits 2" "[ $? -eq 2 ] && grep -q 'both name the scene' '$tmp/sc2.err' && [ ! -e '$tmp/sc2' ]"
 "$exe" sweep --vary spp=1,2 --dir "$tmp/sc3" -- --resolution 8x8 >/dev/null 2>"$tmp/sc3.err"

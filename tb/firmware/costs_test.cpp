@@ -67,6 +67,7 @@ BOOST_AUTO_TEST_CASE(kernel_ops_is_each_cost_times_its_count) {
     s.mailbox_skips = draw(); s.highlights = draw(); s.processed = draw(); s.prepared = draw();
     s.light_samples = draw(); s.cells_visited = draw(); s.contributions = draw();
     s.spawn_normals = draw(); s.coverage_checks = draw();
+    s.shadow_cache_lookups = draw(); s.shadow_cache_stores = draw();
     for (auto& x : s.shaded) x = draw();
     const std::uint64_t launched = s.total_rays() - s.eye_culled;
     rt::OpCounts want = c::dda_setup * (launched + s.processed) + c::dda_enter * launched +
@@ -84,6 +85,7 @@ BOOST_AUTO_TEST_CASE(kernel_ops_is_each_cost_times_its_count) {
     want += k::offset_unit * s.spawn_normals;
     want += k::offset_origin_unit * (s.shadow + s.reflected + s.refracted);
     want += c::contribution * s.contributions;
+    want += c::shadow_cache_lookup * s.shadow_cache_lookups + c::shadow_cache_store * s.shadow_cache_stores;
     BOOST_TEST((render::kernel_ops(s) == want), "trial " << trial);
   }
 }

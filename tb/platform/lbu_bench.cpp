@@ -50,13 +50,15 @@ struct Outcome {
   std::uint64_t borrowed_steps = 0;
 };
 
-Outcome run_case(int res, std::vector<Override> overrides, render::Precision prec = render::Precision::single_) {
+Outcome run_case(int res, std::vector<Override> overrides, render::Precision prec = render::Precision::single_,
+                 bool shadow_cache = false) {
   scene::Scene sc = scene::read_nff_string(cluster_nff(), "cluster.nff");
   render::RenderSettings s;
   s.scene_path = "cluster.nff";
   s.width = s.height = res;
   s.resolution_given = true;
   s.precision = prec;
+  s.shadow_cache = shadow_cache;
   render::resolve(s, sc);
   const render::RenderResult native = render::render_native(sc, s);
   const Config config = load_machine(tb::source_dir() + "/hw/configs/grid2x2.json", overrides);
@@ -150,4 +152,12 @@ BOOST_AUTO_TEST_CASE(lbu_small_cache_2x2) {
   BOOST_TEST(o.evicted > 0u);
   BOOST_TEST(o.refused > 0u);
   BOOST_TEST(o.peak <= 3000u);
+}
+// The same with a shadow cache on every worker: an eviction empties it (it may name a
+// primitive of the evicted sub-region), and the work stays exact.
+BOOST_AUTO_TEST_CASE(lbu_small_cache_shadow_cache_2x2) {
+  const Outcome o = run_case(24, {{"--set", "lbu.cache_bytes=3000"}}, render::Precision::single_, true);
+  expect_balanced(o);
+  BOOST_TEST(o.evicted > 0u);
+  BOOST_TEST(o.rep.rays.shadow_cache_hits > 0u);
 }

@@ -46,6 +46,7 @@ struct Sampling {
   bool spd = false;  // SPD corner slots (a pixel is four shared slots)
   int spp = 1;
   int subregions = 0;  // --subregions N (0: the grid's default)
+  bool shadow_cache = false;  // --shadow-cache on
 };
 
 MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res,
@@ -58,6 +59,7 @@ MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res
   s.precision = prec;
   s.spd = sampling.spd;
   for (int& n : s.grid_subregions) n = sampling.subregions;
+  s.shadow_cache = sampling.shadow_cache;
   if (sampling.spp != 1) {
     s.spp = sampling.spp;
     s.spp_given = true;
@@ -158,6 +160,21 @@ BOOST_AUTO_TEST_CASE(farm_one_chunk_2x2) {
   BOOST_TEST(busy > rep.simulated_ps / 2);  // the one worker did nearly all the frame
 }
 BOOST_AUTO_TEST_CASE(farm_4x4) { run_case(shipped("glass.nff"), 16, {{"--strategy", "farm"}, {"--grid", "4x4"}}); }
+// A shadow cache on every worker (--shadow-cache on, render/shadow_cache.h): the native
+// image and ray counts whatever each worker's cache saw, on both strategies; the caches
+// really blocked rays.
+BOOST_AUTO_TEST_CASE(shadow_cache_distributed_double_4x4) {
+  Sampling c;
+  c.shadow_cache = true;
+  const MachineReport rep = run_case(spd("balls-s1.nff"), 16, {{"--grid", "4x4"}}, render::Precision::double_, false, c);
+  BOOST_TEST(rep.rays.shadow_cache_hits > 0u);
+}
+BOOST_AUTO_TEST_CASE(shadow_cache_farm_2x2) {
+  Sampling c;
+  c.shadow_cache = true;
+  const MachineReport rep = run_case(spd("balls-s1.nff"), 16, {{"--strategy", "farm"}}, render::Precision::single_, false, c);
+  BOOST_TEST(rep.rays.shadow_cache_hits > 0u);
+}
 BOOST_AUTO_TEST_CASE(boundary_3x3) { run_case(shipped("boundary.nff"), 16, {{"--grid", "3x3"}}); }
 BOOST_AUTO_TEST_CASE(boundary_double_4x4) {
   run_case(shipped("boundary.nff"), 12, {{"--grid", "4x4"}}, render::Precision::double_);

@@ -2,6 +2,9 @@
 // The one exactness check every whole-machine testbench makes: the machine's image and
 // ray statistics are the native renderer's, the display's frame buffer holds the native
 // image, and credit conservation closed the frame with no ray lost or counted twice.
+// With a shadow cache (--shadow-cache on) the tests and the walk depend on the order each
+// cache saw its rays in (render/shadow_cache.h): then the image and the ray counts must be
+// the native ones, and the caches must have been used on both sides.
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
@@ -58,8 +61,16 @@ inline void check_machine_equals_native(const hw::platform::MachineReport& rep,
   BOOST_TEST(rep.rays.reflected_hits == n.reflected_hits);
   BOOST_TEST(rep.rays.refracted == n.refracted);
   BOOST_TEST(rep.rays.refracted_hits == n.refracted_hits);
-  BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
-  BOOST_TEST(rep.rays.cells_visited == n.cells_visited);
+  if (n.shadow_cache_lookups == 0) {
+    BOOST_TEST(rep.rays.shadow_cache_lookups == 0u);
+    BOOST_TEST(rep.rays.intersection_tests == n.intersection_tests);
+    BOOST_TEST(rep.rays.cells_visited == n.cells_visited);
+  } else {
+    BOOST_TEST(rep.rays.shadow_cache_lookups > 0u);
+    BOOST_TEST(rep.rays.shadow_cache_hits <= rep.rays.shadow_cache_tests);
+    BOOST_TEST(rep.rays.shadow_cache_tests <= rep.rays.shadow_cache_lookups);
+    BOOST_TEST(rep.rays.shadow_cache_hits + rep.rays.shadow_cache_stores <= rep.rays.shadow_blocked);
+  }
   BOOST_TEST(rep.rays.contributions == n.contributions);
   std::uint64_t spawned = 0, terminated = 0;
   for (const auto& w : rep.run.workers) {

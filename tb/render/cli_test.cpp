@@ -186,6 +186,37 @@ BOOST_AUTO_TEST_CASE(no_eye_coverage_flag_keeps_the_image_and_walks_every_eye_ra
   BOOST_TEST(a["cells_visited"].get<std::uint64_t>() < b["cells_visited"].get<std::uint64_t>());
 }
 
+// --shadow-cache on: the same image and ray counts, the cache's figures in the stats;
+// a value other than on or off is refused naming the option.
+BOOST_AUTO_TEST_CASE(shadow_cache_option_keeps_the_image_and_reports_the_cache) {
+  TempDir d;
+  const std::string base = tb::spd_dir() + "/balls-s1.nff --resolution 40x40 --out ";
+  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
+  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
+                 " --shadow-cache on > /dev/null") == 0);
+  auto load = [&](const char* name) {
+    std::ifstream is(d.path / name);
+    return nlohmann::json::parse(is);
+  };
+  const nlohmann::json a = load("a.json"), b = load("b.json");
+  int w = 0, h = 0;
+  BOOST_TEST((transray::render::read_png((d.path / "a.png").string(), w, h) ==
+              transray::render::read_png((d.path / "b.png").string(), w, h)));
+  BOOST_TEST(a["rays"] == b["rays"]);
+  BOOST_TEST(a["shadow_cache"]["enabled"] == false);
+  BOOST_TEST(a["shadow_cache"]["lookups"] == 0);
+  BOOST_TEST(b["shadow_cache"]["enabled"] == true);
+  const auto hits = b["shadow_cache"]["hits"].get<std::uint64_t>();
+  const auto lookups = b["shadow_cache"]["lookups"].get<std::uint64_t>();
+  BOOST_TEST(hits > 0u);
+  BOOST_TEST(b["shadow_cache"]["hit_ratio"].get<double>() == static_cast<double>(hits) / static_cast<double>(lookups));
+  BOOST_TEST(b["cells_visited"].get<std::uint64_t>() < a["cells_visited"].get<std::uint64_t>());
+  std::string err;
+  BOOST_TEST(run(base + (d.path / "c.png").string() + " --shadow-cache yes", &err, d.path / "err.txt") == 2);
+  BOOST_TEST(err.find("--shadow-cache") != std::string::npos);
+  BOOST_TEST(!fs::exists(d.path / "c.png"));
+}
+
 BOOST_AUTO_TEST_CASE(unwritable_output_exits_1_without_leftovers) {
   TempDir d;
   const fs::path errfile = fs::temp_directory_path() / ("transray_cli_err3_" + std::to_string(::getpid()));
