@@ -41,6 +41,17 @@ inline constexpr rt::OpCounts store_pixel = rt::cost::make({{Op::int_alu, 5}, {O
 // the hop count (two subtracts, two absolute values, on a torus two minima, an add) and
 // the compare with the best so far.
 inline constexpr rt::OpCounts lbu_candidate = rt::cost::make({{Op::int_alu, 12}, {Op::branch, 4}, {Op::local_load, 3}});
+// A master's sweep, per worker, beside the bus read itself (which the control bus
+// charges): the load word stored and tested (distributed: complete?; farm: chunks done
+// against assigned), the loop.
+inline constexpr rt::OpCounts master_poll = rt::cost::make({{Op::int_alu, 5}, {Op::branch, 2}, {Op::local_load, 2}, {Op::local_store, 1}});
+// The LBU or switched master's sweep, per worker: its partner and transfer counts checked
+// (pairs whose transfers are over) and, if free, its number appended to the list to sort
+// (LBU) or its request looked at (switched).
+inline constexpr rt::OpCounts lbu_scan = rt::cost::make({{Op::int_alu, 6}, {Op::branch, 3}, {Op::local_load, 3}, {Op::local_store, 1}});
+// One compare of that list's sort by load (a merge sort): two load words loaded and their
+// queued counts masked out, compared, and the winner moved.
+inline constexpr rt::OpCounts lbu_compare = rt::cost::make({{Op::int_alu, 5}, {Op::branch, 1}, {Op::local_load, 2}, {Op::local_store, 1}});
 }  // namespace cost
 
 // Ops for the work described by `d` (after - before over one step) and `eye_rays` eye

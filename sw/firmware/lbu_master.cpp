@@ -61,7 +61,14 @@ void lbu_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::vector<
   std::vector<int> free;
   for (int w = 0; w < n; ++w)
     if (st.partner[static_cast<std::size_t>(w)] < 0) free.push_back(w);
-  std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L(a) > L(b); });
+  // The master's own work, charged: the scan of every worker (both loops above) and the
+  // compares its sort makes (the host's merge sort stands for the master's).
+  std::uint64_t compares = 0;
+  std::stable_sort(free.begin(), free.end(), [&](int a, int b) {
+    ++compares;
+    return L(a) > L(b);
+  });
+  ctx.charge(cost::lbu_scan * static_cast<std::uint64_t>(n) + cost::lbu_compare * compares);
   std::vector<char> taken(static_cast<std::size_t>(n), 0);  // paired in this sweep
   for (std::size_t i = 0, j = free.size(); i + 1 < j; ++i) {
     const int o = free[i];

@@ -12,7 +12,8 @@
 //      k = min(lbu_max_transfer_rays, half the difference).  With LbuPairing::nearest
 //      (lbu_pairing.h) the overloaded one, in the same order, takes instead the free
 //      worker fewest grid hops away that it is unbalanced against (ties: the less
-//      loaded); that search is charged to the master (cost::lbu_candidate).
+//      loaded); that search is charged to the master (cost::lbu_candidate), as are the
+//      scan of the workers and the sort by load (cost::lbu_scan, cost::lbu_compare).
 // A give that moved nothing (its taker had no room for the database, or the work had
 // gone) ends the pairing at once, and that giver rests for a few sweeps.
 // A worker is in at most one pair, so the pairs are disjoint, and a pair's link is never

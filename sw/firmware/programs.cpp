@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "firmware/costs.h"
 #include "firmware/lbu_master.h"
 #include "firmware/ray_switch.h"
 #include "firmware/worker_distributed.h"
@@ -68,6 +69,7 @@ void distributed_master(runtime::Context& ctx, const MasterSpec& spec, MasterSta
       loads[static_cast<std::size_t>(w)] = bus.read_load(ctx, w);
       if (!load::complete(loads[static_cast<std::size_t>(w)])) all = false;
     }
+    ctx.charge(cost::master_poll * static_cast<std::uint64_t>(bus.workers()));
     ++st->sweeps;
     if (all) break;
     if (switched)
@@ -107,6 +109,7 @@ void farm_master(runtime::Context& ctx, const MasterSpec& spec, MasterStats* st)
       }
       if (assigned[i] != done[i]) idle = false;
     }
+    ctx.charge(cost::master_poll * static_cast<std::uint64_t>(n));
     ++st->sweeps;
     if (next == chunks && idle) break;
     ctx.wait_until(ctx.timer() + period);

@@ -4,6 +4,7 @@
 #include <string>
 #include <utility>
 
+#include "firmware/costs.h"
 #include "firmware/lbu_master.h"
 
 namespace transray::fw {
@@ -16,6 +17,7 @@ void switched_sweep(runtime::Context& ctx, const MasterSpec& spec, const std::ve
     return transfers_done(loads[static_cast<std::size_t>(w)], st.commanded[static_cast<std::size_t>(w)]);
   };
   auto program = [&](std::uint8_t op, int a, int b) { crossbar_command(ctx, spec, op, a, b, stats); };
+  ctx.charge(cost::lbu_scan * static_cast<std::uint64_t>(n));  // both loops below, per worker
   // 1. connections whose transfer is over come apart
   for (int s = 0; s < n; ++s) {
     const int d = st.partner[static_cast<std::size_t>(s)];
