@@ -122,7 +122,7 @@ void compute_process(runtime::Context& ctx, WorkerState<R>& s) {
   sink.map = set.regions.get();
   sink.self = s.spec.id;
   sink.borrowed = &s.borrowed;
-  if (set.kernel.shadow_cache) {
+  if (set.kernel.shadow_cache != render::ShadowCacheUse::off) {
     s.shadow_cache = render::ShadowCache(s.db->lights.size());
     sink.shadow_cache = &s.shadow_cache;
   }

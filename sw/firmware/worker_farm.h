@@ -76,7 +76,7 @@ void farm_process(runtime::Context& ctx, FarmState<R>& s) {
     const std::uint32_t first = c * chunk_slots, last = std::min(slots, first + chunk_slots);
     for (std::uint32_t slot = first; slot < last; ++slot) {
       SlotValue v{slot, 0, {}};
-      FarmSink<R> sink{&stack, &v.rgb, set.kernel.shadow_cache ? &cache : nullptr};
+      FarmSink<R> sink{&stack, &v.rgb, set.kernel.shadow_cache != render::ShadowCacheUse::off ? &cache : nullptr};
       for (std::uint32_t smp = 0; smp < set.samples; ++smp) {
         const render::RayStats before = s.stats->rays;
         s.stats->step_begins(ctx);

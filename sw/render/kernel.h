@@ -70,8 +70,11 @@ struct RayMessage {
   std::uint32_t slot;     // sample slot the ray tree contributes to (film.h)
   RayKind kind;
   std::uint8_t depth;     // eye ray = 1; shadow rays carry the depth of their parent
-  std::uint16_t light;    // shadow rays: the light's index (the shadow cache's key); in
-                          // what was padding, so a message is as long as before
+  // Shadow rays: the light's index (the shadow cache's key), and whether a cache has been
+  // looked in (--shadow-cache origin looks once).  In what was padding, so a message is
+  // as long as before.
+  std::uint16_t light : 15;
+  std::uint16_t cache_looked : 1;
 };
 static_assert(sizeof(RayMessage<float>) == 88 && sizeof(RayMessage<double>) == 152,
               "a ray message's wire size (link timing) is part of the machine's figures");
@@ -96,9 +99,9 @@ struct KernelParams {
   // The frame's eye-ray coverage (eye_coverage.h), or null: eye rays of unmarked slots
   // are finished at launch without walking the grid (same image, counts and tests).
   std::shared_ptr<const EyeCoverage> eye_cover;
-  // --shadow-cache on: every driver gives its sinks a ShadowCache (one per thread or
-  // processor).  The kernel itself only looks at the sink's pointer.
-  bool shadow_cache = false;
+  // --shadow-cache on|origin: every driver gives its sinks a ShadowCache (one per thread
+  // or processor).  The kernel looks at the sink's pointer, and here only for `origin`.
+  ShadowCacheUse shadow_cache = ShadowCacheUse::off;
 };
 
 namespace detail {
@@ -336,7 +339,8 @@ void process_from(const Database<R>& db, const KernelParams& params, RayMessage<
   ++st.subregion_entries;
   const bool shadow = m.kind == RayKind::shadow;
   ShadowCache* const cache = shadow ? detail::shadow_cache_of(sink) : nullptr;
-  if (cache) {
+  if (cache && !(m.cache_looked && params.shadow_cache == ShadowCacheUse::origin)) {
+    m.cache_looked = 1;
     ++st.shadow_cache_lookups;
     const std::uint32_t p = cache->blocker(m.light);
     if (p != ShadowCache::empty) {
@@ -577,7 +581,8 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       sh.slot = m.slot;
       sh.kind = RayKind::shadow;
       sh.depth = m.depth;
-      sh.light = static_cast<std::uint16_t>(std::min<std::size_t>(li, ShadowCache::uncached_light));
+      sh.light = static_cast<std::uint16_t>(std::min<std::size_t>(li, ShadowCache::uncached_light)) & 0x7fffu;
+      sh.cache_looked = 0;
       launch<R, Fx>(db, params, sh, sink, st);
     }
   }

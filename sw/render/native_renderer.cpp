@@ -42,6 +42,15 @@ bool operator==(const RayStats& a, const RayStats& b) {
          a.shadow_cache_stores == b.shadow_cache_stores && a.ops == b.ops;
 }
 
+const char* shadow_cache_use_name(ShadowCacheUse u) {
+  switch (u) {
+    case ShadowCacheUse::off: return "off";
+    case ShadowCacheUse::on: return "on";
+    case ShadowCacheUse::origin: return "origin";
+  }
+  return "?";
+}
+
 FilmLayout film_layout(const RenderSettings& s) {
   FilmLayout l;
   l.width = s.width;
@@ -134,7 +143,8 @@ nlohmann::json stats_json(const RenderSettings& settings, const RenderReport& r)
                   {"refraction", r.effects.refraction},
                   {"highlights", r.effects.highlights && r.effects.shadows},
                   {"supersampling", r.supersampling}};
-  j["shadow_cache"] = {{"enabled", settings.shadow_cache},
+  j["shadow_cache"] = {{"enabled", settings.shadow_cache != ShadowCacheUse::off},
+                       {"use", shadow_cache_use_name(settings.shadow_cache)},
                        {"lookups", s.shadow_cache_lookups},
                        {"tests", s.shadow_cache_tests},
                        {"hits", s.shadow_cache_hits},

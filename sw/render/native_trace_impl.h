@@ -61,7 +61,7 @@ void trace_frame(const Database<R>& db, const CameraFrame& cam, const RenderSett
     ShadowCache cache(db.lights.size());
     std::vector<RayMessage<R>> stack;
     stack.reserve(256);
-    NativeSink<R> sink{&stack, &film, &mb, params.shadow_cache ? &cache : nullptr};
+    NativeSink<R> sink{&stack, &film, &mb, params.shadow_cache != ShadowCacheUse::off ? &cache : nullptr};
     for (;;) {
       const std::uint32_t tile = next_tile.fetch_add(1, std::memory_order_relaxed);
       if (tile >= tiles) break;

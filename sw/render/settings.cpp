@@ -109,11 +109,15 @@ void add_render_options(CLI::App& app, RenderSettings& s) {
                "walk the grid's empty cells one by one, without its skip table (same image and "
                "every ray statistic; only slower)");
   app.add_option_function<std::string>(
-         "--shadow-cache", [&s](const std::string& v) { s.shadow_cache = v == "on"; },
+         "--shadow-cache",
+         [&s](const std::string& v) {
+           s.shadow_cache = v == "on" ? ShadowCacheUse::on : v == "origin" ? ShadowCacheUse::origin : ShadowCacheUse::off;
+         },
          "on: each thread or processor first tests the last blocker of a shadow ray towards the same "
-         "light (same image and ray counts; fewer tests, which then depend on the order rays came in); "
+         "light (same image and ray counts; fewer or more tests, which then depend on the order rays came "
+         "in); on the machine every worker the ray crosses looks in its own; origin: only the first one; "
          "off (default)")
-      ->check(CLI::IsMember({"on", "off"}));
+      ->check(CLI::IsMember({"on", "origin", "off"}));
   app.add_flag("--spd", s.spd,
                "SPD benchmark procedure: 512x512, rays through pixel corners, depth 5");
 }

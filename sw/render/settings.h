@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "render/shadow_cache.h"
+
 namespace CLI {
 class App;
 }
@@ -42,9 +44,9 @@ struct RenderSettings {
   bool grid_no_globals = false;  // put every primitive into the grid (database.h)
   bool eye_coverage = true;      // cull eye rays that cannot meet a non-empty cell (eye_coverage.h)
   bool empty_space_skipping = true;  // cross empty boxes of the grid by its skip table (accel/skip.h)
-  // --shadow-cache on: each thread or processor keeps the last blocker per light
+  // --shadow-cache on|origin: each thread or processor keeps the last blocker per light
   // (shadow_cache.h).  Same image and ray counts; the tests then depend on the order.
-  bool shadow_cache = false;
+  ShadowCacheUse shadow_cache = ShadowCacheUse::off;
   // Set by the command line parser so resolve() knows which values were given.
   bool depth_given = false, resolution_given = false, spp_given = false;
 };

@@ -23,11 +23,19 @@
 
 namespace transray::render {
 
+// Where a shadow ray looks (--shadow-cache): nowhere; in the cache of every processor that
+// walks it (`on`: on the machine, each worker on its way to the light); or only in the
+// first one's (`origin`: the worker whose sub-region it starts in, which is where it was
+// spawned unless that is a sub-region it does not hold).  Natively a ray has one walk, so
+// `on` and `origin` are the same there.  Blockers are stored wherever the walk finds them.
+enum class ShadowCacheUse : std::uint8_t { off, on, origin };
+const char* shadow_cache_use_name(ShadowCacheUse u);  // "off" / "on" / "origin"
+
 class ShadowCache {
  public:
   static constexpr std::uint32_t empty = 0xffffffffu;
-  // Lights beyond this index (a 16-bit number in the ray message) are not cached.
-  static constexpr std::uint16_t uncached_light = 0xffffu;
+  // Lights beyond this index (a 15-bit number in the ray message) are not cached.
+  static constexpr std::uint16_t uncached_light = 0x7fffu;
 
   explicit ShadowCache(std::size_t lights = 0)
       : blocker_(std::min<std::size_t>(lights, uncached_light), empty) {}

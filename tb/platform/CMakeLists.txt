@@ -16,7 +16,7 @@ if(TARGET transray_hw_platform)
           empty_report)
   transray_sc_bench(NAME platform_machine SOURCES machine_bench.cpp LIBS transray_hw_platform
     CASES distributed_1x1 distributed_2x2 distributed_4x4 distributed_8x8 farm_2x2 farm_one_chunk_2x2 farm_4x4
-          shadow_cache_distributed_double_4x4 shadow_cache_farm_2x2
+          shadow_cache_distributed_double_4x4 shadow_cache_farm_2x2 shadow_cache_origin_3x3
           boundary_3x3 boundary_double_4x4 eye_inside_scene_box adaptive_regions
           random_scene_refraction_3x3 random_scene_eye_inside_double_2x2 random_scene_axis_view_adaptive_4x4
           random_scene_farm_2x3 random_scene_tiny_2x2 random_scene_huge_double_4x4 utilisation_timeline_2x2

@@ -51,7 +51,7 @@ struct Outcome {
 };
 
 Outcome run_case(int res, std::vector<Override> overrides, render::Precision prec = render::Precision::single_,
-                 bool shadow_cache = false) {
+                 render::ShadowCacheUse shadow_cache = render::ShadowCacheUse::off) {
   scene::Scene sc = scene::read_nff_string(cluster_nff(), "cluster.nff");
   render::RenderSettings s;
   s.scene_path = "cluster.nff";
@@ -156,7 +156,7 @@ BOOST_AUTO_TEST_CASE(lbu_small_cache_2x2) {
 // The same with a shadow cache on every worker: an eviction empties it (it may name a
 // primitive of the evicted sub-region), and the work stays exact.
 BOOST_AUTO_TEST_CASE(lbu_small_cache_shadow_cache_2x2) {
-  const Outcome o = run_case(24, {{"--set", "lbu.cache_bytes=3000"}}, render::Precision::single_, true);
+  const Outcome o = run_case(24, {{"--set", "lbu.cache_bytes=3000"}}, render::Precision::single_, render::ShadowCacheUse::on);
   expect_balanced(o);
   BOOST_TEST(o.evicted > 0u);
   BOOST_TEST(o.rep.rays.shadow_cache_hits > 0u);

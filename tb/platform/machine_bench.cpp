@@ -46,7 +46,7 @@ struct Sampling {
   bool spd = false;  // SPD corner slots (a pixel is four shared slots)
   int spp = 1;
   int subregions = 0;  // --subregions N (0: the grid's default)
-  bool shadow_cache = false;  // --shadow-cache on
+  render::ShadowCacheUse shadow_cache = render::ShadowCacheUse::off;  // --shadow-cache
 };
 
 MachineReport run_scene(const scene::Scene& sc, const std::string& name, int res,
@@ -165,15 +165,24 @@ BOOST_AUTO_TEST_CASE(farm_4x4) { run_case(shipped("glass.nff"), 16, {{"--strateg
 // really blocked rays.
 BOOST_AUTO_TEST_CASE(shadow_cache_distributed_double_4x4) {
   Sampling c;
-  c.shadow_cache = true;
+  c.shadow_cache = render::ShadowCacheUse::on;
   const MachineReport rep = run_case(spd("balls-s1.nff"), 16, {{"--grid", "4x4"}}, render::Precision::double_, false, c);
   BOOST_TEST(rep.rays.shadow_cache_hits > 0u);
 }
 BOOST_AUTO_TEST_CASE(shadow_cache_farm_2x2) {
   Sampling c;
-  c.shadow_cache = true;
+  c.shadow_cache = render::ShadowCacheUse::on;
   const MachineReport rep = run_case(spd("balls-s1.nff"), 16, {{"--strategy", "farm"}}, render::Precision::single_, false, c);
   BOOST_TEST(rep.rays.shadow_cache_hits > 0u);
+}
+// Only the first worker to walk a shadow ray looks: at most one look-up a shadow ray,
+// where `on` looks on every worker it crosses.
+BOOST_AUTO_TEST_CASE(shadow_cache_origin_3x3) {
+  Sampling c;
+  c.shadow_cache = render::ShadowCacheUse::origin;
+  const MachineReport rep = run_case(spd("balls-s1.nff"), 16, {{"--grid", "3x3"}}, render::Precision::single_, false, c);
+  BOOST_TEST(rep.rays.shadow_cache_hits > 0u);
+  BOOST_TEST(rep.rays.shadow_cache_lookups <= rep.rays.shadow);
 }
 BOOST_AUTO_TEST_CASE(boundary_3x3) { run_case(shipped("boundary.nff"), 16, {{"--grid", "3x3"}}); }
 BOOST_AUTO_TEST_CASE(boundary_double_4x4) {

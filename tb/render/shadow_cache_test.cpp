@@ -38,15 +38,17 @@ namespace {
 
 using Fx = render::Effects<true, true, true, true>;
 
-// Records what a shadow ray did; all sub-regions local.  With `shadow_cache` set the
-// kernel uses it (kernel.h's sink concept).
+// A processor as the kernel sees it: it holds every sub-region (only < 0) or just one;
+// what it forwards is kept.  With `shadow_cache` set the kernel uses it (kernel.h's sink
+// concept).
 template <class R>
 struct Sink {
-  static constexpr bool all_local = true;
-  std::vector<render::RayMessage<R>> spawned;
+  static constexpr bool all_local = false;
+  std::int32_t only = -1;
+  std::vector<render::RayMessage<R>> spawned, forwarded;
   int contributions = 0;
-  bool local(std::int32_t) { return true; }
-  void forward(const render::RayMessage<R>&) {}
+  bool local(std::int32_t s) { return only < 0 || s == only; }
+  void forward(const render::RayMessage<R>& m) { forwarded.push_back(m); }
   void spawn(const render::RayMessage<R>& m) { spawned.push_back(m); }
   void contribute(std::uint32_t, const rt::Vec3<R>&) { ++contributions; }
 };
@@ -55,21 +57,36 @@ struct CachedSink : Sink<R> {
   render::ShadowCache* shadow_cache = nullptr;
 };
 
-// Launches a shadow ray and walks it (launch hands it on; process walks it).  Returns
-// whether it reached its light.
+// Launches a shadow ray on processor a and walks it: a holds only the sub-region the ray
+// starts in, b (if given) every other one, so a ray that leaves a's sub-region goes on
+// on b, as between two workers.  Without b, a holds everything.  Returns whether the ray
+// reached its light; `walks` counts the process() calls.
 template <class R, class S>
-bool trace_shadow(const render::Database<R>& db, render::RayMessage<R> m, S& sink, render::RayStats& st) {
+bool trace_shadow(const render::Database<R>& db, const render::KernelParams& kp, render::RayMessage<R> m, S& a,
+                  S* b, render::RayStats& st, int& walks) {
   accel::Mailbox mb(db.prim_count);
-  render::KernelParams kp;
-  render::launch<R, Fx>(db, kp, m, sink, st);
-  while (!sink.spawned.empty()) {
-    render::RayMessage<R> n = sink.spawned.back();
-    sink.spawned.pop_back();
-    render::process<R, Fx>(db, kp, n, mb, sink, st);
+  a.only = -1;
+  render::launch<R, Fx>(db, kp, m, a, st);
+  for (render::RayMessage<R>& n : a.spawned) {
+    if (b) a.only = db.grid.cells.subregion_of(n.dda.cell);
+    ++walks;
+    render::process<R, Fx>(db, kp, n, mb, a, st);
   }
-  const bool lit = sink.contributions > 0;
-  sink.contributions = 0;
-  return lit;
+  a.spawned.clear();
+  if (!b) BOOST_TEST(a.forwarded.empty());  // a holds everything: nothing leaves
+  int lit = a.contributions;
+  if (b) {
+    for (render::RayMessage<R>& n : a.forwarded) {
+      ++walks;
+      render::process<R, Fx>(db, kp, n, mb, *b, st);
+    }
+    BOOST_TEST(b->forwarded.empty());
+    lit += b->contributions;
+    b->contributions = 0;
+  }
+  a.forwarded.clear();
+  a.contributions = 0;
+  return lit > 0;
 }
 
 // Returns false (nothing checked) for a scene without lights.
@@ -85,8 +102,11 @@ bool per_ray_case(std::uint64_t seed, double scale) {
   std::mt19937_64 rng(seed * 7919);
   std::uniform_real_distribution<double> u(0, 1);
   const auto& box = db.grid.box;
-  render::ShadowCache cache(db.lights.size());
-  int lit = 0, blocked = 0, cache_blocked = 0;
+  // Two processors with a cache each, looking as `on` and as `origin` in turn by scene.
+  render::ShadowCache cache(db.lights.size()), cache_b(db.lights.size());
+  render::KernelParams kp;
+  kp.shadow_cache = seed % 2 ? render::ShadowCacheUse::on : render::ShadowCacheUse::origin;
+  int lit = 0, blocked = 0, cache_blocked = 0, walks = 0, cached_walks = 0, plain_walks = 0, crossed = 0;
   render::RayStats plain_stats, cached_stats;
   for (int i = 0; i < 4000; ++i) {
     // An origin anywhere in (and a little beyond) the grid box, towards a light.
@@ -107,26 +127,36 @@ bool per_ray_case(std::uint64_t seed, double scale) {
     m.light = light;
     // Prime the entry: empty, any primitive (a global, one far away, a blocker), or what
     // the cache learnt from the rays before.
-    const auto pick = rng() % 4;
-    if (pick == 0) cache.clear();
-    else if (pick == 1) cache.remember(light, static_cast<std::uint32_t>(rng() % db.prim_count));
+    for (render::ShadowCache* c : {&cache, &cache_b}) {
+      const auto pick = rng() % 4;
+      if (pick == 0) c->clear();
+      else if (pick == 1) c->remember(light, static_cast<std::uint32_t>(rng() % db.prim_count));
+    }
     Sink<R> plain;
-    CachedSink<R> cached;
+    CachedSink<R> cached, cached_b;
     cached.shadow_cache = &cache;
+    cached_b.shadow_cache = &cache_b;
     const render::RayStats before = cached_stats;
-    const bool a = trace_shadow(db, m, plain, plain_stats);
-    const bool b = trace_shadow(db, m, cached, cached_stats);
+    const bool a = trace_shadow<R, Sink<R>>(db, render::KernelParams{}, m, plain, nullptr, plain_stats, plain_walks);
+    const int walks_before = walks;
+    const bool b = trace_shadow(db, kp, m, cached, &cached_b, cached_stats, walks);
     BOOST_TEST(a == b, "ray " << i << " (seed " << seed << ")");
+    crossed += walks - walks_before > 1;
+    cached_walks += walks - walks_before > 0;
     lit += a;
     blocked += !a;
     cache_blocked += cached_stats.shadow_cache_hits - before.shadow_cache_hits;
   }
   BOOST_TEST(plain_stats.shadow_blocked == cached_stats.shadow_blocked);
   BOOST_TEST(plain_stats.shadow_cache_lookups == 0u);
+  // `on` looks at every walk (here on both processors), `origin` once a ray.
+  BOOST_TEST(crossed > 50);
+  if (kp.shadow_cache == render::ShadowCacheUse::on) BOOST_TEST(cached_stats.shadow_cache_lookups == static_cast<std::uint64_t>(walks));
+  else BOOST_TEST(cached_stats.shadow_cache_lookups == static_cast<std::uint64_t>(cached_walks));
   // The case is not vacuous: rays were lit and blocked, and the cache blocked some.
   BOOST_TEST(lit > 100);
   BOOST_TEST(blocked > 100);
-  BOOST_TEST(cache_blocked > 20);
+  BOOST_TEST(cache_blocked > 10);
   BOOST_TEST(cached_stats.shadow_cache_hits <= cached_stats.shadow_cache_tests);
   BOOST_TEST(cached_stats.shadow_cache_tests <= cached_stats.shadow_cache_lookups);
   BOOST_TEST_MESSAGE("seed " << seed << ": lit " << lit << ", blocked " << blocked << ", by the cache "
@@ -169,11 +199,16 @@ BOOST_AUTO_TEST_CASE(a_render_is_the_same_with_the_cache) {
   for (render::Precision prec : {render::Precision::single_, render::Precision::double_}) {
     render::RenderSettings off = tb::small_settings(48, 48, prec);
     render::RenderSettings on = off;
-    on.shadow_cache = true;
+    on.shadow_cache = render::ShadowCacheUse::on;
     const render::RenderResult a = tb::render_text(shadowy, off);
     const render::RenderResult b = tb::render_text(shadowy, on);
+    render::RenderSettings origin = on;
+    origin.shadow_cache = render::ShadowCacheUse::origin;
+    const render::RenderResult o = tb::render_text(shadowy, origin);
     on.threads = 2;
     const render::RenderResult c = tb::render_text(shadowy, on);
+    // Natively a ray has one walk: `origin` is `on`, to the last counter.
+    BOOST_TEST((o.report.stats == b.report.stats));
     BOOST_TEST((a.film.resolve_rgb8() == b.film.resolve_rgb8()));
     BOOST_TEST((a.film.slots() == b.film.slots()));
     BOOST_TEST((a.film.slots() == c.film.slots()));
