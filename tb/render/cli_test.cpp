@@ -49,6 +49,24 @@ int run(const std::string& args, std::string* err = nullptr, const fs::path& err
   }
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
+
+// `transray render ARGS` into d as NAME.png and NAME.json, which must succeed: the image's
+// bytes and the stats (both empty if it did not).
+struct Rendered {
+  std::vector<std::uint8_t> image;
+  nlohmann::json stats;
+};
+Rendered render_into(const TempDir& d, const std::string& name, const std::string& args) {
+  const fs::path png = d.path / (name + ".png"), js = d.path / (name + ".json");
+  BOOST_TEST(run(args + " --out " + png.string() + " --stats " + js.string() + " > /dev/null") == 0, args);
+  Rendered r;
+  if (!fs::exists(png) || !fs::exists(js)) return r;
+  int w = 0, h = 0;
+  r.image = transray::render::read_png(png.string(), w, h);
+  std::ifstream is(js);
+  r.stats = nlohmann::json::parse(is);
+  return r;
+}
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(bad_scene_exits_2_with_location_and_writes_nothing) {
@@ -90,24 +108,16 @@ BOOST_AUTO_TEST_CASE(missing_scene_and_bad_options_exit_2) {
 // cells an axis has; the image stays the native one (sub-regions only reset the mailbox).
 BOOST_AUTO_TEST_CASE(subregions_option_sets_the_division) {
   TempDir d;
-  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 24x24 --out ";
-  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
-  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
-                 " --subregions 2x3x1 > /dev/null") == 0);
-  BOOST_TEST(run(base + (d.path / "c.png").string() + " --stats " + (d.path / "c.json").string() +
-                 " --subregions 4 > /dev/null") == 0);
-  auto load = [&](const char* name) {
-    std::ifstream is(d.path / name);
-    return nlohmann::json::parse(is);
-  };
-  const nlohmann::json a = load("a.json"), b = load("b.json"), c = load("c.json");
+  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 24x24";
+  const Rendered ra = render_into(d, "a", base), rb = render_into(d, "b", base + " --subregions 2x3x1"),
+                 rc = render_into(d, "c", base + " --subregions 4");
+  const nlohmann::json &a = ra.stats, &b = rb.stats, &c = rc.stats;
   BOOST_TEST(a["grid"]["subregions"] == nlohmann::json::array({6, 6, 6}));  // 8, clipped to 6 cells an axis
   BOOST_TEST(b["grid"]["subregions"] == nlohmann::json::array({2, 3, 1}));
   BOOST_TEST(c["grid"]["subregions"] == nlohmann::json::array({4, 4, 4}));
-  int w = 0, h = 0;
-  const auto image = transray::render::read_png((d.path / "a.png").string(), w, h);
-  BOOST_TEST((transray::render::read_png((d.path / "b.png").string(), w, h) == image));
-  BOOST_TEST((transray::render::read_png((d.path / "c.png").string(), w, h) == image));
+  BOOST_TEST(!ra.image.empty());
+  BOOST_TEST((rb.image == ra.image));
+  BOOST_TEST((rc.image == ra.image));
   BOOST_TEST(a["rays"] == b["rays"]);
 }
 
@@ -166,18 +176,11 @@ BOOST_AUTO_TEST_CASE(render_writes_png_and_stats) {
 
 BOOST_AUTO_TEST_CASE(no_eye_coverage_flag_keeps_the_image_and_walks_every_eye_ray) {
   TempDir d;
-  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 48x40 --out ";
-  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
-  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
-                 " --no-eye-coverage > /dev/null") == 0);
-  auto load = [&](const char* name) {
-    std::ifstream is(d.path / name);
-    return nlohmann::json::parse(is);
-  };
-  const nlohmann::json a = load("a.json"), b = load("b.json");
-  int w = 0, h = 0;
-  BOOST_TEST((transray::render::read_png((d.path / "a.png").string(), w, h) ==
-              transray::render::read_png((d.path / "b.png").string(), w, h)));
+  const std::string base = tb::spd_dir() + "/tetra-s2.nff --resolution 48x40";
+  const Rendered ra = render_into(d, "a", base), rb = render_into(d, "b", base + " --no-eye-coverage");
+  const nlohmann::json &a = ra.stats, &b = rb.stats;
+  BOOST_TEST(!ra.image.empty());
+  BOOST_TEST((ra.image == rb.image));
   BOOST_TEST(a["rays"] == b["rays"]);
   BOOST_TEST(a["intersection_tests"] == b["intersection_tests"]);
   BOOST_TEST(a["kernel"]["eye_culled"].get<std::uint64_t>() > 0u);
@@ -190,29 +193,23 @@ BOOST_AUTO_TEST_CASE(no_eye_coverage_flag_keeps_the_image_and_walks_every_eye_ra
 // a value other than on or off is refused naming the option.
 BOOST_AUTO_TEST_CASE(shadow_cache_option_keeps_the_image_and_reports_the_cache) {
   TempDir d;
-  const std::string base = tb::spd_dir() + "/balls-s1.nff --resolution 40x40 --out ";
-  BOOST_TEST(run(base + (d.path / "a.png").string() + " --stats " + (d.path / "a.json").string() + " > /dev/null") == 0);
-  BOOST_TEST(run(base + (d.path / "b.png").string() + " --stats " + (d.path / "b.json").string() +
-                 " --shadow-cache on > /dev/null") == 0);
-  auto load = [&](const char* name) {
-    std::ifstream is(d.path / name);
-    return nlohmann::json::parse(is);
-  };
-  const nlohmann::json a = load("a.json"), b = load("b.json");
-  int w = 0, h = 0;
-  BOOST_TEST((transray::render::read_png((d.path / "a.png").string(), w, h) ==
-              transray::render::read_png((d.path / "b.png").string(), w, h)));
+  const std::string base = tb::spd_dir() + "/balls-s1.nff --resolution 40x40";
+  const Rendered ra = render_into(d, "a", base), rb = render_into(d, "b", base + " --shadow-cache on");
+  const nlohmann::json &a = ra.stats, &b = rb.stats;
+  BOOST_TEST(!ra.image.empty());
+  BOOST_TEST((ra.image == rb.image));
   BOOST_TEST(a["rays"] == b["rays"]);
   BOOST_TEST(a["shadow_cache"]["enabled"] == false);
   BOOST_TEST(a["shadow_cache"]["lookups"] == 0);
   BOOST_TEST(b["shadow_cache"]["enabled"] == true);
+  BOOST_TEST(b["shadow_cache"]["use"] == "on");
   const auto hits = b["shadow_cache"]["hits"].get<std::uint64_t>();
   const auto lookups = b["shadow_cache"]["lookups"].get<std::uint64_t>();
   BOOST_TEST(hits > 0u);
   BOOST_TEST(b["shadow_cache"]["hit_ratio"].get<double>() == static_cast<double>(hits) / static_cast<double>(lookups));
   BOOST_TEST(b["cells_visited"].get<std::uint64_t>() < a["cells_visited"].get<std::uint64_t>());
   std::string err;
-  BOOST_TEST(run(base + (d.path / "c.png").string() + " --shadow-cache yes", &err, d.path / "err.txt") == 2);
+  BOOST_TEST(run(base + " --out " + (d.path / "c.png").string() + " --shadow-cache yes", &err, d.path / "err.txt") == 2);
   BOOST_TEST(err.find("--shadow-cache") != std::string::npos);
   BOOST_TEST(!fs::exists(d.path / "c.png"));
 }
