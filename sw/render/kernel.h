@@ -29,8 +29,9 @@
 //    message carries no hit state and no sub-region order dependence.
 //  - Shadow rays stop at the first blocker with t < 1 (any hit, no nearest search).
 //  - A sink may hold a shadow cache (shadow_cache.h: `ShadowCache* shadow_cache`, null
-//    for none): a shadow ray then tests the light's last blocker first on every
-//    process() call.  Same image and ray counts; fewer tests and walks.
+//    for none): a shadow ray then tests the light's last blocker first, on every
+//    process() call (ShadowCacheUse::on) or only the first (origin).  Same image and ray
+//    counts; fewer or more tests and walks.
 //  - Cell lists are ascending; the nearest hit is the first strict minimum of t.
 #include <cmath>
 #include <cstdint>
@@ -581,7 +582,7 @@ void shade(const Database<R>& db, const KernelParams& params, const RayMessage<R
       sh.slot = m.slot;
       sh.kind = RayKind::shadow;
       sh.depth = m.depth;
-      sh.light = static_cast<std::uint16_t>(std::min<std::size_t>(li, ShadowCache::uncached_light)) & 0x7fffu;
+      sh.light = static_cast<std::uint16_t>(std::min<std::size_t>(li, ShadowCache::uncached_light));
       sh.cache_looked = 0;
       launch<R, Fx>(db, params, sh, sink, st);
     }
