@@ -1,5 +1,5 @@
 #pragma once
-// The shadow cache (Haines and Greenberg's "last blocker" per light): a shadow ray first
+// The shadow cache (the classic "last blocker" per light): a shadow ray first
 // tests the primitive that last blocked a shadow ray towards the same light here, and is
 // blocked at once if that one blocks it too.  It is the seed's "caching intermediate
 // results between neighbouring rays": a cache per processor, so its hit ratio is a
