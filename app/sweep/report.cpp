@@ -143,6 +143,15 @@ std::string to_markdown(const Table& t) {
   return o.str();
 }
 
+namespace {
+// A value as the plot shows it: a scene by its file name (the table keeps the path).
+std::string shown(const Axis& axis, const std::string& value) {
+  if (axis.name != "scene") return value;
+  const auto slash = value.find_last_of('/');
+  return slash == std::string::npos ? value : value.substr(slash + 1);
+}
+}  // namespace
+
 std::string to_svg(const Table& t, const std::string& metric) {
   const auto mi = static_cast<std::size_t>(std::find(t.metrics.begin(), t.metrics.end(), metric) - t.metrics.begin());
   const Axis& x_axis = t.axes.front();
@@ -156,7 +165,7 @@ std::string to_svg(const Table& t, const std::string& metric) {
     std::string name;
     for (std::size_t k = 1; k < t.axes.size(); ++k) {
       if (t.axes[k].group >= 0 && t.axes[k].group == x_axis.group) continue;  // moves with x
-      name += (name.empty() ? "" : " ") + t.axes[k].name + "=" + r.point.values[k];
+      name += (name.empty() ? "" : " ") + t.axes[k].name + "=" + shown(t.axes[k], r.point.values[k]);
     }
     if (!series.count(name)) series_names.push_back(name);
     const auto xi = static_cast<std::size_t>(
@@ -177,11 +186,24 @@ std::string to_svg(const Table& t, const std::string& metric) {
   // (about 7 px a character at 12 px sans-serif, 18 px a line), so no name is cut off.
   std::size_t longest = 0;
   for (const std::string& n : series_names) longest = std::max(longest, n.size());
-  const double L = 90, T = 40, B = 60, pw = 430;
-  const double R = std::max(200.0, 24 + 7.0 * static_cast<double>(longest));
-  const double W = L + pw + R, H = std::max(440.0, T + 18.0 * static_cast<double>(series_names.size()) + 10 + B);
-  const double ph = H - T - B;
   const std::size_t nx = x_axis.values.size();
+  // The x axis's labels: level if each fits the space between two ticks, else turned by
+  // 35 degrees (ending at their tick), with the margins below and left made to hold them.
+  std::vector<std::string> ticks;
+  std::size_t widest = 0;
+  for (const std::string& v : x_axis.values) {
+    ticks.push_back(shown(x_axis, v));
+    widest = std::max(widest, ticks.back().size());
+  }
+  const double pw = 430, spacing = nx > 1 ? pw / static_cast<double>(nx - 1) : pw;
+  const bool turned = 7.0 * static_cast<double>(widest) > spacing - 6;
+  const double label_w = 7.0 * static_cast<double>(widest);
+  const double first_w = ticks.empty() ? 0 : 7.0 * static_cast<double>(ticks.front().size());
+  const double L = turned ? std::max(90.0, 0.82 * first_w + 12) : 90, T = 40;
+  const double B = turned ? 60 + 0.57 * label_w : 60;
+  const double R = std::max(200.0, 24 + 7.0 * static_cast<double>(longest));
+  const double W = L + pw + R, H = T + B + std::max(340.0, 18.0 * static_cast<double>(series_names.size()) + 10);
+  const double ph = H - T - B;
   auto X = [&](std::size_t i) { return L + (nx > 1 ? pw * static_cast<double>(i) / static_cast<double>(nx - 1) : pw / 2); };
   auto Y = [&](double v) { return T + ph * (1 - v / top); };
   static const char* const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
@@ -200,9 +222,12 @@ std::string to_svg(const Table& t, const std::string& metric) {
       << "\" stroke=\"#ddd\"/>\n<text x=\"" << L - 6 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << buf
       << "</text>\n";
   }
-  for (std::size_t i = 0; i < nx; ++i)
-    o << "<text x=\"" << X(i) << "\" y=\"" << T + ph + 18 << "\" text-anchor=\"middle\">" << render::xml_escaped(x_axis.values[i])
-      << "</text>\n";
+  for (std::size_t i = 0; i < nx; ++i) {
+    const double y = T + ph + 18;
+    o << "<text x=\"" << X(i) << "\" y=\"" << y << "\" text-anchor=\"" << (turned ? "end" : "middle") << "\"";
+    if (turned) o << " transform=\"rotate(-35 " << X(i) << " " << y - 6 << ")\"";
+    o << ">" << render::xml_escaped(ticks[i]) << "</text>\n";
+  }
   o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 14 << "\" text-anchor=\"middle\">" << render::xml_escaped(x_axis.name)
     << "</text>\n<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"none\" stroke=\"black\"/>\n";

@@ -394,3 +394,38 @@ BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
   BOOST_TEST(names == 24u);  // 3 x 2 x 4 series
   BOOST_TEST(last_y + 6 <= svg_attribute(svg, "height"));
 }
+
+// A scene axis is labelled by file name, not path; labels wider than the space between
+// two ticks are turned, and the plot grows to hold them (left of the first tick, below
+// the axis) instead of overlapping; short ones stay level.
+BOOST_AUTO_TEST_CASE(a_plot_names_scenes_by_file_and_turns_long_labels) {
+  auto plot = [](const std::string& vary) {
+    Table t;
+    t.axes = {parse_vary(vary, 0)[0], parse_vary("spp=1,2", 1)[0]};
+    t.metrics = {"simulated_seconds"};
+    for (const Point& p : expand(t.axes)) {
+      Row r;
+      r.point = p;
+      r.metrics = {"0.5"};
+      t.rows.push_back(r);
+    }
+    return to_svg(t, "simulated_seconds");
+  };
+  std::string names;
+  for (int i = 0; i < 7; ++i)
+    names += (i ? "," : "") + std::string("/some/long/folder/scene_") + std::to_string(i) + "_with_a_long_descriptive_name.nff";
+  const std::string svg = plot("scene=" + names);
+  BOOST_TEST(svg.find("/some/long/folder") == std::string::npos);
+  const std::string first = "scene_0_with_a_long_descriptive_name.nff";
+  const std::size_t at = svg.find(">" + first + "<");
+  BOOST_REQUIRE(at != std::string::npos);
+  const std::size_t tag = svg.rfind("<text x=\"", at);
+  BOOST_TEST(svg.substr(tag, at - tag).find("rotate(-35") != std::string::npos);
+  const double x = std::stod(svg.substr(tag + 9)), y = std::stod(svg.substr(svg.find(" y=\"", tag) + 4));
+  const double w = 7.0 * static_cast<double>(first.size());
+  BOOST_TEST(x - 0.82 * w >= 0);                               // its left end inside the picture
+  BOOST_TEST(y + 0.57 * w <= svg_attribute(svg, "height") - 20);  // and above the axis name
+  const std::string level = plot("scene=a.nff,b.nff,c.nff");
+  BOOST_TEST(level.find("rotate(") == std::string::npos);
+  BOOST_TEST(level.find(">b.nff<") != std::string::npos);
+}
