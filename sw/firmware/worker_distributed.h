@@ -352,7 +352,8 @@ void start_distributed(runtime::Processor& proc, const WorkerSpec& spec, const S
     mux_process(ctx, *s);
   }, workspace::mux);
   proc.spawn(runtime::Priority::low, spec.name + ".compute",
-             [s](runtime::Context& ctx) { compute_process<R, Fx>(ctx, *s); }, workspace::compute<R>);
+             [s](runtime::Context& ctx) { compute_process<R, Fx>(ctx, *s); },
+             workspace::compute_with<R>(setup.kernel.shadow_cache, setup.full->lights.size()));
   if (spec.control)
     proc.spawn(runtime::Priority::high, spec.name + ".control",
                [s](runtime::Context& ctx) { control_process(ctx, *s); }, workspace::control);

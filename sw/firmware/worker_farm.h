@@ -130,7 +130,8 @@ void start_farm(runtime::Processor& proc, const WorkerSpec& spec, const SceneSet
     }, workspace::small_server);
   }
   proc.spawn(runtime::Priority::low, spec.name + ".farm",
-             [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); }, workspace::compute<R>);
+             [s](runtime::Context& ctx) { farm_process<R, Fx>(ctx, *s); },
+             workspace::compute_with<R>(setup.kernel.shadow_cache, setup.full->lights.size()));
   spawn_display(proc, s);
 }
 

@@ -12,6 +12,7 @@
 // external-memory cycles.
 #include <cstddef>
 
+#include "render/shadow_cache.h"
 #include "runtime/runtime.h"
 
 namespace transray::fw::workspace {
@@ -39,5 +40,12 @@ constexpr std::size_t small_server = of_words(12);
 // word single-length and two double-length.
 template <class R>
 constexpr std::size_t compute = of_words(32) + 48 * sizeof(R);
+
+// With a shadow cache (--shadow-cache on|origin, render/shadow_cache.h) the compute
+// process keeps it in its workspace too: a word (the blocker's number) a light.
+template <class R>
+constexpr std::size_t compute_with(render::ShadowCacheUse cache, std::size_t lights) {
+  return compute<R> + (cache == render::ShadowCacheUse::off ? 0 : lights * runtime::word_bytes);
+}
 
 }  // namespace transray::fw::workspace
