@@ -361,15 +361,10 @@ double svg_attribute(const std::string& svg, const std::string& name) {
   BOOST_REQUIRE(at != std::string::npos);
   return std::stod(svg.substr(at + name.size() + 3));
 }
-}  // namespace
-
-// Long series names (three axes of machine fields) and many series: the SVG grows to hold
-// the legend, each name's right end (at ~7 px a character) inside its width, the last
-// line inside its height.
-BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
+// The plot of a table with every point of `axes` at 0.5 s.
+std::string plot_of(const std::vector<Axis>& axes) {
   Table t;
-  t.axes = {parse_vary("topology=torus,mesh", 0)[0], parse_vary("regions.allocation=wrapped,folded,blocked", 1)[0],
-            parse_vary("lbu.enabled=true,false", 2)[0], parse_vary("router.buffers_per_class=1:8:x2", 3)[0]};
+  t.axes = axes;
   t.metrics = {"simulated_seconds"};
   for (const Point& p : expand(t.axes)) {
     Row r;
@@ -377,7 +372,17 @@ BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
     r.metrics = {"0.5"};
     t.rows.push_back(r);
   }
-  const std::string svg = to_svg(t, "simulated_seconds");
+  return to_svg(t, "simulated_seconds");
+}
+}  // namespace
+
+// Long series names (three axes of machine fields) and many series: the SVG grows to hold
+// the legend, each name's right end (at ~7 px a character) inside its width, the last
+// line inside its height.
+BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
+  const std::string svg =
+      plot_of({parse_vary("topology=torus,mesh", 0)[0], parse_vary("regions.allocation=wrapped,folded,blocked", 1)[0],
+               parse_vary("lbu.enabled=true,false", 2)[0], parse_vary("router.buffers_per_class=1:8:x2", 3)[0]});
   const std::string longest = "regions.allocation=blocked lbu.enabled=false router.buffers_per_class=8";
   const std::size_t at = svg.find(">" + longest + "<");
   BOOST_REQUIRE(at != std::string::npos);
@@ -399,18 +404,7 @@ BOOST_AUTO_TEST_CASE(a_plot_makes_room_for_its_legend) {
 // two ticks are turned, and the plot grows to hold them (left of the first tick, below
 // the axis) instead of overlapping; short ones stay level.
 BOOST_AUTO_TEST_CASE(a_plot_names_scenes_by_file_and_turns_long_labels) {
-  auto plot = [](const std::string& vary) {
-    Table t;
-    t.axes = {parse_vary(vary, 0)[0], parse_vary("spp=1,2", 1)[0]};
-    t.metrics = {"simulated_seconds"};
-    for (const Point& p : expand(t.axes)) {
-      Row r;
-      r.point = p;
-      r.metrics = {"0.5"};
-      t.rows.push_back(r);
-    }
-    return to_svg(t, "simulated_seconds");
-  };
+  auto plot = [](const std::string& vary) { return plot_of({parse_vary(vary, 0)[0], parse_vary("spp=1,2", 1)[0]}); };
   std::string names;
   for (int i = 0; i < 7; ++i)
     names += (i ? "," : "") + std::string("/some/long/folder/scene_") + std::to_string(i) + "_with_a_long_descriptive_name.nff";
