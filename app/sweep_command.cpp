@@ -20,6 +20,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -406,10 +407,10 @@ int run_sweep(int argc, char** argv) {
       // With a shadow cache the tests depend on the order each cache saw its rays in
       // (render/shadow_cache.h), so only the image and the ray counts must agree.
       const bool cached = a.is_object() && a.value(nlohmann::json::json_pointer("/shadow_cache/enabled"), false);
-      for (const char* key : {"rays", "intersection_tests"}) {
-        if (cached && std::string(key) == "intersection_tests") continue;
+      std::vector<const char*> keys{"rays"};
+      if (!cached) keys.push_back("intersection_tests");
+      for (const char* key : keys)
         if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
-      }
       r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
     }
   // A metric asked for by name that no point has is most likely misspelt: say so (its
