@@ -151,6 +151,31 @@ Field int_field(std::string key, Acc acc) {
           [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
 }
 
+// A price in processor cycles: a whole number from 0 (free) to max_cycles.  The bound
+// keeps every product of a price and an op count well inside 64 bits.
+constexpr long long max_cycles = 1'000'000;
+
+std::uint32_t to_cycles(long long v) {
+  if (v < 0 || v > max_cycles)
+    throw BadValue{"expected a cycle count from 0 to " + std::to_string(max_cycles) + ", got " + std::to_string(v)};
+  return static_cast<std::uint32_t>(v);
+}
+
+template <class Acc>
+Field cycles_field(std::string key, Acc acc) {
+  return {key,
+          [acc](Config& c, const json& j) {
+            if (j.is_number_integer()) { acc(c) = to_cycles(j.get<long long>()); return; }
+            if (j.is_number_float()) {
+              const double d = j.get<double>();
+              if (d == std::floor(d) && std::fabs(d) <= max_cycles) { acc(c) = to_cycles(static_cast<long long>(d)); return; }
+            }
+            throw BadValue{"expected a cycle count (a whole number), got " + json_text(j)};
+          },
+          [acc](Config& c, const std::string& t) { acc(c) = to_cycles(parse_integer_text(t)); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
 template <class Acc>
 Field bytes_field(std::string key, Acc acc) {
   return {key,
@@ -259,6 +284,29 @@ const std::vector<Field>& fields() {
       int_field("t800.wait_states", TR_ACC(t800.wait_states)),
       bool_field("t800.rewind_preemption", TR_ACC(t800.rewind_preemption)),
       bool_field("t800.sync_on_communication", TR_ACC(t800.sync_on_communication)),
+#define TR_PRICES(prefix, member)                                               \
+  cycles_field(prefix ".int_alu", TR_ACC(member.int_alu)),                      \
+      cycles_field(prefix ".int_mul", TR_ACC(member.int_mul)),                  \
+      cycles_field(prefix ".branch", TR_ACC(member.branch)),                    \
+      cycles_field(prefix ".fp_add", TR_ACC(member.fp_add)),                    \
+      cycles_field(prefix ".fp_mul", TR_ACC(member.fp_mul)),                    \
+      cycles_field(prefix ".fp_div", TR_ACC(member.fp_div)),                    \
+      cycles_field(prefix ".fp_sqrt", TR_ACC(member.fp_sqrt)),                  \
+      cycles_field(prefix ".fp_cmp", TR_ACC(member.fp_cmp))
+      TR_PRICES("t800.cycles.single", t800.cycles_single),
+      TR_PRICES("t800.cycles.double", t800.cycles_double),
+#undef TR_PRICES
+      real_field("t800.fpu_overlap", TR_ACC(t800.fpu_overlap)),
+      cycles_field("t800.cycles.switch", TR_ACC(t800.switch_cycles)),
+      cycles_field("t800.cycles.preempt", TR_ACC(t800.preempt_cycles)),
+      cycles_field("t800.cycles.resume", TR_ACC(t800.resume_cycles)),
+      cycles_field("t800.cycles.chan", TR_ACC(t800.chan_cycles)),
+      cycles_field("t800.cycles.copy_word", TR_ACC(t800.copy_word_cycles)),
+      cycles_field("t800.cycles.link", TR_ACC(t800.link_cycles)),
+      cycles_field("t800.cycles.alt", TR_ACC(t800.alt_cycles)),
+      cycles_field("t800.cycles.alt_guard", TR_ACC(t800.alt_guard_cycles)),
+      cycles_field("t800.cycles.timer", TR_ACC(t800.timer_cycles)),
+      cycles_field("t800.cycles.timer_wait", TR_ACC(t800.timer_wait_cycles)),
       int_field("crossbar.ports", TR_ACC(crossbar.ports)),
       real_field("crossbar.hop_delay_bits", TR_ACC(crossbar.hop_delay_bits)),
       duration_field("crossbar.config_seconds", TR_ACC(crossbar.config_seconds)),
@@ -673,6 +721,9 @@ void validate(const Config& c) {
   if (c.t800.external_memory_bytes == 0) refuse(c, "t800.external_memory_bytes", "must be positive");
   if (c.t800.wait_states < 0)
     refuse(c, "t800.wait_states", "cannot be negative, got " + std::to_string(c.t800.wait_states));
+  if (!(c.t800.fpu_overlap >= 0 && c.t800.fpu_overlap <= 1))
+    refuse(c, "t800.fpu_overlap",
+           "must be a share from 0 to 1 of the integer-unit cycles, got " + num(c.t800.fpu_overlap));
   // The crossbar exists only where the workers have LBU links (attachments); its size
   // matters only then (a 16x16 machine without the LBU needs no 256-port crossbar).
   if (attachments(c).lbu_switch && c.crossbar.ports < c.workers())

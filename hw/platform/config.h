@@ -21,6 +21,7 @@
 #include "firmware/lbu_pairing.h"
 #include "firmware/switched_request.h"
 #include "firmware/wiring.h"
+#include "t800/t800_params.h"
 
 namespace transray::hw::platform {
 
@@ -71,6 +72,21 @@ struct T800Config {
   int wait_states = 1;                             // external memory: 3 + wait cycles a word
   bool rewind_preemption = true;                   // exact pre-emption by link events (docs/t800.md 5)
   bool sync_on_communication = false;              // catch up with SystemC before each communication (docs/t800.md 5)
+  // The cycle prices (docs/t800.md 3 and 4).  Most are unconfirmed figures, so each is
+  // a field a sweep can vary; the defaults are hw::t800::Params's.
+  t800::OpPrices cycles_single = t800::Params{}.single_length;  // per op class, REAL32
+  t800::OpPrices cycles_double = t800::Params{}.double_length;  // per op class, REAL64
+  double fpu_overlap = t800::Params{}.fpu_overlap;  // share of integer-unit cycles hidden under the FPU's
+  std::uint32_t switch_cycles = t800::Params{}.switch_cycles;
+  std::uint32_t preempt_cycles = t800::Params{}.preempt_cycles;
+  std::uint32_t resume_cycles = t800::Params{}.resume_cycles;
+  std::uint32_t chan_cycles = t800::Params{}.chan_cycles;
+  std::uint32_t copy_word_cycles = t800::Params{}.copy_word_cycles;  // 0: derived from the memory
+  std::uint32_t link_cycles = t800::Params{}.link_cycles;
+  std::uint32_t alt_cycles = t800::Params{}.alt_cycles;
+  std::uint32_t alt_guard_cycles = t800::Params{}.alt_guard_cycles;
+  std::uint32_t timer_cycles = t800::Params{}.timer_cycles;
+  std::uint32_t timer_wait_cycles = t800::Params{}.timer_wait_cycles;
 };
 
 // The LBU switch (C004-like crossbar): one port per worker plus the master's.

@@ -109,6 +109,19 @@ t800::Params t800_params_of(const Config& c) {
   p.rewind_preemption = c.t800.rewind_preemption;
   p.sync_on_communication = c.t800.sync_on_communication;
   p.external_bytes = c.t800.external_memory_bytes;
+  p.single_length = c.t800.cycles_single;
+  p.double_length = c.t800.cycles_double;
+  p.fpu_overlap = c.t800.fpu_overlap;
+  p.switch_cycles = c.t800.switch_cycles;
+  p.preempt_cycles = c.t800.preempt_cycles;
+  p.resume_cycles = c.t800.resume_cycles;
+  p.chan_cycles = c.t800.chan_cycles;
+  p.copy_word_cycles = c.t800.copy_word_cycles;
+  p.link_cycles = c.t800.link_cycles;
+  p.alt_cycles = c.t800.alt_cycles;
+  p.alt_guard_cycles = c.t800.alt_guard_cycles;
+  p.timer_cycles = c.t800.timer_cycles;
+  p.timer_wait_cycles = c.t800.timer_wait_cycles;
   return p;
 }
 

@@ -126,6 +126,55 @@ BOOST_AUTO_TEST_CASE(every_field_is_in_the_documented_table) {
   }
 }
 
+// The T800's prices (docs/t800.md 3 and 4) are fields whose defaults are the T800
+// model's own, so a configuration that sets none builds the T800 the testbenches check.
+BOOST_AUTO_TEST_CASE(t800_cycle_prices_are_fields) {
+  const Config d;
+  const transray::hw::t800::Params p;
+  const auto same = [](const transray::hw::t800::OpPrices& a, const transray::hw::t800::OpPrices& b) {
+    return a.int_alu == b.int_alu && a.int_mul == b.int_mul && a.branch == b.branch && a.fp_add == b.fp_add &&
+           a.fp_mul == b.fp_mul && a.fp_div == b.fp_div && a.fp_sqrt == b.fp_sqrt && a.fp_cmp == b.fp_cmp;
+  };
+  BOOST_TEST(same(d.t800.cycles_single, p.single_length));
+  BOOST_TEST(same(d.t800.cycles_double, p.double_length));
+  BOOST_TEST(d.t800.fpu_overlap == p.fpu_overlap);
+  BOOST_TEST(d.t800.switch_cycles == p.switch_cycles);
+  BOOST_TEST(d.t800.preempt_cycles == p.preempt_cycles);
+  BOOST_TEST(d.t800.resume_cycles == p.resume_cycles);
+  BOOST_TEST(d.t800.chan_cycles == p.chan_cycles);
+  BOOST_TEST(d.t800.copy_word_cycles == p.copy_word_cycles);
+  BOOST_TEST(d.t800.link_cycles == p.link_cycles);
+  BOOST_TEST(d.t800.alt_cycles == p.alt_cycles);
+  BOOST_TEST(d.t800.alt_guard_cycles == p.alt_guard_cycles);
+  BOOST_TEST(d.t800.timer_cycles == p.timer_cycles);
+  BOOST_TEST(d.t800.timer_wait_cycles == p.timer_wait_cycles);
+
+  Config c = from(R"({"t800": {"cycles": {"double": {"fp_mul": 19}, "switch": 12}, "fpu_overlap": 0.25}})");
+  BOOST_TEST(c.t800.cycles_double.fp_mul == 19u);
+  BOOST_TEST(c.t800.cycles_single.fp_mul == p.single_length.fp_mul);  // the other table keeps its own
+  BOOST_TEST(c.t800.switch_cycles == 12u);
+  BOOST_TEST(c.t800.fpu_overlap == 0.25);
+  set_field(c, "t800.cycles.single.fp_sqrt", "131");
+  BOOST_TEST(c.t800.cycles_single.fp_sqrt == 131u);
+  set_field(c, "t800.cycles.single.fp_add", "0");  // free: an ideal FPU adder
+  BOOST_TEST(c.t800.cycles_single.fp_add == 0u);
+
+  auto set = [](const std::string& kv) {
+    return refusal([&] { load_machine(configs() + "grid2x2.json", {{"--set", kv}}); });
+  };
+  BOOST_TEST(contains(set("t800.cycles.single.fp_mul=-1"), "expected a cycle count from 0 to 1000000, got -1"));
+  BOOST_TEST(contains(set("t800.cycles.chan=1000001"), "t800.cycles.chan=1000001: expected a cycle count"));
+  BOOST_TEST(set("t800.cycles.chan=1000000") == "");
+  BOOST_TEST(contains(set("t800.cycles.double.fp_div=2.5"), "expected an integer"));
+  BOOST_TEST(contains(refusal([] { from(R"({"t800": {"cycles": {"link": 2.5}}})"); }),
+                      "field t800.cycles.link: expected a cycle count (a whole number), got 2.5"));
+  BOOST_TEST(contains(refusal([] { from(R"({"t800": {"cycles": {"link": -3}}})"); }), "got -3"));
+  BOOST_TEST(contains(set("t800.fpu_overlap=1.5"), "t800.fpu_overlap (from --set): must be a share from 0 to 1"));
+  BOOST_TEST(contains(set("t800.fpu_overlap=-0.1"), "t800.fpu_overlap"));
+  BOOST_TEST(set("t800.fpu_overlap=1") == "");
+  BOOST_TEST(contains(set("t800.cycles.single.fp_muls=3"), "did you mean t800.cycles.single.fp_mul?"));
+}
+
 BOOST_AUTO_TEST_CASE(dotted_keys_are_accepted) {
   Config c = from(R"({"grid.rows": 3, "grid": {"cols": 5}, "link.fidelity": "character"})");
   BOOST_TEST(c.grid.rows == 3);

@@ -390,4 +390,18 @@ check "--timeline-links on a native render exits 2" "[ $? -eq 2 ] && grep -q -- 
 check "refused timelines write nothing" "[ ! -e '$tmp/tl2.png' ] && [ ! -e '$tmp/tl3.png' ] && [ ! -e '$tmp/tl4.png' ] && [ ! -e '$tmp/tl4.csv' ] \
   && [ ! -e '$tmp/tl5.png' ] && [ ! -e '$tmp/tl5.csv' ]"
 
+# The T800's cycle prices are fields (docs/machine.md "Configuration"): a float render is
+# priced by the REAL32 table only, so dearer REAL64 prices move nothing, and a dearer
+# REAL32 fp_mul lengthens the frame and keeps the image.
+cyc() { "$exe" render "$scene" --arch "$arch" --resolution 8x8 --out "$tmp/$1.png" --stats "$tmp/$1.json" --progress off "${@:2}" >/dev/null; }
+cyc c0
+cyc c1 --set t800.cycles.double.fp_mul=40 --set t800.cycles.double.fp_add=16 --set t800.cycles.double.int_alu=4
+cyc c2 --set t800.cycles.single.fp_mul=24
+check "REAL64 prices leave a float frame" "[ -n \"\$(json_number '$tmp/c0.json' simulated_seconds)\" ] && \
+  [ \"\$(json_number '$tmp/c0.json' simulated_seconds)\" = \"\$(json_number '$tmp/c1.json' simulated_seconds)\" ]"
+check "a dearer REAL32 fp_mul lengthens it" "awk -v a=\"\$(json_number '$tmp/c0.json' simulated_seconds)\" \
+  -v b=\"\$(json_number '$tmp/c2.json' simulated_seconds)\" 'BEGIN { exit !(b > a) }'"
+check "and keeps the image" "cmp -s '$tmp/c0.png' '$tmp/c2.png'"
+check "the stats say the price used" "block '$tmp/c2.json' machine | grep -q '\"fp_mul\": 24'"
+
 exit $fail
