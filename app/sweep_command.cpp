@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -30,6 +31,7 @@
 #include "sweep/report.h"
 #include "sweep/resume.h"
 #include "sweep/runner.h"
+#include "sweep/sensitivity.h"
 
 namespace {
 
@@ -86,6 +88,12 @@ int run_sweep(int argc, char** argv) {
   bool dry_run = false;
   app.add_flag("--dry-run,-n", dry_run,
                "print every run's `transray render` command line and run nothing (nothing is written)");
+  bool one_at_a_time = false;
+  app.add_flag("--one-at-a-time", one_at_a_time,
+               "vary one factor at a time from a base point (the machine file and defaults, no axis set), "
+               "instead of every combination: the table gains the plotted metric against the base and its "
+               "elasticity (relative change of the metric over that of the factor), and the plot is a tornado "
+               "of the changes");
   bool resume = false;
   app.add_flag("--resume", resume,
                "continue the interrupted sweep into --dir with the same plan (its folder DIR.partial-PID): "
@@ -102,7 +110,7 @@ int run_sweep(int argc, char** argv) {
     int group = 0;
     for (const std::string& s : vary_specs)
       for (Axis& a : parse_vary(s, group++)) table.axes.push_back(std::move(a));
-    points = expand(table.axes);
+    points = one_at_a_time ? expand_one_at_a_time(table.axes) : expand(table.axes);
     if (const std::string c = fixed_option_conflict(table.axes, render_args); !c.empty())
       throw std::invalid_argument(c);
     if (const std::string c = fixed_output_refusal(render_args); !c.empty()) throw std::invalid_argument(c);
@@ -413,6 +421,30 @@ int run_sweep(int argc, char** argv) {
         if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
       r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
     }
+  // One at a time: each point's plotted metric against the base point's (computed below,
+  // once the plotted metric is known).
+  auto with_sensitivity = [&] {
+    if (!one_at_a_time || plot.empty()) return;
+    table.sensitivity_metric = plot;
+    const auto mi = static_cast<std::size_t>(std::find(table.metrics.begin(), table.metrics.end(), plot) -
+                                             table.metrics.begin());
+    const auto metric = [&](std::size_t i) {
+      const Row& r = table.rows[i];
+      return r.status == "ok" && mi < r.metrics.size() && !r.metrics[mi].empty() ? std::strtod(r.metrics[mi].c_str(), nullptr)
+                                                                                 : 0.0;
+    };
+    for (std::size_t i = 1; i < table.rows.size(); ++i) {
+      // The factor's value the base and this point ran with, from their stats (the first
+      // axis this point sets stands for its linked axes).
+      const auto first = static_cast<std::size_t>(
+          std::find_if(points[i].values.begin(), points[i].values.end(), [](const std::string& v) { return !v.empty(); }) -
+          points[i].values.begin());
+      const Axis& a = table.axes[first];
+      const Sensitivity s = sensitivity(metric(0), metric(i), factor_value(runs[0][0].doc, a), factor_value(runs[i][0].doc, a));
+      table.rows[i].vs_base = s.ratio;
+      table.rows[i].elasticity = s.elasticity;
+    }
+  };
   // A metric asked for by name that no point has is most likely misspelt: say so (its
   // column stays, empty), and draw no plot of nothing.
   auto in_no_point = [&table](std::size_t k) {
@@ -434,10 +466,11 @@ int run_sweep(int argc, char** argv) {
           plot = table.metrics[k];
           break;
         }
+  with_sensitivity();
   try {
     write_file(partial / "sweep.csv", to_csv(table));
     write_file(partial / "sweep.md", to_markdown(table));
-    if (!plot.empty()) write_file(partial / "sweep.svg", to_svg(table, plot));
+    if (!plot.empty()) write_file(partial / "sweep.svg", one_at_a_time ? to_tornado_svg(table, plot) : to_svg(table, plot));
     finish_record(partial);
     if (fs::exists(out)) fs::remove(out);  // an empty folder
     fs::rename(partial, out);

@@ -153,16 +153,17 @@ std::string shared_field(const Axis& a, const Axis& b) {
 }
 }  // namespace
 
-std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
+namespace {
+// The factors of a sweep: each group's axes (linked axes move as one), at the place of
+// its first, checked: no two axes set one setting (the point would claim one value and
+// run the other, as the later option wins), and linked axes have as many values each.
+std::vector<std::vector<std::size_t>> factors(const std::vector<Axis>& axes) {
   if (axes.empty()) throw std::invalid_argument("nothing to sweep: give at least one --vary NAME=V1,V2,...");
-  // Two axes of one setting would make points that claim one value and run the other
-  // (the later option wins).
   for (std::size_t i = 0; i < axes.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (const std::string f = shared_field(axes[i], axes[j]); !f.empty())
         throw std::invalid_argument("--vary " + axes[j].name + " and --vary " + axes[i].name + " both set " + f +
                                     ": give all its values in one axis");
-  // The digits of the product: each group's axes, at the place of its first.
   std::vector<std::vector<std::size_t>> digits;
   for (std::size_t k = 0; k < axes.size(); ++k) {
     auto same = std::find_if(digits.begin(), digits.end(), [&](const std::vector<std::size_t>& d) {
@@ -174,6 +175,31 @@ std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points)
                                   " have different numbers of values");
     else same->push_back(k);
   }
+  return digits;
+}
+}  // namespace
+
+std::vector<Point> expand_one_at_a_time(const std::vector<Axis>& axes, std::size_t max_points) {
+  const std::vector<std::vector<std::size_t>> digits = factors(axes);
+  if (scene_axis(axes) >= 0)
+    throw std::invalid_argument("--one-at-a-time changes settings of one scene: vary the scene in a full sweep");
+  std::vector<Point> points(1);
+  points[0].values.assign(axes.size(), "");  // the base: every setting as the machine file and defaults have it
+  for (const auto& d : digits)
+    for (std::size_t v = 0; v < axes[d.front()].values.size(); ++v) {
+      if (points.size() >= max_points)
+        throw std::invalid_argument("more than " + std::to_string(max_points) + " points: narrow the --vary axes");
+      Point p;
+      p.values.assign(axes.size(), "");
+      for (std::size_t k : d) p.values[k] = axes[k].values[v];
+      points.push_back(std::move(p));
+    }
+  return points;
+}
+
+std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
+  // The digits of the product: one a factor.
+  const std::vector<std::vector<std::size_t>> digits = factors(axes);
   std::size_t n = 1;
   for (const auto& d : digits) {
     n *= axes[d.front()].values.size();
@@ -216,6 +242,7 @@ std::vector<std::string> point_arguments(const std::vector<Axis>& axes, const Po
   std::vector<std::string> args;
   for (std::size_t k = 0; k < axes.size(); ++k) {
     if (axes[k].name == "scene") continue;  // the SCENE itself
+    if (p.values[k].empty()) continue;      // one at a time: this axis is at its default here
     if (axes[k].render_option) {
       args.push_back("--" + axes[k].name);
       args.push_back(p.values[k]);
@@ -300,10 +327,11 @@ std::vector<std::string> with_point_outputs(const std::vector<std::string>& fixe
 std::string point_label(const std::vector<Axis>& axes, const Point& p) {
   std::string s;
   for (std::size_t k = 0; k < axes.size(); ++k) {
-    if (k) s += ' ';
+    if (p.values[k].empty()) continue;
+    if (!s.empty()) s += ' ';
     s += axes[k].name + "=" + p.values[k];
   }
-  return s;
+  return s.empty() ? "base" : s;
 }
 
 }  // namespace transray::app::sweep

@@ -40,7 +40,7 @@ bool is_render_option(const std::string& name);
 int scene_axis(const std::vector<Axis>& axes);
 
 struct Point {
-  std::vector<std::string> values;  // one per axis
+  std::vector<std::string> values;  // one per axis; "" (one at a time): the axis is left at its default
 };
 
 // The settings an axis sets: a machine field, or the fields a render shorthand stands
@@ -51,6 +51,12 @@ std::vector<std::string> fields_of(const Axis& a);
 // place of the group's first axis.  Throws if there are none or too many, or if two axes
 // set one setting (fields_of).
 std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points = 10000);
+
+// One factor at a time (`sweep --one-at-a-time`): first the base point, which sets no
+// axis (the machine file's and the renderer's defaults), then each factor's values in
+// turn with every other axis at its default; a factor is an axis or a group of linked
+// axes.  The same checks as expand; a scene axis is refused (the base needs one scene).
+std::vector<Point> expand_one_at_a_time(const std::vector<Axis>& axes, std::size_t max_points = 10000);
 
 // What in the fixed render options (after --) sets a setting an axis varies, which would
 // run every point with the fixed value; "" if nothing does.
@@ -77,7 +83,8 @@ std::string fixed_output_refusal(const std::vector<std::string>& fixed);
 std::vector<std::string> with_point_outputs(const std::vector<std::string>& fixed,
                                             const std::function<std::string(const char* ext)>& file);
 
-// "grid=2x2 link-rate=10e6": how a point is named in progress lines and errors.
+// "grid=2x2 link-rate=10e6": how a point is named in progress lines and errors (the
+// axes it sets; "base" for a one-at-a-time sweep's base point).
 std::string point_label(const std::vector<Axis>& axes, const Point& p);
 
 }  // namespace transray::app::sweep

@@ -82,6 +82,10 @@ std::vector<std::string> header(const Table& t) {
   std::vector<std::string> h{"point"};
   for (const Axis& a : t.axes) h.push_back(a.name);
   for (const std::string& m : t.metrics) h.push_back(m);
+  if (!t.sensitivity_metric.empty()) {
+    h.push_back(t.sensitivity_metric + "/base");
+    h.push_back("elasticity");
+  }
   h.push_back("image");
   if (t.native_column) h.push_back("native");
   h.push_back("status");
@@ -94,6 +98,10 @@ std::vector<std::string> cells(const Table& t, std::size_t i) {
   std::vector<std::string> c{std::to_string(i + 1)};
   for (const std::string& v : r.point.values) c.push_back(v);
   for (const std::string& v : r.metrics) c.push_back(v);
+  if (!t.sensitivity_metric.empty()) {
+    c.push_back(r.vs_base);
+    c.push_back(r.elasticity);
+  }
   c.push_back(r.image);
   if (t.native_column) c.push_back(r.native);
   c.push_back(r.status);

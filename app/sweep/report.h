@@ -31,6 +31,7 @@ struct Row {
   std::string status = "ok";         // "ok", or "exit N: <the point's first error line>"
   std::string image;                 // "same" or "differs" (against the first point that ran)
   std::string native;                // --check-native: "same", or what differs from the native run
+  std::string vs_base, elasticity;   // one at a time: the sensitivity metric against the base point (sweep/sensitivity.h)
   double host_seconds = 0;           // wall time of the point's process (the least, with --repeat)
 };
 
@@ -54,6 +55,9 @@ struct Table {
   std::vector<std::string> metrics;
   std::vector<Row> rows;
   bool native_column = false;  // --check-native
+  // --one-at-a-time: rows[0] is the base point, and two columns say how far each point
+  // moved this metric from it (its ratio and elasticity).
+  std::string sensitivity_metric;
 };
 
 std::string to_csv(const Table& t);

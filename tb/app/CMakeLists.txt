@@ -2,7 +2,7 @@
 # to end on a small machine.
 transray_unit_test(NAME app_sweep
   SOURCES sweep_test.cpp ${PROJECT_SOURCE_DIR}/app/sweep/plan.cpp ${PROJECT_SOURCE_DIR}/app/sweep/report.cpp
-          ${PROJECT_SOURCE_DIR}/app/sweep/resume.cpp
+          ${PROJECT_SOURCE_DIR}/app/sweep/resume.cpp ${PROJECT_SOURCE_DIR}/app/sweep/sensitivity.cpp
           ${PROJECT_SOURCE_DIR}/app/stats_keys.cpp
   LIBS nlohmann_json::nlohmann_json transray_render)
 target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app ${PROJECT_SOURCE_DIR}/hw)

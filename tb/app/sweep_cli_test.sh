@@ -177,4 +177,22 @@ check "only the rest ran" "[ \$(grep -c '^\[[0-9]*/2\] spp=' '$tmp/i3.out') -eq 
 check "resumed table complete" "[ \$(grep -c ',ok,' '$tmp/i/sweep.csv') -eq 2 ] && [ -s '$tmp/i/points/002.png' ] && [ -s '$tmp/i/sweep-plan.json' ]"
 check "resumed sweep leaves no working folder" "! ls -d '$tmp'/i.partial-* 2>/dev/null | grep -q ."
 
+# --one-at-a-time: a base point that sets nothing, then each factor alone.  The T800's
+# clock is nearly all of a frame (elasticity about -1), and a dearer REAL32 multiply
+# lengthens it less than in proportion; the plot is the tornado of the changes.
+"$exe" sweep "$scene" --arch "$arch" --one-at-a-time --vary t800.clock_hz=10e6,40e6 \
+  --vary t800.cycles.single.fp_mul=24 --dir "$tmp/oat" -- --resolution 8x8 >"$tmp/oout" 2>&1
+check "one at a time exit 0" "[ $? -eq 0 ]"
+check "one at a time: base and three points" "[ \$(wc -l < '$tmp/oat/sweep.csv') -eq 5 ]"
+check "one at a time: the sensitivity columns" "head -1 '$tmp/oat/sweep.csv' | grep -q ',host_seconds,simulated_seconds/base,elasticity,image,'"
+check "one at a time: the base sets nothing" "grep -q '^1,,,' '$tmp/oat/sweep.csv' && grep -q '^\[[0-9]/4\] base,' '$tmp/oout'"
+col() { head -1 "$tmp/oat/sweep.csv" | tr ',' '\n' | grep -n "^$1\$" | cut -d: -f1; }
+e=$(col elasticity)
+check "one at a time: clock elasticity near -1" "awk -F, -v e=$e '\$2 == \"10e6\" && \$e < -0.8 && \$e > -1.1 { ok = 1 } END { exit !ok }' '$tmp/oat/sweep.csv'"
+check "one at a time: fp_mul elasticity in (0, 1)" "awk -F, -v e=$e '\$3 == \"24\" && \$e > 0 && \$e < 1 { ok = 1 } END { exit !ok }' '$tmp/oat/sweep.csv'"
+check "one at a time: every image the base's" "[ \$(grep -c ',same,ok,' '$tmp/oat/sweep.csv') -eq 4 ]"
+check "one at a time: a tornado plot" "grep -q 'one factor at a time' '$tmp/oat/sweep.svg' && [ \$(grep -c '<rect x=' '$tmp/oat/sweep.svg') -eq 3 ]"
+"$exe" sweep --one-at-a-time --arch "$arch" --vary "scene=$scene,$scene" --dir "$tmp/oat2" >/dev/null 2>"$tmp/err"
+check "one at a time refuses a scene axis" "[ $? -eq 2 ] && grep -q 'vary the scene in a full sweep' '$tmp/err' && [ ! -e '$tmp/oat2' ]"
+
 exit $fail

@@ -14,6 +14,7 @@
 #include "sweep/plan.h"
 #include "sweep/report.h"
 #include "sweep/resume.h"
+#include "sweep/sensitivity.h"
 
 using namespace transray::app::sweep;
 
@@ -422,4 +423,89 @@ BOOST_AUTO_TEST_CASE(a_plot_names_scenes_by_file_and_turns_long_labels) {
   const std::string level = plot("scene=a.nff,b.nff,c.nff");
   BOOST_TEST(level.find("rotate(") == std::string::npos);
   BOOST_TEST(level.find(">b.nff<") != std::string::npos);
+}
+
+// One factor at a time: the base point sets nothing, then each factor's values alone,
+// linked axes together; the runs' arguments and names leave the unset axes out.
+BOOST_AUTO_TEST_CASE(one_at_a_time_varies_each_factor_from_the_base) {
+  std::vector<Axis> axes{parse_axis("t800.cycles.single.fp_mul=6,24"), parse_axis("spp=4")};
+  for (Axis& a : parse_vary("link=ds link-rate=100e6", 2)) axes.push_back(a);
+  const std::vector<Point> p = expand_one_at_a_time(axes);
+  BOOST_REQUIRE(p.size() == 5u);  // base, 2 fp_mul, 1 spp, 1 linked pair
+  BOOST_TEST((p[0].values == std::vector<std::string>{"", "", "", ""}));
+  BOOST_TEST((p[1].values == std::vector<std::string>{"6", "", "", ""}));
+  BOOST_TEST((p[2].values == std::vector<std::string>{"24", "", "", ""}));
+  BOOST_TEST((p[3].values == std::vector<std::string>{"", "4", "", ""}));
+  BOOST_TEST((p[4].values == std::vector<std::string>{"", "", "ds", "100e6"}));
+  BOOST_TEST(point_arguments(axes, p[0]).empty());
+  BOOST_TEST((point_arguments(axes, p[2]) == std::vector<std::string>{"--set", "t800.cycles.single.fp_mul=24"}));
+  BOOST_TEST((point_arguments(axes, p[4]) == std::vector<std::string>{"--link", "ds", "--link-rate", "100e6"}));
+  BOOST_TEST(point_label(axes, p[0]) == "base");
+  BOOST_TEST(point_label(axes, p[4]) == "link=ds link-rate=100e6");
+  BOOST_CHECK_THROW(expand_one_at_a_time({parse_axis("scene=a.nff,b.nff")}), std::invalid_argument);
+  BOOST_CHECK_THROW(expand_one_at_a_time({parse_axis("link-rate=5e6"), parse_axis("link.rate=10e6")}),
+                    std::invalid_argument);  // one setting, two axes
+  BOOST_CHECK_THROW(expand_one_at_a_time({}), std::invalid_argument);
+  BOOST_CHECK_THROW(expand_one_at_a_time({parse_axis("spp=1:20:1")}, 10), std::invalid_argument);
+}
+
+// The factor's value is what the run's stats say it used; the elasticity is the
+// metric's relative change over the factor's, in logarithms.
+BOOST_AUTO_TEST_CASE(sensitivity_against_the_base) {
+  const nlohmann::json doc = nlohmann::json::parse(
+      R"({"spp": 4, "machine": {"link": {"rate": 2e7, "protocol": "os"}, "t800": {"cycles": {"single": {"fp_mul": 12}}}}})");
+  BOOST_TEST(factor_value(doc, parse_axis("t800.cycles.single.fp_mul=6")).value_or(-1) == 12.0);
+  BOOST_TEST(factor_value(doc, parse_axis("link-rate=5e6")).value_or(-1) == 2e7);  // a shorthand's field
+  BOOST_TEST(factor_value(doc, parse_axis("spp=2")).value_or(-1) == 4.0);          // a render option
+  BOOST_TEST(!factor_value(doc, parse_axis("link=ds")).has_value());               // not a number
+  BOOST_TEST(!factor_value(doc, parse_axis("grid=2x2")).has_value());              // two fields
+  BOOST_TEST(!factor_value(doc, parse_axis("t800.clock_hz=1e6")).has_value());     // absent
+  const Sensitivity twice = sensitivity(2.0, 4.0, 1.0, 2.0);  // proportional
+  BOOST_TEST(twice.ratio == "2");
+  BOOST_TEST(twice.elasticity == "1.000");
+  BOOST_TEST(sensitivity(2.0, 1.0, 10.0, 40.0).elasticity == "-0.500");
+  BOOST_TEST(sensitivity(2.0, 2.0, 10.0, 40.0).elasticity == "0.000");
+  BOOST_TEST(sensitivity(2.0, 3.0, std::nullopt, 1.0).elasticity.empty());
+  BOOST_TEST(sensitivity(2.0, 3.0, 1.0, 1.0).elasticity.empty());  // the factor did not change
+  BOOST_TEST(sensitivity(2.0, 3.0, 1.0, 1.0).ratio == "1.5");
+  BOOST_TEST(sensitivity(0.0, 3.0, 1.0, 2.0).ratio.empty());
+}
+
+// The table's two columns follow the metrics; the tornado draws a bar a point, the
+// factor with the largest change first, each bar's sign by its side of the zero line.
+BOOST_AUTO_TEST_CASE(a_one_at_a_time_table_and_tornado) {
+  Table t;
+  t.axes = {parse_axis("t800.cycles.single.fp_add=4,16"), parse_axis("t800.clock_hz=40e6")};
+  t.metrics = {"simulated_seconds"};
+  t.sensitivity_metric = "simulated_seconds";
+  const auto points = expand_one_at_a_time(t.axes);
+  const char* sim[] = {"1", "0.95", "1.1", "0.5"};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Row r;
+    r.point = points[i];
+    r.metrics = {sim[i]};
+    r.image = "same";
+    if (i > 0) r.vs_base = sim[i], r.elasticity = "0.1";
+    t.rows.push_back(r);
+  }
+  const std::string csv = to_csv(t);
+  BOOST_TEST(csv.find("point,t800.cycles.single.fp_add,t800.clock_hz,simulated_seconds,simulated_seconds/base,"
+                      "elasticity,image,status,") == 0u);
+  BOOST_TEST(csv.find("\n1,,,1,,,same,ok,") != std::string::npos);
+  BOOST_TEST(csv.find("\n4,,40e6,0.5,0.5,0.1,same,ok,") != std::string::npos);
+  const std::string svg = to_tornado_svg(t, "simulated_seconds");
+  const std::size_t clock = svg.find(">t800.clock_hz=40e6<"), low = svg.find(">t800.cycles.single.fp_add=4<"),
+                    high = svg.find(">t800.cycles.single.fp_add=16<");
+  BOOST_REQUIRE(clock != std::string::npos);
+  BOOST_REQUIRE(low != std::string::npos);
+  BOOST_REQUIRE(high != std::string::npos);
+  BOOST_TEST(clock < low);  // -50 % before the fp_add factor's +10 %
+  BOOST_TEST(low < high);   // a factor's values in their order
+  BOOST_TEST(svg.find(">-50 %<") != std::string::npos);
+  BOOST_TEST(svg.find(">+10 %<") != std::string::npos);
+  BOOST_TEST(svg.find(">-5 %<") != std::string::npos);
+  std::size_t bars = 0;
+  for (std::size_t at = 0; (at = svg.find("<rect x=", at)) != std::string::npos; ++at) ++bars;
+  BOOST_TEST(bars == 3u);  // the base point has none
+  BOOST_TEST(svg.find("(base 1)") != std::string::npos);
 }

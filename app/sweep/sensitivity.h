@@ -1,0 +1,32 @@
+#pragma once
+// A one-at-a-time sweep's answer (`transray sweep --one-at-a-time`): how far each factor
+// moves a metric from the base point, and its elasticity, e = ln(m / m0) / ln(v / v0):
+// the metric's relative change over the factor's (1: the metric is proportional to the
+// factor; 0: it does not depend on it).  Ranking the factors by it says which figures a
+// result depends on, and so which unconfirmed ones most need confirming.
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sweep/report.h"
+
+namespace transray::app::sweep {
+
+// The value of axis `a` that a stats document says the run used: machine.<field> for a
+// machine field (a shorthand's one field: link-rate is link.rate), else the top-level
+// key of a render option (spp, depth); nullopt if absent, not a number, or the axis
+// sets more than one field (grid).
+std::optional<double> factor_value(const nlohmann::json& doc, const Axis& a);
+
+struct Sensitivity {
+  std::string ratio;       // m / m0, "" if either is not a positive number
+  std::string elasticity;  // "" as well if the factor did not change or is not a positive number
+};
+Sensitivity sensitivity(double m0, double m, std::optional<double> v0, std::optional<double> v);
+
+// A tornado plot of `metric` (one of t.metrics): one bar a point, its change against the
+// base point in per cent, the factors ordered by their largest change.
+std::string to_tornado_svg(const Table& t, const std::string& metric);
+
+}  // namespace transray::app::sweep
