@@ -65,6 +65,17 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
               c.t800.clock_hz / 1e6, mib(c.t800.onchip_bytes).c_str(), mib(c.t800.external_memory_bytes).c_str(),
               c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6,
               c.t800.sync_on_communication ? ", syncs on communication" : "");
+  // The cycle table and costs, every one a field (docs/t800.md 3 and 4).
+  const auto& sn = c.t800.cycles_single;
+  const auto& db = c.t800.cycles_double;
+  char db_int[64] = "";  // REAL64 code's integer prices, said only where they differ
+  if (db.int_alu != sn.int_alu || db.int_mul != sn.int_mul || db.branch != sn.branch)
+    std::snprintf(db_int, sizeof db_int, " (REAL64 %u/%u/%u)", db.int_alu, db.int_mul, db.branch);
+  std::printf("  T800 cycles  FP add/mul/div/sqrt/cmp %u/%u/%u/%u/%u (REAL64 %u/%u/%u/%u/%u), integer alu/mul/branch "
+              "%u/%u/%u%s, %g %% of integer cycles under the FPU; switch %u, channel %u, link %u\n",
+              sn.fp_add, sn.fp_mul, sn.fp_div, sn.fp_sqrt, sn.fp_cmp, db.fp_add, db.fp_mul, db.fp_div, db.fp_sqrt,
+              db.fp_cmp, sn.int_alu, sn.int_mul, sn.branch, db_int, c.t800.fpu_overlap * 100, c.t800.switch_cycles,
+              c.t800.chan_cycles, c.t800.link_cycles);
   std::printf("  control bus  the master and %d worker registers, %g us a register access (%g us grant + %g us word)\n",
               c.workers(), (c.ctrlbus.arbitration_seconds + c.ctrlbus.word_seconds) * 1e6,
               c.ctrlbus.arbitration_seconds * 1e6, c.ctrlbus.word_seconds * 1e6);

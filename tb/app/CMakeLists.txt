@@ -21,6 +21,10 @@ if(TARGET transray)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.sh $<TARGET_FILE:transray>
             ${PROJECT_SOURCE_DIR}/scenes/glass.nff ${PROJECT_SOURCE_DIR}/hw/configs/grid2x2.json)
   set_tests_properties(app_sweep_cli PROPERTIES TIMEOUT 300)
+  # scripts/sensitivity (the one-at-a-time study of the unconfirmed figures) on a small frame.
+  add_test(NAME scripts_sensitivity
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sensitivity_cli_test.sh $<TARGET_FILE:transray> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scripts_sensitivity PROPERTIES TIMEOUT 300)
 endif()
 # The SystemC floor benchmark runs and reports its three figures (values are host timings:
 # printed, never asserted).

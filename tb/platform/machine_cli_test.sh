@@ -13,6 +13,7 @@ check "describe exit 0" "[ $? -eq 0 ]"
 check "194 transputers" "grep -q 'transputers  194: 64 workers, 128 routers (2 per worker)' '$tmp/d.out'"
 check "a node's links" "grep -q 'worker \[row router column router LBU crossbar display switch\]' '$tmp/d.out'"
 check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
+check "T800 cycle table described" "grep -q 'T800 cycles  FP add/mul/div/sqrt/cmp 8/12/18/75/6 (REAL64 8/20/33/140/6), integer alu/mul/branch 2/38/3, 50 % of integer cycles under the FPU; switch 10, channel 20, link 20' '$tmp/d.out'"
 check "control bus described" "grep -q 'control bus  the master and 64 worker registers, 1.5 us a register access' '$tmp/d.out'"
 check "display replies described" "grep -q 'workers reply with resolved pixels (6 bytes)' '$tmp/d.out'"
 "$exe" machine --arch "$configs/supernode64.json" --set display.reply=sums | grep -q 'workers reply with slot sums (32 bytes)'
