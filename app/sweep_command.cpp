@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -421,30 +420,6 @@ int run_sweep(int argc, char** argv) {
         if (!a.contains(key) || !b.contains(key) || a[key] != b[key]) diff += std::string(key) + " ";
       r.native = diff.empty() ? "same" : "differs: " + diff.substr(0, diff.size() - 1);
     }
-  // One at a time: each point's plotted metric against the base point's (computed below,
-  // once the plotted metric is known).
-  auto with_sensitivity = [&] {
-    if (!one_at_a_time || plot.empty()) return;
-    table.sensitivity_metric = plot;
-    const auto mi = static_cast<std::size_t>(std::find(table.metrics.begin(), table.metrics.end(), plot) -
-                                             table.metrics.begin());
-    const auto metric = [&](std::size_t i) {
-      const Row& r = table.rows[i];
-      return r.status == "ok" && mi < r.metrics.size() && !r.metrics[mi].empty() ? std::strtod(r.metrics[mi].c_str(), nullptr)
-                                                                                 : 0.0;
-    };
-    for (std::size_t i = 1; i < table.rows.size(); ++i) {
-      // The factor's value the base and this point ran with, from their stats (the first
-      // axis this point sets stands for its linked axes).
-      const auto first = static_cast<std::size_t>(
-          std::find_if(points[i].values.begin(), points[i].values.end(), [](const std::string& v) { return !v.empty(); }) -
-          points[i].values.begin());
-      const Axis& a = table.axes[first];
-      const Sensitivity s = sensitivity(metric(0), metric(i), factor_value(runs[0][0].doc, a), factor_value(runs[i][0].doc, a));
-      table.rows[i].vs_base = s.ratio;
-      table.rows[i].elasticity = s.elasticity;
-    }
-  };
   // A metric asked for by name that no point has is most likely misspelt: say so (its
   // column stays, empty), and draw no plot of nothing.
   auto in_no_point = [&table](std::size_t k) {
@@ -466,7 +441,11 @@ int run_sweep(int argc, char** argv) {
           plot = table.metrics[k];
           break;
         }
-  with_sensitivity();
+  if (one_at_a_time && !plot.empty()) {  // each point's plotted metric against the base point's
+    std::vector<const nlohmann::json*> docs;
+    for (const auto& r : runs) docs.push_back(r.empty() ? nullptr : &r.front().doc);
+    fill_sensitivity(table, plot, docs);
+  }
   try {
     write_file(partial / "sweep.csv", to_csv(table));
     write_file(partial / "sweep.md", to_markdown(table));

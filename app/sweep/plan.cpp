@@ -197,6 +197,12 @@ std::vector<Point> expand_one_at_a_time(const std::vector<Axis>& axes, std::size
   return points;
 }
 
+std::size_t first_set_axis(const Point& p) {
+  return static_cast<std::size_t>(
+      std::find_if(p.values.begin(), p.values.end(), [](const std::string& v) { return !v.empty(); }) -
+      p.values.begin());
+}
+
 std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points) {
   // The digits of the product: one a factor.
   const std::vector<std::vector<std::size_t>> digits = factors(axes);

@@ -58,6 +58,10 @@ std::vector<Point> expand(const std::vector<Axis>& axes, std::size_t max_points 
 // axes.  The same checks as expand; a scene axis is refused (the base needs one scene).
 std::vector<Point> expand_one_at_a_time(const std::vector<Axis>& axes, std::size_t max_points = 10000);
 
+// The first axis a one-at-a-time point sets (its factor's first axis), or the number of
+// axes for the base point, which sets none.
+std::size_t first_set_axis(const Point& p);
+
 // What in the fixed render options (after --) sets a setting an axis varies, which would
 // run every point with the fixed value; "" if nothing does.
 std::string fixed_option_conflict(const std::vector<Axis>& axes, const std::vector<std::string>& fixed);

@@ -53,11 +53,38 @@ Sensitivity sensitivity(double m0, double m, std::optional<double> v0, std::opti
   return s;
 }
 
+namespace {
+// A row's value of metric number `mi`, if it ran and the value is a number.
+std::optional<double> metric_value(const Row& r, std::size_t mi) {
+  return r.status == "ok" && mi < r.metrics.size() ? number(r.metrics[mi]) : std::nullopt;
+}
+std::size_t metric_index(const Table& t, const std::string& metric) {
+  return static_cast<std::size_t>(std::find(t.metrics.begin(), t.metrics.end(), metric) - t.metrics.begin());
+}
+}  // namespace
+
+void fill_sensitivity(Table& t, const std::string& metric, const std::vector<const nlohmann::json*>& docs) {
+  t.sensitivity_metric = metric;
+  if (t.rows.empty()) return;
+  const std::size_t mi = metric_index(t, metric);
+  const double m0 = metric_value(t.rows.front(), mi).value_or(0);
+  const nlohmann::json none;
+  const auto doc = [&](std::size_t i) -> const nlohmann::json& { return i < docs.size() && docs[i] ? *docs[i] : none; };
+  for (std::size_t i = 1; i < t.rows.size(); ++i) {
+    Row& r = t.rows[i];
+    const std::size_t k = first_set_axis(r.point);
+    if (k >= t.axes.size()) continue;
+    // The first axis stands for its linked axes.
+    const Sensitivity s = sensitivity(m0, metric_value(r, mi).value_or(0), factor_value(doc(0), t.axes[k]),
+                                      factor_value(doc(i), t.axes[k]));
+    r.vs_base = s.ratio;
+    r.elasticity = s.elasticity;
+  }
+}
+
 std::string to_tornado_svg(const Table& t, const std::string& metric) {
-  const auto mi = static_cast<std::size_t>(std::find(t.metrics.begin(), t.metrics.end(), metric) - t.metrics.begin());
-  const auto value = [&](const Row& r) { return r.status == "ok" && mi < r.metrics.size() ? number(r.metrics[mi]) : std::nullopt; };
-  const std::optional<double> m0 = t.rows.empty() ? std::nullopt : value(t.rows.front());
-  const double base = m0.value_or(0);
+  const std::size_t mi = metric_index(t, metric);
+  const double base = t.rows.empty() ? 0 : metric_value(t.rows.front(), mi).value_or(0);
   // Bars by factor (the first axis a point sets), each factor's values together, the
   // factor that moves the metric most first.
   struct Bar {
@@ -68,11 +95,9 @@ std::string to_tornado_svg(const Table& t, const std::string& metric) {
   std::map<std::size_t, double> largest;
   for (std::size_t i = 1; i < t.rows.size() && base > 0; ++i) {
     const Row& r = t.rows[i];
-    const auto v = value(r);
+    const auto v = metric_value(r, mi);
     if (!v) continue;
-    const auto first = static_cast<std::size_t>(
-        std::find_if(r.point.values.begin(), r.point.values.end(), [](const std::string& s) { return !s.empty(); }) -
-        r.point.values.begin());
+    const std::size_t first = first_set_axis(r.point);
     const double change = 100.0 * (*v / base - 1);
     by_factor[first].push_back({point_label(t.axes, r.point), change});
     largest[first] = std::max(largest[first], std::fabs(change));

@@ -6,6 +6,7 @@
 // result depends on, and so which unconfirmed ones most need confirming.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,11 @@ struct Sensitivity {
   std::string elasticity;  // "" as well if the factor did not change or is not a positive number
 };
 Sensitivity sensitivity(double m0, double m, std::optional<double> v0, std::optional<double> v);
+
+// Sets t.sensitivity_metric and each row's vs_base and elasticity for `metric` (one of
+// t.metrics) against rows[0], the base point; docs[i] is row i's stats document (null if
+// it has none), where the factor's value is read (factor_value).
+void fill_sensitivity(Table& t, const std::string& metric, const std::vector<const nlohmann::json*>& docs);
 
 // A tornado plot of `metric` (one of t.metrics): one bar a point, its change against the
 // base point in per cent, the factors ordered by their largest change.

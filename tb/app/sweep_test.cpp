@@ -477,22 +477,30 @@ BOOST_AUTO_TEST_CASE(a_one_at_a_time_table_and_tornado) {
   Table t;
   t.axes = {parse_axis("t800.cycles.single.fp_add=4,16"), parse_axis("t800.clock_hz=40e6")};
   t.metrics = {"simulated_seconds"};
-  t.sensitivity_metric = "simulated_seconds";
   const auto points = expand_one_at_a_time(t.axes);
   const char* sim[] = {"1", "0.95", "1.1", "0.5"};
+  std::vector<nlohmann::json> docs;
   for (std::size_t i = 0; i < points.size(); ++i) {
     Row r;
     r.point = points[i];
     r.metrics = {sim[i]};
     r.image = "same";
-    if (i > 0) r.vs_base = sim[i], r.elasticity = "0.1";
     t.rows.push_back(r);
+    // What each run's stats say it used: the machine file's 8 cycles and 20 MHz but where set.
+    const double add = i == 1 ? 4 : i == 2 ? 16 : 8, clock = i == 3 ? 40e6 : 20e6;
+    docs.push_back({{"machine", {{"t800", {{"clock_hz", clock}, {"cycles", {{"single", {{"fp_add", add}}}}}}}}}});
   }
+  std::vector<const nlohmann::json*> doc_of{&docs[0], &docs[1], nullptr, &docs[3]};  // point 3 without stats
+  fill_sensitivity(t, "simulated_seconds", doc_of);
+  BOOST_TEST(t.sensitivity_metric == "simulated_seconds");
+  BOOST_TEST(t.rows[1].elasticity == "0.074");  // ln 0.95 / ln 0.5
+  BOOST_TEST(t.rows[2].vs_base == "1.1");
+  BOOST_TEST(t.rows[2].elasticity.empty());     // its factor's value unknown
   const std::string csv = to_csv(t);
   BOOST_TEST(csv.find("point,t800.cycles.single.fp_add,t800.clock_hz,simulated_seconds,simulated_seconds/base,"
                       "elasticity,image,status,") == 0u);
   BOOST_TEST(csv.find("\n1,,,1,,,same,ok,") != std::string::npos);
-  BOOST_TEST(csv.find("\n4,,40e6,0.5,0.5,0.1,same,ok,") != std::string::npos);
+  BOOST_TEST(csv.find("\n4,,40e6,0.5,0.5,-1.000,same,ok,") != std::string::npos);
   const std::string svg = to_tornado_svg(t, "simulated_seconds");
   const std::size_t clock = svg.find(">t800.clock_hz=40e6<"), low = svg.find(">t800.cycles.single.fp_add=4<"),
                     high = svg.find(">t800.cycles.single.fp_add=16<");
