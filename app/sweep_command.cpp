@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "platform/config.h"
 #include "sweep/plan.h"
 #include "sweep/report.h"
 #include "sweep/resume.h"
@@ -35,6 +36,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+namespace pf = transray::hw::platform;
 using namespace transray::app::sweep;
 
 std::string read_file(const fs::path& p) {
@@ -263,7 +265,9 @@ int run_sweep(int argc, char** argv) {
       labels.push_back(point_label(table.axes, points[j % points.size()]));
       if (repeat > 1) labels.back() += " (run " + std::to_string(j / points.size() + 1) + ")";
     }
-    const std::string record = plan_record(work, partial, labels);
+    // A machine file's base files are read by every run without being named by one.
+    const std::vector<std::string> inputs = arch.empty() ? std::vector<std::string>{} : pf::config_files(arch);
+    const std::string record = plan_record(work, partial, labels, inputs);
     std::vector<std::string> notes;
     std::optional<Earlier> found = find_earlier(out, record, work, partial, notes);
     if (resume) {

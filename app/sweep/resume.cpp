@@ -66,7 +66,8 @@ std::string difference(const nlohmann::json& was, const nlohmann::json& now) {
 
 }  // namespace
 
-std::string plan_record(const std::vector<Job>& work, const fs::path& folder, const std::vector<std::string>& labels) {
+std::string plan_record(const std::vector<Job>& work, const fs::path& folder, const std::vector<std::string>& labels,
+                        const std::vector<std::string>& inputs) {
   const std::string f = folder.string();
   nlohmann::json jobs = nlohmann::json::array(), files = nlohmann::json::object();
   for (const Job& j : work) {
@@ -81,6 +82,10 @@ std::string plan_record(const std::vector<Job>& work, const fs::path& folder, co
       if (!files.contains(a) && fs::is_regular_file(a, ec)) files[a] = content_hash(a);
     }
     jobs.push_back(std::move(argv));
+  }
+  for (const std::string& a : inputs) {
+    std::error_code ec;
+    if (!files.contains(a) && fs::is_regular_file(a, ec)) files[a] = content_hash(a);
   }
   nlohmann::json record{{"format", 1}, {"jobs", jobs}, {"files", files}};
   if (!labels.empty()) record["labels"] = labels;

@@ -22,9 +22,11 @@ namespace transray::app::sweep {
 
 // The plan of `work` whose output paths lie under `folder`, as the JSON text the
 // working folder keeps; `labels` (one a run, "grid=2x2 spp=1") go with it, for readers
-// of a finished sweep's folder (transray compare names its points by them).
+// of a finished sweep's folder (transray compare names its points by them).  Every file
+// a run names is hashed, and so is each of `inputs` (files the runs read without naming
+// them: the machine files a machine file extends).
 std::string plan_record(const std::vector<Job>& work, const std::filesystem::path& folder,
-                        const std::vector<std::string>& labels = {});
+                        const std::vector<std::string>& labels = {}, const std::vector<std::string>& inputs = {});
 
 // Writes the plan into a working folder (sweep-plan.json).
 void write_plan(const std::filesystem::path& folder, const std::string& record);

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -435,11 +436,17 @@ std::size_t key_offset(const std::string& text, const std::string& path) {
   return std::string::npos;
 }
 
+// The top-level key naming the machine file a file starts from (load_text_into).
+constexpr const char* extends_key = "extends";
+// How deep "extends" may go: far beyond any real chain, short of a runaway.
+constexpr std::size_t max_extends_depth = 16;
+
 // Loads the fields of `obj`; `where(key)` is what an error about that key starts with
 // (the file, and the key's line and column when they can be found).
 void load_object(Config& c, const json& obj, const std::string& prefix, const std::string& origin,
                  const std::function<std::string(const std::string&)>& where) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (prefix.empty() && it.key() == extends_key) continue;  // the file it starts from, loaded first
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
     const Field* f = find_field(key);
     if (!f) {
@@ -534,7 +541,14 @@ void set_field(Config& config, const std::string& key, const std::string& value,
   config.set_by[key] = origin;
 }
 
-Config load_config_string(const std::string& text, const std::string& origin) {
+namespace {
+void load_file_into(Config& c, const std::string& path, std::vector<std::string>& chain);
+
+// Loads the JSON text of one machine description into `c`: first the file its "extends"
+// names (relative to `dir`), then its own fields over that.  `chain` holds the files
+// being loaded, outermost first, to refuse a cycle.
+void load_text_into(Config& c, const std::string& text, const std::string& origin, const std::filesystem::path& dir,
+                    std::vector<std::string>& chain) {
   json j;
   auto malformed = [&](std::size_t byte, const json::exception& e) {
     auto [line, col] = line_column(text, byte > 0 ? byte - 1 : 0);
@@ -549,22 +563,73 @@ Config load_config_string(const std::string& text, const std::string& origin) {
     throw malformed(json_error_byte(text), e);
   }
   if (!j.is_object()) throw ConfigError(origin + ": expected a JSON object of configuration fields");
-  Config c;
-  load_object(c, j, "", origin, [&](const std::string& key) {
+  const auto where = [&](const std::string& key) {
     const std::size_t at = key_offset(text, key);
     if (at == std::string::npos) return origin;
     const auto [line, col] = line_column(text, at);
     return origin + ":" + std::to_string(line) + ":" + std::to_string(col);
-  });
-  return c;
+  };
+  if (j.contains(extends_key)) {
+    const json& e = j[extends_key];
+    if (!e.is_string() || e.get<std::string>().empty())
+      throw ConfigError(where(extends_key) + ": " + extends_key + ": expected the path of a machine file, got " +
+                        json_text(e));
+    const std::filesystem::path base = (dir / e.get<std::string>()).lexically_normal();
+    if (chain.size() >= max_extends_depth)
+      throw ConfigError(where(extends_key) + ": " + extends_key + ": more than " + std::to_string(max_extends_depth) +
+                        " files deep");
+    std::error_code ec;
+    const std::string id = std::filesystem::weakly_canonical(base, ec).string();
+    if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
+      std::string cycle;
+      for (const std::string& f : chain) cycle += f + " -> ";
+      throw ConfigError(where(extends_key) + ": " + extends_key + " makes a cycle: " + cycle + id);
+    }
+    if (!std::filesystem::is_regular_file(base, ec))
+      throw ConfigError(where(extends_key) + ": " + extends_key + ": cannot open architecture file " + base.string());
+    load_file_into(c, base.string(), chain);
+  }
+  load_object(c, j, "", origin, where);
 }
 
-Config load_config_file(const std::string& path) {
+void load_file_into(Config& c, const std::string& path, std::vector<std::string>& chain) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open architecture file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return load_config_string(ss.str(), path);
+  std::error_code ec;
+  chain.push_back(std::filesystem::weakly_canonical(path, ec).string());
+  load_text_into(c, ss.str(), path, std::filesystem::path(path).parent_path(), chain);
+  chain.pop_back();
+}
+}  // namespace
+
+Config load_config_string(const std::string& text, const std::string& origin) {
+  Config c;
+  std::vector<std::string> chain;
+  load_text_into(c, text, origin, std::filesystem::current_path(), chain);
+  return c;
+}
+
+Config load_config_file(const std::string& path) {
+  Config c;
+  std::vector<std::string> chain;
+  load_file_into(c, path, chain);
+  return c;
+}
+
+std::vector<std::string> config_files(const std::string& path) {
+  std::vector<std::string> files;
+  for (std::string at = path; files.size() <= max_extends_depth;) {
+    files.push_back(at);
+    std::ifstream in(at, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    const json j = json::parse(ss.str(), nullptr, false);
+    if (!in || !j.is_object() || !j.contains(extends_key) || !j[extends_key].is_string()) break;
+    at = (std::filesystem::path(at).parent_path() / j[extends_key].get<std::string>()).lexically_normal().string();
+  }
+  return files;
 }
 
 json to_json(const Config& config) {

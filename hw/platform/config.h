@@ -205,8 +205,14 @@ class ConfigError : public std::runtime_error {
 // Parses a JSON architecture file; every key must name a field (unknown keys, wrong types
 // and malformed JSON are refused with the file name, and line/column for JSON syntax).
 // Keys may be nested objects or dotted ("grid.rows": 8); fields not given keep defaults.
+// A file may start from another: "extends": "supernode64.json" (relative to the file;
+// for load_config_string, to the current folder) loads that one first and this one's
+// fields over it, to any depth up to 16; a cycle or a missing file is refused.
 Config load_config_file(const std::string& path);
 Config load_config_string(const std::string& json_text, const std::string& origin);
+// Every file a machine file reads: itself, then the file it extends, and so on (for
+// whoever must notice a change to any of them: the sweep's --resume).
+std::vector<std::string> config_files(const std::string& path);
 
 // Sets one field from text (typed by the field: "8", "20e6", "10us", "true", "os").
 // `origin` names where the setting came from ("--set", "--grid") for messages.

@@ -295,6 +295,29 @@ BOOST_AUTO_TEST_CASE(an_interrupted_sweep_is_found_with_the_runs_it_finished) {
   BOOST_TEST(notes[0].find("still running") != std::string::npos);
 }
 
+// A file the runs read without naming it (the machine file a machine file extends) is
+// hashed as well: a change to it stops a resume.
+BOOST_AUTO_TEST_CASE(a_plan_hashes_the_inputs_it_is_given) {
+  TempDir t;
+  const fs::path scene = t.path / "scene.nff", base = t.path / "base.json", now = t.path / "s.partial-999999999";
+  write(scene, "v\n");
+  write(base, "{}");
+  const std::vector<Job> work = two_runs(scene, now);
+  const std::string record = plan_record(work, now, {}, {base.string()});
+  BOOST_TEST(nlohmann::json::parse(record)["files"].contains(base.string()));
+  const fs::path old = t.path / "s.partial-999999998";
+  fs::create_directories(old);
+  write_plan(old, record);
+  record_finished(old, 0, 0, 1.5);
+  write(old / "001.png", "png");
+  std::vector<std::string> notes;
+  BOOST_TEST(find_earlier(t.path / "s", record, work, now, notes).has_value());
+  write(base, "{ }");
+  BOOST_TEST(!find_earlier(t.path / "s", plan_record(work, now, {}, {base.string()}), work, now, notes).has_value());
+  BOOST_REQUIRE(notes.size() == 1u);
+  BOOST_TEST(notes[0].find(base.string() + " changed since") != std::string::npos);
+}
+
 BOOST_AUTO_TEST_CASE(a_value_can_be_a_range) {
   using V = std::vector<std::string>;
   BOOST_TEST((parse_axis("router.buffers_per_class=2:8:2").values == V{"2", "4", "6", "8"}));

@@ -1,6 +1,9 @@
 #define BOOST_TEST_MODULE platform_config
 #include <boost/test/unit_test.hpp>
+#include <unistd.h>
+
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -173,6 +176,74 @@ BOOST_AUTO_TEST_CASE(t800_cycle_prices_are_fields) {
   BOOST_TEST(contains(set("t800.fpu_overlap=-0.1"), "t800.fpu_overlap"));
   BOOST_TEST(set("t800.fpu_overlap=1") == "");
   BOOST_TEST(contains(set("t800.cycles.single.fp_muls=3"), "did you mean t800.cycles.single.fp_mul?"));
+}
+
+namespace {
+namespace fs = std::filesystem;
+// A folder of machine files of the test's own, removed at the end.
+struct MachineFiles {
+  fs::path dir = fs::temp_directory_path() / ("platform_config_" + std::to_string(::getpid()));
+  MachineFiles() {
+    fs::remove_all(dir);
+    fs::create_directories(dir / "sub");
+  }
+  ~MachineFiles() { fs::remove_all(dir); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir / name, std::ios::binary) << text;
+    return (dir / name).string();
+  }
+};
+}  // namespace
+
+// "extends": a machine file starts from another (relative to itself), to any depth; its
+// own fields win, the base's errors name the base, a cycle or a missing base is refused.
+BOOST_AUTO_TEST_CASE(a_machine_file_extends_another) {
+  MachineFiles m;
+  const std::string base = m.write("base.json", R"({"name": "base", "grid": {"rows": 3, "cols": 5}, "t800": {"clock_hz": 25e6}})");
+  const std::string mid = m.write("sub/mid.json", "{\"extends\": \"../base.json\", \"grid.cols\": 2,\n \"name\": \"mid\"}");
+  const std::string top = m.write("top.json", R"({"extends": "sub/mid.json", "link": {"rate": 10e6}})");
+  const Config c = load_config_file(top);
+  BOOST_TEST(c.name == "mid");
+  BOOST_TEST(c.grid.rows == 3);  // from base
+  BOOST_TEST(c.grid.cols == 2);  // mid over base
+  BOOST_TEST(c.t800.clock_hz == 25e6);
+  BOOST_TEST(c.link.rate == 10e6);
+  BOOST_TEST(c.set_by.at("grid.rows") == base);
+  BOOST_TEST(c.set_by.at("grid.cols") == mid);
+  BOOST_TEST(!to_json(c).contains("extends"));  // the effective configuration
+  const std::vector<std::string> files = config_files(top);
+  BOOST_REQUIRE(files.size() == 3u);
+  BOOST_TEST(files[0] == top);
+  BOOST_TEST(files[1] == mid);
+  BOOST_TEST(files[2] == base);
+  BOOST_TEST(config_files(base).size() == 1u);
+  // A refusal about a base's field names the base, the field's line and where it came from.
+  m.write("bad_base.json", "{\n \"grid\": {\"rows\": \"two\"}}");
+  const std::string on_bad = m.write("on_bad.json", R"({"extends": "bad_base.json"})");
+  BOOST_TEST(contains(refusal([&] { load_config_file(on_bad); }), "bad_base.json:2:"));
+  m.write("zero.json", R"({"grid": {"rows": 0}})");
+  const std::string on_zero = m.write("on_zero.json", R"({"extends": "zero.json"})");
+  BOOST_TEST(contains(refusal([&] { load_machine(on_zero, {}); }), "(from " + (m.dir / "zero.json").string() + ")"));
+  const std::string missing = m.write("missing.json", "{\n  \"extends\": \"nowhere.json\"}");
+  BOOST_TEST(contains(refusal([&] { load_config_file(missing); }),
+                      missing + ":2:3: extends: cannot open architecture file " + (m.dir / "nowhere.json").string()));
+  const std::string a = m.write("a.json", R"({"extends": "b.json"})");
+  m.write("b.json", R"({"extends": "a.json"})");
+  BOOST_TEST(contains(refusal([&] { load_config_file(a); }), "extends makes a cycle: "));
+  const std::string self = m.write("self.json", R"({"extends": "self.json"})");
+  BOOST_TEST(contains(refusal([&] { load_config_file(self); }), "extends makes a cycle"));
+  const std::string number = m.write("number.json", R"({"extends": 3})");
+  BOOST_TEST(contains(refusal([&] { load_config_file(number); }), "extends: expected the path of a machine file, got 3"));
+  // The shipped small machines are supernode64 but for their size, name and description.
+  for (const char* small : {"grid2x2.json", "grid4x4.json"}) {
+    nlohmann::json s = to_json(load_config_file(configs() + small)), big = to_json(load_config_file(configs() + "supernode64.json"));
+    for (nlohmann::json* j : {&s, &big}) {
+      j->erase("grid");
+      j->erase("name");
+      j->erase("description");
+    }
+    BOOST_TEST(s == big, small);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(dotted_keys_are_accepted) {
