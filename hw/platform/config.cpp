@@ -137,19 +137,27 @@ struct Field {
   std::function<json(const Config&)> get;
 };
 
+// A whole-number field: JSON integers (or floats with no fraction) and integer text,
+// turned into the field's type by `convert`, which refuses what is out of its range;
+// `what` names the kind of number in the message for anything else.
+template <class Acc, class Convert>
+Field whole_field(std::string key, Acc acc, Convert convert, const char* what) {
+  return {key,
+          [acc, convert, what](Config& c, const json& j) {
+            if (j.is_number_integer()) { acc(c) = convert(j.get<long long>()); return; }
+            if (j.is_number_float()) {
+              const double d = j.get<double>();
+              if (d == std::floor(d) && std::fabs(d) < 9e15) { acc(c) = convert(static_cast<long long>(d)); return; }
+            }
+            throw BadValue{std::string("expected ") + what + ", got " + json_text(j)};
+          },
+          [acc, convert](Config& c, const std::string& t) { acc(c) = convert(parse_integer_text(t)); },
+          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+}
+
 template <class Acc>
 Field int_field(std::string key, Acc acc) {
-  return {key,
-          [acc](Config& c, const json& j) {
-            if (j.is_number_integer()) { acc(c) = to_int(j.get<long long>()); return; }
-            if (j.is_number_float()) {
-              double d = j.get<double>();
-              if (d == std::floor(d) && std::fabs(d) < 2e9) { acc(c) = static_cast<int>(d); return; }
-            }
-            throw BadValue{"expected an integer, got " + json_text(j)};
-          },
-          [acc](Config& c, const std::string& t) { acc(c) = to_int(parse_integer_text(t)); },
-          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+  return whole_field(std::move(key), acc, to_int, "an integer");
 }
 
 // A price in processor cycles: a whole number from 0 (free) to max_cycles.  The bound
@@ -164,17 +172,7 @@ std::uint32_t to_cycles(long long v) {
 
 template <class Acc>
 Field cycles_field(std::string key, Acc acc) {
-  return {key,
-          [acc](Config& c, const json& j) {
-            if (j.is_number_integer()) { acc(c) = to_cycles(j.get<long long>()); return; }
-            if (j.is_number_float()) {
-              const double d = j.get<double>();
-              if (d == std::floor(d) && std::fabs(d) <= max_cycles) { acc(c) = to_cycles(static_cast<long long>(d)); return; }
-            }
-            throw BadValue{"expected a cycle count (a whole number), got " + json_text(j)};
-          },
-          [acc](Config& c, const std::string& t) { acc(c) = to_cycles(parse_integer_text(t)); },
-          [acc](const Config& c) { return json(acc(const_cast<Config&>(c))); }};
+  return whole_field(std::move(key), acc, to_cycles, "a cycle count (a whole number)");
 }
 
 template <class Acc>
