@@ -586,6 +586,11 @@ void load_text_into(Config& c, const std::string& text, const std::string& origi
     if (!std::filesystem::is_regular_file(base, ec))
       throw ConfigError(where(extends_key) + ": " + extends_key + ": cannot open architecture file " + base.string());
     load_file_into(c, base.string(), chain);
+    // A variant is not its base: unless it names itself, it is called by its file's name
+    // and described as what it extends.
+    if (!j.contains("name")) c.name = std::filesystem::path(origin).stem().string();
+    if (!j.contains("description"))
+      c.description = "Extends " + base.filename().string() + (c.description.empty() ? "" : ": " + c.description);
   }
   load_object(c, j, "", origin, where);
 }

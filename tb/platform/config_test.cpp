@@ -203,7 +203,9 @@ BOOST_AUTO_TEST_CASE(a_machine_file_extends_another) {
   const std::string mid = m.write("sub/mid.json", "{\"extends\": \"../base.json\", \"grid.cols\": 2,\n \"name\": \"mid\"}");
   const std::string top = m.write("top.json", R"({"extends": "sub/mid.json", "link": {"rate": 10e6}})");
   const Config c = load_config_file(top);
-  BOOST_TEST(c.name == "mid");
+  BOOST_TEST(c.name == "top");  // a variant that does not name itself is called by its file
+  BOOST_TEST(c.description == "Extends mid.json: Extends base.json");
+  BOOST_TEST(load_config_file(mid).name == "mid");
   BOOST_TEST(c.grid.rows == 3);  // from base
   BOOST_TEST(c.grid.cols == 2);  // mid over base
   BOOST_TEST(c.t800.clock_hz == 25e6);
