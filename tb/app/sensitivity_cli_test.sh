@@ -19,6 +19,10 @@ check "copy_word varied from its derived 8" "grep -q '^t800.cycles.copy_word  *4
 check "a base and 50 points" "[ \$(wc -l < '$tmp/s/sweep.csv') -eq 52 ]"
 check "a bar a point" "[ \$(grep -c '<rect x=' '$tmp/s/sweep.svg') -eq 50 ]"
 check "no log left" "[ ! -e '$tmp/s.log' ]"
+bash "$root/scripts/sensitivity" --bin "$exe" --arch "$root/hw/configs/grid2x2.json" --res 8 --jobs 2 \
+  --metric charged_work_seconds --dir "$tmp/c" >"$tmp/cout" 2>&1
+check "--metric ranks by another key" "[ $? -eq 0 ] && grep -q '^base charged_work_seconds [0-9.]*; ' '$tmp/cout' \
+  && head -1 '$tmp/c/sweep.csv' | grep -q ',charged_work_seconds,charged_work_seconds/base,elasticity,'"
 bash "$root/scripts/sensitivity" --bin "$exe" --precision quad --dir "$tmp/q" >/dev/null 2>"$tmp/qerr"
 check "a bad precision exits 2" "[ $? -eq 2 ] && grep -q 'must be float or double' '$tmp/qerr' && [ ! -e '$tmp/q' ]"
 exit $fail
