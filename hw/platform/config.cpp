@@ -276,6 +276,8 @@ const std::vector<Field>& fields() {
                            {Fidelity::message, Fidelity::character, Fidelity::bit}),
       real_field("link.os_ack_delay_bits", TR_ACC(link.os_ack_delay_bits)),
       real_field("link.os_gap_bits", TR_ACC(link.os_gap_bits)),
+      duration_field("link.cable_delay_seconds", TR_ACC(link.cable_delay_seconds)),
+      int_field("link.ds_rx_buffer_fcts", TR_ACC(link.ds_rx_buffer_fcts)),
       real_field("t800.clock_hz", TR_ACC(t800.clock_hz)),
       bytes_field("t800.onchip_bytes", TR_ACC(t800.onchip_bytes)),
       bytes_field("t800.reserved_onchip_bytes", TR_ACC(t800.reserved_onchip_bytes)),
@@ -780,6 +782,12 @@ void validate(const Config& c) {
     refuse(c, "link.os_ack_delay_bits", "must be zero or more bit times, got " + num(c.link.os_ack_delay_bits));
   if (!(c.link.os_gap_bits >= 0) || !std::isfinite(c.link.os_gap_bits))
     refuse(c, "link.os_gap_bits", "must be zero or more bit times, got " + num(c.link.os_gap_bits));
+  if (!(c.link.cable_delay_seconds >= 0) || !std::isfinite(c.link.cable_delay_seconds))
+    refuse(c, "link.cable_delay_seconds", "must be zero or more, got " + num(c.link.cable_delay_seconds));
+  // The link model's own range (hw/link/link_params.cpp), said here with the field.
+  if (c.link.ds_rx_buffer_fcts < 1 || c.link.ds_rx_buffer_fcts > 64)
+    refuse(c, "link.ds_rx_buffer_fcts",
+           "must be 1 to 64 flow-control tokens (8 characters each), got " + std::to_string(c.link.ds_rx_buffer_fcts));
   if (!(c.t800.clock_hz > 0) || !std::isfinite(c.t800.clock_hz))
     refuse(c, "t800.clock_hz", "must be a positive frequency, got " + num(c.t800.clock_hz));
   if (c.t800.clock_hz > 1e12)
@@ -873,6 +881,7 @@ void validate(const Config& c) {
   in_range("link.os_ack_delay_bits", c.link.os_ack_delay_bits * bit_seconds,
            num(c.link.os_ack_delay_bits * bit_seconds) + " s at link.rate");
   in_range("link.os_gap_bits", c.link.os_gap_bits * bit_seconds, num(c.link.os_gap_bits * bit_seconds) + " s at link.rate");
+  in_range("link.cable_delay_seconds", c.link.cable_delay_seconds, num(c.link.cable_delay_seconds) + " s");
   in_range("crossbar.hop_delay_bits", c.crossbar.hop_delay_bits * bit_seconds,
            num(c.crossbar.hop_delay_bits * bit_seconds) + " s at link.rate");
   in_range("crossbar.config_seconds", c.crossbar.config_seconds, num(c.crossbar.config_seconds) + " s");

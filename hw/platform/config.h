@@ -62,6 +62,8 @@ struct LinkConfig {
   Fidelity fidelity = Fidelity::message;
   double os_ack_delay_bits = 5.5;   // OS: ack leaves this long after the start bit
   double os_gap_bits = 4.0;         // OS: next byte this long after the ack arrives
+  double cable_delay_seconds = 0;   // every link's wire propagation, each way (a backplane, cabinets apart)
+  int ds_rx_buffer_fcts = 7;        // DS: receive buffer in flow-control tokens of 8 characters
 };
 
 struct T800Config {

@@ -93,6 +93,8 @@ link::link_params link_params_of(const Config& c) {
   p.rate_bps = static_cast<std::uint64_t>(std::llround(c.link.rate));
   p.os_ack_delay_bits = c.link.os_ack_delay_bits;
   p.os_gap_bits = c.link.os_gap_bits;
+  p.cable_delay_ps = static_cast<std::uint64_t>(std::llround(c.link.cable_delay_seconds * 1e12));
+  p.ds_rx_buffer_fcts = static_cast<unsigned>(c.link.ds_rx_buffer_fcts);
   p.hop_delay_bits = c.crossbar.hop_delay_bits;
   return p;
 }

@@ -371,6 +371,12 @@ BOOST_AUTO_TEST_CASE(refuses_bad_numbers) {
     BOOST_TEST(set(std::string(key) + "=1us") == "");
   }
   BOOST_TEST(contains(set("t800.wait_states=-1"), "t800.wait_states"));
+  BOOST_TEST(contains(set("link.cable_delay_seconds=-1ns"), "link.cable_delay_seconds (from --set): must be zero or more"));
+  BOOST_TEST(contains(set("link.cable_delay_seconds=2e6"), "link.cable_delay_seconds (from --set): must be at most 1e6 s"));
+  BOOST_TEST(set("link.cable_delay_seconds=50ns") == "");
+  BOOST_TEST(contains(set("link.ds_rx_buffer_fcts=0"), "link.ds_rx_buffer_fcts (from --set): must be 1 to 64"));
+  BOOST_TEST(contains(set("link.ds_rx_buffer_fcts=65"), "link.ds_rx_buffer_fcts"));
+  BOOST_TEST(set("link.ds_rx_buffer_fcts=64") == "");
   BOOST_TEST(contains(set("lbu.disparity=0.5"), "lbu.disparity"));
   BOOST_TEST(contains(set("farm.chunk_pixels=0"), "farm.chunk_pixels"));
   BOOST_TEST(contains(set("router.buffers_per_class=0"), "router.buffers_per_class"));
