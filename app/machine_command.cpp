@@ -32,13 +32,18 @@ std::string mib(std::uint64_t bytes) {
   return b;
 }
 
-void describe(const pf::Config& c, const std::vector<pf::Override>& overrides) {
+void describe(const pf::Config& c, const std::vector<pf::Override>& overrides, const std::string& arch) {
   const int workers = c.workers(), routers = workers * c.routers_per_worker;
   const bool display = c.display.enabled;
   const transray::fw::Attachments at = pf::attachments(c);
   const std::size_t grid_links =
       transray::fw::grid_links(c.grid.rows, c.grid.cols, c.topology == pf::Topology::torus, c.routers_per_worker, at).size();
   std::printf("%s%s%s\n", c.name.c_str(), c.description.empty() ? "" : ": ", c.description.c_str());
+  if (const std::vector<std::string> files = pf::config_files(arch); files.size() > 1) {
+    std::printf("  extends     ");  // the files the configuration was read from, the file given first
+    for (std::size_t k = 1; k < files.size(); ++k) std::printf(" %s", files[k].c_str());
+    std::printf("\n");
+  }
   if (!overrides.empty()) {  // the description is the file's: say what the command line changed
     std::printf("  overridden  ");
     for (const pf::Override& o : overrides) std::printf(" %s %s", o.option.c_str(), o.value.c_str());
@@ -161,7 +166,7 @@ int run_machine_command(int argc, char** argv) {
     std::cout << pf::to_json(config).dump(2) << "\n";
     return 0;
   }
-  describe(config, overrides);
+  describe(config, overrides, arch);
   return 0;
 }
 
