@@ -63,7 +63,8 @@ int run_sweep(int argc, char** argv) {
   app.add_option("--vary", vary_specs,
                  "NAME=V1,V2,...: an axis; NAME is a render option (grid, link-rate, fidelity, spp, ...) or any "
                  "machine field (router.buffers_per_class, t800.clock_hz, ...); a value may be a range, START:STOP:STEP or "
-                 "START:STOP:xFACTOR (spp=1:16:x2); repeat for more axes; several NAME=... in one --vary, separated by "
+                 "START:STOP:xFACTOR (spp=1:16:x2), or xFACTOR for that times the machine file's value of a field "
+                 "(lbu.poll_seconds=x0.5,x2); repeat for more axes; several NAME=... in one --vary, separated by "
                  "spaces, change together ('link=os,ds link-rate=20e6,100e6')")
       ->required()
       ->allow_extra_args(false);  // one value per --vary, so `--vary a=1,2 -- --resolution ..` ends at the --
@@ -111,6 +112,17 @@ int run_sweep(int argc, char** argv) {
     int group = 0;
     for (const std::string& s : vary_specs)
       for (Axis& a : parse_vary(s, group++)) table.axes.push_back(std::move(a));
+    if (has_relative_values(table.axes)) {  // x0.5, x2: times the machine file's values
+      if (arch.empty()) throw std::invalid_argument("a relative --vary value (xFACTOR) needs --arch: its values are the base");
+      const nlohmann::json machine = pf::to_json(pf::load_config_file(arch));
+      resolve_relative_values(table.axes, [&machine](const std::string& field) -> std::optional<BaseValue> {
+        std::string pointer = "/" + field;
+        std::replace(pointer.begin(), pointer.end(), '.', '/');
+        const nlohmann::json::json_pointer p(pointer);
+        if (!machine.contains(p) || !machine.at(p).is_number()) return std::nullopt;
+        return BaseValue{machine.at(p).get<double>(), machine.at(p).is_number_integer()};
+      });
+    }
     points = one_at_a_time ? expand_one_at_a_time(table.axes) : expand(table.axes);
     if (const std::string c = fixed_option_conflict(table.axes, render_args); !c.empty())
       throw std::invalid_argument(c);
@@ -125,6 +137,9 @@ int run_sweep(int argc, char** argv) {
     if (scene_axis(table.axes) < 0 && (scene.empty() || scene.rfind("-", 0) == 0))
       throw std::invalid_argument("a SCENE is required (or --vary scene=A.nff,B.nff,...)");
   } catch (const std::invalid_argument& e) {
+    std::cerr << "transray sweep: " << e.what() << "\n";
+    return 2;
+  } catch (const pf::ConfigError& e) {  // the machine file that relative values scale
     std::cerr << "transray sweep: " << e.what() << "\n";
     return 2;
   }

@@ -105,6 +105,41 @@ Axis parse_axis(const std::string& spec) {
   return a;
 }
 
+namespace {
+// The factor of a relative value (x0.5, *2), or nullopt.
+std::optional<double> relative_factor(const std::string& v) {
+  double f = 0;
+  if (v.size() < 2 || (v[0] != 'x' && v[0] != '*') || v.find(':') != std::string::npos) return std::nullopt;
+  if (!parse_number(v.substr(1), f)) return std::nullopt;
+  return f;
+}
+}  // namespace
+
+bool has_relative_values(const std::vector<Axis>& axes) {
+  for (const Axis& a : axes)
+    for (const std::string& v : a.values)
+      if (relative_factor(v)) return true;
+  return false;
+}
+
+void resolve_relative_values(std::vector<Axis>& axes,
+                             const std::function<std::optional<BaseValue>(const std::string& field)>& base) {
+  for (Axis& a : axes)
+    for (std::string& v : a.values) {
+      const std::optional<double> f = relative_factor(v);
+      if (!f) continue;
+      const std::string at = "--vary " + a.name + "=" + v + ": ";
+      const std::vector<std::string> fields = fields_of(a);
+      if (a.name == "scene" || fields.size() != 1 || (a.render_option && fields.front() == a.name))
+        throw std::invalid_argument(at + "a relative value needs a machine field (its value in the machine file is the base)");
+      if (!(*f > 0)) throw std::invalid_argument(at + "the factor must be a positive number");
+      const std::optional<BaseValue> b = base(fields.front());
+      if (!b) throw std::invalid_argument(at + "the machine file gives " + fields.front() + " no number to scale");
+      const double x = b->value * *f;
+      v = b->whole ? number_text(std::round(x)) : number_text(x);
+    }
+}
+
 std::vector<Axis> parse_vary(const std::string& spec, int group) {
   // The parts: whitespace-separated words, a word without '=' joined to the one before.
   std::vector<std::string> parts;

@@ -3,6 +3,7 @@
 // --vary axes, in command-line order with the LAST axis varying fastest, and the
 // `transray render` command line of each point.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,21 @@ Axis parse_axis(const std::string& spec);
 // values each (a part without '=' belongs to the one before: a file name with a space).
 // Every axis returned gets `group`.  Throws std::invalid_argument naming what was expected.
 std::vector<Axis> parse_vary(const std::string& spec, int group);
+
+// A value xFACTOR or *FACTOR (x0.5, x2: no colon, so not a range) stands for FACTOR
+// times the value the machine file gives the axis's field, which `base` returns (nullopt
+// if it has none that is a number); a whole-number field stays whole, rounded to the
+// nearest.  has_relative_values says whether any axis has one; resolve_relative_values
+// replaces them all, and throws std::invalid_argument naming the axis for a setting that
+// is not one machine field (grid, spp), a field without a numeric base, or a factor
+// that is not a positive number.
+struct BaseValue {
+  double value;
+  bool whole;  // an integer field (its JSON value is an integer)
+};
+bool has_relative_values(const std::vector<Axis>& axes);
+void resolve_relative_values(std::vector<Axis>& axes,
+                             const std::function<std::optional<BaseValue>(const std::string& field)>& base);
 
 // Names that are `transray render` options rather than machine fields.
 bool is_render_option(const std::string& name);

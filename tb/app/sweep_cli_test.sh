@@ -192,6 +192,16 @@ check "one at a time: clock elasticity near -1" "awk -F, -v e=$e '\$2 == \"10e6\
 check "one at a time: fp_mul elasticity in (0, 1)" "awk -F, -v e=$e '\$3 == \"24\" && \$e > 0 && \$e < 1 { ok = 1 } END { exit !ok }' '$tmp/oat/sweep.csv'"
 check "one at a time: every image the base's" "[ \$(grep -c ',same,ok,' '$tmp/oat/sweep.csv') -eq 4 ]"
 check "one at a time: a tornado plot" "grep -q 'one factor at a time' '$tmp/oat/sweep.svg' && [ \$(grep -c '<rect x=' '$tmp/oat/sweep.svg') -eq 3 ]"
+# Relative values: x0.5 and x2 of the machine file's own (grid2x2: lbu.poll_seconds 2 ms,
+# t800.cycles.single.fp_add 8), as a dry run shows them.
+"$exe" sweep "$scene" --arch "$arch" --one-at-a-time --vary lbu.poll_seconds=x0.5,x2 \
+  --vary t800.cycles.single.fp_add=x0.5 --dry-run --dir "$tmp/rel" -- --resolution 8x8 >"$tmp/rel.out" 2>&1
+check "relative values: the machine file's scaled" "[ $? -eq 0 ] && grep -q '^lbu.poll_seconds=0.001:' '$tmp/rel.out' \
+  && grep -q '^lbu.poll_seconds=0.004:' '$tmp/rel.out' && grep -q '^t800.cycles.single.fp_add=4:' '$tmp/rel.out'"
+"$exe" sweep "$scene" --vary t800.cycles.single.fp_add=x2 --dir "$tmp/rel2" -- --resolution 8x8 >/dev/null 2>"$tmp/err"
+check "relative values need --arch" "[ $? -eq 2 ] && grep -q 'needs --arch' '$tmp/err' && [ ! -e '$tmp/rel2' ]"
+"$exe" sweep "$scene" --arch "$arch" --vary spp=x2 --dir "$tmp/rel3" -- --resolution 8x8 >/dev/null 2>"$tmp/err"
+check "relative values need a machine field" "[ $? -eq 2 ] && grep -q 'needs a machine field' '$tmp/err'"
 "$exe" sweep --one-at-a-time --arch "$arch" --vary "scene=$scene,$scene" --dir "$tmp/oat2" >/dev/null 2>"$tmp/err"
 check "one at a time refuses a scene axis" "[ $? -eq 2 ] && grep -q 'vary the scene in a full sweep' '$tmp/err' && [ ! -e '$tmp/oat2' ]"
 

@@ -472,6 +472,41 @@ BOOST_AUTO_TEST_CASE(one_at_a_time_varies_each_factor_from_the_base) {
   BOOST_CHECK_THROW(expand_one_at_a_time({parse_axis("spp=1:20:1")}, 10), std::invalid_argument);
 }
 
+// xFACTOR values scale the machine file's value of the field; whole-number fields stay
+// whole; what has no numeric base in the file, or is no machine field, is refused.
+BOOST_AUTO_TEST_CASE(relative_values_scale_the_machine_file) {
+  std::vector<Axis> axes{parse_axis("lbu.poll_seconds=x0.5,x2"), parse_axis("t800.cycles.single.branch=x0.5,*2,7"),
+                         parse_axis("link-rate=x0.25")};
+  BOOST_TEST(has_relative_values(axes));
+  BOOST_TEST(!has_relative_values({parse_axis("spp=1:16:x2"), parse_axis("grid=2x2")}));  // a range, a grid
+  const auto base = [](const std::string& f) -> std::optional<BaseValue> {
+    if (f == "lbu.poll_seconds") return BaseValue{2e-3, false};
+    if (f == "t800.cycles.single.branch") return BaseValue{3, true};
+    if (f == "link.rate") return BaseValue{20e6, false};
+    return std::nullopt;
+  };
+  resolve_relative_values(axes, base);
+  using V = std::vector<std::string>;
+  BOOST_TEST((axes[0].values == V{"0.001", "0.004"}));
+  BOOST_TEST((axes[1].values == V{"2", "6", "7"}));  // 1.5 rounds to 2; a plain value stays
+  BOOST_TEST((axes[2].values == V{"5000000"}));
+  BOOST_TEST(!has_relative_values(axes));
+  auto refused = [&](const std::string& spec) {
+    std::vector<Axis> a{parse_axis(spec)};
+    try {
+      resolve_relative_values(a, base);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  BOOST_TEST(refused("spp=x2").find("needs a machine field") != std::string::npos);
+  BOOST_TEST(refused("grid=x2").find("needs a machine field") != std::string::npos);
+  BOOST_TEST(refused("t800.clock_hz=x2").find("gives t800.clock_hz no number to scale") != std::string::npos);
+  BOOST_TEST(refused("lbu.poll_seconds=x0").find("positive") != std::string::npos);
+  BOOST_TEST(refused("lbu.poll_seconds=x-1").find("positive") != std::string::npos);
+}
+
 // The factor's value is what the run's stats say it used; the elasticity is the
 // metric's relative change over the factor's, in logarithms.
 BOOST_AUTO_TEST_CASE(sensitivity_against_the_base) {
