@@ -64,8 +64,16 @@ void describe(const pf::Config& c, const std::vector<pf::Override>& overrides, c
     first = false;
   }
   std::printf("\n");
-  std::printf("  links        %zu on the grid, %s at %g Mbit/s, %s fidelity\n", grid_links,
-              pf::to_string(c.link.protocol), c.link.rate / 1e6, pf::to_string(c.link.fidelity));
+  std::string link_extras;  // what differs from a plain backplane link
+  if (c.link.protocol == pf::LinkProtocol::ds)
+    link_extras += ", " + std::to_string(8 * c.link.ds_rx_buffer_fcts) + "-character receive buffers";
+  if (c.link.cable_delay_seconds > 0) {
+    char d[48];
+    std::snprintf(d, sizeof d, ", %g us of cable each way", c.link.cable_delay_seconds * 1e6);
+    link_extras += d;
+  }
+  std::printf("  links        %zu on the grid, %s at %g Mbit/s, %s fidelity%s\n", grid_links,
+              pf::to_string(c.link.protocol), c.link.rate / 1e6, pf::to_string(c.link.fidelity), link_extras.c_str());
   std::printf("  T800         %g MHz, %s on-chip, %s external (%d wait state%s), quantum %g us%s\n",
               c.t800.clock_hz / 1e6, mib(c.t800.onchip_bytes).c_str(), mib(c.t800.external_memory_bytes).c_str(),
               c.t800.wait_states, c.t800.wait_states == 1 ? "" : "s", c.quantum * 1e6,

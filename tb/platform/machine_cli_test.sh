@@ -15,6 +15,10 @@ check "a node's links" "grep -q 'worker \[row router column router LBU crossbar 
 check "grid links counted" "grep -q 'links        320 on the grid' '$tmp/d.out'"
 "$exe" machine --arch "$configs/grid2x2.json" >"$tmp/e.out"
 check "the base file named" "grep -q '^  extends     .*configs/supernode64.json\$' '$tmp/e.out' && ! grep -q 'extends' '$tmp/d.out'"
+"$exe" machine --arch "$configs/grid2x2.json" --link ds --link-rate 100e6 --set link.cable_delay_seconds=50ns \
+  --set link.ds_rx_buffer_fcts=2 >"$tmp/l.out"
+check "links' buffers and cable described" "grep -q 'links        16 on the grid, ds at 100 Mbit/s, message fidelity, 16-character receive buffers, 0.05 us of cable each way\$' '$tmp/l.out' \
+  && grep -q 'links        320 on the grid, os at 20 Mbit/s, message fidelity\$' '$tmp/d.out'"
 check "T800 cycle table described" "grep -q 'T800 cycles  FP add/mul/div/sqrt/cmp 8/12/18/75/6 (REAL64 8/20/33/140/6), integer alu/mul/branch 2/38/3, 50 % of integer cycles under the FPU; switch 10, channel 20, link 20' '$tmp/d.out'"
 check "control bus described" "grep -q 'control bus  the master and 64 worker registers, 1.5 us a register access' '$tmp/d.out'"
 check "display replies described" "grep -q 'workers reply with resolved pixels (6 bytes)' '$tmp/d.out'"
