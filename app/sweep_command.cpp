@@ -116,11 +116,9 @@ int run_sweep(int argc, char** argv) {
       if (arch.empty()) throw std::invalid_argument("a relative --vary value (xFACTOR) needs --arch: its values are the base");
       const nlohmann::json machine = pf::to_json(pf::load_config_file(arch));
       resolve_relative_values(table.axes, [&machine](const std::string& field) -> std::optional<BaseValue> {
-        std::string pointer = "/" + field;
-        std::replace(pointer.begin(), pointer.end(), '.', '/');
-        const nlohmann::json::json_pointer p(pointer);
-        if (!machine.contains(p) || !machine.at(p).is_number()) return std::nullopt;
-        return BaseValue{machine.at(p).get<double>(), machine.at(p).is_number_integer()};
+        const nlohmann::json* v = value_at(machine, field);
+        if (!v || !v->is_number()) return std::nullopt;
+        return BaseValue{v->get<double>(), v->is_number_integer()};
       });
     }
     points = one_at_a_time ? expand_one_at_a_time(table.axes) : expand(table.axes);

@@ -11,15 +11,18 @@
 
 namespace transray::app::sweep {
 
-namespace {
-std::optional<double> number_at(const nlohmann::json& doc, const std::string& dotted) {
+const nlohmann::json* value_at(const nlohmann::json& doc, const std::string& dotted) {
   std::string pointer = "/" + dotted;
   std::replace(pointer.begin(), pointer.end(), '.', '/');
   const nlohmann::json::json_pointer p(pointer);
-  if (!doc.is_object() || !doc.contains(p)) return std::nullopt;
-  const nlohmann::json& v = doc.at(p);
-  if (!v.is_number()) return std::nullopt;
-  return v.get<double>();
+  return doc.is_object() && doc.contains(p) ? &doc.at(p) : nullptr;
+}
+
+namespace {
+std::optional<double> number_at(const nlohmann::json& doc, const std::string& dotted) {
+  const nlohmann::json* v = value_at(doc, dotted);
+  if (!v || !v->is_number()) return std::nullopt;
+  return v->get<double>();
 }
 
 std::optional<double> number(const std::string& s) {

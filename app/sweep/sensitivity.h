@@ -14,6 +14,9 @@
 
 namespace transray::app::sweep {
 
+// The value at a dotted path of a JSON document ("machine.lbu.poll_seconds"), or null.
+const nlohmann::json* value_at(const nlohmann::json& doc, const std::string& dotted);
+
 // The value of axis `a` that a stats document says the run used: machine.<field> for a
 // machine field (a shorthand's one field: link-rate is link.rate), else the top-level
 // key of a render option (spp, depth); nullopt if absent, not a number, or the axis
