@@ -467,6 +467,7 @@ int run_sweep(int argc, char** argv) {
     write_file(partial / "sweep.csv", to_csv(table));
     write_file(partial / "sweep.md", to_markdown(table));
     if (!plot.empty()) write_file(partial / "sweep.svg", one_at_a_time ? to_tornado_svg(table, plot) : to_svg(table, plot));
+    if (one_at_a_time && !plot.empty()) write_file(partial / "sensitivity.txt", ranking_text(table, plot));
     finish_record(partial);
     if (fs::exists(out)) fs::remove(out);  // an empty folder
     fs::rename(partial, out);
@@ -479,8 +480,11 @@ int run_sweep(int argc, char** argv) {
   for (const Row& r : table.rows) ran += r.status == "ok";
   if (ran < points.size())
     std::cout << points.size() - ran << " of " << points.size() << " points failed (see the status column)\n";
-  std::cout << to_markdown(table) << "table: " << dir << "/sweep.csv, " << dir << "/sweep.md"
+  std::cout << to_markdown(table);
+  if (one_at_a_time && !plot.empty()) std::cout << ranking_text(table, plot);
+  std::cout << "table: " << dir << "/sweep.csv, " << dir << "/sweep.md"
             << (plot.empty() ? "" : ", plot of " + plot + ": " + dir + "/sweep.svg")
+            << (one_at_a_time && !plot.empty() ? ", ranking: " + dir + "/sensitivity.txt" : "")
             << "; per point: " << dir << "/points/NNN.{png,json,log}\n";
   return 0;
 }

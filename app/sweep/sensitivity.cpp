@@ -85,34 +85,55 @@ void fill_sensitivity(Table& t, const std::string& metric, const std::vector<con
   }
 }
 
-std::string to_tornado_svg(const Table& t, const std::string& metric) {
+std::vector<FactorChanges> ranked_changes(const Table& t, const std::string& metric) {
   const std::size_t mi = metric_index(t, metric);
   const double base = t.rows.empty() ? 0 : metric_value(t.rows.front(), mi).value_or(0);
-  // Bars by factor (the first axis a point sets), each factor's values together, the
-  // factor that moves the metric most first.
-  struct Bar {
-    std::string label;
-    double change;  // per cent against the base
-  };
-  std::map<std::size_t, std::vector<Bar>> by_factor;
-  std::map<std::size_t, double> largest;
+  std::vector<FactorChanges> out;
+  std::map<std::size_t, std::size_t> at;  // first axis -> index in out
   for (std::size_t i = 1; i < t.rows.size() && base > 0; ++i) {
     const Row& r = t.rows[i];
     const auto v = metric_value(r, mi);
     if (!v) continue;
     const std::size_t first = first_set_axis(r.point);
+    auto [it, fresh] = at.emplace(first, out.size());
+    if (fresh) out.push_back({first < t.axes.size() ? t.axes[first].name : "", {}, 0});
+    FactorChanges& f = out[it->second];
     const double change = 100.0 * (*v / base - 1);
-    by_factor[first].push_back({point_label(t.axes, r.point), change});
-    largest[first] = std::max(largest[first], std::fabs(change));
+    f.points.push_back({point_label(t.axes, r.point), r.point.values[first], change, r.elasticity});
+    f.largest = std::max(f.largest, std::fabs(change));
   }
-  std::vector<std::size_t> order;
-  for (const auto& [f, bars] : by_factor) order.push_back(f);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return largest[a] > largest[b]; });
-  std::vector<Bar> bars;
+  std::stable_sort(out.begin(), out.end(), [](const FactorChanges& a, const FactorChanges& b) { return a.largest > b.largest; });
+  return out;
+}
+
+std::string ranking_text(const Table& t, const std::string& metric) {
+  const std::size_t mi = metric_index(t, metric);
+  const std::optional<double> base = t.rows.empty() ? std::nullopt : metric_value(t.rows.front(), mi);
+  std::ostringstream o;
+  o << "base " << metric << " " << (base ? text("%.9g", *base) : std::string("(none)"))
+    << "; the factors by the larger change of it:\n";
+  const std::vector<FactorChanges> ranked = ranked_changes(t, metric);
+  std::size_t widest = 0;
+  for (const FactorChanges& f : ranked) widest = std::max(widest, f.name.size());
+  for (const FactorChanges& f : ranked) {
+    o << f.name << std::string(widest + 2 - f.name.size(), ' ');
+    for (const PointChange& p : f.points)
+      o << "  " << p.value << ": " << text("%+.2f", p.change) << " % (elasticity "
+        << (p.elasticity.empty() ? "-" : p.elasticity) << ")";
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string to_tornado_svg(const Table& t, const std::string& metric) {
+  const std::size_t mi = metric_index(t, metric);
+  const double base = t.rows.empty() ? 0 : metric_value(t.rows.front(), mi).value_or(0);
+  // A bar a point, each factor's values together, the factor that moves the metric most first.
+  std::vector<PointChange> bars;
   std::size_t widest = 0;
   double span = 0;
-  for (std::size_t f : order)
-    for (const Bar& b : by_factor[f]) {
+  for (const FactorChanges& f : ranked_changes(t, metric))
+    for (const PointChange& b : f.points) {
       bars.push_back(b);
       widest = std::max(widest, b.label.size());
       span = std::max(span, std::fabs(b.change));

@@ -34,6 +34,24 @@ Sensitivity sensitivity(double m0, double m, std::optional<double> v0, std::opti
 // it has none), where the factor's value is read (factor_value).
 void fill_sensitivity(Table& t, const std::string& metric, const std::vector<const nlohmann::json*>& docs);
 
+// Each factor's points (one-at-a-time rows but the base) and their change of `metric`
+// against the base point in per cent, the factors ordered by their largest change (ties
+// in their order on the command line), each factor's points in theirs.
+struct PointChange {
+  std::string label;       // point_label: "t800.cycles.single.fp_mul=24"
+  std::string value;       // the factor's (first axis's) value
+  double change;           // per cent against the base
+  std::string elasticity;  // as the row has it ("" if unknown)
+};
+struct FactorChanges {
+  std::string name;  // the factor's first axis
+  std::vector<PointChange> points;
+  double largest;    // the largest |change| of its points
+};
+std::vector<FactorChanges> ranked_changes(const Table& t, const std::string& metric);
+// The ranking as text, a line a factor ("fp_mul  6: -12.82 % (elasticity 0.198)  24: ...").
+std::string ranking_text(const Table& t, const std::string& metric);
+
 // A tornado plot of `metric` (one of t.metrics): one bar a point, its change against the
 // base point in per cent, the factors ordered by their largest change.
 std::string to_tornado_svg(const Table& t, const std::string& metric);

@@ -191,6 +191,8 @@ e=$(col elasticity)
 check "one at a time: clock elasticity near -1" "awk -F, -v e=$e '\$2 == \"10e6\" && \$e < -0.8 && \$e > -1.1 { ok = 1 } END { exit !ok }' '$tmp/oat/sweep.csv'"
 check "one at a time: fp_mul elasticity in (0, 1)" "awk -F, -v e=$e '\$3 == \"24\" && \$e > 0 && \$e < 1 { ok = 1 } END { exit !ok }' '$tmp/oat/sweep.csv'"
 check "one at a time: every image the base's" "[ \$(grep -c ',same,ok,' '$tmp/oat/sweep.csv') -eq 4 ]"
+check "one at a time: the ranking, printed and kept" "grep -q '^t800.clock_hz  *10e6: +[0-9.]* % (elasticity -0.[0-9]*)  40e6: -' '$tmp/oat/sensitivity.txt' \
+  && grep -q '^base simulated_seconds [0-9.]*; the factors by the larger change of it:\$' '$tmp/oout'"
 check "one at a time: a tornado plot" "grep -q 'one factor at a time' '$tmp/oat/sweep.svg' && [ \$(grep -c '<rect x=' '$tmp/oat/sweep.svg') -eq 3 ]"
 # Relative values: x0.5 and x2 of the machine file's own (grid2x2: lbu.poll_seconds 2 ms,
 # t800.cycles.single.fp_add 8), as a dry run shows them.

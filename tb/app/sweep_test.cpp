@@ -574,4 +574,14 @@ BOOST_AUTO_TEST_CASE(a_one_at_a_time_table_and_tornado) {
   for (std::size_t at = 0; (at = svg.find("<rect x=", at)) != std::string::npos; ++at) ++bars;
   BOOST_TEST(bars == 3u);  // the base point has none
   BOOST_TEST(svg.find("(base 1)") != std::string::npos);
+  // The same ranking as text: the clock (-50 %) first, then fp_add's two values in order.
+  const std::vector<FactorChanges> ranked = ranked_changes(t, "simulated_seconds");
+  BOOST_REQUIRE(ranked.size() == 2u);
+  BOOST_TEST(ranked[0].name == "t800.clock_hz");
+  BOOST_TEST(ranked[1].points.size() == 2u);
+  BOOST_TEST(ranked[1].largest == 10.0, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(ranking_text(t, "simulated_seconds") ==
+             "base simulated_seconds 1; the factors by the larger change of it:\n"
+             "t800.clock_hz                40e6: -50.00 % (elasticity -1.000)\n"
+             "t800.cycles.single.fp_add    4: -5.00 % (elasticity 0.074)  16: +10.00 % (elasticity -)\n");
 }
