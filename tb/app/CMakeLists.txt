@@ -5,7 +5,7 @@ transray_unit_test(NAME app_sweep
           ${PROJECT_SOURCE_DIR}/app/sweep/resume.cpp ${PROJECT_SOURCE_DIR}/app/sweep/sensitivity.cpp
           ${PROJECT_SOURCE_DIR}/app/stats_keys.cpp
   LIBS nlohmann_json::nlohmann_json transray_render)
-target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app ${PROJECT_SOURCE_DIR}/hw)
+target_include_directories(app_sweep PRIVATE ${PROJECT_SOURCE_DIR}/app ${PROJECT_SOURCE_DIR}/hw ${PROJECT_SOURCE_DIR}/tb)
 # `transray compare`: the key-by-key difference (unit) and the command end to end.
 transray_unit_test(NAME app_compare
   SOURCES compare_test.cpp ${PROJECT_SOURCE_DIR}/app/compare/stats_diff.cpp ${PROJECT_SOURCE_DIR}/app/stats_keys.cpp

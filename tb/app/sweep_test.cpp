@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/temp_dir.h"
 #include "sweep/plan.h"
 #include "sweep/report.h"
 #include "sweep/resume.h"
@@ -210,14 +211,8 @@ BOOST_AUTO_TEST_CASE(tables_and_plot) {
 
 namespace {
 namespace fs = std::filesystem;
-// A folder of its own under the system's temporary one, removed at the end.
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("app_sweep_resume_" + std::to_string(::getpid()));
-  TempDir() {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
+struct TempDir : transray::tb::TempDir {
+  TempDir() : transray::tb::TempDir("app_sweep_resume") {}
 };
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 // Two runs reading scene.nff and writing their image under `folder`.

@@ -1,15 +1,13 @@
 #define BOOST_TEST_MODULE platform_config
 #include <boost/test/unit_test.hpp>
-#include <unistd.h>
-
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "common/source_dir.h"
+#include "common/temp_dir.h"
 #include "platform/config.h"
 
 using namespace transray::hw::platform;
@@ -178,27 +176,10 @@ BOOST_AUTO_TEST_CASE(t800_cycle_prices_are_fields) {
   BOOST_TEST(contains(set("t800.cycles.single.fp_muls=3"), "did you mean t800.cycles.single.fp_mul?"));
 }
 
-namespace {
-namespace fs = std::filesystem;
-// A folder of machine files of the test's own, removed at the end.
-struct MachineFiles {
-  fs::path dir = fs::temp_directory_path() / ("platform_config_" + std::to_string(::getpid()));
-  MachineFiles() {
-    fs::remove_all(dir);
-    fs::create_directories(dir / "sub");
-  }
-  ~MachineFiles() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir / name, std::ios::binary) << text;
-    return (dir / name).string();
-  }
-};
-}  // namespace
-
 // "extends": a machine file starts from another (relative to itself), to any depth; its
 // own fields win, the base's errors name the base, a cycle or a missing base is refused.
 BOOST_AUTO_TEST_CASE(a_machine_file_extends_another) {
-  MachineFiles m;
+  const transray::tb::TempDir m("platform_config");
   const std::string base = m.write("base.json", R"({"name": "base", "grid": {"rows": 3, "cols": 5}, "t800": {"clock_hz": 25e6}})");
   const std::string mid = m.write("sub/mid.json", "{\"extends\": \"../base.json\", \"grid.cols\": 2,\n \"name\": \"mid\"}");
   const std::string top = m.write("top.json", R"({"extends": "sub/mid.json", "link": {"rate": 10e6}})");
@@ -225,10 +206,10 @@ BOOST_AUTO_TEST_CASE(a_machine_file_extends_another) {
   BOOST_TEST(contains(refusal([&] { load_config_file(on_bad); }), "bad_base.json:2:"));
   m.write("zero.json", R"({"grid": {"rows": 0}})");
   const std::string on_zero = m.write("on_zero.json", R"({"extends": "zero.json"})");
-  BOOST_TEST(contains(refusal([&] { load_machine(on_zero, {}); }), "(from " + (m.dir / "zero.json").string() + ")"));
+  BOOST_TEST(contains(refusal([&] { load_machine(on_zero, {}); }), "(from " + (m.path / "zero.json").string() + ")"));
   const std::string missing = m.write("missing.json", "{\n  \"extends\": \"nowhere.json\"}");
   BOOST_TEST(contains(refusal([&] { load_config_file(missing); }),
-                      missing + ":2:3: extends: cannot open architecture file " + (m.dir / "nowhere.json").string()));
+                      missing + ":2:3: extends: cannot open architecture file " + (m.path / "nowhere.json").string()));
   const std::string a = m.write("a.json", R"({"extends": "b.json"})");
   m.write("b.json", R"({"extends": "a.json"})");
   BOOST_TEST(contains(refusal([&] { load_config_file(a); }), "extends makes a cycle: "));
